@@ -5,8 +5,7 @@
 namespace lidcal {
 namespace {
 
-std::string Compose(const std::string& file, const std::string& field,
-                    const std::string& message) {
+std::string Compose(const std::string& file, const std::string& field, const std::string& message) {
   std::string out = file.empty() ? std::string("<input>") : file;
   if (!field.empty()) out += ": " + field;
   out += ": " + message;

@@ -141,8 +141,7 @@ ImageInfo ParseJpegHeader(const Bytes& b, const std::string& name) {
                          " components (CMYK?); convert it to RGB");
   }
   if (info.bit_depth != 8) {
-    throw InputError(name, "",
-                     "unsupported " + std::to_string(info.bit_depth) + "-bit JPEG");
+    throw InputError(name, "", "unsupported " + std::to_string(info.bit_depth) + "-bit JPEG");
   }
   return info;
 }
@@ -158,12 +157,23 @@ ImageInfo ParsePngHeader(const Bytes& b, const std::string& name) {
   info.bit_depth = static_cast<int>(b.U8(24));
   const unsigned color_type = b.U8(25);
   switch (color_type) {
-    case 0: info.channels = 1; break;
-    case 2: info.channels = 3; break;
-    case 3: info.channels = 3; break;  // palette
-    case 4: info.channels = 2; break;
-    case 6: info.channels = 4; break;
-    default: throw InputError(name, "", "corrupt PNG header (colour type)");
+    case 0:
+      info.channels = 1;
+      break;
+    case 2:
+      info.channels = 3;
+      break;
+    case 3:
+      info.channels = 3;
+      break;  // palette
+    case 4:
+      info.channels = 2;
+      break;
+    case 6:
+      info.channels = 4;
+      break;
+    default:
+      throw InputError(name, "", "corrupt PNG header (colour type)");
   }
   return info;
 }
@@ -236,14 +246,30 @@ ImageInfo ParseTiffHeader(const Bytes& b, const std::string& name) {
 // Applies EXIF orientation `o` (1..8) to `m` in place.
 void ApplyOrientation(cv::Mat& m, int o) {
   switch (o) {
-    case 2: cv::flip(m, m, 1); break;
-    case 3: cv::rotate(m, m, cv::ROTATE_180); break;
-    case 4: cv::flip(m, m, 0); break;
-    case 5: cv::transpose(m, m); break;
-    case 6: cv::rotate(m, m, cv::ROTATE_90_CLOCKWISE); break;
-    case 7: cv::transpose(m, m); cv::rotate(m, m, cv::ROTATE_180); break;
-    case 8: cv::rotate(m, m, cv::ROTATE_90_COUNTERCLOCKWISE); break;
-    default: break;
+    case 2:
+      cv::flip(m, m, 1);
+      break;
+    case 3:
+      cv::rotate(m, m, cv::ROTATE_180);
+      break;
+    case 4:
+      cv::flip(m, m, 0);
+      break;
+    case 5:
+      cv::transpose(m, m);
+      break;
+    case 6:
+      cv::rotate(m, m, cv::ROTATE_90_CLOCKWISE);
+      break;
+    case 7:
+      cv::transpose(m, m);
+      cv::rotate(m, m, cv::ROTATE_180);
+      break;
+    case 8:
+      cv::rotate(m, m, cv::ROTATE_90_COUNTERCLOCKWISE);
+      break;
+    default:
+      break;
   }
 }
 
@@ -303,9 +329,8 @@ std::string DecodeJpegInto(const Bytes& b, std::string_view bytes, cv::Mat& out)
 
 void SilenceOpenCvLogging() {
   static std::once_flag once;
-  std::call_once(once, [] {
-    cv::utils::logging::setLogLevel(cv::utils::logging::LOG_LEVEL_SILENT);
-  });
+  std::call_once(once,
+                 [] { cv::utils::logging::setLogLevel(cv::utils::logging::LOG_LEVEL_SILENT); });
 }
 
 }  // namespace
@@ -328,11 +353,16 @@ bool ImageLoadOptions::IsValid(std::string* why) const {
 
 const char* ImageFormatName(ImageFormat format) {
   switch (format) {
-    case ImageFormat::kJpeg: return "JPEG";
-    case ImageFormat::kPng: return "PNG";
-    case ImageFormat::kTiff: return "TIFF";
-    case ImageFormat::kBmp: return "BMP";
-    case ImageFormat::kPnm: return "PNM";
+    case ImageFormat::kJpeg:
+      return "JPEG";
+    case ImageFormat::kPng:
+      return "PNG";
+    case ImageFormat::kTiff:
+      return "TIFF";
+    case ImageFormat::kBmp:
+      return "BMP";
+    case ImageFormat::kPnm:
+      return "PNM";
   }
   return "?";
 }
@@ -353,8 +383,7 @@ ImageInfo ParseImageHeader(std::string_view bytes, const std::string& name,
     info = ParseTiffHeader(b, name);
   } else if (b.Has(0, 2) && b.U8(0) == 'B' && b.U8(1) == 'M') {
     info = ParseBmpHeader(b, name);
-  } else if (b.Has(0, 3) && b.U8(0) == 'P' && b.U8(1) >= '2' && b.U8(1) <= '6' &&
-             b.U8(1) != '4') {
+  } else if (b.Has(0, 3) && b.U8(0) == 'P' && b.U8(1) >= '2' && b.U8(1) <= '6' && b.U8(1) != '4') {
     info = ParsePnmHeader(b, name);
   } else {
     throw InputError(name, "",
@@ -372,8 +401,7 @@ ImageInfo ParseImageHeader(std::string_view bytes, const std::string& name,
   }
   if (info.bit_depth != 8 && info.bit_depth != 16 &&
       !(info.format == ImageFormat::kPng && info.bit_depth < 8)) {
-    throw InputError(name, "",
-                     "unsupported " + std::to_string(info.bit_depth) + "-bit samples");
+    throw InputError(name, "", "unsupported " + std::to_string(info.bit_depth) + "-bit samples");
   }
   if (info.orientation < 1 || info.orientation > 8 || !options.apply_orientation) {
     info.orientation = 1;
@@ -420,9 +448,8 @@ Image DecodeImage(std::string_view bytes, const std::string& name,
       decoded.release();
     }
     if (decoded.empty()) {
-      throw InputError(name, "",
-                       std::string("corrupt or truncated ") + ImageFormatName(info.format) +
-                           " data");
+      throw InputError(
+          name, "", std::string("corrupt or truncated ") + ImageFormatName(info.format) + " data");
     }
     if (decoded.cols != info.stored_width || decoded.rows != info.stored_height) {
       throw InputError(name, "", "decoded size disagrees with the file header");
@@ -435,10 +462,17 @@ Image DecodeImage(std::string_view bytes, const std::string& name,
     throw InputError(name, "", "unsupported sample format (only 8- and 16-bit integers)");
   }
   switch (decoded.channels()) {
-    case 1: cv::cvtColor(decoded, image.bgr, cv::COLOR_GRAY2BGR); break;
-    case 3: image.bgr = decoded; break;
-    case 4: cv::cvtColor(decoded, image.bgr, cv::COLOR_BGRA2BGR); break;
-    default: throw InputError(name, "", "unsupported number of channels");
+    case 1:
+      cv::cvtColor(decoded, image.bgr, cv::COLOR_GRAY2BGR);
+      break;
+    case 3:
+      image.bgr = decoded;
+      break;
+    case 4:
+      cv::cvtColor(decoded, image.bgr, cv::COLOR_BGRA2BGR);
+      break;
+    default:
+      throw InputError(name, "", "unsupported number of channels");
   }
   ApplyOrientation(image.bgr, info.orientation);
   return image;

@@ -2,8 +2,8 @@
 
 #include <cmath>
 #include <iomanip>
-#include <sstream>
 #include <limits>
+#include <sstream>
 #include <stdexcept>
 
 #include "lidcal/core/error.h"

@@ -50,8 +50,8 @@ RoiPx ParseRoi(const JsonView& v, int width, int height) {
   if (!(roi.w > 0) || !(roi.h > 0)) v.Fail("width and height must be positive");
   if (roi.x < 0 || roi.y < 0 || roi.x + roi.w > width || roi.y + roi.h > height) {
     std::ostringstream s;
-    s << "[" << roi.x << ", " << roi.y << ", " << roi.w << ", " << roi.h
-      << "] is not inside the " << width << "x" << height << " image";
+    s << "[" << roi.x << ", " << roi.y << ", " << roi.w << ", " << roi.h << "] is not inside the "
+      << width << "x" << height << " image";
     v.Fail(s.str());
   }
   return roi;
@@ -61,8 +61,8 @@ RoiPx ParseRoi(const JsonView& v, int width, int height) {
 
 const std::vector<AprilTagFamilyInfo>& AprilTagFamilies() {
   static const std::vector<AprilTagFamilyInfo> families = {
-      {"tag36h11", 587},        {"tag25h9", 35},           {"tag16h5", 30},
-      {"tagCircle21h7", 38},    {"tagCircle49h12", 65535}, {"tagStandard41h12", 2115},
+      {"tag36h11", 587},           {"tag25h9", 35},           {"tag16h5", 30},
+      {"tagCircle21h7", 38},       {"tagCircle49h12", 65535}, {"tagStandard41h12", 2115},
       {"tagStandard52h13", 48714}, {"tagCustom48h12", 42211}};
   return families;
 }
@@ -109,8 +109,7 @@ BoardSpec ParseBoardSpec(const JsonView& board, std::vector<std::string>* warnin
                  " (" + std::to_string(codes) + " codes)");
     }
   } else {
-    board.Get("type").Fail("expected \"checkerboard\" or \"apriltag_grid\", got \"" + type +
-                           "\"");
+    board.Get("type").Fail("expected \"checkerboard\" or \"apriltag_grid\", got \"" + type + "\"");
   }
   return spec;
 }
@@ -134,9 +133,7 @@ OrderedJson BoardSpecToJson(const BoardSpec& board) {
   return j;
 }
 
-const char* ImageRoleName(ImageRole role) {
-  return role == ImageRole::kFit ? "fit" : "validation";
-}
+const char* ImageRoleName(ImageRole role) { return role == ImageRole::kFit ? "fit" : "validation"; }
 
 const GazeEntry& Session::Neutral() const {
   for (const GazeEntry& e : images) {
@@ -163,8 +160,7 @@ Session LoadSession(const fs::path& path, const SessionLoadOptions& options) {
 
   Session s;
   s.manifest_path = path;
-  AddUnknown(root, {"format", "subject", "board", "images", "eyes", "rig_definition"},
-             &s.warnings);
+  AddUnknown(root, {"format", "subject", "board", "images", "eyes", "rig_definition"}, &s.warnings);
   if (auto subject = root.Find("subject")) s.subject = subject->String();
 
   // Board.
@@ -237,8 +233,8 @@ Session LoadSession(const fs::path& path, const SessionLoadOptions& options) {
         s.image_height = info.height;
         size_field = f.path();
       } else if (info.width != s.image_width || info.height != s.image_height) {
-        f.Fail(std::to_string(info.width) + "x" + std::to_string(info.height) +
-               " differs from " + size_field + " (" + std::to_string(s.image_width) + "x" +
+        f.Fail(std::to_string(info.width) + "x" + std::to_string(info.height) + " differs from " +
+               size_field + " (" + std::to_string(s.image_width) + "x" +
                std::to_string(s.image_height) + "); gaze photos must come from one fixed camera");
       }
     }

@@ -15,11 +15,11 @@ namespace lidcal {
 // Process exit codes of the `lidcal` executable (documented in README.md).
 enum class ExitCode : int {
   kOk = 0,
-  kUsage = 2,         // bad command line (unknown flag, missing argument)
-  kInvalidInput = 3,  // an input file is missing, unreadable or malformed
-  kOutputFailed = 4,  // an output file or folder could not be written
-  kNotMeasurable = 5, // inputs valid, but the stage could not produce a result
-  kInternal = 70,     // a bug: please report it
+  kUsage = 2,          // bad command line (unknown flag, missing argument)
+  kInvalidInput = 3,   // an input file is missing, unreadable or malformed
+  kOutputFailed = 4,   // an output file or folder could not be written
+  kNotMeasurable = 5,  // inputs valid, but the stage could not produce a result
+  kInternal = 70,      // a bug: please report it
 };
 
 // An input that cannot be used. what() is one line:

@@ -20,8 +20,7 @@ inline constexpr std::uint64_t kDefaultMaxFileBytes = std::uint64_t{1} << 30;
 // missing, not a regular file, unreadable, empty (unless `allow_empty`) or larger
 // than `max_bytes`.
 std::string ReadFileBytes(const std::filesystem::path& path,
-                          std::uint64_t max_bytes = kDefaultMaxFileBytes,
-                          bool allow_empty = false);
+                          std::uint64_t max_bytes = kDefaultMaxFileBytes, bool allow_empty = false);
 
 // Writes `bytes` to `path` atomically (temporary file in the same folder, fsync,
 // rename). Throws OutputError naming `path` when the folder is missing or not

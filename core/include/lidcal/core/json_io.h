@@ -20,7 +20,7 @@
 
 namespace lidcal {
 
-using Json = nlohmann::json;                // parsed input
+using Json = nlohmann::json;                 // parsed input
 using OrderedJson = nlohmann::ordered_json;  // output, members in insertion order
 
 // Largest JSON file lidcal reads: 256 MiB.

@@ -40,8 +40,8 @@ struct AprilTagGridSpec {
 struct BoardSpec {
   enum class Type { kCheckerboard, kAprilTagGrid };
   Type type = Type::kCheckerboard;
-  CheckerboardSpec checkerboard;    // when type == kCheckerboard
-  AprilTagGridSpec apriltag_grid;   // when type == kAprilTagGrid
+  CheckerboardSpec checkerboard;   // when type == kCheckerboard
+  AprilTagGridSpec apriltag_grid;  // when type == kAprilTagGrid
 };
 
 // Families the AprilTag 3 library ships, with their number of codes.
@@ -84,9 +84,10 @@ struct Session {
   std::vector<GazeEntry> images;  // in manifest order
   EyeRois eyes;
   std::optional<std::filesystem::path> rig_definition;
-  int image_width = 0;   // common size of the gaze photos (after orientation)
+  int image_width = 0;  // common size of the gaze photos (after orientation)
   int image_height = 0;
-  std::vector<std::string> warnings;  // e.g. "session.json: images[0].gaze: unknown field (ignored)"
+  std::vector<std::string>
+      warnings;  // e.g. "session.json: images[0].gaze: unknown field (ignored)"
 
   // The entry with gaze_deg == 0 (there is exactly one).
   const GazeEntry& Neutral() const;
