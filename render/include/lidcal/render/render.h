@@ -1,0 +1,113 @@
+// The sample-session renderer: a complete head-fixed photo session rendered from
+// a known ground truth (board photo, gaze photos, session.json, truth.json).
+//
+// Geometry. A pinhole camera looks at the eyelid plane (DESIGN.md: the board is
+// held at the eyelid). Every scene point is a point of that plane, so each photo
+// is a plane-to-image homography of an analytic 2-D scene: the truth (board
+// corners, lid margins, tips, pupil) is exact, not measured back. Frames:
+//   plane mm   X right, Y down, origin where the optical axis meets the plane;
+//   face mm    x right (the subject's left), y up, origin between the eyes;
+//              face = (X, -Y) minus the head shift of that photo;
+//   board mm   x along the board's columns, y along its rows, origin at the first
+//              inner corner (checkerboard) or the top-left corner of the first
+//              tag's black border (AprilTag grid).
+// Pixel convention (DESIGN.md): origin at the centre of the top-left pixel, x
+// right, y down. Pixel (i, j) covers [i-0.5, i+0.5] × [j-0.5, j+0.5].
+//
+// Anti-aliasing. Each pixel is first sampled with a 13-point Fibonacci lattice;
+// a pixel that a region boundary crosses is integrated again with a lattice of
+// `supersamples` points (both axis projections uniform, so an axis-aligned edge
+// is placed to 1/(2N) px: 0.006 px for the default 89). Regions (skin, lash, sclera, iris, pupil,
+// board squares) are classified at every sample; a region's colour, which is smooth at pixel scale,
+// is evaluated at the centroid of that region's samples. Blur, vignetting, noise and JPEG follow.
+// Gaussian blur moves a curved edge by about σ²/(2R) (R the curvature radius in px): under 0.005 px
+// for the lids here.
+//
+// Lid motion. Tip displacements follow the thesis's Table 4.2 (MODEL.md §6)
+// scaled per subject (seeded), through a quadratic in the gaze angle that passes
+// through 0 at 0° and the table's values at ±15°; the iris moves with the gaze.
+//
+// Determinism. Everything derives from `seed` through lidcal's own PCG32 and
+// Box–Muller; identical options give byte-identical files.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "lidcal/core/json_io.h"
+#include "lidcal/core/session.h"
+
+namespace lidcal::render {
+
+struct CameraOptions {
+  double px_per_mm = 14.0;      // scale at the image centre
+  double distance_mm = 350.0;   // camera centre to the eyelid plane
+  double tilt_x_deg = 2.5;      // plane rotation about the image x axis (perspective)
+  double tilt_y_deg = -1.5;     // plane rotation about the image y axis
+  double roll_deg = 0.0;        // rotation about the optical axis
+  double field_width_mm = 112;  // face area the image covers (sets the image size)
+  double field_height_mm = 54;
+};
+
+struct PhotoEffects {
+  double blur_sigma_px = 0.7;  // Gaussian optical blur
+  double read_noise = 1.2;     // noise σ in 8-bit units at black
+  double shot_noise = 0.012;   // variance grows by this × signal (8-bit units)
+  double vignetting = 0.12;    // relative darkening at the image corners
+  int jpeg_quality = 92;       // 1..100; 0 writes PNG instead
+};
+
+struct FaceOptions {
+  // Skin tone: "light", "medium", "tan", "dark", or "" to draw one from the seed.
+  std::string skin_tone;
+  double lash_density_per_mm = 3.2;  // upper lashes per mm of lid
+  double lash_length_mm = 7.0;       // upper lash length
+  double lash_hang_fraction = 0.0;   // share of upper lashes hanging over the globe
+  double lid_shadow = 0.25;          // darkening of the globe just below the upper lid
+  bool brows = true;
+};
+
+struct SessionSpec {
+  std::uint64_t seed = 1;
+  std::string subject;  // "" → "synthetic_<seed>"
+  BoardSpec board;
+  double board_rotation_deg = 4.0;  // largest in-plane board rotation (drawn from the seed)
+  CameraOptions camera;
+  PhotoEffects effects;
+  FaceOptions face;
+  std::vector<double> fit_gaze_deg = {0, 15, -15};
+  std::vector<double> validation_gaze_deg = {7.5, -7.5};
+  double head_motion_mm = 0.0;  // largest head shift between shots
+  bool write_rois = true;       // put eye ROIs into session.json
+  int supersamples = 89;        // samples in a pixel an edge crosses: 13, 21, 34, 55 or 89
+
+  // Default board: checkerboard 9 × 6 inner corners, 4 mm squares.
+  SessionSpec();
+  bool IsValid(std::string* why) const;
+};
+
+struct RenderedFile {
+  std::string name;   // file name inside the session folder
+  std::string bytes;  // encoded image or JSON text
+};
+
+struct RenderedSession {
+  OrderedJson manifest;  // session.json
+  OrderedJson truth;     // truth.json
+  std::vector<RenderedFile> images;
+};
+
+// Renders the whole session. Throws std::invalid_argument for an invalid spec.
+RenderedSession RenderSession(const SessionSpec& spec);
+
+// Writes images, session.json and truth.json into `dir` (which must exist),
+// each atomically. Throws OutputError.
+void WriteSession(const RenderedSession& session, const std::string& dir);
+
+// The renderer's SessionSpec from JSON ("lidcal.render_spec/1"), for the
+// command-line tool; every member is optional.
+SessionSpec SessionSpecFromJson(const JsonView& root);
+
+}  // namespace lidcal::render
