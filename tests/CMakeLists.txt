@@ -1,0 +1,9 @@
+# GoogleTest suites, one executable each, named like core/json_io in ctest.
+lidcal_add_test(NAME core/json_io SOURCES json_io_test.cc LIBS lidcal::core)
+lidcal_add_test(NAME core/file_io SOURCES file_io_test.cc LIBS lidcal::core)
+lidcal_add_test(NAME core/image_io SOURCES image_io_test.cc LIBS lidcal::core opencv_imgcodecs)
+lidcal_add_test(NAME core/session SOURCES session_test.cc LIBS lidcal::core opencv_imgcodecs)
+lidcal_add_test(NAME render/ground_truth SOURCES render_test.cc
+                LIBS lidcal::render opencv_imgproc opencv_imgcodecs opencv_calib3d apriltag::apriltag)
+target_include_directories(test_render_ground_truth PRIVATE ${PROJECT_SOURCE_DIR}/render/src)
+lidcal_add_test(NAME cli/check SOURCES cli_check_test.cc LIBS lidcal::core opencv_imgcodecs)

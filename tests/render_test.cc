@@ -1,0 +1,323 @@
+// The renderer's ground truth checked against its own pixels and against
+// independent detectors (OpenCV's findChessboardCornersSB, the AprilTag 3 library).
+#include "lidcal/render/render.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <memory>
+
+#include <opencv2/calib3d.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+extern "C" {
+#include <apriltag/apriltag.h>
+#include <apriltag/tag36h11.h>
+}
+
+#include "face.h"
+#include "lidcal/core/image_io.h"
+#include "raster.h"
+#include "test_util.h"
+
+namespace lidcal::render {
+namespace {
+
+cv::Mat DecodeGrey(const RenderedSession& s, const std::string& name) {
+  for (const RenderedFile& f : s.images) {
+    if (f.name == name) return ToGrey(DecodeImage(f.bytes, name));
+  }
+  ADD_FAILURE() << "no image " << name;
+  return {};
+}
+
+cv::Point2d Pt(const OrderedJson& j) { return {j[0].get<double>(), j[1].get<double>()}; }
+
+TEST(Render, DeterministicForASeed) {
+  SessionSpec spec;
+  spec.camera.px_per_mm = 5;
+  spec.seed = 7;
+  const RenderedSession a = RenderSession(spec), b = RenderSession(spec);
+  ASSERT_EQ(a.images.size(), 6u);
+  for (size_t i = 0; i < a.images.size(); ++i) {
+    EXPECT_EQ(a.images[i].bytes, b.images[i].bytes) << a.images[i].name;
+  }
+  EXPECT_EQ(DumpJson(a.truth), DumpJson(b.truth));
+  EXPECT_EQ(DumpJson(a.manifest), DumpJson(b.manifest));
+  spec.seed = 8;
+  EXPECT_NE(RenderSession(spec).images[1].bytes, a.images[1].bytes);
+}
+
+TEST(Render, CheckerboardCornersAgreeWithFindChessboardCornersSB) {
+  SessionSpec spec;  // default: 9 x 6 checkerboard, 4 mm squares, 14 px/mm, JPEG 92
+  spec.seed = 3;
+  const RenderedSession s = RenderSession(spec);
+  const cv::Mat grey = DecodeGrey(s, "board.jpg");
+  std::vector<cv::Point2f> found;
+  ASSERT_TRUE(cv::findChessboardCornersSB(grey, cv::Size(9, 6), found,
+                                          cv::CALIB_CB_EXHAUSTIVE | cv::CALIB_CB_ACCURACY));
+  const OrderedJson& truth = s.truth["board"]["corners_px"];
+  ASSERT_EQ(found.size(), truth.size());
+  double worst = 0, sum2 = 0;
+  for (const cv::Point2f& f : found) {
+    double best = 1e9;
+    for (const OrderedJson& t : truth) best = std::min(best, cv::norm(cv::Point2d(f) - Pt(t)));
+    worst = std::max(worst, best);
+    sum2 += best * best;
+  }
+  std::printf("checkerboard: %zu corners, RMS %.4f px, max %.4f px\n", found.size(),
+              std::sqrt(sum2 / static_cast<double>(found.size())), worst);
+  EXPECT_LT(worst, 0.1);
+}
+
+TEST(Render, AprilTagGridIsDetectedWhereTheTruthSaysWithTheLibraryHalfPixelOffset) {
+  SessionSpec spec;
+  spec.board.type = BoardSpec::Type::kAprilTagGrid;
+  spec.board.apriltag_grid = {"tag36h11", 6, 4, 5.0, 1.5, 0};
+  spec.seed = 4;
+  const RenderedSession s = RenderSession(spec);
+  cv::Mat grey = DecodeGrey(s, "board.jpg");
+  std::unique_ptr<apriltag_family_t, void (*)(apriltag_family_t*)> fam(tag36h11_create(),
+                                                                       tag36h11_destroy);
+  std::unique_ptr<apriltag_detector_t, void (*)(apriltag_detector_t*)> det(
+      apriltag_detector_create(), apriltag_detector_destroy);
+  apriltag_detector_add_family(det.get(), fam.get());
+  det->quad_decimate = 1;
+  det->nthreads = 1;
+  image_u8_t im = {grey.cols, grey.rows, static_cast<int32_t>(grey.step), grey.data};
+  std::unique_ptr<zarray_t, void (*)(zarray_t*)> detections(
+      apriltag_detector_detect(det.get(), &im), apriltag_detections_destroy);
+  const OrderedJson& tags = s.truth["board"]["tags"];
+  ASSERT_EQ(zarray_size(detections.get()), static_cast<int>(tags.size()));
+  // AprilTag's corners run counter-clockwise in the tag frame starting at its
+  // (-1, 1) corner, i.e. bottom-left, bottom-right, top-right, top-left as drawn:
+  // truth order (TL, TR, BR, BL) is index 3, 2, 1, 0 of the detection.
+  cv::Point2d offset_sum(0, 0);
+  std::vector<cv::Point2d> errors;
+  for (int i = 0; i < zarray_size(detections.get()); ++i) {
+    apriltag_detection_t* d;
+    zarray_get(detections.get(), i, &d);
+    const OrderedJson& t = tags[static_cast<size_t>(d->id)];
+    ASSERT_EQ(t["id"].get<int>(), d->id);
+    for (int k = 0; k < 4; ++k) {
+      const cv::Point2d e = cv::Point2d(d->p[3 - k][0], d->p[3 - k][1]) - Pt(t["corners_px"][k]);
+      offset_sum += e;
+      errors.push_back(e);
+    }
+  }
+  const cv::Point2d offset = offset_sum / static_cast<double>(errors.size());
+  double sum2 = 0, worst = 0;
+  for (const cv::Point2d& e : errors) {
+    const double r = cv::norm(e - offset);
+    sum2 += r * r;
+    worst = std::max(worst, r);
+  }
+  std::printf(
+      "apriltag: %zu corners, mean offset (%.3f, %.3f) px, RMS about it %.3f px, max %.3f px\n",
+      errors.size(), offset.x, offset.y, std::sqrt(sum2 / static_cast<double>(errors.size())),
+      worst);
+  // DESIGN.md: AprilTag 3 reports corners half a pixel off OpenCV's convention.
+  EXPECT_NEAR(offset.x, 0.5, 0.1);
+  EXPECT_NEAR(offset.y, 0.5, 0.1);
+  EXPECT_LT(std::sqrt(sum2 / static_cast<double>(errors.size())), 0.3);
+}
+
+// Column `x` of a globe-mask raster: where the lid edge crosses, from the
+// summed coverage of rows [y0, y1] (exact for a straight edge at any slope).
+double EdgeFromCoverage(const cv::Mat& mask, int x, int y0, int y1, bool globe_below) {
+  double sum = 0;
+  for (int y = y0; y <= y1; ++y) sum += mask.at<cv::Vec3f>(y, x)[0];
+  return globe_below ? (y1 + 0.5) - sum : (y0 - 0.5) + sum;
+}
+
+TEST(Render, LidMarginTruthMatchesTheRasterToFiveHundredthsOfAPixel) {
+  SessionSpec spec;
+  spec.seed = 5;
+  spec.head_motion_mm = 0.4;
+  const RenderedSession s = RenderSession(spec);
+  const SubjectShape subject = MakeSubject(spec.seed, spec.face);
+  const Camera camera = MakeCamera(spec.camera);
+  double worst = 0, sum_err = 0, sum_err2 = 0;
+  int checked = 0;
+  for (const OrderedJson& img : s.truth["images"]) {
+    FacePose pose;
+    pose.gaze_deg = img["gaze_deg"].get<double>();
+    pose.head_shift_mm =
+        cv::Vec2d(img["head_shift_mm"][0].get<double>(), img["head_shift_mm"][1].get<double>());
+    FaceScene scene(subject, spec.face, pose, spec.seed);
+    scene.SetMaskMode(true);
+    const cv::Mat mask = Rasterize(scene, camera, spec.supersamples);
+    for (size_t e = 0; e < 2; ++e) {
+      const Side side = static_cast<Side>(e);
+      const OrderedJson& eye = img["eyes"][e == 0 ? "right" : "left"];
+      for (size_t l = 0; l < 2; ++l) {
+        const Lid lid = static_cast<Lid>(l);
+        const bool globe_below = lid == Lid::kUpper;
+        const auto px_at = [&](double t) {
+          return Apply(camera.px_from_plane, scene.PlaneFromFace(scene.MarginPoint(side, lid, t)));
+        };
+        // The tip from truth.json.
+        const cv::Point2d tip = Pt(eye[l == 0 ? "upper" : "lower"]["tip_px"]);
+        const int tx = static_cast<int>(std::lround(tip.x)),
+                  ty = static_cast<int>(std::lround(tip.y));
+        const double err_tip = EdgeFromCoverage(mask, tx, ty - 6, ty + 6, globe_below) - tip.y;
+        worst = std::max(worst, std::abs(err_tip));
+        sum_err += err_tip;
+        sum_err2 += err_tip * err_tip;
+        if (std::abs(err_tip) > 0.05) {
+          std::printf("  tip %s %s gaze %g: truth (%.3f, %.3f), raster edge off by %.4f px\n",
+                      e == 0 ? "right" : "left", l == 0 ? "upper" : "lower", pose.gaze_deg, tip.x,
+                      tip.y, err_tip);
+        }
+        ++checked;
+        // Columns across the lid: the exact margin at integer x, by bisection.
+        const bool increasing = px_at(1)[0] > px_at(0)[0];
+        for (double frac = 0.15; frac <= 0.851; frac += 0.1) {
+          const int x =
+              static_cast<int>(std::lround(px_at(0)[0] + frac * (px_at(1)[0] - px_at(0)[0])));
+          double lo = 0, hi = 1;
+          for (int it = 0; it < 80; ++it) {
+            const double mid = (lo + hi) / 2;
+            ((px_at(mid)[0] < x) == increasing ? lo : hi) = mid;
+          }
+          const cv::Vec2d m = px_at((lo + hi) / 2);
+          const double slope = std::abs((px_at(hi + 1e-4)[1] - px_at(lo - 1e-4)[1]) /
+                                        (px_at(hi + 1e-4)[0] - px_at(lo - 1e-4)[0]));
+          if (slope > 1.0) continue;
+          const int y = static_cast<int>(std::lround(m[1]));
+          const double err = EdgeFromCoverage(mask, x, y - 7, y + 7, globe_below) - m[1];
+          worst = std::max(worst, std::abs(err));
+          sum_err += err;
+          sum_err2 += err * err;
+          ++checked;
+        }
+      }
+    }
+  }
+  const double mean = sum_err / checked, rms = std::sqrt(sum_err2 / checked);
+  std::printf(
+      "lid margins: %d columns, raster edge - truth: mean %+.4f px, RMS %.4f px, worst %.4f px\n",
+      checked, mean, rms, worst);
+  EXPECT_GT(checked, 100);
+  // Per column the anti-aliasing quantises coverage (89 samples per edge pixel);
+  // across columns the truth shows no bias.
+  EXPECT_LT(worst, 0.05);
+  EXPECT_LT(std::abs(mean), 0.005);
+  EXPECT_LT(rms, 0.02);
+}
+
+TEST(Render, TrueLidTipsLieOnTheVisibleEdgeOfThePhoto) {
+  SessionSpec spec;
+  spec.seed = 6;
+  spec.effects.read_noise = 0;
+  spec.effects.shot_noise = 0;
+  spec.effects.jpeg_quality = 0;  // PNG
+  const RenderedSession s = RenderSession(spec);
+  double worst_upper = 0;
+  int n = 0;
+  for (const OrderedJson& img : s.truth["images"]) {
+    const cv::Mat grey = DecodeGrey(s, img["file"].get<std::string>());
+    cv::Mat g;
+    grey.convertTo(g, CV_64F);
+    for (const char* side : {"right", "left"}) {
+      const cv::Point2d tip = Pt(img["eyes"][side]["upper"]["tip_px"]);
+      const int x = static_cast<int>(std::lround(tip.x));
+      const int y0 = static_cast<int>(std::lround(tip.y));
+      // Strongest vertical gradient within ±4 px, refined by a parabola.
+      int best = y0;
+      double best_g = -1;
+      for (int y = y0 - 4; y <= y0 + 4; ++y) {
+        const double gr = std::abs(g.at<double>(y + 1, x) - g.at<double>(y - 1, x));
+        if (gr > best_g) {
+          best_g = gr;
+          best = y;
+        }
+      }
+      const double gm = std::abs(g.at<double>(best, x) - g.at<double>(best - 2, x));
+      const double gp = std::abs(g.at<double>(best + 2, x) - g.at<double>(best, x));
+      const double denom = gm - 2 * best_g + gp;
+      const double edge = best + (denom != 0 ? 0.5 * (gm - gp) / denom : 0);
+      worst_upper = std::max(worst_upper, std::abs(edge - tip.y));
+      if (std::abs(edge - tip.y) > 0.35) {
+        std::printf("  %s upper tip at gaze %g: truth (%.2f, %.2f), gradient peak %.2f\n", side,
+                    img["gaze_deg"].get<double>(), tip.x, tip.y, edge);
+      }
+      ++n;
+    }
+  }
+  std::printf("upper tips: %d checked, worst |gradient peak - truth| = %.3f px\n", n, worst_upper);
+  EXPECT_LT(worst_upper, 0.35);
+}
+
+TEST(Render, TruthIsSelfConsistentAndHeadMotionIsRemoved) {
+  SessionSpec spec;
+  spec.camera.px_per_mm = 6;
+  spec.seed = 9;
+  const RenderedSession still = RenderSession(spec);
+  spec.head_motion_mm = 0.5;
+  const RenderedSession moved = RenderSession(spec);
+  // Displacements are relative to the head: the same with and without motion, up
+  // to the tip sliding along the margin (the tip is the extreme in the *image*
+  // vertical, and perspective changes with the eye's place in the image): < 2 µm.
+  ASSERT_EQ(still.truth["displacements"].size(), 4u);
+  for (size_t i = 0; i < 4; ++i) {
+    for (const char* key : {"right_upper_mm", "right_lower_mm", "left_upper_mm", "left_lower_mm"}) {
+      for (int k = 0; k < 2; ++k) {
+        EXPECT_NEAR(still.truth["displacements"][i][key][k].get<double>(),
+                    moved.truth["displacements"][i][key][k].get<double>(), 2e-3);
+      }
+    }
+  }
+  // Head shifts are non-zero (but for 0°) and within 0.5 mm.
+  int shifted = 0;
+  for (const OrderedJson& img : moved.truth["images"]) {
+    const double r =
+        std::hypot(img["head_shift_mm"][0].get<double>(), img["head_shift_mm"][1].get<double>());
+    EXPECT_LE(r, 0.5 + 1e-9);
+    shifted += r > 0;
+  }
+  EXPECT_EQ(shifted, 4);
+  // tip_px and tip_face_mm agree through px_from_face_mm.
+  for (const OrderedJson& img : moved.truth["images"]) {
+    cv::Matx33d h;
+    for (int r = 0; r < 3; ++r) {
+      for (int c = 0; c < 3; ++c) h(r, c) = img["px_from_face_mm"][r][c].get<double>();
+    }
+    for (const char* side : {"right", "left"}) {
+      for (const char* lid : {"upper", "lower"}) {
+        const OrderedJson& t = img["eyes"][side][lid];
+        const cv::Vec2d px = Apply(h, cv::Vec2d(Pt(t["tip_face_mm"]).x, Pt(t["tip_face_mm"]).y));
+        EXPECT_NEAR(px[0], Pt(t["tip_px"]).x, 1e-5);
+        EXPECT_NEAR(px[1], Pt(t["tip_px"]).y, 1e-5);
+      }
+    }
+  }
+  // Table 4.2 signs and sizes (per-subject scale within ±25 %, slanted canthal line).
+  const OrderedJson& up = still.truth["displacements"][0];
+  const OrderedJson& down = still.truth["displacements"][1];
+  ASSERT_EQ(up["gaze_deg"].get<double>(), 15);
+  EXPECT_GT(up["right_upper_mm"][1].get<double>(), 2.1 * 0.7);
+  EXPECT_LT(up["right_upper_mm"][1].get<double>(), 2.1 * 1.3);
+  EXPECT_LT(down["left_upper_mm"][1].get<double>(), -2.9 * 0.7);
+  EXPECT_GT(down["left_upper_mm"][1].get<double>(), -2.9 * 1.3);
+  EXPECT_GT(up["left_lower_mm"][1].get<double>(), 0);
+  EXPECT_LT(down["right_lower_mm"][1].get<double>(), 0);
+}
+
+TEST(Render, SpecValidation) {
+  SessionSpec spec;
+  std::string why;
+  EXPECT_TRUE(spec.IsValid(&why));
+  spec.fit_gaze_deg = {15, -15};
+  EXPECT_FALSE(spec.IsValid(&why));
+  EXPECT_NE(why.find("fit_gaze_deg"), std::string::npos);
+  spec = SessionSpec();
+  spec.supersamples = 16;
+  EXPECT_FALSE(spec.IsValid(&why));
+  EXPECT_THROW(RenderSession(spec), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace lidcal::render
