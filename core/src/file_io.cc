@@ -71,7 +71,11 @@ class TempFileGuard {
 
 }  // namespace
 
-void WriteFileAtomic(const fs::path& path, std::string_view bytes) {
+namespace {
+
+// Writes `bytes` to a new temporary file beside `path` and flushes it. Returns
+// the temporary's name; throws OutputError naming `path`.
+std::string WriteTemporary(const fs::path& path, std::string_view bytes) {
   const std::string name = path.string();
   if (path.filename().empty()) throw OutputError(name, "is a folder name, expected a file name");
   const fs::path dir = path.has_parent_path() ? path.parent_path() : fs::path(".");
@@ -103,10 +107,38 @@ void WriteFileAtomic(const fs::path& path, std::string_view bytes) {
   if (::fsync(guard.fd()) != 0 || guard.Close() != 0) {
     throw OutputError(name, std::string("cannot write: ") + std::strerror(errno));
   }
+  guard.Commit();  // kept: the caller renames or removes it
+  return tmp;
+}
+
+void RenameInto(const std::string& tmp, const fs::path& path) {
   if (::rename(tmp.c_str(), path.c_str()) != 0) {
-    throw OutputError(name, std::string("cannot replace file: ") + std::strerror(errno));
+    const int err = errno;
+    ::unlink(tmp.c_str());
+    throw OutputError(path.string(), std::string("cannot replace file: ") + std::strerror(err));
   }
-  guard.Commit();
+}
+
+}  // namespace
+
+void WriteFileAtomic(const fs::path& path, std::string_view bytes) {
+  RenameInto(WriteTemporary(path, bytes), path);
+}
+
+OutputBatch::~OutputBatch() {
+  for (const Pending& p : pending_) ::unlink(p.temp.c_str());
+}
+
+void OutputBatch::Add(const fs::path& path, std::string_view bytes) {
+  pending_.push_back({WriteTemporary(path, bytes), path});
+}
+
+void OutputBatch::Commit() {
+  while (!pending_.empty()) {
+    const Pending p = pending_.front();
+    pending_.erase(pending_.begin());
+    RenameInto(p.temp, p.path);
+  }
 }
 
 // ---- SHA-256 (FIPS 180-4) ----

@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <string>
 #include <string_view>
+#include <vector>
 
 namespace lidcal {
 
@@ -26,6 +27,28 @@ std::string ReadFileBytes(const std::filesystem::path& path,
 // rename). Throws OutputError naming `path` when the folder is missing or not
 // writable, or the disk is full; the temporary file is removed in every case.
 void WriteFileAtomic(const std::filesystem::path& path, std::string_view bytes);
+
+// Several outputs that appear together or not at all. Add() writes each file's
+// bytes to a temporary beside its destination (flushed to disk); Commit()
+// renames them all into place. A batch destroyed without Commit() (an error on
+// the way) removes its temporaries, so a failed command leaves nothing behind.
+class OutputBatch {
+ public:
+  OutputBatch() = default;
+  ~OutputBatch();
+  OutputBatch(const OutputBatch&) = delete;
+  OutputBatch& operator=(const OutputBatch&) = delete;
+  // Throws OutputError naming `path`.
+  void Add(const std::filesystem::path& path, std::string_view bytes);
+  void Commit();
+
+ private:
+  struct Pending {
+    std::string temp;
+    std::filesystem::path path;
+  };
+  std::vector<Pending> pending_;
+};
 
 // Lower-case hex SHA-256 of `bytes` (FIPS 180-4), for provenance records.
 std::string Sha256Hex(std::string_view bytes);
