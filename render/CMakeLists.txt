@@ -1,7 +1,6 @@
 # lidcal::render — the sample-session renderer (exact ground truth), and the
 # lidcal-render tool that writes sessions to disk.
 add_library(lidcal_render
-  src/apriltag_family.cc
   src/board.cc
   src/face.cc
   src/raster.cc
@@ -12,7 +11,7 @@ target_include_directories(lidcal_render
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(lidcal_render
   PUBLIC lidcal::core
-  PRIVATE opencv_imgproc opencv_imgcodecs apriltag::apriltag apriltag::apriltag-utils)
+  PRIVATE lidcal_apriltag opencv_imgproc opencv_imgcodecs)
 lidcal_warnings(lidcal_render)
 
 add_executable(lidcal-render tool/render_main.cc)

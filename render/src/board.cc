@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "apriltag_adapter.h"
 #include "random.h"
 
 namespace lidcal::render {
@@ -16,10 +17,13 @@ BoardScene::BoardScene(const BoardSpec& spec, const BoardPlacement& placement,
     paper_hi_ = cv::Vec2d((c.cols + 1) * c.square_mm, (c.rows + 1) * c.square_mm);
   } else {
     const AprilTagGridSpec& g = spec.apriltag_grid;
-    tags_ = LoadTagBitmaps(g.family, g.first_id, g.cols * g.rows);
-    cell_mm_ = g.tag_mm / tags_.width_at_border;
+    const apriltag::Family family(g.family);
+    tag_total_width_ = family.total_width();
+    tag_width_at_border_ = family.width_at_border();
+    for (int i = 0; i < g.cols * g.rows; ++i) tag_cells_.push_back(family.Bitmap(g.first_id + i));
+    cell_mm_ = g.tag_mm / tag_width_at_border_;
     spacing_mm_ = g.tag_mm + g.gap_mm;
-    tag_offset_mm_ = cell_mm_ * (tags_.total_width - tags_.width_at_border) / 2.0;
+    tag_offset_mm_ = cell_mm_ * (tag_total_width_ - tag_width_at_border_) / 2.0;
     const double w = (g.cols - 1) * spacing_mm_ + g.tag_mm;
     const double h = (g.rows - 1) * spacing_mm_ + g.tag_mm;
     pattern_center_ = cv::Vec2d(w / 2, h / 2);
@@ -63,10 +67,9 @@ int BoardScene::Classify(const cv::Vec2d& plane_mm) const {
   const double ly = b[1] - static_cast<double>(row) * spacing_mm_ + tag_offset_mm_;
   const auto cx = static_cast<long>(std::floor(lx / cell_mm_));
   const auto cy = static_cast<long>(std::floor(ly / cell_mm_));
-  if (cx < 0 || cy < 0 || cx >= tags_.total_width || cy >= tags_.total_width) return kBoardWhite;
-  const TagBitmap& tag = tags_.tags[static_cast<size_t>(row * g.cols + col)];
-  return tag.cells[static_cast<size_t>(cy * tags_.total_width + cx)] < 128 ? kBoardBlack
-                                                                           : kBoardWhite;
+  if (cx < 0 || cy < 0 || cx >= tag_total_width_ || cy >= tag_total_width_) return kBoardWhite;
+  const std::vector<std::uint8_t>& tag = tag_cells_[static_cast<size_t>(row * g.cols + col)];
+  return tag[static_cast<size_t>(cy * tag_total_width_ + cx)] < 128 ? kBoardBlack : kBoardWhite;
 }
 
 cv::Vec3f BoardScene::Color(int region, const cv::Vec2d& plane_mm) const {

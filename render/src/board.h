@@ -2,12 +2,12 @@
 #pragma once
 
 #include <array>
+#include <cstdint>
 #include <utility>
 #include <vector>
 
 #include <opencv2/core.hpp>
 
-#include "apriltag_family.h"
 #include "face.h"
 #include "lidcal/core/session.h"
 #include "raster.h"
@@ -45,7 +45,9 @@ class BoardScene : public PlaneScene {
   const FaceScene& background_;
   cv::Vec2d pattern_center_;
   cv::Vec2d paper_lo_, paper_hi_;  // board mm
-  TagFamilyBitmaps tags_;
+  // Tag patterns as the AprilTag library draws them (0 black, 255 white).
+  int tag_total_width_ = 0, tag_width_at_border_ = 0;
+  std::vector<std::vector<std::uint8_t>> tag_cells_;
   double cell_mm_ = 0, spacing_mm_ = 0, tag_offset_mm_ = 0;
 };
 

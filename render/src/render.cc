@@ -250,8 +250,10 @@ RenderedSession RenderSession(const SessionSpec& spec) {
     bool validation;
   };
   std::vector<Shot> shots;
-  for (double g : spec.fit_gaze_deg) shots.push_back({g, false});
-  for (double g : spec.validation_gaze_deg) shots.push_back({g, true});
+  if (!spec.board_only) {
+    for (double g : spec.fit_gaze_deg) shots.push_back({g, false});
+    for (double g : spec.validation_gaze_deg) shots.push_back({g, true});
+  }
   OrderedJson images = OrderedJson::array();
   OrderedJson manifest_images = OrderedJson::array();
   std::array<std::array<cv::Vec2d, 2>, 2> tip0{};  // [eye][lid] face mm at 0°
@@ -359,7 +361,7 @@ RenderedSession RenderSession(const SessionSpec& spec) {
   for (const auto& [k, v] : board_spec.items()) mb[k] = v;
   manifest["board"] = mb;
   manifest["images"] = manifest_images;
-  if (spec.write_rois) {
+  if (spec.write_rois && !spec.board_only) {
     OrderedJson eyes;
     for (size_t e = 0; e < 2; ++e) {
       // The fissure over all poses, padded by 30 % of its width and 60 % of its height.

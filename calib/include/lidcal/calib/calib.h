@@ -1,0 +1,111 @@
+// lidcal::calib — pixel-to-mm calibration from photos of a board held at the
+// eyelid plane (DESIGN.md "Calibration").
+//
+// DetectBoard finds the board's points in one photo: checkerboard inner corners
+// (OpenCV's findChessboardCornersSB on a reduced copy of a large photo, then
+// refined at full resolution) or AprilTag-grid tag corners (AprilTag 3, any
+// family it ships; part of the grid may be hidden or out of frame). Calibrate
+// turns the detections into the board-plane homography `board_mm_from_px` of the
+// first photo (robust to bad points), the plane's scale `mm_per_px` at the
+// board centre with its standard deviation propagated from the corner noise,
+// per-photo reprojection RMS, and, given three or more photos in different
+// poses, the camera's intrinsics and lens distortion.
+//
+// Pixel convention (DESIGN.md): origin at the centre of the top-left pixel, x
+// right, y down. Board frame: mm, x along the columns, y along the rows, origin
+// at the first inner corner (checkerboard) or at the top-left corner of the
+// black border of tag `first_id` (AprilTag grid; tag (c, r) has id
+// first_id + r * cols + c). A checkerboard's frame may come out rotated by 180°
+// (its pattern is symmetric); the scale does not depend on it.
+//
+// No I/O here: images come in as cv::Mat, results go out as structs.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "lidcal/core/json_io.h"
+#include "lidcal/core/session.h"
+
+namespace lidcal::calib {
+
+struct CalibOptions {
+  // Checkerboards in photos whose long side exceeds this are detected on a copy
+  // reduced to it, then every corner is refined on the full-resolution photo.
+  int detect_max_side_px = 1600;
+  // AprilTag: quads are found on the photo decimated by this factor (edges are
+  // refined on the full photo); 0 picks it from the photo size (1 up to 2 MP, 2 up
+  // to 8 MP, else 3).
+  double apriltag_decimate = 0;
+  int apriltag_max_hamming = 1;
+  int threads = 1;
+  // Points farther than this from the robust homography are outliers.
+  double outlier_threshold_px = 1.5;
+  // Fewer points than this (after outliers) is "too few points".
+  int min_points = 8;
+  // Intrinsics are estimated from this many photos with the board found, or more.
+  int min_views_for_camera = 3;
+  // Fix fx = fy when estimating intrinsics (square pixels).
+  bool fix_aspect_ratio = false;
+
+  bool IsValid(std::string* why) const;
+  OrderedJson ToJson() const;
+};
+
+// The board's points found in one photo.
+struct BoardDetection {
+  bool found = false;
+  std::string reason;  // why not found (when !found)
+  cv::Size image_size;
+  std::vector<cv::Point2d> image_px;  // detected points
+  std::vector<cv::Point2d> board_mm;  // the same points on the board
+  std::vector<int> tag_ids;           // AprilTag grid: id of each point's tag (4 per tag)
+  int tags_seen = 0;                  // AprilTag: tags of the family seen (any id)
+};
+
+// `grey` is 8-bit single-channel. Never throws for "not found": see `reason`.
+BoardDetection DetectBoard(const cv::Mat& grey, const BoardSpec& board,
+                           const CalibOptions& options = {});
+
+struct ViewResult {
+  int points_found = 0;
+  int inliers = 0;
+  double reprojection_rms_px = 0;  // homography fit, inliers
+};
+
+struct CameraModel {
+  cv::Size image_size;
+  cv::Matx33d K;
+  std::vector<double> dist;  // OpenCV order: k1, k2, p1, p2, k3
+  double rms_px = 0;         // over all views
+  std::vector<double> view_rms_px;
+};
+
+struct Calibration {
+  bool ok = false;
+  std::string reason;             // why not (when !ok)
+  std::vector<ViewResult> views;  // one per detection given
+  cv::Matx33d board_mm_from_px;   // first photo; undistorted pixels when `camera` is set
+  double mm_per_px = 0;           // sqrt(|det J|) of board_mm_from_px at the board centre
+  double mm_per_px_sigma = 0;     // 1σ, from the residual corner noise
+  cv::Point2d board_center_px;
+  std::optional<CameraModel> camera;
+  std::vector<std::string> warnings;
+};
+
+// Fits the calibration. detections[0] is the first board photo and must be
+// found; others that were not found are skipped with a warning.
+Calibration Calibrate(const std::vector<BoardDetection>& detections, const BoardSpec& board,
+                      const CalibOptions& options = {});
+
+// Centre of the board's pattern in board mm.
+cv::Point2d PatternCenterMm(const BoardSpec& board);
+
+// The overlay: detected points (checkerboard corners numbered, tag outlines with
+// ids) drawn on a copy of `bgr`.
+cv::Mat DrawDetection(const cv::Mat& bgr, const BoardDetection& detection, const BoardSpec& board);
+
+}  // namespace lidcal::calib

@@ -1,0 +1,459 @@
+#include "lidcal/calib/calib.h"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <sstream>
+
+#include <opencv2/calib3d.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "apriltag_adapter.h"
+
+namespace lidcal::calib {
+namespace {
+
+std::string SpecName(const BoardSpec& board) {
+  std::ostringstream s;
+  if (board.type == BoardSpec::Type::kCheckerboard) {
+    s << board.checkerboard.cols << "x" << board.checkerboard.rows
+      << " checkerboard (inner corners)";
+  } else {
+    const AprilTagGridSpec& g = board.apriltag_grid;
+    s << g.cols << "x" << g.rows << " " << g.family << " grid (ids " << g.first_id << ".."
+      << g.first_id + g.cols * g.rows - 1 << ")";
+  }
+  return s.str();
+}
+
+cv::Point2d ApplyH(const cv::Matx33d& h, const cv::Point2d& p) {
+  const double w = h(2, 0) * p.x + h(2, 1) * p.y + h(2, 2);
+  return {(h(0, 0) * p.x + h(0, 1) * p.y + h(0, 2)) / w,
+          (h(1, 0) * p.x + h(1, 1) * p.y + h(1, 2)) / w};
+}
+
+// sqrt(|det J|) of homography `g` at point p: its local linear scale.
+double LocalScale(const cv::Matx33d& g, const cv::Point2d& p) {
+  const double w = g(2, 0) * p.x + g(2, 1) * p.y + g(2, 2);
+  const cv::Point2d q = ApplyH(g, p);
+  const double j00 = (g(0, 0) - q.x * g(2, 0)) / w, j01 = (g(0, 1) - q.x * g(2, 1)) / w;
+  const double j10 = (g(1, 0) - q.y * g(2, 0)) / w, j11 = (g(1, 1) - q.y * g(2, 1)) / w;
+  return std::sqrt(std::abs(j00 * j11 - j01 * j10));
+}
+
+cv::Matx33d FromParams(const double* h) {
+  return cv::Matx33d(h[0], h[1], h[2], h[3], h[4], h[5], h[6], h[7], 1.0);
+}
+
+int AutoDecimate(const cv::Mat& grey) {
+  const double mp = static_cast<double>(grey.total()) / 1e6;
+  return mp <= 2 ? 1 : (mp <= 8 ? 2 : 3);
+}
+
+BoardDetection DetectCheckerboard(const cv::Mat& grey, const CheckerboardSpec& spec,
+                                  const CalibOptions& options) {
+  BoardDetection d;
+  d.image_size = grey.size();
+  const cv::Size pattern(spec.cols, spec.rows);
+  const int flags = cv::CALIB_CB_EXHAUSTIVE | cv::CALIB_CB_ACCURACY;
+  const int long_side = std::max(grey.cols, grey.rows);
+  std::vector<cv::Point2f> corners;
+  bool found = false;
+  double scale = 1.0;
+  if (long_side > options.detect_max_side_px) {
+    scale = static_cast<double>(options.detect_max_side_px) / long_side;
+    cv::Mat small;
+    cv::resize(grey, small, cv::Size(), scale, scale, cv::INTER_AREA);
+    found = cv::findChessboardCornersSB(small, pattern, corners, flags);
+    if (found) {
+      // INTER_AREA maps pixel centres as x_full = (x_small + 0.5) / scale - 0.5.
+      for (cv::Point2f& c : corners) {
+        c.x = static_cast<float>((c.x + 0.5) / scale - 0.5);
+        c.y = static_cast<float>((c.y + 0.5) / scale - 0.5);
+      }
+      // Refine on the full photo; the window is a quarter of a square.
+      double spacing = 0;
+      for (int r = 0; r < spec.rows; ++r) {
+        for (int c = 0; c + 1 < spec.cols; ++c) {
+          spacing += cv::norm(corners[static_cast<size_t>(r * spec.cols + c + 1)] -
+                              corners[static_cast<size_t>(r * spec.cols + c)]);
+        }
+      }
+      spacing /= spec.rows * (spec.cols - 1);
+      const int half = std::clamp(static_cast<int>(std::lround(spacing / 4)), 2, 15);
+      cv::cornerSubPix(grey, corners, cv::Size(half, half), cv::Size(-1, -1),
+                       cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 60, 1e-4));
+    }
+  }
+  if (!found) {
+    scale = 1.0;
+    found = cv::findChessboardCornersSB(grey, pattern, corners, flags);
+  }
+  if (!found) {
+    // Fallback for photos SB rejects (uneven light, strong distortion): the
+    // classic quad detector, refined with cornerSubPix.
+    found = cv::findChessboardCorners(grey, pattern, corners,
+                                      cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE);
+    if (found) {
+      const double spacing = cv::norm(corners[1] - corners[0]);
+      const int half = std::clamp(static_cast<int>(std::lround(spacing / 4)), 2, 15);
+      cv::cornerSubPix(grey, corners, cv::Size(half, half), cv::Size(-1, -1),
+                       cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 60, 1e-4));
+    }
+  }
+  if (!found) {
+    d.reason = "no " + std::to_string(spec.cols) + "x" + std::to_string(spec.rows) +
+               " checkerboard (inner corners) found; check inner_corners (squares minus one "
+               "in each direction) and that the whole board is in the photo";
+    return d;
+  }
+  d.found = true;
+  for (size_t k = 0; k < corners.size(); ++k) {
+    d.image_px.emplace_back(corners[k].x, corners[k].y);
+    d.board_mm.emplace_back(
+        static_cast<double>(k % static_cast<size_t>(spec.cols)) * spec.square_mm,
+        static_cast<double>(k / static_cast<size_t>(spec.cols)) * spec.square_mm);
+  }
+  return d;
+}
+
+BoardDetection DetectAprilGrid(const cv::Mat& grey, const AprilTagGridSpec& spec,
+                               const CalibOptions& options) {
+  BoardDetection d;
+  d.image_size = grey.size();
+  const apriltag::Family family(spec.family);
+  apriltag::DetectorOptions o;
+  o.quad_decimate = static_cast<float>(options.apriltag_decimate > 0 ? options.apriltag_decimate
+                                                                     : AutoDecimate(grey));
+  o.threads = options.threads;
+  o.max_hamming = options.apriltag_max_hamming;
+  const apriltag::Detector detector(family, o);
+  const std::vector<apriltag::TagDetection> tags = detector.Detect(grey);
+  d.tags_seen = static_cast<int>(tags.size());
+  std::map<int, int> count;
+  for (const auto& t : tags) ++count[t.id];
+  const double spacing = spec.tag_mm + spec.gap_mm;
+  for (const auto& t : tags) {
+    const int k = t.id - spec.first_id;
+    if (k < 0 || k >= spec.cols * spec.rows || count[t.id] > 1) continue;  // not ours, or ambiguous
+    const double x = (k % spec.cols) * spacing, y = (k / spec.cols) * spacing, s = spec.tag_mm;
+    const cv::Point2d mm[4] = {{x, y}, {x + s, y}, {x + s, y + s}, {x, y + s}};
+    for (int c = 0; c < 4; ++c) {
+      d.image_px.push_back(t.corners_px[static_cast<size_t>(c)]);
+      d.board_mm.push_back(mm[c]);
+      d.tag_ids.push_back(t.id);
+    }
+  }
+  if (d.image_px.empty()) {
+    std::ostringstream s;
+    s << "no tag of the " << SpecName(BoardSpec{BoardSpec::Type::kAprilTagGrid, {}, spec})
+      << " found; saw " << tags.size() << " " << spec.family << " tag(s) with other ids";
+    d.reason = s.str();
+    return d;
+  }
+  d.found = true;
+  return d;
+}
+
+struct HomographyFit {
+  cv::Matx33d px_from_mm;
+  std::vector<unsigned char> inlier;
+  int inliers = 0;
+  double rms_px = 0;
+  double params[8] = {};
+};
+
+// Robust fit (RANSAC for outliers), then least squares with Levenberg–Marquardt
+// on the inliers, minimising the reprojection error in pixels.
+HomographyFit FitHomography(const std::vector<cv::Point2d>& mm, const std::vector<cv::Point2d>& px,
+                            double threshold_px) {
+  HomographyFit fit;
+  std::vector<unsigned char> mask;
+  cv::Mat h0 = cv::findHomography(mm, px, cv::RANSAC, threshold_px, mask, 2000, 0.9999);
+  if (h0.empty()) return fit;
+  std::vector<cv::Point2d> in_mm, in_px;
+  for (size_t i = 0; i < mm.size(); ++i) {
+    if (mask[i]) {
+      in_mm.push_back(mm[i]);
+      in_px.push_back(px[i]);
+    }
+  }
+  cv::Mat h = in_mm.size() >= 4 ? cv::findHomography(in_mm, in_px, 0) : h0;
+  if (h.empty()) h = h0;
+  h /= h.at<double>(2, 2);
+  fit.px_from_mm = cv::Matx33d(h);
+  for (int i = 0; i < 8; ++i) fit.params[i] = h.at<double>(i / 3, i % 3);
+  fit.inlier = mask;
+  double ss = 0;
+  for (size_t i = 0; i < mm.size(); ++i) {
+    if (!mask[i]) continue;
+    const cv::Point2d e = ApplyH(fit.px_from_mm, mm[i]) - px[i];
+    ss += e.dot(e);
+    ++fit.inliers;
+  }
+  fit.rms_px = fit.inliers ? std::sqrt(ss / fit.inliers) : 0;
+  return fit;
+}
+
+// mm_per_px at the pattern centre, as a function of the 8 homography parameters.
+double MmPerPx(const double* h, const cv::Point2d& center_mm) {
+  const cv::Matx33d px_from_mm = FromParams(h);
+  return LocalScale(px_from_mm.inv(), ApplyH(px_from_mm, center_mm));
+}
+
+// 1σ of mm_per_px: σ² (JᵀJ)⁻¹ for the homography parameters (J: pixel residuals
+// by parameters, σ² from the residuals), pushed through the gradient.
+double MmPerPxSigma(const HomographyFit& fit, const std::vector<cv::Point2d>& mm,
+                    const cv::Point2d& center_mm) {
+  const int n = fit.inliers;
+  if (2 * n <= 8) return 0;
+  cv::Mat jac(2 * n, 8, CV_64F);
+  int row = 0;
+  for (size_t i = 0; i < mm.size(); ++i) {
+    if (!fit.inlier[i]) continue;
+    for (int p = 0; p < 8; ++p) {
+      double hp[8], hm[8];
+      std::copy(fit.params, fit.params + 8, hp);
+      std::copy(fit.params, fit.params + 8, hm);
+      const double step = 1e-7 * std::max(1.0, std::abs(fit.params[p]));
+      hp[p] += step;
+      hm[p] -= step;
+      const cv::Point2d d =
+          (ApplyH(FromParams(hp), mm[i]) - ApplyH(FromParams(hm), mm[i])) / (2 * step);
+      jac.at<double>(row, p) = d.x;
+      jac.at<double>(row + 1, p) = d.y;
+    }
+    row += 2;
+  }
+  const double sigma2 = fit.rms_px * fit.rms_px * n / (n - 4.0);  // SSR / (2n − 8)
+  cv::Mat cov;
+  cv::invert(jac.t() * jac, cov, cv::DECOMP_SVD);
+  cov *= sigma2;
+  cv::Mat grad(8, 1, CV_64F);
+  for (int p = 0; p < 8; ++p) {
+    double hp[8], hm[8];
+    std::copy(fit.params, fit.params + 8, hp);
+    std::copy(fit.params, fit.params + 8, hm);
+    const double step = 1e-7 * std::max(1.0, std::abs(fit.params[p]));
+    hp[p] += step;
+    hm[p] -= step;
+    grad.at<double>(p) = (MmPerPx(hp, center_mm) - MmPerPx(hm, center_mm)) / (2 * step);
+  }
+  const cv::Mat var = grad.t() * cov * grad;
+  return std::sqrt(std::max(0.0, var.at<double>(0)));
+}
+
+// Smallest / largest singular value of the centred board points: 0 for a line.
+double Spread(const std::vector<cv::Point2d>& mm) {
+  cv::Point2d mean(0, 0);
+  for (const auto& p : mm) mean += p;
+  mean *= 1.0 / static_cast<double>(mm.size());
+  double sxx = 0, sxy = 0, syy = 0;
+  for (const auto& p : mm) {
+    const cv::Point2d d = p - mean;
+    sxx += d.x * d.x;
+    sxy += d.x * d.y;
+    syy += d.y * d.y;
+  }
+  const double tr = sxx + syy, det = sxx * syy - sxy * sxy;
+  const double disc = std::sqrt(std::max(0.0, tr * tr / 4 - det));
+  const double l1 = tr / 2 + disc, l2 = tr / 2 - disc;
+  return l1 > 0 ? std::sqrt(std::max(0.0, l2) / l1) : 0;
+}
+
+}  // namespace
+
+bool CalibOptions::IsValid(std::string* why) const {
+  const auto fail = [why](const char* m) {
+    if (why) *why = m;
+    return false;
+  };
+  if (detect_max_side_px < 320) return fail("detect_max_side_px must be at least 320");
+  if (!(apriltag_decimate == 0 || (apriltag_decimate >= 1 && apriltag_decimate <= 8))) {
+    return fail("apriltag_decimate must be 0 (automatic) or in [1, 8]");
+  }
+  if (apriltag_max_hamming < 0 || apriltag_max_hamming > 3)
+    return fail("apriltag_max_hamming must be in [0, 3]");
+  if (threads < 1 || threads > 64) return fail("threads must be in [1, 64]");
+  if (!(outlier_threshold_px > 0 && outlier_threshold_px <= 20))
+    return fail("outlier_threshold_px must be in (0, 20]");
+  if (min_points < 5) return fail("min_points must be at least 5");
+  if (min_views_for_camera < 3) return fail("min_views_for_camera must be at least 3");
+  return true;
+}
+
+OrderedJson CalibOptions::ToJson() const {
+  return {{"detect_max_side_px", detect_max_side_px},     {"apriltag_decimate", apriltag_decimate},
+          {"apriltag_max_hamming", apriltag_max_hamming}, {"threads", threads},
+          {"outlier_threshold_px", outlier_threshold_px}, {"min_points", min_points},
+          {"min_views_for_camera", min_views_for_camera}, {"fix_aspect_ratio", fix_aspect_ratio}};
+}
+
+cv::Point2d PatternCenterMm(const BoardSpec& board) {
+  if (board.type == BoardSpec::Type::kCheckerboard) {
+    const CheckerboardSpec& c = board.checkerboard;
+    return {(c.cols - 1) * c.square_mm / 2, (c.rows - 1) * c.square_mm / 2};
+  }
+  const AprilTagGridSpec& g = board.apriltag_grid;
+  const double sp = g.tag_mm + g.gap_mm;
+  return {((g.cols - 1) * sp + g.tag_mm) / 2, ((g.rows - 1) * sp + g.tag_mm) / 2};
+}
+
+BoardDetection DetectBoard(const cv::Mat& grey, const BoardSpec& board,
+                           const CalibOptions& options) {
+  std::string why;
+  if (!options.IsValid(&why)) throw std::invalid_argument("CalibOptions: " + why);
+  if (grey.type() != CV_8UC1 || grey.empty())
+    throw std::invalid_argument("DetectBoard: expected a non-empty CV_8UC1 image");
+  return board.type == BoardSpec::Type::kCheckerboard
+             ? DetectCheckerboard(grey, board.checkerboard, options)
+             : DetectAprilGrid(grey, board.apriltag_grid, options);
+}
+
+Calibration Calibrate(const std::vector<BoardDetection>& detections, const BoardSpec& board,
+                      const CalibOptions& options) {
+  std::string why;
+  if (!options.IsValid(&why)) throw std::invalid_argument("CalibOptions: " + why);
+  Calibration cal;
+  if (detections.empty()) {
+    cal.reason = "no board photo given";
+    return cal;
+  }
+  if (!detections[0].found) {
+    cal.reason = detections[0].reason;
+    return cal;
+  }
+  // Intrinsics from every view with enough points.
+  std::vector<std::vector<cv::Point3f>> object;
+  std::vector<std::vector<cv::Point2f>> image;
+  for (size_t i = 0; i < detections.size(); ++i) {
+    const BoardDetection& d = detections[i];
+    if (!d.found) {
+      cal.warnings.push_back("board photo " + std::to_string(i) + " skipped: " + d.reason);
+      continue;
+    }
+    if (static_cast<int>(d.image_px.size()) < options.min_points) continue;
+    std::vector<cv::Point3f> o;
+    std::vector<cv::Point2f> p;
+    for (size_t k = 0; k < d.image_px.size(); ++k) {
+      o.emplace_back(static_cast<float>(d.board_mm[k].x), static_cast<float>(d.board_mm[k].y),
+                     0.0f);
+      p.emplace_back(static_cast<float>(d.image_px[k].x), static_cast<float>(d.image_px[k].y));
+    }
+    object.push_back(o);
+    image.push_back(p);
+  }
+  if (static_cast<int>(object.size()) >= options.min_views_for_camera) {
+    cv::Mat k = cv::Mat::eye(3, 3, CV_64F), dist, std_int, std_ext, per_view;
+    std::vector<cv::Mat> rvecs, tvecs;
+    const int flags = options.fix_aspect_ratio ? cv::CALIB_FIX_ASPECT_RATIO : 0;
+    const double rms = cv::calibrateCamera(
+        object, image, detections[0].image_size, k, dist, rvecs, tvecs, std_int, std_ext, per_view,
+        flags, cv::TermCriteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, 100, 1e-12));
+    const double fx = k.at<double>(0, 0), fy = k.at<double>(1, 1);
+    const double cx = k.at<double>(0, 2), cy = k.at<double>(1, 2);
+    const cv::Size size = detections[0].image_size;
+    const bool sane = std::isfinite(rms) && rms < 3 && fx > 0 && fy > 0 && cx > 0 && cy > 0 &&
+                      cx < size.width && cy < size.height && std_int.at<double>(0) < 0.05 * fx;
+    if (sane) {
+      CameraModel cam;
+      cam.image_size = size;
+      cam.K = cv::Matx33d(k);
+      for (int i = 0; i < static_cast<int>(dist.total()); ++i)
+        cam.dist.push_back(dist.at<double>(i));
+      cam.rms_px = rms;
+      for (int i = 0; i < static_cast<int>(per_view.total()); ++i)
+        cam.view_rms_px.push_back(per_view.at<double>(i));
+      cal.camera = cam;
+    } else {
+      cal.warnings.push_back(
+          "camera intrinsics not estimated: the board views do not constrain them (vary the "
+          "board's tilt between photos)");
+    }
+  }
+  // Homography of each view; the first one is the calibration.
+  const cv::Point2d center_mm = PatternCenterMm(board);
+  for (size_t i = 0; i < detections.size(); ++i) {
+    const BoardDetection& d = detections[i];
+    ViewResult v;
+    v.points_found = static_cast<int>(d.image_px.size());
+    if (!d.found || d.image_px.size() < 4) {
+      cal.views.push_back(v);
+      continue;
+    }
+    std::vector<cv::Point2d> px = d.image_px;
+    if (cal.camera) {
+      cv::undistortPoints(d.image_px, px, cal.camera->K, cal.camera->dist, cv::noArray(),
+                          cal.camera->K);
+    }
+    const HomographyFit fit = FitHomography(d.board_mm, px, options.outlier_threshold_px);
+    v.inliers = fit.inliers;
+    v.reprojection_rms_px = fit.rms_px;
+    cal.views.push_back(v);
+    if (i != 0) continue;
+    if (fit.inliers < options.min_points) {
+      cal.reason = "too few points: " + std::to_string(fit.inliers) + " usable of " +
+                   std::to_string(d.image_px.size()) + " found (need " +
+                   std::to_string(options.min_points) + ")";
+      return cal;
+    }
+    std::vector<cv::Point2d> inlier_mm;
+    for (size_t k = 0; k < d.board_mm.size(); ++k) {
+      if (fit.inlier[k]) inlier_mm.push_back(d.board_mm[k]);
+    }
+    if (Spread(inlier_mm) < 0.05) {
+      cal.reason = "degenerate geometry: the points found lie nearly on one line";
+      return cal;
+    }
+    const cv::Matx33d mm_from_px = fit.px_from_mm.inv();
+    cal.board_mm_from_px = mm_from_px * (1.0 / mm_from_px(2, 2));
+    cal.board_center_px = ApplyH(fit.px_from_mm, center_mm);
+    cal.mm_per_px = LocalScale(cal.board_mm_from_px, cal.board_center_px);
+    cal.mm_per_px_sigma = MmPerPxSigma(fit, d.board_mm, center_mm);
+    if (!std::isfinite(cal.mm_per_px) || cal.mm_per_px <= 0) {
+      cal.reason = "degenerate geometry: the board homography is singular";
+      return cal;
+    }
+  }
+  cal.ok = true;
+  return cal;
+}
+
+cv::Mat DrawDetection(const cv::Mat& bgr, const BoardDetection& d, const BoardSpec& board) {
+  cv::Mat out = bgr.clone();
+  const int thick = std::max(1, out.cols / 800);
+  const double font = std::max(0.4, out.cols / 2000.0);
+  const auto pt = [](const cv::Point2d& p) {
+    return cv::Point(static_cast<int>(std::lround(p.x)), static_cast<int>(std::lround(p.y)));
+  };
+  if (!d.found) {
+    cv::putText(out, "board not found", cv::Point(10, 30), cv::FONT_HERSHEY_SIMPLEX, font * 1.5,
+                cv::Scalar(0, 0, 255), thick * 2);
+    return out;
+  }
+  if (board.type == BoardSpec::Type::kCheckerboard) {
+    for (size_t k = 0; k < d.image_px.size(); ++k) {
+      const cv::Scalar colour = k == 0 ? cv::Scalar(0, 0, 255) : cv::Scalar(0, 200, 0);
+      cv::circle(out, pt(d.image_px[k]), 3 * thick, colour, thick, cv::LINE_AA);
+      if (k + 1 < d.image_px.size())
+        cv::line(out, pt(d.image_px[k]), pt(d.image_px[k + 1]), cv::Scalar(255, 128, 0), 1,
+                 cv::LINE_AA);
+      cv::putText(out, std::to_string(k), pt(d.image_px[k]) + cv::Point(4, -4),
+                  cv::FONT_HERSHEY_SIMPLEX, font * 0.6, colour, 1, cv::LINE_AA);
+    }
+  } else {
+    for (size_t k = 0; k + 3 < d.image_px.size(); k += 4) {
+      for (size_t c = 0; c < 4; ++c) {
+        cv::line(out, pt(d.image_px[k + c]), pt(d.image_px[k + (c + 1) % 4]), cv::Scalar(0, 200, 0),
+                 thick, cv::LINE_AA);
+      }
+      cv::circle(out, pt(d.image_px[k]), 3 * thick, cv::Scalar(0, 0, 255), thick, cv::LINE_AA);
+      const cv::Point2d centre = (d.image_px[k] + d.image_px[k + 2]) * 0.5;
+      cv::putText(out, std::to_string(d.tag_ids[k]), pt(centre), cv::FONT_HERSHEY_SIMPLEX, font,
+                  cv::Scalar(255, 0, 255), thick, cv::LINE_AA);
+    }
+  }
+  return out;
+}
+
+}  // namespace lidcal::calib
