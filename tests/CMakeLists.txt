@@ -7,3 +7,6 @@ lidcal_add_test(NAME render/ground_truth SOURCES render_test.cc
                 LIBS lidcal::render opencv_imgproc opencv_imgcodecs opencv_calib3d apriltag::apriltag)
 target_include_directories(test_render_ground_truth PRIVATE ${PROJECT_SOURCE_DIR}/render/src)
 lidcal_add_test(NAME cli/check SOURCES cli_check_test.cc LIBS lidcal::core opencv_imgcodecs)
+lidcal_add_test(NAME calib/board SOURCES calib_test.cc
+                LIBS lidcal::calib lidcal::render opencv_imgproc opencv_imgcodecs)
+lidcal_add_test(NAME cli/calib SOURCES cli_calib_test.cc LIBS nlohmann_json::nlohmann_json)

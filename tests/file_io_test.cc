@@ -77,3 +77,28 @@ TEST(Sha256, KnownVectors) {
 
 }  // namespace
 }  // namespace lidcal
+
+namespace lidcal {
+namespace {
+
+TEST(OutputBatch, AllOrNothing) {
+  testing::TempDir dir;
+  {
+    OutputBatch batch;
+    batch.Add(dir / "a.json", "a");
+    batch.Add(dir / "b.png", "b");
+    EXPECT_THROW(batch.Add(dir.path() / "missing" / "c.json", "c"), OutputError);
+    // Destroyed without Commit: nothing appears, no temporary stays.
+  }
+  EXPECT_TRUE(testing::ListFiles(dir.path()).empty());
+  OutputBatch batch;
+  batch.Add(dir / "a.json", "a");
+  batch.Add(dir / "b.png", "b");
+  EXPECT_TRUE(std::filesystem::exists(dir / "a.json") == false);
+  batch.Commit();
+  EXPECT_EQ(testing::ListFiles(dir.path()), (std::vector<std::string>{"a.json", "b.png"}));
+  EXPECT_EQ(testing::ReadFile(dir / "b.png"), "b");
+}
+
+}  // namespace
+}  // namespace lidcal

@@ -26,6 +26,29 @@ int main(int argc, char** argv) {
   check_app->add_option("--max-pixels", check.max_pixels,
                         "Largest accepted image in pixels (default 100000000)");
 
+  lidcal::cli::CalibCommand calib;
+  CLI::App* calib_app = app.add_subcommand(
+      "calib",
+      "Pixel-to-mm calibration from board photos: board-plane homography, mm_per_px with its "
+      "sigma, and camera intrinsics from 3+ views. Writes calibration.json.");
+  calib_app->add_option("session", calib.session,
+                        "Session manifest: board spec and photos from it");
+  calib_app->add_option("--board", calib.board_file,
+                        "BOARD.json: the manifest's board object without \"image\"");
+  calib_app->add_option("images", calib.images, "Board photos (with --board)");
+  calib_app->add_option("-o,--output", calib.output, "Output calibration.json")->required();
+  calib_app->add_option("--overlay", calib.overlay_dir,
+                        "Folder for PNGs showing the detected points");
+  calib_app->add_option("--max-pixels", calib.max_pixels,
+                        "Largest accepted image in pixels (default 100000000)");
+  calib_app->add_option("--detect-max-side", calib.options.detect_max_side_px,
+                        "Checkerboards: detect on a copy reduced to this long side, refine at full "
+                        "size (default 1600)");
+  calib_app->add_option("--apriltag-decimate", calib.options.apriltag_decimate,
+                        "AprilTag quad decimation, 0 = by photo size (default 0)");
+  calib_app->add_option("--threads", calib.options.threads, "Detector threads (default 1)");
+  calib_app->add_flag("--fix-aspect-ratio", calib.options.fix_aspect_ratio, "Intrinsics: fx = fy");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -40,6 +63,22 @@ int main(int argc, char** argv) {
     }
     return lidcal::cli::RunGuarded(
         "check", std::cerr, [&] { return lidcal::cli::RunCheck(check, std::cout, std::cerr); });
+  }
+  if (calib_app->parsed()) {
+    // CLI11 gives positionals in order: with --board every positional is a photo.
+    if (!calib.board_file.empty() && !calib.session.empty()) {
+      calib.images.insert(calib.images.begin(), calib.session);
+      calib.session.clear();
+    }
+    if (calib.board_file.empty() == calib.session.empty() ||
+        (!calib.board_file.empty() && calib.images.empty()) ||
+        (calib.board_file.empty() && !calib.images.empty())) {
+      std::cerr
+          << "lidcal calib: give SESSION.json, or --board BOARD.json with one or more photos\n";
+      return static_cast<int>(ExitCode::kUsage);
+    }
+    return lidcal::cli::RunGuarded(
+        "calib", std::cerr, [&] { return lidcal::cli::RunCalib(calib, std::cout, std::cerr); });
   }
   return static_cast<int>(ExitCode::kUsage);
 }

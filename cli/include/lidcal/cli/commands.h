@@ -9,9 +9,12 @@
 #include <functional>
 #include <iosfwd>
 #include <string>
+#include <utility>
 #include <vector>
 
+#include "lidcal/calib/calib.h"
 #include "lidcal/core/error.h"
+#include "lidcal/core/json_io.h"
 
 namespace lidcal::cli {
 
@@ -24,6 +27,27 @@ struct CheckCommand {
   std::int64_t max_pixels = 100'000'000;
 };
 ExitCode RunCheck(const CheckCommand& command, std::ostream& out, std::ostream& err);
+
+// lidcal calib SESSION.json -o calibration.json [--overlay DIR]
+// lidcal calib --board BOARD.json IMAGE... -o calibration.json [--overlay DIR]
+// Detects the board in every photo and writes calibration.json (DESIGN.md),
+// plus one overlay PNG per photo into DIR, all or nothing. A board that is not
+// found in the first photo is an outcome: one line, exit 5, nothing written.
+struct CalibCommand {
+  std::string session;              // manifest, or empty with board_file + images
+  std::string board_file;           // BOARD.json: the manifest's board object without "image"
+  std::vector<std::string> images;  // board photos (with board_file)
+  std::string output;               // -o
+  std::string overlay_dir;          // --overlay (created if missing)
+  calib::CalibOptions options;
+  std::int64_t max_pixels = 100'000'000;
+};
+ExitCode RunCalib(const CalibCommand& command, std::ostream& out, std::ostream& err);
+
+// The provenance block every output carries: tool version, SHA-256 of each
+// input (name → hash, in the order given) and the effective options.
+OrderedJson Provenance(const std::vector<std::pair<std::string, std::string>>& input_sha256,
+                       const OrderedJson& options);
 
 // Runs `body`, printing "lidcal <name>: <one-line reason>" to `err` for an
 // InputError (exit 3), OutputError (4) or any other exception (70).

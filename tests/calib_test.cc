@@ -1,0 +1,234 @@
+// lidcal::calib against rendered boards with exact truth, and (when present)
+// the real photos in ../shared/data.
+#include "lidcal/calib/calib.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "lidcal/core/image_io.h"
+#include "lidcal/render/render.h"
+#include "test_util.h"
+
+namespace lidcal::calib {
+namespace {
+
+struct RenderedBoard {
+  cv::Mat grey;
+  OrderedJson truth;
+};
+
+RenderedBoard Render(render::SessionSpec spec) {
+  spec.board_only = true;
+  const render::RenderedSession s = render::RenderSession(spec);
+  return {ToGrey(DecodeImage(s.images[0].bytes, "board.jpg")), s.truth["board"]};
+}
+
+render::SessionSpec AprilSpec() {
+  render::SessionSpec spec;
+  spec.board.type = BoardSpec::Type::kAprilTagGrid;
+  spec.board.apriltag_grid = {"tag36h11", 6, 4, 5.0, 1.5, 0};
+  return spec;
+}
+
+// RMS distance from each detected point to the nearest true point.
+double CornerRms(const BoardDetection& d, const OrderedJson& truth) {
+  std::vector<cv::Point2d> t;
+  if (truth.contains("corners_px")) {
+    for (const auto& p : truth["corners_px"])
+      t.emplace_back(p[0].get<double>(), p[1].get<double>());
+  } else {
+    for (const auto& tag : truth["tags"]) {
+      for (const auto& p : tag["corners_px"])
+        t.emplace_back(p[0].get<double>(), p[1].get<double>());
+    }
+  }
+  double ss = 0;
+  for (const cv::Point2d& p : d.image_px) {
+    double best = 1e18;
+    for (const cv::Point2d& q : t) best = std::min(best, cv::norm(p - q));
+    ss += best * best;
+  }
+  return std::sqrt(ss / static_cast<double>(d.image_px.size()));
+}
+
+TEST(Calib, CheckerboardScaleWithinATenthOfAPercent) {
+  render::SessionSpec spec;
+  spec.seed = 21;
+  const RenderedBoard b = Render(spec);
+  const BoardDetection d = DetectBoard(b.grey, spec.board);
+  ASSERT_TRUE(d.found) << d.reason;
+  EXPECT_EQ(d.image_px.size(), 54u);
+  const double rms = CornerRms(d, b.truth);
+  const Calibration c = Calibrate({d}, spec.board);
+  ASSERT_TRUE(c.ok) << c.reason;
+  const double truth = b.truth["mm_per_px"].get<double>();
+  const double rel = c.mm_per_px / truth - 1;
+  std::printf("checkerboard: corner RMS %.4f px, mm_per_px %.7f vs %.7f (%+.4f %%), sigma %.2g\n",
+              rms, c.mm_per_px, truth, 100 * rel, c.mm_per_px_sigma);
+  EXPECT_LT(rms, 0.05);
+  EXPECT_LT(std::abs(rel), 1e-3);
+  EXPECT_GT(c.mm_per_px_sigma, 0);
+  EXPECT_LT(c.mm_per_px_sigma, 1e-3 * truth);
+}
+
+TEST(Calib, LargePhotoIsDetectedReducedAndRefinedAtFullResolution) {
+  render::SessionSpec spec;
+  spec.seed = 22;
+  spec.camera.px_per_mm = 36;  // 4032 x 1944
+  const RenderedBoard b = Render(spec);
+  CalibOptions o;
+  ASSERT_GT(b.grey.cols, o.detect_max_side_px);
+  const BoardDetection d = DetectBoard(b.grey, spec.board, o);
+  ASSERT_TRUE(d.found) << d.reason;
+  const double rms = CornerRms(d, b.truth);
+  const Calibration c = Calibrate({d}, spec.board);
+  const double rel = c.mm_per_px / b.truth["mm_per_px"].get<double>() - 1;
+  std::printf("checkerboard 36 px/mm: corner RMS %.4f px, mm_per_px error %+.4f %%\n", rms,
+              100 * rel);
+  EXPECT_LT(rms, 0.05);
+  EXPECT_LT(std::abs(rel), 1e-3);
+}
+
+TEST(Calib, AprilTagGridScaleAndHalfHiddenBoard) {
+  render::SessionSpec spec = AprilSpec();
+  spec.seed = 23;
+  RenderedBoard b = Render(spec);
+  BoardDetection d = DetectBoard(b.grey, spec.board);
+  ASSERT_TRUE(d.found) << d.reason;
+  EXPECT_EQ(d.image_px.size(), 96u);
+  EXPECT_EQ(d.tags_seen, 24);
+  const double rms = CornerRms(d, b.truth);
+  Calibration c = Calibrate({d}, spec.board);
+  ASSERT_TRUE(c.ok) << c.reason;
+  const double truth = b.truth["mm_per_px"].get<double>();
+  std::printf("apriltag: corner RMS %.4f px, mm_per_px error %+.4f %%\n", rms,
+              100 * (c.mm_per_px / truth - 1));
+  EXPECT_LT(rms, 0.1);
+  EXPECT_LT(std::abs(c.mm_per_px / truth - 1), 1e-3);
+  // Hide the right half of the board: the rest still calibrates.
+  const double cx = b.truth["pattern_center_px"][0].get<double>();
+  cv::rectangle(b.grey, cv::Point(static_cast<int>(cx), 0), cv::Point(b.grey.cols, b.grey.rows),
+                cv::Scalar(128), cv::FILLED);
+  d = DetectBoard(b.grey, spec.board);
+  ASSERT_TRUE(d.found);
+  EXPECT_GE(d.image_px.size(), 40u);
+  EXPECT_LE(d.image_px.size(), 56u);
+  c = Calibrate({d}, spec.board);
+  ASSERT_TRUE(c.ok) << c.reason;
+  EXPECT_LT(std::abs(c.mm_per_px / truth - 1), 2e-3);
+}
+
+TEST(Calib, OneBadCornerIsRejected) {
+  render::SessionSpec spec;
+  spec.seed = 24;
+  const RenderedBoard b = Render(spec);
+  BoardDetection d = DetectBoard(b.grey, spec.board);
+  ASSERT_TRUE(d.found);
+  d.image_px[20] += cv::Point2d(6, -4);
+  const Calibration c = Calibrate({d}, spec.board);
+  ASSERT_TRUE(c.ok);
+  EXPECT_EQ(c.views[0].inliers, 53);
+  EXPECT_LT(c.views[0].reprojection_rms_px, 0.1);
+  EXPECT_LT(std::abs(c.mm_per_px / b.truth["mm_per_px"].get<double>() - 1), 1e-3);
+}
+
+TEST(Calib, Outcomes) {
+  const cv::Mat blank(600, 800, CV_8UC1, cv::Scalar(200));
+  render::SessionSpec spec;
+  BoardDetection d = DetectBoard(blank, spec.board);
+  EXPECT_FALSE(d.found);
+  EXPECT_NE(d.reason.find("no 9x6 checkerboard"), std::string::npos) << d.reason;
+  Calibration c = Calibrate({d}, spec.board);
+  EXPECT_FALSE(c.ok);
+  EXPECT_EQ(c.reason, d.reason);
+
+  const render::SessionSpec april = AprilSpec();
+  d = DetectBoard(blank, april.board);
+  EXPECT_FALSE(d.found);
+  EXPECT_NE(d.reason.find("saw 0 tag36h11 tag(s)"), std::string::npos) << d.reason;
+
+  // One tag: four points are too few.
+  BoardDetection one;
+  one.found = true;
+  one.image_size = cv::Size(800, 600);
+  one.board_mm = {{0, 0}, {5, 0}, {5, 5}, {0, 5}};
+  one.image_px = {{100, 100}, {170, 100}, {170, 170}, {100, 170}};
+  c = Calibrate({one}, april.board);
+  EXPECT_FALSE(c.ok);
+  EXPECT_NE(c.reason.find("too few points: 4"), std::string::npos) << c.reason;
+
+  // Points along one line.
+  BoardDetection line = one;
+  line.board_mm.clear();
+  line.image_px.clear();
+  for (int i = 0; i < 10; ++i) {
+    line.board_mm.emplace_back(4.0 * i, 0.001 * (i % 2));
+    line.image_px.emplace_back(100 + 56.0 * i, 200 + 0.01 * (i % 2));
+  }
+  c = Calibrate({line}, spec.board);
+  EXPECT_FALSE(c.ok);
+  EXPECT_NE(c.reason.find("degenerate"), std::string::npos) << c.reason;
+
+  CalibOptions bad;
+  bad.min_points = 2;
+  std::string why;
+  EXPECT_FALSE(bad.IsValid(&why));
+  EXPECT_NE(why.find("min_points"), std::string::npos);
+}
+
+TEST(Calib, IntrinsicsFromTiltedViews) {
+  std::vector<BoardDetection> views;
+  double f_true = 0;
+  const double tilts[][2] = {{0, 0}, {18, 0}, {-18, 6}, {6, 18}, {-8, -18}};
+  for (int i = 0; i < 5; ++i) {
+    render::SessionSpec spec;
+    spec.seed = 30 + static_cast<std::uint64_t>(i);
+    spec.camera.px_per_mm = 10;
+    spec.camera.tilt_x_deg = tilts[i][0];
+    spec.camera.tilt_y_deg = tilts[i][1];
+    f_true = spec.camera.px_per_mm * spec.camera.distance_mm;
+    const RenderedBoard b = Render(spec);
+    views.push_back(DetectBoard(b.grey, spec.board));
+    ASSERT_TRUE(views.back().found) << i << ": " << views.back().reason;
+  }
+  const Calibration c = Calibrate(views, render::SessionSpec().board);
+  ASSERT_TRUE(c.ok);
+  ASSERT_TRUE(c.camera.has_value()) << (c.warnings.empty() ? "" : c.warnings[0]);
+  std::printf("intrinsics: fx %.2f fy %.2f (true %.2f), RMS %.3f px\n", c.camera->K(0, 0),
+              c.camera->K(1, 1), f_true, c.camera->rms_px);
+  EXPECT_LT(std::abs(c.camera->K(0, 0) / f_true - 1), 0.02);
+  EXPECT_LT(c.camera->rms_px, 0.1);
+}
+
+TEST(CalibRealPhotos, OpenCvChessboardSetGivesTheReferenceIntrinsics) {
+  const std::filesystem::path dir =
+      std::filesystem::path(testing::Env("LIDCAL_SHARED_DATA")) / "board_opencv_chessboard";
+  if (!std::filesystem::exists(dir / "left01.jpg")) {
+    GTEST_SKIP() << "real photos not present (" << dir.string()
+                 << "); see ../shared/data/SOURCES.md";
+  }
+  BoardSpec board;
+  board.checkerboard = {9, 6, 25.0};
+  std::vector<BoardDetection> views;
+  for (int i : {1, 2, 3, 4, 5, 6, 7, 8, 9, 11, 12, 13, 14}) {
+    char name[32];
+    std::snprintf(name, sizeof(name), "left%02d.jpg", i);
+    views.push_back(DetectBoard(ToGrey(LoadImage(dir / name)), board));
+    EXPECT_TRUE(views.back().found) << name << ": " << views.back().reason;
+  }
+  const Calibration c = Calibrate(views, board);
+  ASSERT_TRUE(c.ok && c.camera.has_value());
+  std::printf("OpenCV left*.jpg: fx %.2f fy %.2f (reference 535.92), RMS %.3f px\n",
+              c.camera->K(0, 0), c.camera->K(1, 1), c.camera->rms_px);
+  EXPECT_LT(std::abs(c.camera->K(0, 0) / 535.92 - 1), 0.01);
+  EXPECT_LE(c.camera->rms_px, 0.45);
+}
+
+}  // namespace
+}  // namespace lidcal::calib
