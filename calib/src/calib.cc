@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <memory>
 #include <sstream>
 
 #include <opencv2/calib3d.hpp>
@@ -50,6 +51,29 @@ int AutoDecimate(const cv::Mat& grey) {
   return mp <= 2 ? 1 : (mp <= 8 ? 2 : 3);
 }
 
+// Refines corners with cornerSubPix on a patch around each one, smoothed first
+// with a Gaussian of sigma 1 px: on sharp, noisy, JPEG-compressed corners the
+// smoothing halves cornerSubPix's error (bench/calib_accuracy). `half` is the
+// half-size of cornerSubPix's window.
+void RefineCorners(const cv::Mat& grey, int half, std::vector<cv::Point2f>& corners) {
+  const int margin = half + 6;
+  for (cv::Point2f& c : corners) {
+    const cv::Rect roi =
+        cv::Rect(static_cast<int>(std::floor(c.x)) - margin,
+                 static_cast<int>(std::floor(c.y)) - margin, 2 * margin + 2, 2 * margin + 2) &
+        cv::Rect(0, 0, grey.cols, grey.rows);
+    if (roi.width < 2 * half + 5 || roi.height < 2 * half + 5) continue;
+    cv::Mat patch;
+    cv::GaussianBlur(grey(roi), patch, cv::Size(0, 0), 1.0, 1.0, cv::BORDER_REPLICATE);
+    const cv::Point2f origin(static_cast<float>(roi.x), static_cast<float>(roi.y));
+    std::vector<cv::Point2f> one = {c - origin};
+    cv::cornerSubPix(patch, one, cv::Size(half, half), cv::Size(-1, -1),
+                     cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 60, 1e-4));
+    const cv::Point2f refined = one[0] + origin;
+    if (cv::norm(refined - c) <= half) c = refined;
+  }
+}
+
 BoardDetection DetectCheckerboard(const cv::Mat& grey, const CheckerboardSpec& spec,
                                   const CalibOptions& options) {
   BoardDetection d;
@@ -64,7 +88,10 @@ BoardDetection DetectCheckerboard(const cv::Mat& grey, const CheckerboardSpec& s
     scale = static_cast<double>(options.detect_max_side_px) / long_side;
     cv::Mat small;
     cv::resize(grey, small, cv::Size(), scale, scale, cv::INTER_AREA);
-    found = cv::findChessboardCornersSB(small, pattern, corners, flags);
+    // Fast search first; the exhaustive one only when that fails. Accuracy comes
+    // from the full-resolution refinement below, not from this pass.
+    found = cv::findChessboardCornersSB(small, pattern, corners, 0) ||
+            cv::findChessboardCornersSB(small, pattern, corners, cv::CALIB_CB_EXHAUSTIVE);
     if (found) {
       // INTER_AREA maps pixel centres as x_full = (x_small + 0.5) / scale - 0.5.
       for (cv::Point2f& c : corners) {
@@ -81,8 +108,7 @@ BoardDetection DetectCheckerboard(const cv::Mat& grey, const CheckerboardSpec& s
       }
       spacing /= spec.rows * (spec.cols - 1);
       const int half = std::clamp(static_cast<int>(std::lround(spacing / 4)), 2, 15);
-      cv::cornerSubPix(grey, corners, cv::Size(half, half), cv::Size(-1, -1),
-                       cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 60, 1e-4));
+      RefineCorners(grey, half, corners);
     }
   }
   if (!found) {
@@ -117,18 +143,182 @@ BoardDetection DetectCheckerboard(const cv::Mat& grey, const CheckerboardSpec& s
   return d;
 }
 
+// Bilinear sample of a CV_32F image (clamped at the border).
+float Sample(const cv::Mat& img, double x, double y) {
+  x = std::clamp(x, 0.0, img.cols - 1.001);
+  y = std::clamp(y, 0.0, img.rows - 1.001);
+  const int x0 = static_cast<int>(x), y0 = static_cast<int>(y);
+  const float fx = static_cast<float>(x - x0), fy = static_cast<float>(y - y0);
+  const float* r0 = img.ptr<float>(y0);
+  const float* r1 = img.ptr<float>(y0 + 1);
+  return (r0[x0] * (1 - fx) + r0[x0 + 1] * fx) * (1 - fy) +
+         (r1[x0] * (1 - fx) + r1[x0 + 1] * fx) * fy;
+}
+
+// Refines a tag's four black-border corners by fitting a line to each side:
+// along the side's normal, the outer edge of the black border is where the
+// profile crosses halfway between the border's level (half a cell inside) and
+// the white ring's (half a cell outside), which a symmetric blur leaves in
+// place; the sides stay straight under perspective, so adjacent lines meet at
+// the corner. `smooth` is the photo as CV_32F, lightly smoothed.
+void RefineTagCorners(const cv::Mat& smooth, int width_at_border, int border_cells,
+                      std::array<cv::Point2d, 4>& c) {
+  const cv::Point2d centre = (c[0] + c[1] + c[2] + c[3]) * 0.25;
+  std::array<cv::Vec4d, 4> lines;  // (point x, point y, direction x, direction y)
+  for (size_t k = 0; k < 4; ++k) {
+    const cv::Point2d a = c[k], b = c[(k + 1) % 4];
+    const double len = cv::norm(b - a);
+    const double cell = len / width_at_border;
+    if (cell < 2) return;  // too small to refine
+    const cv::Point2d dir = (b - a) / len;
+    cv::Point2d n(-dir.y, dir.x);
+    if ((a - centre).dot(n) < 0) n = -n;
+    std::vector<cv::Point2f> edge;
+    const int samples = std::max(8, static_cast<int>(len / 1.5));
+    for (int i = 0; i <= samples; ++i) {
+      const double t = 0.15 + 0.7 * i / samples;
+      const cv::Point2d p = a + t * (b - a);
+      const auto at = [&](double s) { return Sample(smooth, p.x + s * n.x, p.y + s * n.y); };
+      const double in = at(-0.5 * cell), out = at(0.5 * cell);
+      if (out - in < 20) continue;
+      // Model of the profile across the border: white outside the edge e, the
+      // one-cell black border inside it, then the neighbouring data cell, all
+      // blurred by a Gaussian of unknown sigma:
+      //   I(s) = B + (W - B) Phi((s - e)/sigma) + (D - B) (1 - Phi((s - e + band)/sigma))
+      // Fitted by Gauss-Newton to samples from 0.6 cell inside the band to 0.9 cell
+      // outside the edge; a symmetric
+      // blur of the thin band does not bias e (a threshold crossing would).
+      const double band = border_cells * cell;  // width of the black border
+      std::vector<double> ss, vs;
+      for (double sp = -band - 0.6 * cell; sp <= 0.9 * cell; sp += 0.25) {
+        ss.push_back(sp);
+        vs.push_back(at(sp));
+      }
+      double prm[5] = {0.0, 1.0, in, out, at(-band - 0.5 * cell)};  // e, sigma, B, W, D
+      const auto model = [&](const double* q, double sp) {
+        const double sg = std::max(0.2, q[1]);
+        const double p1 = 0.5 * std::erfc(-(sp - q[0]) / (sg * std::sqrt(2.0)));
+        const double p2 = 0.5 * std::erfc(-(sp - q[0] + band) / (sg * std::sqrt(2.0)));
+        return q[2] + (q[3] - q[2]) * p1 + (q[4] - q[2]) * (1 - p2);
+      };
+      bool ok = true;
+      for (int it = 0; it < 15 && ok; ++it) {
+        cv::Matx<double, 5, 5> jtj = cv::Matx<double, 5, 5>::zeros();
+        cv::Vec<double, 5> jtr = cv::Vec<double, 5>::all(0);
+        for (size_t m = 0; m < ss.size(); ++m) {
+          const double r = model(prm, ss[m]) - vs[m];
+          double jrow[5];
+          for (int q = 0; q < 5; ++q) {
+            double hp[5];
+            std::copy(prm, prm + 5, hp);
+            const double dq = q < 2 ? 1e-4 : 1e-2;
+            hp[q] += dq;
+            jrow[q] = (model(hp, ss[m]) - model(prm, ss[m])) / dq;
+          }
+          for (int u = 0; u < 5; ++u) {
+            jtr[u] += jrow[u] * r;
+            for (int v = 0; v < 5; ++v) jtj(u, v) += jrow[u] * jrow[v];
+          }
+        }
+        for (int u = 0; u < 5; ++u) jtj(u, u) *= 1.0 + 1e-3;
+        cv::Vec<double, 5> delta;
+        if (!cv::solve(jtj, -jtr, delta, cv::DECOMP_CHOLESKY)) {
+          ok = false;
+          break;
+        }
+        for (int q = 0; q < 5; ++q) prm[q] += delta[q];
+        prm[1] = std::clamp(prm[1], 0.2, cell);
+        if (std::abs(delta[0]) < 1e-4) break;
+      }
+      if (!ok || std::abs(prm[0]) > 0.5 * cell || prm[3] - prm[2] < 10) continue;
+      edge.emplace_back(static_cast<float>(p.x + prm[0] * n.x),
+                        static_cast<float>(p.y + prm[0] * n.y));
+    }
+    if (edge.size() < 5) return;
+    cv::Vec4f line;
+    cv::fitLine(edge, line, cv::DIST_L2, 0, 0.01, 0.01);
+    lines[k] = cv::Vec4d(line[2], line[3], line[0], line[1]);
+  }
+  std::array<cv::Point2d, 4> refined;
+  for (size_t k = 0; k < 4; ++k) {
+    const cv::Vec4d& l1 = lines[(k + 3) % 4];  // side ending at corner k
+    const cv::Vec4d& l2 = lines[k];            // side starting at corner k
+    const double det = l1[2] * (-l2[3]) - l1[3] * (-l2[2]);
+    if (std::abs(det) < 1e-6) return;
+    const double dx = l2[0] - l1[0], dy = l2[1] - l1[1];
+    const double u = (dx * (-l2[3]) - dy * (-l2[2])) / det;
+    refined[k] = cv::Point2d(l1[0] + u * l1[2], l1[1] + u * l1[3]);
+    const double cell = cv::norm(c[(k + 1) % 4] - c[k]) / width_at_border;
+    if (cv::norm(refined[k] - c[k]) > 0.5 * cell) return;
+  }
+  c = refined;
+}
+
 BoardDetection DetectAprilGrid(const cv::Mat& grey, const AprilTagGridSpec& spec,
                                const CalibOptions& options) {
   BoardDetection d;
   d.image_size = grey.size();
-  const apriltag::Family family(spec.family);
   apriltag::DetectorOptions o;
   o.quad_decimate = static_cast<float>(options.apriltag_decimate > 0 ? options.apriltag_decimate
                                                                      : AutoDecimate(grey));
   o.threads = options.threads;
   o.max_hamming = options.apriltag_max_hamming;
-  const apriltag::Detector detector(family, o);
-  const std::vector<apriltag::TagDetection> tags = detector.Detect(grey);
+  o.refine_edges = true;  // the library's own edge refinement; ours follows
+  const auto ours = [&](const std::vector<apriltag::TagDetection>& found) {
+    int n = 0;
+    for (const auto& t : found)
+      n += t.id >= spec.first_id && t.id < spec.first_id + spec.cols * spec.rows;
+    return n;
+  };
+  int border_cells = 1;
+  d.tag_layout = "standard";
+  auto family = std::make_unique<apriltag::Family>(spec.family);
+  std::vector<apriltag::TagDetection> tags = apriltag::Detector(*family, o).Detect(grey);
+  if (2 * ours(tags) < spec.cols * spec.rows && spec.family == "tag36h11") {
+    // Kalibr's AprilGrid: two-cell borders, and black squares touching the
+    // tags' corners, which split the white ring the quad detector follows.
+    // Dilating white by one or two pixels parts them; small photos are also
+    // searched at twice the size. Detections of every variant are merged.
+    auto wide = std::make_unique<apriltag::Family>(spec.family, 2);
+    const apriltag::Detector detector(*wide, o);
+    std::vector<apriltag::TagDetection> kalibr;
+    const auto merge = [&](const std::vector<apriltag::TagDetection>& found, double scale) {
+      for (apriltag::TagDetection t : found) {
+        for (cv::Point2d& p : t.corners_px)
+          p = (p + cv::Point2d(0.5, 0.5)) / scale - cv::Point2d(0.5, 0.5);
+        const cv::Point2d c = (t.corners_px[0] + t.corners_px[2]) * 0.5;
+        bool dup = false;
+        for (const auto& k : kalibr) {
+          dup = dup || (k.id == t.id && cv::norm((k.corners_px[0] + k.corners_px[2]) * 0.5 - c) <
+                                            0.5 * cv::norm(t.corners_px[0] - t.corners_px[2]));
+        }
+        if (!dup) kalibr.push_back(t);
+      }
+    };
+    const auto dilated = [](const cv::Mat& img, int r) {
+      cv::Mat out;
+      cv::dilate(img, out,
+                 cv::getStructuringElement(cv::MORPH_RECT, cv::Size(2 * r + 1, 2 * r + 1)));
+      return out;
+    };
+    merge(detector.Detect(grey), 1);
+    merge(detector.Detect(dilated(grey, 1)), 1);
+    if (grey.total() <= 2'000'000) {
+      cv::Mat up;
+      cv::resize(grey, up, cv::Size(), 2, 2, cv::INTER_CUBIC);
+      merge(detector.Detect(dilated(up, 1)), 2);
+      merge(detector.Detect(dilated(up, 2)), 2);
+    }
+    if (ours(kalibr) > ours(tags)) {
+      tags = kalibr;
+      family = std::move(wide);
+      border_cells = 2;
+      d.tag_layout = "kalibr";
+    }
+  }
+  cv::Mat smooth;
+  grey.convertTo(smooth, CV_32F);
+  cv::GaussianBlur(smooth, smooth, cv::Size(0, 0), 0.7);
   d.tags_seen = static_cast<int>(tags.size());
   std::map<int, int> count;
   for (const auto& t : tags) ++count[t.id];
@@ -136,10 +326,12 @@ BoardDetection DetectAprilGrid(const cv::Mat& grey, const AprilTagGridSpec& spec
   for (const auto& t : tags) {
     const int k = t.id - spec.first_id;
     if (k < 0 || k >= spec.cols * spec.rows || count[t.id] > 1) continue;  // not ours, or ambiguous
+    std::array<cv::Point2d, 4> px = t.corners_px;
+    RefineTagCorners(smooth, family->width_at_border(), border_cells, px);
     const double x = (k % spec.cols) * spacing, y = (k / spec.cols) * spacing, s = spec.tag_mm;
     const cv::Point2d mm[4] = {{x, y}, {x + s, y}, {x + s, y + s}, {x, y + s}};
     for (int c = 0; c < 4; ++c) {
-      d.image_px.push_back(t.corners_px[static_cast<size_t>(c)]);
+      d.image_px.push_back(px[static_cast<size_t>(c)]);
       d.board_mm.push_back(mm[c]);
       d.tag_ids.push_back(t.id);
     }

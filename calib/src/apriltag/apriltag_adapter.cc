@@ -52,18 +52,37 @@ const std::vector<std::string>& FamilyNames() {
   return names;
 }
 
-Family::Family(const std::string& name) : name_(name) {
+Family::Family(const std::string& name, int border_cells) : name_(name) {
   for (const FamilyEntry& f : kFamilies) {
     if (name == f.name) {
-      family_ = f.create();
+      library_family_ = f.create();
       destroy_ = f.destroy;
     }
   }
-  if (!family_) throw std::invalid_argument("unknown AprilTag family: " + name);
+  if (!library_family_) throw std::invalid_argument("unknown AprilTag family: " + name);
+  family_ = library_family_;
+  if (border_cells == 1) return;
+  if (border_cells != 2 || library_family_->reversed_border) {
+    destroy_(library_family_);
+    throw std::invalid_argument("a " + std::to_string(border_cells) +
+                                "-cell border is not available for " + name);
+  }
+  // Same codes; every bit one cell further in, the border square two cells wider.
+  wide_ = std::make_unique<apriltag_family>(*library_family_);
+  for (std::uint32_t i = 0; i < library_family_->nbits; ++i) {
+    wide_bit_x_.push_back(library_family_->bit_x[i] + 1);
+    wide_bit_y_.push_back(library_family_->bit_y[i] + 1);
+  }
+  wide_->bit_x = wide_bit_x_.data();
+  wide_->bit_y = wide_bit_y_.data();
+  wide_->width_at_border += 2;
+  wide_->total_width += 2;
+  wide_->impl = nullptr;
+  family_ = wide_.get();
 }
 
 Family::~Family() {
-  if (family_) destroy_(family_);
+  if (library_family_) destroy_(library_family_);
 }
 
 int Family::codes() const { return static_cast<int>(family_->ncodes); }

@@ -22,8 +22,11 @@ const std::vector<std::string>& FamilyNames();
 
 class Family {
  public:
-  // Throws std::invalid_argument for an unknown name.
-  explicit Family(const std::string& name);
+  // Throws std::invalid_argument for an unknown name. `border_cells` = 2 gives
+  // the family's codes in a tag whose black border is two cells wide (Kalibr's
+  // AprilGrid prints tag36h11 so); only for families with the white border
+  // outside.
+  explicit Family(const std::string& name, int border_cells = 1);
   ~Family();
   Family(const Family&) = delete;
   Family& operator=(const Family&) = delete;
@@ -39,8 +42,11 @@ class Family {
 
  private:
   std::string name_;
-  apriltag_family* family_ = nullptr;
+  apriltag_family* library_family_ = nullptr;  // as the library made it
   void (*destroy_)(apriltag_family*) = nullptr;
+  std::unique_ptr<apriltag_family> wide_;  // wider-border copy, when asked for
+  std::vector<std::uint32_t> wide_bit_x_, wide_bit_y_;
+  apriltag_family* family_ = nullptr;  // the one in use
 };
 
 struct DetectorOptions {

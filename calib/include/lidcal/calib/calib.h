@@ -35,12 +35,13 @@ namespace lidcal::calib {
 struct CalibOptions {
   // Checkerboards in photos whose long side exceeds this are detected on a copy
   // reduced to it, then every corner is refined on the full-resolution photo.
-  int detect_max_side_px = 1600;
+  int detect_max_side_px = 1000;
   // AprilTag: quads are found on the photo decimated by this factor (edges are
   // refined on the full photo); 0 picks it from the photo size (1 up to 2 MP, 2 up
   // to 8 MP, else 3).
   double apriltag_decimate = 0;
-  int apriltag_max_hamming = 1;
+  int apriltag_max_hamming =
+      2;  // bit errors corrected (the library default; tag36h11 codes differ in 11+ bits)
   int threads = 1;
   // Points farther than this from the robust homography are outliers.
   double outlier_threshold_px = 1.5;
@@ -64,6 +65,11 @@ struct BoardDetection {
   std::vector<cv::Point2d> board_mm;  // the same points on the board
   std::vector<int> tag_ids;           // AprilTag grid: id of each point's tag (4 per tag)
   int tags_seen = 0;                  // AprilTag: tags of the family seen (any id)
+  // AprilTag: "standard" (one-cell black border) or "kalibr" (two-cell border,
+  // as Kalibr's AprilGrid prints tag36h11; tried when no standard tag of the
+  // board is found, on the photo and on a copy with white dilated by one pixel
+  // so that the grid's corner squares do not touch the tags).
+  std::string tag_layout;
 };
 
 // `grey` is 8-bit single-channel. Never throws for "not found": see `reason`.
