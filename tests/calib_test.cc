@@ -232,3 +232,60 @@ TEST(CalibRealPhotos, OpenCvChessboardSetGivesTheReferenceIntrinsics) {
 
 }  // namespace
 }  // namespace lidcal::calib
+
+namespace lidcal::calib {
+namespace {
+
+TEST(CalibRealPhotos, KalibrAprilGridsAreFound) {
+  const std::filesystem::path dir =
+      std::filesystem::path(testing::Env("LIDCAL_SHARED_DATA")) / "board_aprilgrid";
+  if (!std::filesystem::exists(dir / "EuRoC.png")) {
+    GTEST_SKIP() << "real photos not present (" << dir.string()
+                 << "); see ../shared/data/SOURCES.md";
+  }
+  BoardSpec grid;
+  grid.type = BoardSpec::Type::kAprilTagGrid;
+  grid.apriltag_grid = {"tag36h11", 12, 12, 8.8, 2.64, 0};
+  // Expected counts from the upstream tests; the three fisheye views are not
+  // complete yet (see the calib notes), so they guard against regressions.
+  const std::pair<const char*, int> expected[] = {{"iphone", 66},     {"EuRoC", 36}, {"TUM_VI", 36},
+                                                  {"two_boards", 72}, {"right", 31}, {"r45", 33},
+                                                  {"top", 28}};
+  for (const auto& [name, count] : expected) {
+    const BoardDetection d =
+        DetectBoard(ToGrey(LoadImage(dir / (std::string(name) + ".png"))), grid);
+    EXPECT_GE(d.tags_seen, count) << name;
+    EXPECT_LE(d.tags_seen,
+              name == std::string("iphone") ? 66 : (name == std::string("two_boards") ? 72 : 36))
+        << name;
+    EXPECT_EQ(d.tag_layout, "kalibr") << name;
+  }
+}
+
+TEST(CalibRealPhotos, NasaTagsMatchTheUpstreamDetector) {
+  const std::filesystem::path dir =
+      std::filesystem::path(testing::Env("LIDCAL_SHARED_DATA")) / "board_apriltag_nasa";
+  if (!std::filesystem::exists(dir / "33369213973_9d9bb4cc96_c.jpg")) {
+    GTEST_SKIP() << "real photos not present (" << dir.string()
+                 << "); see ../shared/data/SOURCES.md";
+  }
+  // Every tag in these photos has id 0: a 1 x 1 "grid" counts them all.
+  BoardSpec one;
+  one.type = BoardSpec::Type::kAprilTagGrid;
+  one.apriltag_grid = {"tag36h11", 2, 1, 10, 1, 0};
+  // The upstream reference (refine_edges off) has 25 tags in the second photo;
+  // with the library's edge refinement on, as lidcal runs it, one small oblique
+  // tag no longer decodes.
+  const std::pair<const char*, int> expected[] = {{"33369213973_9d9bb4cc96_c", 12},
+                                                  {"34085369442_304b6bafd9_c", 24},
+                                                  {"34139872896_defdb2f8d9_c", 10}};
+  for (const auto& [stem, count] : expected) {
+    const BoardDetection d =
+        DetectBoard(ToGrey(LoadImage(dir / (std::string(stem) + ".jpg"))), one);
+    EXPECT_EQ(d.tags_seen, count) << stem;
+    EXPECT_EQ(d.tag_layout, "standard");
+  }
+}
+
+}  // namespace
+}  // namespace lidcal::calib

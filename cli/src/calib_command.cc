@@ -108,7 +108,10 @@ ExitCode RunCalib(const CalibCommand& command, std::ostream& out, std::ostream& 
                      {"points_found", cal.views[i].points_found},
                      {"inliers", cal.views[i].inliers},
                      {"reprojection_rms_px", cal.views[i].reprojection_rms_px}};
-    if (board.type == BoardSpec::Type::kAprilTagGrid) v["tags_seen"] = detections[i].tags_seen;
+    if (board.type == BoardSpec::Type::kAprilTagGrid) {
+      v["tags_seen"] = detections[i].tags_seen;
+      v["tag_layout"] = detections[i].tag_layout;
+    }
     if (!detections[i].found) v["reason"] = detections[i].reason;
     images.push_back(v);
   }
