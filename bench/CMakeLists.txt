@@ -1,1 +1,14 @@
-# bench
+# Benchmarks (Google Benchmark) and accuracy programs that print tables against
+# ground truth. Not run by ctest: run them by hand, e.g. build/bench/calib_accuracy.
+add_executable(calib_accuracy calib_accuracy.cc)
+target_link_libraries(calib_accuracy PRIVATE lidcal::calib lidcal::render opencv_calib3d)
+lidcal_warnings(calib_accuracy)
+
+add_executable(calib_speed calib_speed.cc)
+target_link_libraries(calib_speed PRIVATE lidcal::calib lidcal::render lidcal_apriltag opencv_calib3d benchmark::benchmark)
+lidcal_warnings(calib_speed)
+
+add_executable(calib_real calib_real.cc)
+target_link_libraries(calib_real PRIVATE lidcal::calib lidcal_apriltag)
+target_compile_definitions(calib_real PRIVATE LIDCAL_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data")
+lidcal_warnings(calib_real)
