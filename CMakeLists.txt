@@ -24,8 +24,12 @@ find_package(nlohmann_json 3.11 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(apriltag REQUIRED)
 find_package(Threads REQUIRED)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(Ceres 2 REQUIRED)
 
 add_subdirectory(core)
+add_subdirectory(calib)
+add_subdirectory(fit)
 add_subdirectory(render)
 add_subdirectory(cli)
 

@@ -10,3 +10,5 @@ lidcal_add_test(NAME cli/check SOURCES cli_check_test.cc LIBS lidcal::core openc
 lidcal_add_test(NAME calib/board SOURCES calib_test.cc
                 LIBS lidcal::calib lidcal::render opencv_imgproc opencv_imgcodecs)
 lidcal_add_test(NAME cli/calib SOURCES cli_calib_test.cc LIBS nlohmann_json::nlohmann_json)
+lidcal_add_test(NAME fit/muscle_fit_deform SOURCES fit_test.cc LIBS lidcal::fit Ceres::ceres)
+target_include_directories(test_fit_muscle_fit_deform PRIVATE ${PROJECT_SOURCE_DIR}/fit/src)

@@ -1,0 +1,63 @@
+// The reference deformer (MODEL.md §7) and Wavefront OBJ text I/O.
+//
+// With the muscle geometry fixed, a and v depend only on the vertex, so each
+// muscle is a fixed per-vertex displacement field scaled by k(θ). The Deformer
+// computes the fields once (keeping only the vertices a muscle moves) and then
+// deforms at any gaze angle as rest + Σ_m k_m(θ) · field_m, k by the rig's
+// linear interpolation, clamped outside its table.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "lidcal/fit/rig.h"
+
+namespace lidcal::fit {
+
+// An OBJ file kept line by line so that writing it back changes only the
+// vertex positions: normals, UVs, faces, groups, materials and comments stay.
+struct ObjMesh {
+  std::vector<std::string> lines;
+  std::vector<size_t> vertex_lines;  // index into `lines` of each "v" line
+  std::vector<float> positions;      // x, y, z per vertex
+  size_t vertex_count() const { return positions.size() / 3; }
+};
+
+// Throws InputError(name, "line N", ...) for a malformed "v" line, and when
+// the file holds no vertex.
+ObjMesh ParseObj(std::string_view text, const std::string& name);
+// The mesh with `positions` (3 per vertex) in place of its own; numbers are
+// printed with 7 significant digits (float precision), deterministically.
+std::string WriteObj(const ObjMesh& mesh, const std::vector<float>& positions);
+
+class Deformer {
+ public:
+  Deformer(const Rig& rig, const std::vector<float>& rest_xyz);
+
+  // Writes the deformed positions (3 floats per vertex) into `out_xyz`, which
+  // must hold 3 · vertex_count() floats. Returns true when `gaze_deg` lay
+  // outside some muscle's table (k clamped).
+  bool Deform(double gaze_deg, float* out_xyz) const;
+
+  size_t vertex_count() const { return rest_.size() / 3; }
+  // Vertices each muscle moves (non-zero field), in rig order.
+  std::vector<size_t> MovedVertexCounts() const;
+
+ private:
+  struct Field {
+    std::vector<std::uint32_t> index;
+    std::vector<float> d;  // 3 per index: displacement at k = 1
+  };
+  Rig rig_;
+  std::vector<float> rest_;
+  std::vector<Field> fields_;
+};
+
+// Direct evaluation of MODEL.md 3.5–3.7 for every vertex at every call (the
+// comparison the Deformer is measured against).
+void DeformDirect(const Rig& rig, const std::vector<float>& rest_xyz, double gaze_deg,
+                  float* out_xyz);
+
+}  // namespace lidcal::fit

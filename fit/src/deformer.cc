@@ -1,0 +1,128 @@
+#include "lidcal/fit/deformer.h"
+
+#include <charconv>
+#include <cstdio>
+#include <cstring>
+#include <sstream>
+
+#include "lidcal/core/error.h"
+
+namespace lidcal::fit {
+
+ObjMesh ParseObj(std::string_view text, const std::string& name) {
+  ObjMesh mesh;
+  size_t start = 0;
+  size_t line_no = 0;
+  while (start < text.size()) {
+    size_t end = text.find('\n', start);
+    if (end == std::string_view::npos) end = text.size();
+    std::string line(text.substr(start, end - start));
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    ++line_no;
+    if (line.size() > 2 && line[0] == 'v' && (line[1] == ' ' || line[1] == '\t')) {
+      std::istringstream s(line.substr(2));
+      s.imbue(std::locale::classic());
+      float x, y, z;
+      if (!(s >> x >> y >> z) || !std::isfinite(x) || !std::isfinite(y) || !std::isfinite(z)) {
+        throw InputError(name, "line " + std::to_string(line_no),
+                         "expected \"v x y z\" with three finite numbers");
+      }
+      mesh.vertex_lines.push_back(mesh.lines.size());
+      mesh.positions.insert(mesh.positions.end(), {x, y, z});
+    }
+    mesh.lines.push_back(std::move(line));
+    start = end + 1;
+  }
+  if (mesh.positions.empty()) throw InputError(name, "", "no vertex (\"v\" line) in the OBJ file");
+  return mesh;
+}
+
+std::string WriteObj(const ObjMesh& mesh, const std::vector<float>& positions) {
+  std::string out;
+  out.reserve(mesh.lines.size() * 32);
+  size_t v = 0;
+  char buf[96];
+  for (size_t i = 0; i < mesh.lines.size(); ++i) {
+    if (v < mesh.vertex_lines.size() && mesh.vertex_lines[v] == i) {
+      // Any extra values on the line (vertex colours) are kept after x y z.
+      std::istringstream s(mesh.lines[i].substr(2));
+      s.imbue(std::locale::classic());
+      float skip;
+      s >> skip >> skip >> skip;
+      std::string rest;
+      std::getline(s, rest);
+      std::snprintf(buf, sizeof(buf), "v %.7g %.7g %.7g", static_cast<double>(positions[3 * v]),
+                    static_cast<double>(positions[3 * v + 1]),
+                    static_cast<double>(positions[3 * v + 2]));
+      out += buf;
+      out += rest;
+      ++v;
+    } else {
+      out += mesh.lines[i];
+    }
+    out += '\n';
+  }
+  return out;
+}
+
+Deformer::Deformer(const Rig& rig, const std::vector<float>& rest_xyz)
+    : rig_(rig), rest_(rest_xyz) {
+  for (const FittedMuscle& m : rig_.muscles) {
+    Field f;
+    for (size_t v = 0; v < vertex_count(); ++v) {
+      const double p[3] = {rest_[3 * v], rest_[3 * v + 1], rest_[3 * v + 2]};
+      double d[3];
+      if (!MuscleField<double>(m.def.geometry, p, d)) continue;
+      if (d[0] == 0 && d[1] == 0 && d[2] == 0) continue;
+      f.index.push_back(static_cast<std::uint32_t>(v));
+      f.d.insert(f.d.end(),
+                 {static_cast<float>(d[0]), static_cast<float>(d[1]), static_cast<float>(d[2])});
+    }
+    fields_.push_back(std::move(f));
+  }
+}
+
+std::vector<size_t> Deformer::MovedVertexCounts() const {
+  std::vector<size_t> n;
+  for (const Field& f : fields_) n.push_back(f.index.size());
+  return n;
+}
+
+bool Deformer::Deform(double gaze_deg, float* out) const {
+  std::memcpy(out, rest_.data(), rest_.size() * sizeof(float));
+  bool any_clamped = false;
+  for (size_t m = 0; m < fields_.size(); ++m) {
+    bool clamped = false;
+    const auto k = static_cast<float>(Rig::K(rig_.muscles[m], gaze_deg, &clamped));
+    any_clamped = any_clamped || clamped;
+    if (k == 0) continue;
+    const Field& f = fields_[m];
+    const std::uint32_t* idx = f.index.data();
+    const float* d = f.d.data();
+    const size_t n = f.index.size();
+    for (size_t i = 0; i < n; ++i) {
+      float* o = out + 3 * static_cast<size_t>(idx[i]);
+      o[0] += k * d[3 * i];
+      o[1] += k * d[3 * i + 1];
+      o[2] += k * d[3 * i + 2];
+    }
+  }
+  return any_clamped;
+}
+
+void DeformDirect(const Rig& rig, const std::vector<float>& rest, double gaze_deg, float* out) {
+  std::vector<double> k;
+  for (const FittedMuscle& m : rig.muscles) k.push_back(Rig::K(m, gaze_deg));
+  for (size_t v = 0; v < rest.size() / 3; ++v) {
+    const double p[3] = {rest[3 * v], rest[3 * v + 1], rest[3 * v + 2]};
+    double sum[3] = {p[0], p[1], p[2]};
+    for (size_t m = 0; m < rig.muscles.size(); ++m) {
+      double d[3];
+      if (!MuscleField<double>(rig.muscles[m].def.geometry, p, d)) continue;
+      for (int c = 0; c < 3; ++c) sum[c] += k[m] * d[c];
+    }
+    for (int c = 0; c < 3; ++c) out[3 * v + static_cast<size_t>(c)] = static_cast<float>(sum[c]);
+  }
+}
+
+}  // namespace lidcal::fit
