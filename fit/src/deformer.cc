@@ -74,7 +74,12 @@ Deformer::Deformer(const Rig& rig, const std::vector<float>& rest_xyz)
       double d[3];
       if (!MuscleField<double>(m.def.geometry, p, d)) continue;
       if (d[0] == 0 && d[1] == 0 && d[2] == 0) continue;
-      f.index.push_back(static_cast<std::uint32_t>(v));
+      const auto index = static_cast<std::uint32_t>(v);
+      if (f.runs.empty() || f.runs.back().first + f.runs.back().count != index) {
+        f.runs.push_back({index, 0, static_cast<std::uint32_t>(f.d.size())});
+      }
+      ++f.runs.back().count;
+      ++f.vertices;
       f.d.insert(f.d.end(),
                  {static_cast<float>(d[0]), static_cast<float>(d[1]), static_cast<float>(d[2])});
     }
@@ -84,7 +89,7 @@ Deformer::Deformer(const Rig& rig, const std::vector<float>& rest_xyz)
 
 std::vector<size_t> Deformer::MovedVertexCounts() const {
   std::vector<size_t> n;
-  for (const Field& f : fields_) n.push_back(f.index.size());
+  for (const Field& f : fields_) n.push_back(f.vertices);
   return n;
 }
 
@@ -97,14 +102,11 @@ bool Deformer::Deform(double gaze_deg, float* out) const {
     any_clamped = any_clamped || clamped;
     if (k == 0) continue;
     const Field& f = fields_[m];
-    const std::uint32_t* idx = f.index.data();
-    const float* d = f.d.data();
-    const size_t n = f.index.size();
-    for (size_t i = 0; i < n; ++i) {
-      float* o = out + 3 * static_cast<size_t>(idx[i]);
-      o[0] += k * d[3 * i];
-      o[1] += k * d[3 * i + 1];
-      o[2] += k * d[3 * i + 2];
+    for (const Run& run : f.runs) {
+      float* __restrict o = out + 3 * static_cast<size_t>(run.first);
+      const float* __restrict d = f.d.data() + run.offset;
+      const size_t n = 3 * static_cast<size_t>(run.count);
+      for (size_t i = 0; i < n; ++i) o[i] += k * d[i];
     }
   }
   return any_clamped;

@@ -46,9 +46,18 @@ class Deformer {
   std::vector<size_t> MovedVertexCounts() const;
 
  private:
+  // The vertices a muscle moves, as runs of consecutive indices (meshes number
+  // nearby vertices together), so that each run is one contiguous, vectorisable
+  // multiply-add over 3 · count floats.
+  struct Run {
+    std::uint32_t first = 0;   // first vertex
+    std::uint32_t count = 0;   // vertices in the run
+    std::uint32_t offset = 0;  // into `d`, in floats
+  };
   struct Field {
-    std::vector<std::uint32_t> index;
-    std::vector<float> d;  // 3 per index: displacement at k = 1
+    std::vector<Run> runs;
+    std::vector<float> d;  // 3 per moved vertex: displacement at k = 1
+    size_t vertices = 0;
   };
   Rig rig_;
   std::vector<float> rest_;
