@@ -4,7 +4,8 @@ add_library(lidcal_render
   src/board.cc
   src/face.cc
   src/raster.cc
-  src/render.cc)
+  src/render.cc
+  src/sample_rig.cc)
 add_library(lidcal::render ALIAS lidcal_render)
 target_include_directories(lidcal_render
   PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include

@@ -6,8 +6,10 @@
 #include <CLI/CLI.hpp>
 
 #include "lidcal/core/error.h"
+#include "lidcal/core/file_io.h"
 #include "lidcal/core/json_io.h"
 #include "lidcal/render/render.h"
+#include "lidcal/render/sample_rig.h"
 
 int main(int argc, char** argv) {
   using lidcal::ExitCode;
@@ -19,7 +21,7 @@ int main(int argc, char** argv) {
   std::uint64_t seed = 1;
   double px_per_mm = 0, head_motion_mm = -1;
   int supersamples = 0, jpeg_quality = -1;
-  bool no_rois = false;
+  bool no_rois = false, sample_rig = false;
   app.add_option("-o,--out", out_dir, "Output folder (created if missing)")->required();
   app.add_option("--spec", spec_file, "Render spec JSON (lidcal.render_spec/1); flags override it");
   app.add_option("--seed", seed, "Seed: subject, board pose, noise (default 1)");
@@ -34,6 +36,9 @@ int main(int argc, char** argv) {
                  "Samples in a pixel an edge crosses: 13, 21, 34, 55, 89 (default 89)");
   app.add_option("--jpeg-quality", jpeg_quality, "JPEG quality 1..100, 0 for PNG (default 92)");
   app.add_flag("--no-rois", no_rois, "Leave the eye ROIs out of session.json");
+  app.add_flag(
+      "--sample-rig", sample_rig,
+      "Write the sample rig instead of a session: face.obj (30,000 vertices) and rig_def.json");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -41,6 +46,18 @@ int main(int argc, char** argv) {
     return rc == 0 ? 0 : static_cast<int>(ExitCode::kUsage);
   }
   try {
+    if (sample_rig) {
+      std::error_code ec;
+      std::filesystem::create_directories(out_dir, ec);
+      const lidcal::render::SampleRig rig = lidcal::render::MakeSampleRig();
+      lidcal::OutputBatch batch;
+      batch.Add(std::filesystem::path(out_dir) / "face.obj", rig.obj);
+      batch.Add(std::filesystem::path(out_dir) / "rig_def.json",
+                lidcal::DumpJson(rig.rig_definition));
+      batch.Commit();
+      std::cout << "wrote face.obj and rig_def.json to " << out_dir << "\n";
+      return 0;
+    }
     lidcal::render::SessionSpec spec;
     if (!spec_file.empty()) {
       const lidcal::Json doc = lidcal::ReadJsonDocument(spec_file, "lidcal.render_spec", 1);
