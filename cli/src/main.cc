@@ -49,6 +49,46 @@ int main(int argc, char** argv) {
   calib_app->add_option("--threads", calib.options.threads, "Detector threads (default 1)");
   calib_app->add_flag("--fix-aspect-ratio", calib.options.fix_aspect_ratio, "Intrinsics: fx = fy");
 
+  lidcal::cli::FitCommand fit;
+  CLI::App* fit_app = app.add_subcommand(
+      "fit",
+      "Fit the muscle parameter k per lid muscle and measured gaze angle (Ceres) from "
+      "measurements.json and a rig definition; writes rig.json.");
+  fit_app
+      ->add_option("measurements", fit.measurements, "measurements.json (its displacements block)")
+      ->required();
+  fit_app
+      ->add_option("--rig-def", fit.rig_definition,
+                   "rig_def.json: where the muscles sit on the mesh")
+      ->required();
+  fit_app->add_option("-o,--output", fit.output, "Output rig.json")->required();
+  fit_app->add_flag("--tie-left-right", fit.options.tie_left_right,
+                    "One k per lid and angle for both eyes");
+  fit_app->add_option("--smooth-degree", fit.options.smooth_degree,
+                      "0: k per angle (default); 2 or 3: smooth k(theta) through 0 (needs more "
+                      "angles than the degree)");
+  fit_app->add_option("--default-sigma-mm", fit.options.default_sigma_mm,
+                      "Displacement uncertainty where measurements give none (default 0.05)");
+
+  lidcal::cli::DeformCommand deform;
+  CLI::App* deform_app = app.add_subcommand(
+      "deform",
+      "Deform an OBJ mesh with a rig at a gaze angle (positions only; normals, UVs, faces kept).");
+  deform_app->add_option("rig", deform.rig, "rig.json")->required();
+  deform_app->add_option("mesh", deform.mesh, "Mesh (.obj)")->required();
+  deform_app->add_option("--gaze-deg", deform.gaze_deg, "Gaze angle, degrees, up positive")
+      ->required();
+  deform_app->add_option("-o,--output", deform.output, "Output .obj")->required();
+
+  lidcal::cli::ValidateCommand validate;
+  CLI::App* validate_app = app.add_subcommand(
+      "validate",
+      "Compare the rig's predicted lid-tip displacements with the measured ones at the "
+      "validation angles (role \"validation\"); writes validation.json.");
+  validate_app->add_option("rig", validate.rig, "rig.json")->required();
+  validate_app->add_option("measurements", validate.measurements, "measurements.json")->required();
+  validate_app->add_option("-o,--output", validate.output, "Output validation.json")->required();
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -63,6 +103,19 @@ int main(int argc, char** argv) {
     }
     return lidcal::cli::RunGuarded(
         "check", std::cerr, [&] { return lidcal::cli::RunCheck(check, std::cout, std::cerr); });
+  }
+  if (fit_app->parsed()) {
+    return lidcal::cli::RunGuarded("fit", std::cerr,
+                                   [&] { return lidcal::cli::RunFit(fit, std::cout, std::cerr); });
+  }
+  if (deform_app->parsed()) {
+    return lidcal::cli::RunGuarded(
+        "deform", std::cerr, [&] { return lidcal::cli::RunDeform(deform, std::cout, std::cerr); });
+  }
+  if (validate_app->parsed()) {
+    return lidcal::cli::RunGuarded("validate", std::cerr, [&] {
+      return lidcal::cli::RunValidate(validate, std::cout, std::cerr);
+    });
   }
   if (calib_app->parsed()) {
     // CLI11 gives positionals in order: with --board every positional is a photo.

@@ -15,6 +15,7 @@
 #include "lidcal/calib/calib.h"
 #include "lidcal/core/error.h"
 #include "lidcal/core/json_io.h"
+#include "lidcal/fit/fit.h"
 
 namespace lidcal::cli {
 
@@ -43,6 +44,34 @@ struct CalibCommand {
   std::int64_t max_pixels = 100'000'000;
 };
 ExitCode RunCalib(const CalibCommand& command, std::ostream& out, std::ostream& err);
+
+// lidcal fit measurements.json --rig-def rig_def.json -o rig.json
+// Fits k per muscle and measured angle (role fit) and writes rig.json.
+struct FitCommand {
+  std::string measurements;
+  std::string rig_definition;
+  std::string output;
+  fit::FitOptions options;
+};
+ExitCode RunFit(const FitCommand& command, std::ostream& out, std::ostream& err);
+
+// lidcal deform rig.json MESH.obj --gaze-deg 7.5 -o out.obj
+struct DeformCommand {
+  std::string rig;
+  std::string mesh;
+  double gaze_deg = 0;
+  std::string output;
+};
+ExitCode RunDeform(const DeformCommand& command, std::ostream& out, std::ostream& err);
+
+// lidcal validate rig.json measurements.json -o validation.json
+// Predicts each validation displacement from the rig and reports the errors.
+struct ValidateCommand {
+  std::string rig;
+  std::string measurements;
+  std::string output;
+};
+ExitCode RunValidate(const ValidateCommand& command, std::ostream& out, std::ostream& err);
 
 // The provenance block every output carries: tool version, SHA-256 of each
 // input (name → hash, in the order given) and the effective options.

@@ -1,0 +1,134 @@
+// `lidcal fit`, `validate` and `deform` through the real binary, on the sample rig.
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include "test_util.h"
+
+namespace lidcal {
+namespace {
+
+using testing::RunBinary;
+using testing::RunResult;
+
+class FitCli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const RunResult r =
+        RunBinary(testing::Env("LIDCAL_RENDER_BIN"), {"--sample-rig", "-o", P("rig")});
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    testing::WriteFile(dir_ / "meas.json", R"({"format": "lidcal.measurements/1",
+      "images": [{"file": "a.jpg", "gaze_deg": 0}, {"file": "b.jpg", "gaze_deg": 15}, {"file": "c.jpg", "gaze_deg": -15},
+                 {"file": "d.jpg", "gaze_deg": 7.5, "role": "validation"}],
+      "displacements": [
+        {"gaze_deg": 15, "right_upper_mm": [0.0, 2.1], "left_upper_mm": [0.0, 1.8], "right_lower_mm": [null, 0.8], "left_lower_mm": [0.0, 1.2]},
+        {"gaze_deg": -15, "right_upper_mm": [0.0, -3.0], "left_upper_mm": [0.0, -2.9], "right_lower_mm": [0.0, -1.4], "left_lower_mm": [0.0, -1.5]},
+        {"gaze_deg": 7.5, "right_upper_mm": [0.0, 1.05], "left_upper_mm": [0.0, 0.9], "right_lower_mm": [0.0, 0.4], "left_lower_mm": [0.0, 0.6]}]})");
+  }
+  std::string P(const std::string& name) const { return (dir_ / name).string(); }
+  testing::TempDir dir_;
+};
+
+TEST_F(FitCli, FitValidateDeform) {
+  const std::string bin = testing::Env("LIDCAL_BIN");
+  RunResult r = RunBinary(
+      bin, {"fit", P("meas.json"), "--rig-def", P("rig/rig_def.json"), "-o", P("rig.json")});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto rig = nlohmann::json::parse(testing::ReadFile(P("rig.json")));
+  EXPECT_EQ(rig["format"], "lidcal.rig/1");
+  EXPECT_EQ(rig["extrapolation"], "clamp");
+  ASSERT_EQ(rig["muscles"].size(), 4u);
+  EXPECT_EQ(rig["muscles"][0]["table"].size(), 3u);
+  EXPECT_EQ(rig["fit"]["observations"], 8);
+  EXPECT_LT(rig["fit"]["residual_rms_mm"].get<double>(), 1e-9);
+  // Same inputs, same bytes.
+  r = RunBinary(bin,
+                {"fit", P("meas.json"), "--rig-def", P("rig/rig_def.json"), "-o", P("rig2.json")});
+  EXPECT_EQ(testing::ReadFile(P("rig.json")), testing::ReadFile(P("rig2.json")));
+
+  r = RunBinary(bin, {"validate", P("rig.json"), P("meas.json"), "-o", P("val.json")});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto val = nlohmann::json::parse(testing::ReadFile(P("val.json")));
+  ASSERT_EQ(val["comparisons"].size(), 4u);
+  for (const auto& c : val["comparisons"]) {
+    // At 7.5° the rig predicts half of the 15° displacement.
+    const std::string m = c["muscle"];
+    const double half = m == "right_upper"   ? 1.05
+                        : m == "left_upper"  ? 0.9
+                        : m == "right_lower" ? 0.4
+                                             : 0.6;
+    EXPECT_NEAR(c["predicted_mm"][1].get<double>(), half, 1e-9) << m;
+  }
+  EXPECT_NEAR(val["rms_error_mm"].get<double>(), 0, 1e-9);
+
+  r = RunBinary(
+      bin, {"deform", P("rig.json"), P("rig/face.obj"), "--gaze-deg", "-7.5", "-o", P("out.obj")});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("30000 vertices"), std::string::npos);
+  r = RunBinary(
+      bin, {"deform", P("rig.json"), P("rig/face.obj"), "--gaze-deg", "40", "-o", P("out40.obj")});
+  ASSERT_EQ(r.exit_code, 0);
+  EXPECT_NE(r.err.find("clamped"), std::string::npos);
+}
+
+TEST_F(FitCli, BadInputsWriteNothing) {
+  const std::string bin = testing::Env("LIDCAL_BIN");
+  std::string def = testing::ReadFile(P("rig/rig_def.json"));
+  int n_bad = 0;
+  const auto bad_def = [&](const std::string& from, const std::string& to) {
+    std::string s = def;
+    const auto pos = s.find(from);
+    EXPECT_NE(pos, std::string::npos) << from;
+    s.replace(pos, from.size(), to);
+    const std::string name = "bad_def_" + std::to_string(n_bad++) + ".json";
+    testing::WriteFile(dir_ / name, s);
+    return P(name);
+  };
+  struct Case {
+    std::vector<std::string> args;
+    int code;
+    std::string needle;
+  };
+  const std::vector<Case> cases = {
+      {{"fit", P("meas.json"), "--rig-def", bad_def("\"eye_muscle\"", "\"bone\""), "-o",
+        P("x.json")},
+       3,
+       "muscles[0].model: unknown model \"bone\""},
+      {{"fit", P("meas.json"), "--rig-def",
+        bad_def("\"inner_radii\": [\n        9.0", "\"inner_radii\": [\n        -9.0"), "-o",
+        P("x.json")},
+       3,
+       "muscles[0].inner_radii[0]: radius must be positive"},
+      {{"fit", P("meas.json"), "--rig-def",
+        bad_def("\"format\": \"lidcal.rig_definition/1\"", "\"format\": \"lidcal.rig/1\""), "-o",
+        P("x.json")},
+       3,
+       "format: expected \"lidcal.rig_definition/1\""},
+      {{"fit", P("nope.json"), "--rig-def", P("rig/rig_def.json"), "-o", P("x.json")},
+       3,
+       "nope.json: file not found"},
+      {{"fit", P("meas.json"), "--rig-def", P("rig/rig_def.json"), "-o", P("x.json"),
+        "--smooth-degree", "4"},
+       3,
+       "smooth_degree"},
+      {{"fit", P("meas.json"), "--rig-def", P("rig/rig_def.json"), "-o", P("missing/x.json")},
+       4,
+       "does not exist"},
+      {{"deform", P("rig/rig_def.json"), P("rig/face.obj"), "--gaze-deg", "5", "-o", P("x.obj")},
+       3,
+       "format: expected \"lidcal.rig/1\""},
+      {{"validate", P("meas.json"), P("meas.json"), "-o", P("x.json")},
+       3,
+       "format: expected \"lidcal.rig/1\""},
+  };
+  for (const Case& c : cases) {
+    const RunResult r = RunBinary(bin, c.args);
+    EXPECT_EQ(r.exit_code, c.code) << c.needle << ": " << r.err;
+    EXPECT_EQ(r.ErrLines().size(), 1u) << r.err;
+    EXPECT_NE(r.err.find(c.needle), std::string::npos) << r.err;
+    EXPECT_FALSE(std::filesystem::exists(P("x.json")) || std::filesystem::exists(P("x.obj")));
+  }
+}
+
+}  // namespace
+}  // namespace lidcal
