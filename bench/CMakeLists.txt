@@ -12,3 +12,7 @@ add_executable(calib_real calib_real.cc)
 target_link_libraries(calib_real PRIVATE lidcal::calib lidcal_apriltag)
 target_compile_definitions(calib_real PRIVATE LIDCAL_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data")
 lidcal_warnings(calib_real)
+
+add_executable(deform_speed deform_speed.cc)
+target_link_libraries(deform_speed PRIVATE lidcal::fit lidcal::render benchmark::benchmark)
+lidcal_warnings(deform_speed)
