@@ -1,12 +1,32 @@
 #!/usr/bin/env bash
-# The main job on sample_images/: set up, build, then run lidcal on every sample
-# session. (Until the calib/measure/fit stages land this validates each session
-# and prints what it holds; see README.md.)
+# The main job on sample_images/: set up, build, then for every sample session
+# validate it and calibrate its board (out/<session>/), and fit, validate and
+# drive the sample rig on the thesis's Table 4.2 displacements (out/rig/).
+# The measure stage is not in yet; see README.md.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
 bash scripts/build.sh
+lidcal=./build/cli/lidcal
 for session in sample_images/*/session.json; do
+  name=$(basename "$(dirname "$session")")
+  mkdir -p "out/$name"
   echo "== $session"
-  ./build/cli/lidcal check "$session"
+  "$lidcal" check "$session"
+  "$lidcal" calib "$session" -o "out/$name/calibration.json" --overlay "out/$name/overlays"
 done
+echo "== sample rig, Table 4.2 displacements (MODEL.md section 6)"
+mkdir -p out/rig
+cat > out/rig/table42_measurements.json <<'JSON'
+{"format": "lidcal.measurements/1",
+ "images": [{"file": "up15", "gaze_deg": 15}, {"file": "dn15", "gaze_deg": -15},
+            {"file": "up07", "gaze_deg": 7.5, "role": "validation"}],
+ "displacements": [
+  {"gaze_deg": 15, "left_upper_mm": [null, 1.8], "right_upper_mm": [null, 2.1], "left_lower_mm": [null, 1.2], "right_lower_mm": [null, 0.8]},
+  {"gaze_deg": -15, "left_upper_mm": [null, -2.9], "right_upper_mm": [null, -3.0], "left_lower_mm": [null, -1.5], "right_lower_mm": [null, -1.4]},
+  {"gaze_deg": 7.5, "left_upper_mm": [null, 0.9], "right_upper_mm": [null, 1.05], "left_lower_mm": [null, 0.6], "right_lower_mm": [null, 0.4]}]}
+JSON
+"$lidcal" fit out/rig/table42_measurements.json --rig-def sample_images/rig/rig_def.json -o out/rig/rig.json
+"$lidcal" validate out/rig/rig.json out/rig/table42_measurements.json -o out/rig/validation.json
+"$lidcal" deform out/rig/rig.json sample_images/rig/face.obj --gaze-deg 7.5 -o out/rig/face_up07.obj
+echo "done: outputs in out/"
