@@ -359,3 +359,56 @@ TEST(Deformer, MatchesDirectEvaluationAndKeepsTheObjFile) {
 
 }  // namespace
 }  // namespace lidcal::fit
+
+namespace lidcal::fit {
+namespace {
+
+TEST(Deformer, ProjectsLidVerticesBackOntoTheEyeballShell) {
+  // A patch of lid on a sphere of radius 13 (eyeball 12 + 1 mm lid) in front of
+  // the eye, pulled up by an eye muscle: projection keeps it on the shell.
+  Rig rig;
+  rig.right_eyeball = Eyeball{Eigen::Vector3d(0, 0, 0), 12.0};
+  FittedMuscle m;
+  m.def.name = "right_upper";
+  m.def.geometry.model = MuscleModel::kEyeMuscle;
+  m.def.geometry.center = {0, 5, 12};
+  m.def.geometry.inner_radii = {8, 3, 6};
+  m.def.geometry.outer_radii = {14, 7, 9};
+  m.def.geometry.v0 = {0, 5, 12};
+  m.def.geometry.v1 = {0, 15, 4};
+  m.def.feature_point = {0, 4, 12.4};
+  m.table = {{0, 0, 0}, {15, 2.5, 0}};
+  rig.muscles = {m};
+  std::vector<float> rest;
+  for (int i = -10; i <= 10; ++i) {
+    for (int j = -5; j <= 10; ++j) {
+      const double x = i * 0.8, y = j * 0.8, r2 = 13.0 * 13.0 - x * x - y * y;
+      rest.insert(rest.end(), {static_cast<float>(x), static_cast<float>(y),
+                               static_cast<float>(std::sqrt(r2))});
+    }
+  }
+  DeformerOptions with;
+  with.project_to_eyeball = true;
+  const Deformer plain(rig, rest), projected(rig, rest, with);
+  ASSERT_GT(projected.ShellVertexCount(), 50u);
+  std::vector<float> a(rest.size()), b(rest.size());
+  plain.Deform(15, a.data());
+  projected.Deform(15, b.data());
+  double worst_shell = 0, worst_plain = 0;
+  for (size_t v = 0; v < rest.size() / 3; ++v) {
+    const double rb =
+        std::sqrt(b[3 * v] * b[3 * v] + b[3 * v + 1] * b[3 * v + 1] + b[3 * v + 2] * b[3 * v + 2]);
+    const double ra =
+        std::sqrt(a[3 * v] * a[3 * v] + a[3 * v + 1] * a[3 * v + 1] + a[3 * v + 2] * a[3 * v + 2]);
+    worst_shell = std::max(worst_shell, std::abs(rb - 13.0));
+    worst_plain = std::max(worst_plain, std::abs(ra - 13.0));
+  }
+  EXPECT_LT(worst_shell, 1e-4);
+  EXPECT_GT(worst_plain, 0.1);  // without projection the lid leaves the globe
+  DeformerOptions bad;
+  bad.lid_thickness_mm = -1;
+  EXPECT_THROW(Deformer(rig, rest, bad), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace lidcal::fit

@@ -94,7 +94,14 @@ ExitCode RunDeform(const DeformCommand& command, std::ostream& out, std::ostream
   const fit::Rig rig = fit::ParseRig(JsonView(rig_doc.doc, command.rig));
   const std::string bytes = ReadFileBytes(command.mesh);
   const fit::ObjMesh mesh = fit::ParseObj(bytes, command.mesh);
-  const fit::Deformer deformer(rig, mesh.positions);
+  std::string why;
+  if (!command.options.IsValid(&why)) throw InputError("command line", "", why);
+  if (command.options.project_to_eyeball && !rig.right_eyeball && !rig.left_eyeball) {
+    throw InputError(
+        command.rig, "eyeball",
+        "missing: --project-to-eyeball needs the eyeballs (rig definition's \"eyeball\" block)");
+  }
+  const fit::Deformer deformer(rig, mesh.positions, command.options);
   std::vector<float> positions(mesh.positions.size());
   if (deformer.Deform(command.gaze_deg, positions.data())) {
     err << "warning: " << command.gaze_deg

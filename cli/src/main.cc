@@ -79,6 +79,10 @@ int main(int argc, char** argv) {
   deform_app->add_option("--gaze-deg", deform.gaze_deg, "Gaze angle, degrees, up positive")
       ->required();
   deform_app->add_option("-o,--output", deform.output, "Output .obj")->required();
+  deform_app->add_flag("--project-to-eyeball", deform.options.project_to_eyeball,
+                       "Keep moved lid vertices on the eyeball sphere plus the lid thickness");
+  deform_app->add_option("--lid-thickness-mm", deform.options.lid_thickness_mm,
+                         "Lid thickness over the eyeball (default 1)");
 
   lidcal::cli::ValidateCommand validate;
   CLI::App* validate_app = app.add_subcommand(

@@ -1,9 +1,11 @@
 #include "lidcal/fit/deformer.h"
 
 #include <charconv>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <sstream>
+#include <stdexcept>
 
 #include "lidcal/core/error.h"
 
@@ -65,8 +67,23 @@ std::string WriteObj(const ObjMesh& mesh, const std::vector<float>& positions) {
   return out;
 }
 
-Deformer::Deformer(const Rig& rig, const std::vector<float>& rest_xyz)
-    : rig_(rig), rest_(rest_xyz) {
+bool DeformerOptions::IsValid(std::string* why) const {
+  if (!(lid_thickness_mm >= 0 && lid_thickness_mm < 10)) {
+    if (why) *why = "lid_thickness_mm must be in [0, 10)";
+    return false;
+  }
+  if (!(shell_tolerance_mm > 0 && shell_tolerance_mm < 5)) {
+    if (why) *why = "shell_tolerance_mm must be in (0, 5)";
+    return false;
+  }
+  return true;
+}
+
+Deformer::Deformer(const Rig& rig, const std::vector<float>& rest_xyz,
+                   const DeformerOptions& options)
+    : rig_(rig), options_(options), rest_(rest_xyz) {
+  std::string why;
+  if (!options.IsValid(&why)) throw std::invalid_argument("DeformerOptions: " + why);
   for (const FittedMuscle& m : rig_.muscles) {
     Field f;
     for (size_t v = 0; v < vertex_count(); ++v) {
@@ -84,6 +101,25 @@ Deformer::Deformer(const Rig& rig, const std::vector<float>& rest_xyz)
                  {static_cast<float>(d[0]), static_cast<float>(d[1]), static_cast<float>(d[2])});
     }
     fields_.push_back(std::move(f));
+  }
+  if (!options_.project_to_eyeball) return;
+  std::vector<bool> moved(vertex_count(), false);
+  for (const Field& f : fields_) {
+    for (const Run& run : f.runs) {
+      for (std::uint32_t v = run.first; v < run.first + run.count; ++v) moved[v] = true;
+    }
+  }
+  for (const auto& eye : {rig_.right_eyeball, rig_.left_eyeball}) {
+    if (!eye) continue;
+    const double shell = eye->radius_mm + options_.lid_thickness_mm;
+    for (size_t v = 0; v < vertex_count(); ++v) {
+      if (!moved[v]) continue;
+      const Eigen::Vector3d p(rest_[3 * v], rest_[3 * v + 1], rest_[3 * v + 2]);
+      if (std::abs((p - eye->center).norm() - shell) > options_.shell_tolerance_mm) continue;
+      shell_.push_back({static_cast<std::uint32_t>(v), static_cast<float>(eye->center[0]),
+                        static_cast<float>(eye->center[1]), static_cast<float>(eye->center[2]),
+                        static_cast<float>(shell)});
+    }
   }
 }
 
@@ -108,6 +144,16 @@ bool Deformer::Deform(double gaze_deg, float* out) const {
       const size_t n = 3 * static_cast<size_t>(run.count);
       for (size_t i = 0; i < n; ++i) o[i] += k * d[i];
     }
+  }
+  for (const ShellVertex& s : shell_) {
+    float* o = out + 3 * static_cast<size_t>(s.index);
+    const float dx = o[0] - s.cx, dy = o[1] - s.cy, dz = o[2] - s.cz;
+    const float r = std::sqrt(dx * dx + dy * dy + dz * dz);
+    if (r <= 0) continue;
+    const float scale = s.radius / r;
+    o[0] = s.cx + dx * scale;
+    o[1] = s.cy + dy * scale;
+    o[2] = s.cz + dz * scale;
   }
   return any_clamped;
 }

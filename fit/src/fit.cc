@@ -199,6 +199,8 @@ FitResult FitRig(const RigDefinition& def, const std::vector<Observation>& obser
     return std::make_pair(k, std::sqrt(std::max(0.0, g.dot(c * g))));
   };
 
+  result.rig.right_eyeball = def.right_eyeball;
+  result.rig.left_eyeball = def.left_eyeball;
   // Tables.
   for (const MuscleDef& m : def.muscles) {
     FittedMuscle fm;
@@ -260,6 +262,15 @@ OrderedJson RigToJson(const FitResult& result, const FitOptions& options) {
     muscles.push_back(mj);
   }
   j["muscles"] = muscles;
+  OrderedJson eyes = OrderedJson::object();
+  for (const auto& [side, eye] : {std::make_pair("right", result.rig.right_eyeball),
+                                  std::make_pair("left", result.rig.left_eyeball)}) {
+    if (eye) {
+      eyes[side] = {{"center", {eye->center[0], eye->center[1], eye->center[2]}},
+                    {"radius_mm", eye->radius_mm}};
+    }
+  }
+  if (!eyes.empty()) j["eyeball"] = eyes;
   OrderedJson residuals = OrderedJson::array();
   for (const ObservationResidual& r : result.residuals) {
     residuals.push_back({{"muscle", r.muscle},

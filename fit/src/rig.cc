@@ -171,6 +171,8 @@ Rig ParseRig(const JsonView& root) {
     if (i->String() != "linear") i->Fail("only \"linear\" is supported");
   }
   const RigDefinition def = ParseRigDefinition(root);
+  rig.right_eyeball = def.right_eyeball;
+  rig.left_eyeball = def.left_eyeball;
   const JsonView muscles = root.Get("muscles");
   for (size_t m = 0; m < def.muscles.size(); ++m) {
     FittedMuscle fm;

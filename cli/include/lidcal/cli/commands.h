@@ -15,6 +15,7 @@
 #include "lidcal/calib/calib.h"
 #include "lidcal/core/error.h"
 #include "lidcal/core/json_io.h"
+#include "lidcal/fit/deformer.h"
 #include "lidcal/fit/fit.h"
 
 namespace lidcal::cli {
@@ -61,6 +62,7 @@ struct DeformCommand {
   std::string mesh;
   double gaze_deg = 0;
   std::string output;
+  fit::DeformerOptions options;
 };
 ExitCode RunDeform(const DeformCommand& command, std::ostream& out, std::ostream& err);
 

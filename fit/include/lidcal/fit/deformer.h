@@ -32,9 +32,21 @@ ObjMesh ParseObj(std::string_view text, const std::string& name);
 // printed with 7 significant digits (float precision), deterministically.
 std::string WriteObj(const ObjMesh& mesh, const std::vector<float>& positions);
 
+struct DeformerOptions {
+  // Beyond the thesis (MODEL.md §4): the lid slides over the eyeball. Lid
+  // vertices that a muscle moves and that lie on the shell of radius
+  // eyeball radius + lid_thickness_mm (within shell_tolerance_mm) at rest are
+  // put back onto that shell after the muscles move them. Needs the rig's
+  // "eyeball" block.
+  bool project_to_eyeball = false;
+  double lid_thickness_mm = 1.0;
+  double shell_tolerance_mm = 0.75;
+  bool IsValid(std::string* why) const;
+};
+
 class Deformer {
  public:
-  Deformer(const Rig& rig, const std::vector<float>& rest_xyz);
+  Deformer(const Rig& rig, const std::vector<float>& rest_xyz, const DeformerOptions& options = {});
 
   // Writes the deformed positions (3 floats per vertex) into `out_xyz`, which
   // must hold 3 · vertex_count() floats. Returns true when `gaze_deg` lay
@@ -44,6 +56,8 @@ class Deformer {
   size_t vertex_count() const { return rest_.size() / 3; }
   // Vertices each muscle moves (non-zero field), in rig order.
   std::vector<size_t> MovedVertexCounts() const;
+  // Vertices kept on an eyeball shell (0 unless project_to_eyeball).
+  size_t ShellVertexCount() const { return shell_.size(); }
 
  private:
   // The vertices a muscle moves, as runs of consecutive indices (meshes number
@@ -60,8 +74,15 @@ class Deformer {
     size_t vertices = 0;
   };
   Rig rig_;
+  DeformerOptions options_;
   std::vector<float> rest_;
   std::vector<Field> fields_;
+  // Vertices kept on an eyeball shell: index, eyeball centre, shell radius.
+  struct ShellVertex {
+    std::uint32_t index;
+    float cx, cy, cz, radius;
+  };
+  std::vector<ShellVertex> shell_;
 };
 
 // Direct evaluation of MODEL.md 3.5–3.7 for every vertex at every call (the

@@ -56,6 +56,7 @@ struct FittedMuscle {
 // How k(θ) is evaluated between and beyond the table's angles.
 struct Rig {
   std::vector<FittedMuscle> muscles;
+  std::optional<Eyeball> right_eyeball, left_eyeball;  // from the rig definition
   // MODEL.md §5: linear interpolation (3.10); outside the table, clamp.
   // k at `gaze_deg`; `clamped` (optional) says whether the angle was outside.
   static double K(const FittedMuscle& muscle, double gaze_deg, bool* clamped = nullptr);
