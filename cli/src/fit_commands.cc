@@ -109,7 +109,11 @@ ExitCode RunDeform(const DeformCommand& command, std::ostream& out, std::ostream
   }
   WriteFileAtomic(command.output, fit::WriteObj(mesh, positions));
   out << command.output << ": " << mesh.vertex_count() << " vertices at " << command.gaze_deg
-      << "°\n";
+      << "°";
+  if (command.options.project_to_eyeball) {
+    out << ", " << deformer.ShellVertexCount() << " lid vertices kept on the eyeballs";
+  }
+  out << "\n";
   return ExitCode::kOk;
 }
 
