@@ -289,3 +289,33 @@ TEST(CalibRealPhotos, NasaTagsMatchTheUpstreamDetector) {
 
 }  // namespace
 }  // namespace lidcal::calib
+
+namespace lidcal::calib {
+namespace {
+
+TEST(PlaneMm, ImageAlignedFrameRoundTripsAndKeepsLengths) {
+  // A board rotated by 30° and mirrored, 0.1 mm/px, with and without a lens.
+  const double c = std::cos(0.5236), s = std::sin(0.5236);
+  const cv::Matx33d mm_from_px(0.1 * c, 0.1 * s, -20, 0.1 * s, -0.1 * c, 15, 1e-6, -2e-6, 1);
+  CameraModel cam;
+  cam.image_size = cv::Size(1600, 1200);
+  cam.K = cv::Matx33d(1500, 0, 800, 0, 1500, 600, 0, 0, 1);
+  cam.dist = {-0.1, 0.02, 0.001, -0.0005, 0.0};
+  for (const bool lens : {false, true}) {
+    const PlaneMm frame(mm_from_px, {810, 590},
+                        lens ? std::optional<CameraModel>(cam) : std::nullopt);
+    const cv::Point2d a(3.25, -1.5), b(3.25, 0.5);
+    EXPECT_NEAR(cv::norm(frame.FromPx(frame.ToPx(a)) - a), 0, 1e-6);
+    if (!lens) {
+      EXPECT_NEAR(cv::norm(frame.FromPx({810, 590})), 0, 1e-12);
+      // Up in mm is up in the image, right is right.
+      const cv::Point2d pa = frame.ToPx(a), pb = frame.ToPx(b);
+      EXPECT_LT(pb.y, pa.y);
+      EXPECT_GT(frame.ToPx({1, 0}).x, frame.ToPx({0, 0}).x);
+      EXPECT_NEAR(cv::norm(pb - pa) * 0.1, 2.0, 0.02);  // 2 mm at ~0.1 mm/px
+    }
+  }
+}
+
+}  // namespace
+}  // namespace lidcal::calib

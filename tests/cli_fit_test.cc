@@ -132,3 +132,63 @@ TEST_F(FitCli, BadInputsWriteNothing) {
 
 }  // namespace
 }  // namespace lidcal
+
+namespace lidcal {
+namespace {
+
+// The whole chain on a rendered session, with measurements taken from its truth:
+// calib → fit (sample rig) → validate with the predicted tips drawn on the photos.
+TEST(ValidateCli, PredictedTipsLandNearTheTrueTipsInTheValidationPhotos) {
+  testing::TempDir dir;
+  const auto P = [&](const std::string& n) { return (dir / n).string(); };
+  const std::string bin = testing::Env("LIDCAL_BIN"), render = testing::Env("LIDCAL_RENDER_BIN");
+  ASSERT_EQ(RunBinary(render, {"-o", P("s"), "--px-per-mm", "8", "--seed", "12"}).exit_code, 0);
+  ASSERT_EQ(RunBinary(render, {"--sample-rig", "-o", P("rig")}).exit_code, 0);
+  ASSERT_EQ(RunBinary(bin, {"calib", P("s/session.json"), "-o", P("cal.json")}).exit_code, 0);
+  const auto truth = nlohmann::json::parse(testing::ReadFile(P("s/truth.json")));
+  nlohmann::json meas = {{"format", "lidcal.measurements/1"}, {"images", nlohmann::json::array()}};
+  for (const auto& im : truth["images"]) {
+    nlohmann::json eyes;
+    for (const char* side : {"right", "left"}) {
+      for (const char* lid : {"upper", "lower"})
+        eyes[side][lid]["tip_px"] = im["eyes"][side][lid]["tip_px"];
+    }
+    meas["images"].push_back(
+        {{"file", im["file"]}, {"gaze_deg", im["gaze_deg"]}, {"role", im["role"]}, {"eyes", eyes}});
+  }
+  meas["displacements"] = truth["displacements"];
+  testing::WriteFile(dir / "meas.json", meas.dump());
+  ASSERT_EQ(RunBinary(bin, {"fit", P("meas.json"), "--rig-def", P("rig/rig_def.json"), "-o",
+                            P("rig.json")})
+                .exit_code,
+            0);
+  const RunResult r =
+      RunBinary(bin, {"validate", P("rig.json"), P("meas.json"), "-o", P("val.json"),
+                      "--calibration", P("cal.json"), "--overlay", P("ov"), "--photos", P("s")});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(testing::ListFiles(P("ov")),
+            (std::vector<std::string>{"gaze_dn07p5_validation.png", "gaze_up07p5_validation.png"}));
+  const auto val = nlohmann::json::parse(testing::ReadFile(P("val.json")));
+  ASSERT_EQ(val["comparisons"].size(), 8u);
+  for (const auto& c : val["comparisons"]) {
+    ASSERT_TRUE(c.contains("predicted_tip_px")) << c.dump();
+    const double ex =
+        c["predicted_tip_px"][0].get<double>() - c["measured_tip_px"][0].get<double>();
+    const double ey =
+        c["predicted_tip_px"][1].get<double>() - c["measured_tip_px"][1].get<double>();
+    // The pixel error is the mm error seen through the board plane at about
+    // 8 px/mm (x right, y up in mm; y down in px): the frame maps both ways.
+    EXPECT_NEAR(ex, 8.0 * c["error_mm"][0].get<double>(), 0.3) << c.dump();
+    EXPECT_NEAR(ey, -8.0 * c["error_mm"][1].get<double>(), 0.3) << c.dump();
+    // The model error itself (linear k against the quadratic truth, no x in the
+    // sample rig's field) stays near 0.25 mm.
+    EXPECT_LT(std::hypot(ex, ey), 3.0) << c.dump();
+  }
+  EXPECT_EQ(RunBinary(bin, {"validate", P("rig.json"), P("meas.json"), "-o", P("v2.json"),
+                            "--overlay", P("ov2")})
+                .exit_code,
+            3);
+}
+
+}  // namespace
+}  // namespace lidcal

@@ -481,6 +481,73 @@ OrderedJson CalibOptions::ToJson() const {
           {"min_views_for_camera", min_views_for_camera}, {"fix_aspect_ratio", fix_aspect_ratio}};
 }
 
+PlaneMm::PlaneMm(const cv::Matx33d& board_mm_from_px, const cv::Point2d& board_center_px,
+                 const std::optional<CameraModel>& camera)
+    : mm_from_px_(board_mm_from_px), px_from_mm_(board_mm_from_px.inv()), camera_(camera) {
+  // The frame is defined in undistorted pixels at the board centre.
+  const cv::Point2d c = board_center_px;
+  origin_mm_ = ApplyH(mm_from_px_, c);
+  const cv::Point2d right = ApplyH(mm_from_px_, c + cv::Point2d(1, 0)) - origin_mm_;
+  const cv::Point2d up = ApplyH(mm_from_px_, c + cv::Point2d(0, -1)) - origin_mm_;
+  ex_ = right / cv::norm(right);
+  const cv::Point2d up_orth = up - ex_ * up.dot(ex_);
+  ey_ = up_orth / cv::norm(up_orth);
+}
+
+cv::Point2d PlaneMm::FromPx(const cv::Point2d& px) const {
+  cv::Point2d p = px;
+  if (camera_) {
+    std::vector<cv::Point2d> in = {px}, out;
+    cv::undistortPoints(in, out, camera_->K, camera_->dist, cv::noArray(), camera_->K);
+    p = out[0];
+  }
+  const cv::Point2d m = ApplyH(mm_from_px_, p) - origin_mm_;
+  return {m.dot(ex_), m.dot(ey_)};
+}
+
+cv::Point2d PlaneMm::ToPx(const cv::Point2d& mm) const {
+  const cv::Point2d p = ApplyH(px_from_mm_, origin_mm_ + ex_ * mm.x + ey_ * mm.y);
+  if (!camera_) return p;
+  // Distort: OpenCV's model k1 k2 p1 p2 k3 on normalised coordinates.
+  const cv::Matx33d& k = camera_->K;
+  const double x = (p.x - k(0, 2)) / k(0, 0), y = (p.y - k(1, 2)) / k(1, 1);
+  const std::vector<double>& d = camera_->dist;
+  const auto coef = [&](size_t i) { return i < d.size() ? d[i] : 0.0; };
+  const double r2 = x * x + y * y;
+  const double radial = 1 + coef(0) * r2 + coef(1) * r2 * r2 + coef(4) * r2 * r2 * r2;
+  const double xd = x * radial + 2 * coef(2) * x * y + coef(3) * (r2 + 2 * x * x);
+  const double yd = y * radial + coef(2) * (r2 + 2 * y * y) + 2 * coef(3) * x * y;
+  return {xd * k(0, 0) + k(0, 2), yd * k(1, 1) + k(1, 2)};
+}
+
+CalibrationFile ParseCalibration(const JsonView& root) {
+  CalibrationFile c;
+  const auto matrix = [](const JsonView& v) {
+    if (v.Size() != 3) v.Fail("expected a 3x3 matrix");
+    cv::Matx33d m;
+    for (int r = 0; r < 3; ++r) {
+      const std::vector<double> row = v.At(static_cast<size_t>(r)).Numbers(3);
+      for (int k = 0; k < 3; ++k) m(r, k) = row[static_cast<size_t>(k)];
+    }
+    return m;
+  };
+  c.board_mm_from_px = matrix(root.Get("board_mm_from_px"));
+  if (std::abs(cv::determinant(c.board_mm_from_px)) < 1e-18)
+    root.Get("board_mm_from_px").Fail("is singular");
+  const std::vector<double> centre = root.Get("board_center_px").Numbers(2);
+  c.board_center_px = {centre[0], centre[1]};
+  c.mm_per_px = root.Get("mm_per_px").PositiveNumber();
+  if (auto cam = root.Find("camera")) {
+    CameraModel m;
+    const std::vector<double> size = cam->Get("image_size").Numbers(2);
+    m.image_size = cv::Size(static_cast<int>(size[0]), static_cast<int>(size[1]));
+    m.K = matrix(cam->Get("K"));
+    for (const JsonView& d : cam->Get("dist").Elements()) m.dist.push_back(d.Number());
+    c.camera = m;
+  }
+  return c;
+}
+
 cv::Point2d PatternCenterMm(const BoardSpec& board) {
   if (board.type == BoardSpec::Type::kCheckerboard) {
     const CheckerboardSpec& c = board.checkerboard;

@@ -5,8 +5,13 @@
 #include <ostream>
 #include <sstream>
 
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "lidcal/calib/calib.h"
 #include "lidcal/cli/commands.h"
 #include "lidcal/core/file_io.h"
+#include "lidcal/core/image_io.h"
 #include "lidcal/fit/deformer.h"
 #include "lidcal/fit/fit.h"
 
@@ -29,6 +34,24 @@ LoadedJson LoadDocument(const std::string& path, std::string_view format) {
   if (got != expected)
     root.Get("format").Fail("expected \"" + expected + "\", got \"" + got + "\"");
   return l;
+}
+
+// images[].eyes.<side>.<lid>.tip_px of the first image with `gaze_deg`, if any.
+std::optional<cv::Point2d> TipPx(const JsonView& root, double gaze_deg, const std::string& muscle) {
+  const auto images = root.Find("images");
+  const auto cut = muscle.find('_');
+  if (!images || cut == std::string::npos) return std::nullopt;
+  const std::string side = muscle.substr(0, cut), lid = muscle.substr(cut + 1);
+  for (const JsonView& im : images->Elements()) {
+    if (!im.Has("gaze_deg") || im.Get("gaze_deg").Number() != gaze_deg) continue;
+    const auto eyes = im.Find("eyes");
+    if (!eyes || !eyes->Has(side) || !eyes->Get(side).Has(lid)) continue;
+    const JsonView l = eyes->Get(side).Get(lid);
+    if (!l.Has("tip_px") || l.Get("tip_px").IsNull()) return std::nullopt;
+    const std::vector<double> t = l.Get("tip_px").Numbers(2);
+    return cv::Point2d(t[0], t[1]);
+  }
+  return std::nullopt;
 }
 
 }  // namespace
@@ -128,6 +151,24 @@ ExitCode RunValidate(const ValidateCommand& command, std::ostream& out, std::ost
         << ": no validation displacement (role \"validation\") to compare with\n";
     return ExitCode::kNotMeasurable;
   }
+  std::optional<calib::PlaneMm> plane;
+  std::string calibration_sha;
+  if (!command.calibration.empty()) {
+    const LoadedJson cal = LoadDocument(command.calibration, "lidcal.calibration");
+    const calib::CalibrationFile c =
+        calib::ParseCalibration(JsonView(cal.doc, command.calibration));
+    plane.emplace(c.board_mm_from_px, c.board_center_px, c.camera);
+    calibration_sha = cal.sha256;
+  } else if (!command.overlay_dir.empty()) {
+    throw InputError("--overlay", "",
+                     "needs --calibration to place the predicted tips in the photos");
+  }
+  const JsonView meas_root(meas.doc, command.measurements);
+  struct Mark {
+    cv::Point2d predicted;
+    std::optional<cv::Point2d> measured;
+  };
+  std::map<double, std::vector<Mark>> marks;  // per validation angle
   OrderedJson rows = OrderedJson::array();
   std::map<std::string, std::pair<double, int>> per_muscle;
   double ss = 0;
@@ -159,6 +200,16 @@ ExitCode RunValidate(const ValidateCommand& command, std::ostream& out, std::ost
          {"error_mm", {error[0], error[1]}},
          {"k", k},
          {"clamped", clamped}});
+    if (plane) {
+      if (const auto tip0 = TipPx(meas_root, 0.0, o.muscle)) {
+        const cv::Point2d at0 = plane->FromPx(*tip0);
+        const cv::Point2d predicted_px = plane->ToPx(at0 + cv::Point2d(predicted[0], predicted[1]));
+        rows.back()["predicted_tip_px"] = {predicted_px.x, predicted_px.y};
+        const auto measured_px = TipPx(meas_root, o.gaze_deg, o.muscle);
+        if (measured_px) rows.back()["measured_tip_px"] = {measured_px->x, measured_px->y};
+        marks[o.gaze_deg].push_back({predicted_px, measured_px});
+      }
+    }
     per_muscle[o.muscle].first += error.squaredNorm();
     per_muscle[o.muscle].second += o.has_x ? 2 : 1;
     ss += error.squaredNorm();
@@ -180,7 +231,44 @@ ExitCode RunValidate(const ValidateCommand& command, std::ostream& out, std::ost
       {"provenance", Provenance({{fs::path(command.rig).filename().string(), rig_doc.sha256},
                                  {fs::path(command.measurements).filename().string(), meas.sha256}},
                                 OrderedJson::object())}};
-  WriteJsonFile(command.output, doc);
+  if (plane)
+    doc["provenance"]["inputs_sha256"][fs::path(command.calibration).filename().string()] =
+        calibration_sha;
+  OutputBatch batch;
+  if (!command.overlay_dir.empty()) {
+    const fs::path photos = command.photos_dir.empty()
+                                ? fs::path(command.measurements).parent_path()
+                                : fs::path(command.photos_dir);
+    ImageLoadOptions image_options;
+    image_options.max_pixels = command.max_pixels;
+    std::error_code ec;
+    fs::create_directories(command.overlay_dir, ec);
+    for (const JsonView& im : meas_root.Get("images").Elements()) {
+      const double gaze = im.Get("gaze_deg").Number();
+      if (!marks.count(gaze) || !im.Has("file")) continue;
+      const fs::path file = photos / im.Get("file").String();
+      cv::Mat bgr = LoadImage(file, image_options).bgr;
+      const int s = std::max(4, bgr.cols / 300);
+      for (const Mark& m : marks[gaze]) {
+        const cv::Point p(static_cast<int>(std::lround(m.predicted.x)),
+                          static_cast<int>(std::lround(m.predicted.y)));
+        cv::drawMarker(bgr, p, cv::Scalar(0, 0, 255), cv::MARKER_CROSS, 3 * s, std::max(1, s / 3),
+                       cv::LINE_AA);
+        if (m.measured) {
+          cv::circle(bgr,
+                     cv::Point(static_cast<int>(std::lround(m.measured->x)),
+                               static_cast<int>(std::lround(m.measured->y))),
+                     s, cv::Scalar(0, 200, 0), std::max(1, s / 3), cv::LINE_AA);
+        }
+      }
+      std::vector<unsigned char> png;
+      cv::imencode(".png", bgr, png);
+      batch.Add(fs::path(command.overlay_dir) / (file.stem().string() + "_validation.png"),
+                std::string(png.begin(), png.end()));
+    }
+  }
+  batch.Add(command.output, DumpJson(doc));
+  batch.Commit();
   table << "RMS error " << std::setprecision(3) << (n ? std::sqrt(ss / n) : 0.0) << " mm over "
         << rows.size() << " comparisons -> " << command.output << "\n";
   out << table.str();

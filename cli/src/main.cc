@@ -92,6 +92,13 @@ int main(int argc, char** argv) {
   validate_app->add_option("rig", validate.rig, "rig.json")->required();
   validate_app->add_option("measurements", validate.measurements, "measurements.json")->required();
   validate_app->add_option("-o,--output", validate.output, "Output validation.json")->required();
+  validate_app->add_option("--calibration", validate.calibration,
+                           "calibration.json: also give the predicted tips in pixels");
+  validate_app->add_option(
+      "--overlay", validate.overlay_dir,
+      "Folder for validation photos with measured (green) and predicted (red) tips");
+  validate_app->add_option("--photos", validate.photos_dir,
+                           "Folder of the photos (default: measurements.json's)");
 
   try {
     app.parse(argc, argv);

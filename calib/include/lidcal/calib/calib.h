@@ -107,6 +107,33 @@ struct Calibration {
 Calibration Calibrate(const std::vector<BoardDetection>& detections, const BoardSpec& board,
                       const CalibOptions& options = {});
 
+// Millimetres on the board plane in the frame every displacement uses
+// (DESIGN.md): origin at the board centre, x toward the image right and y toward
+// the image top, both taken at the board centre and made orthonormal, so
+// lengths are the plane's true lengths whatever the board's in-plane rotation
+// or mirroring. With a camera model, pixels are undistorted first.
+class PlaneMm {
+ public:
+  PlaneMm(const cv::Matx33d& board_mm_from_px, const cv::Point2d& board_center_px,
+          const std::optional<CameraModel>& camera = std::nullopt);
+  cv::Point2d FromPx(const cv::Point2d& px) const;
+  cv::Point2d ToPx(const cv::Point2d& mm) const;
+
+ private:
+  cv::Matx33d mm_from_px_, px_from_mm_;
+  cv::Point2d origin_mm_, ex_, ey_;  // board mm of the origin and unit axes
+  std::optional<CameraModel> camera_;
+};
+
+// Reads calibration.json (lidcal.calibration/1). Throws InputError.
+struct CalibrationFile {
+  cv::Matx33d board_mm_from_px;
+  cv::Point2d board_center_px;
+  double mm_per_px = 0;
+  std::optional<CameraModel> camera;
+};
+CalibrationFile ParseCalibration(const JsonView& root);
+
 // Centre of the board's pattern in board mm.
 cv::Point2d PatternCenterMm(const BoardSpec& board);
 

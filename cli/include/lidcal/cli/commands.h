@@ -68,10 +68,19 @@ ExitCode RunDeform(const DeformCommand& command, std::ostream& out, std::ostream
 
 // lidcal validate rig.json measurements.json -o validation.json
 // Predicts each validation displacement from the rig and reports the errors.
+// With --calibration, each comparison also gets the predicted tip in pixels
+// (the 0° tip moved by the predicted displacement on the board plane); with
+// --overlay DIR, every validation photo is drawn with its measured tips (green
+// circles) and the predicted ones (red crosses). Photos are looked up in
+// --photos (default: the folder of measurements.json).
 struct ValidateCommand {
   std::string rig;
   std::string measurements;
   std::string output;
+  std::string calibration;
+  std::string overlay_dir;
+  std::string photos_dir;
+  std::int64_t max_pixels = 100'000'000;
 };
 ExitCode RunValidate(const ValidateCommand& command, std::ostream& out, std::ostream& err);
 
