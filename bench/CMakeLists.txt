@@ -16,3 +16,7 @@ lidcal_warnings(calib_real)
 add_executable(deform_speed deform_speed.cc)
 target_link_libraries(deform_speed PRIVATE lidcal::fit lidcal::render benchmark::benchmark)
 lidcal_warnings(deform_speed)
+
+add_executable(fit_recovery fit_recovery.cc)
+target_link_libraries(fit_recovery PRIVATE lidcal::fit lidcal::render)
+lidcal_warnings(fit_recovery)
