@@ -143,14 +143,14 @@ BoardDetection DetectCheckerboard(const cv::Mat& grey, const CheckerboardSpec& s
   return d;
 }
 
-// Bilinear sample of a CV_32F image (clamped at the border).
+// Bilinear sample of an 8-bit image (clamped at the border).
 float Sample(const cv::Mat& img, double x, double y) {
   x = std::clamp(x, 0.0, img.cols - 1.001);
   y = std::clamp(y, 0.0, img.rows - 1.001);
   const int x0 = static_cast<int>(x), y0 = static_cast<int>(y);
   const float fx = static_cast<float>(x - x0), fy = static_cast<float>(y - y0);
-  const float* r0 = img.ptr<float>(y0);
-  const float* r1 = img.ptr<float>(y0 + 1);
+  const unsigned char* r0 = img.ptr<unsigned char>(y0);
+  const unsigned char* r1 = img.ptr<unsigned char>(y0 + 1);
   return (r0[x0] * (1 - fx) + r0[x0 + 1] * fx) * (1 - fy) +
          (r1[x0] * (1 - fx) + r1[x0 + 1] * fx) * fy;
 }
@@ -160,8 +160,8 @@ float Sample(const cv::Mat& img, double x, double y) {
 // profile crosses halfway between the border's level (half a cell inside) and
 // the white ring's (half a cell outside), which a symmetric blur leaves in
 // place; the sides stay straight under perspective, so adjacent lines meet at
-// the corner. `smooth` is the photo as CV_32F, lightly smoothed.
-void RefineTagCorners(const cv::Mat& smooth, int width_at_border, int border_cells,
+// the corner. `grey` is the 8-bit photo.
+void RefineTagCorners(const cv::Mat& grey, int width_at_border, int border_cells,
                       std::array<cv::Point2d, 4>& c) {
   const cv::Point2d centre = (c[0] + c[1] + c[2] + c[3]) * 0.25;
   std::array<cv::Vec4d, 4> lines;  // (point x, point y, direction x, direction y)
@@ -174,11 +174,13 @@ void RefineTagCorners(const cv::Mat& smooth, int width_at_border, int border_cel
     cv::Point2d n(-dir.y, dir.x);
     if ((a - centre).dot(n) < 0) n = -n;
     std::vector<cv::Point2f> edge;
-    const int samples = std::max(8, static_cast<int>(len / 1.5));
+    // Up to 24 profiles per side: the line fit needs no more, and each costs a
+    // small Gauss-Newton solve.
+    const int samples = std::clamp(static_cast<int>(len / 1.5), 8, 24);
     for (int i = 0; i <= samples; ++i) {
       const double t = 0.15 + 0.7 * i / samples;
       const cv::Point2d p = a + t * (b - a);
-      const auto at = [&](double s) { return Sample(smooth, p.x + s * n.x, p.y + s * n.y); };
+      const auto at = [&](double s) { return Sample(grey, p.x + s * n.x, p.y + s * n.y); };
       const double in = at(-0.5 * cell), out = at(0.5 * cell);
       if (out - in < 20) continue;
       // Model of the profile across the border: white outside the edge e, the
@@ -190,7 +192,13 @@ void RefineTagCorners(const cv::Mat& smooth, int width_at_border, int border_cel
       // blur of the thin band does not bias e (a threshold crossing would).
       const double band = border_cells * cell;  // width of the black border
       std::vector<double> ss, vs;
-      for (double sp = -band - 0.6 * cell; sp <= 0.9 * cell; sp += 0.25) {
+      // The window: up to 8 px outside the edge; inside, across the band and
+      // 0.6 cell beyond it while the band is thin (its inner edge then blurs
+      // into the outer one), else 8 px. Samples every 0.25 px.
+      const bool thin = band <= 10;
+      const double inner = thin ? band + 0.6 * cell : 8.0;
+      const double outer = std::min(0.9 * cell, 8.0);
+      for (double sp = -inner; sp <= outer; sp += 0.25) {
         ss.push_back(sp);
         vs.push_back(at(sp));
       }
@@ -199,10 +207,10 @@ void RefineTagCorners(const cv::Mat& smooth, int width_at_border, int border_cel
         const double sg = std::max(0.2, q[1]);
         const double p1 = 0.5 * std::erfc(-(sp - q[0]) / (sg * std::sqrt(2.0)));
         const double p2 = 0.5 * std::erfc(-(sp - q[0] + band) / (sg * std::sqrt(2.0)));
-        return q[2] + (q[3] - q[2]) * p1 + (q[4] - q[2]) * (1 - p2);
+        return q[2] + (q[3] - q[2]) * p1 + (thin ? (q[4] - q[2]) * (1 - p2) : 0.0);
       };
       bool ok = true;
-      for (int it = 0; it < 15 && ok; ++it) {
+      for (int it = 0; it < 10 && ok; ++it) {
         cv::Matx<double, 5, 5> jtj = cv::Matx<double, 5, 5>::zeros();
         cv::Vec<double, 5> jtr = cv::Vec<double, 5>::all(0);
         for (size_t m = 0; m < ss.size(); ++m) {
@@ -220,7 +228,7 @@ void RefineTagCorners(const cv::Mat& smooth, int width_at_border, int border_cel
             for (int v = 0; v < 5; ++v) jtj(u, v) += jrow[u] * jrow[v];
           }
         }
-        for (int u = 0; u < 5; ++u) jtj(u, u) *= 1.0 + 1e-3;
+        for (int u = 0; u < 5; ++u) jtj(u, u) = jtj(u, u) * (1.0 + 1e-3) + 1e-9;
         cv::Vec<double, 5> delta;
         if (!cv::solve(jtj, -jtr, delta, cv::DECOMP_CHOLESKY)) {
           ok = false;
@@ -316,9 +324,6 @@ BoardDetection DetectAprilGrid(const cv::Mat& grey, const AprilTagGridSpec& spec
       d.tag_layout = "kalibr";
     }
   }
-  cv::Mat smooth;
-  grey.convertTo(smooth, CV_32F);
-  cv::GaussianBlur(smooth, smooth, cv::Size(0, 0), 0.7);
   d.tags_seen = static_cast<int>(tags.size());
   std::map<int, int> count;
   for (const auto& t : tags) ++count[t.id];
@@ -327,7 +332,7 @@ BoardDetection DetectAprilGrid(const cv::Mat& grey, const AprilTagGridSpec& spec
     const int k = t.id - spec.first_id;
     if (k < 0 || k >= spec.cols * spec.rows || count[t.id] > 1) continue;  // not ours, or ambiguous
     std::array<cv::Point2d, 4> px = t.corners_px;
-    RefineTagCorners(smooth, family->width_at_border(), border_cells, px);
+    RefineTagCorners(grey, family->width_at_border(), border_cells, px);
     const double x = (k % spec.cols) * spacing, y = (k / spec.cols) * spacing, s = spec.tag_mm;
     const cv::Point2d mm[4] = {{x, y}, {x + s, y}, {x + s, y + s}, {x, y + s}};
     for (int c = 0; c < 4; ++c) {
