@@ -398,6 +398,18 @@ double MmPerPx(const double* h, const cv::Point2d& center_mm) {
   return LocalScale(px_from_mm.inv(), ApplyH(px_from_mm, center_mm));
 }
 
+// Central difference of f(h) with respect to homography parameter p.
+template <typename F>
+auto CentralDifference(const double* params, int p, const F& f) {
+  double hp[8], hm[8];
+  std::copy(params, params + 8, hp);
+  std::copy(params, params + 8, hm);
+  const double step = 1e-7 * std::max(1.0, std::abs(params[p]));
+  hp[p] += step;
+  hm[p] -= step;
+  return (f(hp) - f(hm)) * (1.0 / (2 * step));
+}
+
 // 1σ of mm_per_px: σ² (JᵀJ)⁻¹ for the homography parameters (J: pixel residuals
 // by parameters, σ² from the residuals), pushed through the gradient.
 double MmPerPxSigma(const HomographyFit& fit, const std::vector<cv::Point2d>& mm,
@@ -409,14 +421,8 @@ double MmPerPxSigma(const HomographyFit& fit, const std::vector<cv::Point2d>& mm
   for (size_t i = 0; i < mm.size(); ++i) {
     if (!fit.inlier[i]) continue;
     for (int p = 0; p < 8; ++p) {
-      double hp[8], hm[8];
-      std::copy(fit.params, fit.params + 8, hp);
-      std::copy(fit.params, fit.params + 8, hm);
-      const double step = 1e-7 * std::max(1.0, std::abs(fit.params[p]));
-      hp[p] += step;
-      hm[p] -= step;
-      const cv::Point2d d =
-          (ApplyH(FromParams(hp), mm[i]) - ApplyH(FromParams(hm), mm[i])) / (2 * step);
+      const cv::Point2d d = CentralDifference(
+          fit.params, p, [&](const double* h) { return ApplyH(FromParams(h), mm[i]); });
       jac.at<double>(row, p) = d.x;
       jac.at<double>(row + 1, p) = d.y;
     }
@@ -428,13 +434,8 @@ double MmPerPxSigma(const HomographyFit& fit, const std::vector<cv::Point2d>& mm
   cov *= sigma2;
   cv::Mat grad(8, 1, CV_64F);
   for (int p = 0; p < 8; ++p) {
-    double hp[8], hm[8];
-    std::copy(fit.params, fit.params + 8, hp);
-    std::copy(fit.params, fit.params + 8, hm);
-    const double step = 1e-7 * std::max(1.0, std::abs(fit.params[p]));
-    hp[p] += step;
-    hm[p] -= step;
-    grad.at<double>(p) = (MmPerPx(hp, center_mm) - MmPerPx(hm, center_mm)) / (2 * step);
+    grad.at<double>(p) =
+        CentralDifference(fit.params, p, [&](const double* h) { return MmPerPx(h, center_mm); });
   }
   const cv::Mat var = grad.t() * cov * grad;
   return std::sqrt(std::max(0.0, var.at<double>(0)));
