@@ -26,14 +26,7 @@ struct LoadedJson {
 
 LoadedJson LoadDocument(const std::string& path, std::string_view format) {
   const std::string bytes = ReadFileBytes(path, kMaxJsonBytes);
-  LoadedJson l{ParseJson(bytes, path), Sha256Hex(bytes)};
-  const JsonView root(l.doc, path);
-  if (!root.IsObject()) root.Fail("expected a JSON object");
-  const std::string expected = std::string(format) + "/1";
-  const std::string got = root.Get("format").String();
-  if (got != expected)
-    root.Get("format").Fail("expected \"" + expected + "\", got \"" + got + "\"");
-  return l;
+  return {ParseJsonDocument(bytes, path, format, 1), Sha256Hex(bytes)};
 }
 
 // images[].eyes.<side>.<lid>.tip_px of the first image with `gaze_deg`, if any.

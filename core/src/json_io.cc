@@ -176,8 +176,12 @@ Json ParseJson(std::string_view text, const std::string& file) {
 
 Json ReadJsonDocument(const std::filesystem::path& path, std::string_view format_name,
                       int supported_major) {
-  const std::string file = path.string();
-  const std::string bytes = ReadFileBytes(path, kMaxJsonBytes);
+  return ParseJsonDocument(ReadFileBytes(path, kMaxJsonBytes), path.string(), format_name,
+                           supported_major);
+}
+
+Json ParseJsonDocument(std::string_view bytes, const std::string& file,
+                       std::string_view format_name, int supported_major) {
   Json doc = ParseJson(bytes, file);
   const JsonView root(doc, file);
   if (!root.IsObject()) root.Fail("expected a JSON object, got " + JsonTypeName(doc));

@@ -85,6 +85,10 @@ std::string JsonTypeName(const Json& value);
 Json ReadJsonDocument(const std::filesystem::path& path, std::string_view format_name,
                       int supported_major);
 
+// As ReadJsonDocument, on bytes already read (e.g. to hash them too).
+Json ParseJsonDocument(std::string_view bytes, const std::string& file,
+                       std::string_view format_name, int supported_major);
+
 // Parses JSON text (for tests and stdin); `file` names it in errors.
 Json ParseJson(std::string_view text, const std::string& file);
 
