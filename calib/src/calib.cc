@@ -128,9 +128,31 @@ BoardDetection DetectCheckerboard(const cv::Mat& grey, const CheckerboardSpec& s
     }
   }
   if (!found) {
+    // Say what is there: the largest smaller corner grid SB finds (fast mode,
+    // on the reduced copy) points to a hidden part or a wrong inner_corners.
+    cv::Mat small = grey;
+    if (long_side > options.detect_max_side_px) {
+      const double s = static_cast<double>(options.detect_max_side_px) / long_side;
+      cv::resize(grey, small, cv::Size(), s, s, cv::INTER_AREA);
+    }
+    std::string seen = "no checkerboard corner grid (3x3 or larger) was seen";
+    std::vector<cv::Point2f> partial;
+    const std::pair<int, int> tries[] = {
+        {spec.cols - 1, spec.rows},     {spec.cols, spec.rows - 1},
+        {spec.cols - 1, spec.rows - 1}, {spec.cols - 2, spec.rows - 2},
+        {spec.cols / 2, spec.rows / 2}, {3, 3}};
+    for (const auto& [c, r] : tries) {
+      if (c < 3 || r < 3) continue;
+      if (cv::findChessboardCornersSB(small, cv::Size(c, r), partial, 0)) {
+        seen = "a " + std::to_string(c) + "x" + std::to_string(r) +
+               " grid of inner corners is visible";
+        break;
+      }
+    }
     d.reason = "no " + std::to_string(spec.cols) + "x" + std::to_string(spec.rows) +
-               " checkerboard (inner corners) found; check inner_corners (squares minus one "
-               "in each direction) and that the whole board is in the photo";
+               " checkerboard (inner corners) found; " + seen +
+               "; check inner_corners (squares minus one in each direction) and that the whole "
+               "board is in the photo";
     return d;
   }
   d.found = true;
@@ -312,10 +334,13 @@ BoardDetection DetectAprilGrid(const cv::Mat& grey, const AprilTagGridSpec& spec
     merge(detector.Detect(grey), 1);
     merge(detector.Detect(dilated(grey, 1)), 1);
     if (grey.total() <= 2'000'000) {
-      cv::Mat up;
-      cv::resize(grey, up, cv::Size(), 2, 2, cv::INTER_CUBIC);
-      merge(detector.Detect(dilated(up, 1)), 2);
-      merge(detector.Detect(dilated(up, 2)), 2);
+      // Small photos: the contact between corner squares and tags spans a
+      // pixel or two, so also search enlarged copies with a little more dilation.
+      for (const double scale : {1.5, 2.0, 3.0}) {
+        cv::Mat up;
+        cv::resize(grey, up, cv::Size(), scale, scale, cv::INTER_CUBIC);
+        for (const int r : {1, 2, 3}) merge(detector.Detect(dilated(up, r)), scale);
+      }
     }
     if (ours(kalibr) > ours(tags)) {
       tags = kalibr;
