@@ -5,8 +5,6 @@
 #include <cmath>
 #include <random>
 
-#include <ceres/gradient_checker.h>
-
 #include "displacement_residual.h"
 #include "lidcal/core/error.h"
 #include "lidcal/fit/deformer.h"
@@ -172,18 +170,37 @@ void CheckThesisVectors(MuscleModel model) {
 TEST(Fit, ThesisTestVectorsEyeMuscle) { CheckThesisVectors(MuscleModel::kEyeMuscle); }
 TEST(Fit, ThesisTestVectorsWaters) { CheckThesisVectors(MuscleModel::kWatersLinear); }
 
+// Autodiff Jacobians against central finite differences, through the cost
+// function's raw Evaluate (Ceres' GradientChecker returns Eigen objects across
+// the library boundary, which sanitizer builds cannot free safely).
 TEST(Fit, AutodiffDerivativesMatchFiniteDifferences) {
   for (bool poly : {false, true}) {
     std::unique_ptr<ceres::CostFunction> cost(
         poly ? DisplacementResidual<true>::Create({0.3, -0.9}, {0.1, 1.7}, {20, 25}, 12.5)
              : DisplacementResidual<false>::Create({0.3, -0.9}, {0.1, 1.7}, {20, 25}, 12.5));
-    ceres::NumericDiffOptions numeric;
-    const std::vector<const ceres::Manifold*>* no_manifolds = nullptr;
-    ceres::GradientChecker checker(cost.get(), no_manifolds, numeric);
+    const int n = poly ? 3 : 1;
     double params[3] = {-1.7, 0.02, -0.001};
-    std::vector<double*> blocks = {params};
-    ceres::GradientChecker::ProbeResults results;
-    EXPECT_TRUE(checker.Probe(blocks.data(), 1e-9, &results)) << results.error_log;
+    const double* blocks[] = {params};
+    double residual[2], jacobian[6];
+    double* jacobians[] = {jacobian};
+    ASSERT_TRUE(cost->Evaluate(blocks, residual, jacobians));
+    for (int p = 0; p < n; ++p) {
+      const double h = 1e-6 * std::max(1.0, std::abs(params[p]));
+      double plus[3], minus[3], rp[2], rm[2];
+      std::copy(params, params + 3, plus);
+      std::copy(params, params + 3, minus);
+      plus[p] += h;
+      minus[p] -= h;
+      const double* bp[] = {plus};
+      const double* bm[] = {minus};
+      ASSERT_TRUE(cost->Evaluate(bp, rp, nullptr));
+      ASSERT_TRUE(cost->Evaluate(bm, rm, nullptr));
+      for (int r = 0; r < 2; ++r) {
+        const double numeric = (rp[r] - rm[r]) / (2 * h);
+        EXPECT_NEAR(jacobian[r * n + p], numeric, 1e-6 * std::max(1.0, std::abs(numeric)))
+            << (poly ? "polynomial" : "per angle") << " residual " << r << " parameter " << p;
+      }
+    }
   }
 }
 
