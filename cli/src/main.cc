@@ -43,7 +43,7 @@ int main(int argc, char** argv) {
                         "Largest accepted image in pixels (default 100000000)");
   calib_app->add_option("--detect-max-side", calib.options.detect_max_side_px,
                         "Checkerboards: detect on a copy reduced to this long side, refine at full "
-                        "size (default 1600)");
+                        "size (default 1000)");
   calib_app->add_option("--apriltag-decimate", calib.options.apriltag_decimate,
                         "AprilTag quad decimation, 0 = by photo size (default 0)");
   calib_app->add_option("--threads", calib.options.threads, "Detector threads (default 1)");
