@@ -177,92 +177,125 @@ float Sample(const cv::Mat& img, double x, double y) {
          (r1[x0] * (1 - fx) + r1[x0 + 1] * fx) * fy;
 }
 
+// One profile across a tag's border: samples of the photo along the side's
+// outward normal, s = 0 at the current edge estimate.
+struct BorderProfile {
+  cv::Point2d p, n;  // sample origin on the side, outward normal
+  std::vector<double> s, v;
+  double in = 0, out = 0;  // levels half a cell inside / outside
+};
+
+// Model of a profile: white outside the edge e, the black border band inside
+// it, then the neighbouring data cell, all blurred by a Gaussian of sigma:
+//   I(s) = B + (W - B) Phi((s - e)/sigma) + (D - B) (1 - Phi((s - e + band)/sigma))
+// (the last term only while the band is thin enough to be in the window).
+// Gauss-Newton on (e, sigma, B, W, D), or with sigma held at `fixed_sigma` > 0.
+// A symmetric blur of the thin band does not bias e, where a threshold
+// crossing would be. Returns false when the fit is unusable.
+bool FitBorderProfile(const BorderProfile& pr, double band, bool thin, double cell,
+                      double fixed_sigma, double* prm) {
+  prm[0] = 0;
+  prm[1] = fixed_sigma > 0 ? fixed_sigma : 1.0;
+  prm[2] = pr.in;
+  prm[3] = pr.out;
+  prm[4] = pr.v.front();
+  const auto model = [&](const double* q, double sp) {
+    const double sg = std::max(0.2, q[1]);
+    const double p1 = 0.5 * std::erfc(-(sp - q[0]) / (sg * std::sqrt(2.0)));
+    const double p2 = 0.5 * std::erfc(-(sp - q[0] + band) / (sg * std::sqrt(2.0)));
+    return q[2] + (q[3] - q[2]) * p1 + (thin ? (q[4] - q[2]) * (1 - p2) : 0.0);
+  };
+  for (int it = 0; it < 10; ++it) {
+    cv::Matx<double, 5, 5> jtj = cv::Matx<double, 5, 5>::zeros();
+    cv::Vec<double, 5> jtr = cv::Vec<double, 5>::all(0);
+    for (size_t m = 0; m < pr.s.size(); ++m) {
+      const double f = model(prm, pr.s[m]);
+      const double r = f - pr.v[m];
+      double jrow[5];
+      for (int q = 0; q < 5; ++q) {
+        if (q == 1 && fixed_sigma > 0) {
+          jrow[q] = 0;
+          continue;
+        }
+        double hp[5];
+        std::copy(prm, prm + 5, hp);
+        const double dq = q < 2 ? 1e-4 : 1e-2;
+        hp[q] += dq;
+        jrow[q] = (model(hp, pr.s[m]) - f) / dq;
+      }
+      for (int u = 0; u < 5; ++u) {
+        jtr[u] += jrow[u] * r;
+        for (int v = 0; v < 5; ++v) jtj(u, v) += jrow[u] * jrow[v];
+      }
+    }
+    for (int u = 0; u < 5; ++u) jtj(u, u) = jtj(u, u) * (1.0 + 1e-3) + 1e-9;
+    cv::Vec<double, 5> delta;
+    if (!cv::solve(jtj, -jtr, delta, cv::DECOMP_CHOLESKY)) return false;
+    for (int q = 0; q < 5; ++q) prm[q] += delta[q];
+    prm[1] = std::clamp(prm[1], 0.2, cell);
+    if (std::abs(delta[0]) < 1e-4) break;
+  }
+  return std::abs(prm[0]) <= 0.5 * cell && prm[3] - prm[2] >= 10;
+}
+
 // Refines a tag's four black-border corners by fitting a line to each side:
-// along the side's normal, the outer edge of the black border is where the
-// profile crosses halfway between the border's level (half a cell inside) and
-// the white ring's (half a cell outside), which a symmetric blur leaves in
-// place; the sides stay straight under perspective, so adjacent lines meet at
-// the corner. `grey` is the 8-bit photo.
+// profiles across the side's outer edge are fitted with the blurred-band model
+// above, first each on its own, then again with the tag's median blur held
+// fixed (one blur for the whole tag: this keeps e from trading off against
+// sigma and the data cell's level); the sides stay straight under perspective,
+// so adjacent lines meet at the corners. `grey` is the 8-bit photo.
 void RefineTagCorners(const cv::Mat& grey, int width_at_border, int border_cells,
                       std::array<cv::Point2d, 4>& c) {
   const cv::Point2d centre = (c[0] + c[1] + c[2] + c[3]) * 0.25;
-  std::array<cv::Vec4d, 4> lines;  // (point x, point y, direction x, direction y)
+  std::array<std::vector<BorderProfile>, 4> profiles;
+  std::array<double, 4> cells{};
+  std::vector<double> sigmas;
+  const auto band_of = [&](size_t k) { return border_cells * cells[k]; };
   for (size_t k = 0; k < 4; ++k) {
     const cv::Point2d a = c[k], b = c[(k + 1) % 4];
     const double len = cv::norm(b - a);
-    const double cell = len / width_at_border;
-    if (cell < 2) return;  // too small to refine
+    cells[k] = len / width_at_border;
+    if (cells[k] < 2) return;  // too small to refine
     const cv::Point2d dir = (b - a) / len;
     cv::Point2d n(-dir.y, dir.x);
     if ((a - centre).dot(n) < 0) n = -n;
-    std::vector<cv::Point2f> edge;
-    // Up to 24 profiles per side: the line fit needs no more, and each costs a
-    // small Gauss-Newton solve.
+    // The window: up to 8 px outside the edge; inside, across the band and 0.2
+    // cell beyond it while the band is thin, else 8 px. Every 0.25 px; up to 24
+    // profiles per side (the line fit needs no more).
+    const double band = band_of(k);
+    const bool thin = band <= 10;
+    const double inner = thin ? band + 0.2 * cells[k] : 8.0;
+    const double outer = std::min(0.9 * cells[k], 8.0);
     const int samples = std::clamp(static_cast<int>(len / 1.5), 8, 24);
     for (int i = 0; i <= samples; ++i) {
-      const double t = 0.15 + 0.7 * i / samples;
-      const cv::Point2d p = a + t * (b - a);
-      const auto at = [&](double s) { return Sample(grey, p.x + s * n.x, p.y + s * n.y); };
-      const double in = at(-0.5 * cell), out = at(0.5 * cell);
-      if (out - in < 20) continue;
-      // Model of the profile across the border: white outside the edge e, the
-      // one-cell black border inside it, then the neighbouring data cell, all
-      // blurred by a Gaussian of unknown sigma:
-      //   I(s) = B + (W - B) Phi((s - e)/sigma) + (D - B) (1 - Phi((s - e + band)/sigma))
-      // Fitted by Gauss-Newton to samples from 0.6 cell inside the band to 0.9 cell
-      // outside the edge; a symmetric
-      // blur of the thin band does not bias e (a threshold crossing would).
-      const double band = border_cells * cell;  // width of the black border
-      std::vector<double> ss, vs;
-      // The window: up to 8 px outside the edge; inside, across the band and
-      // 0.6 cell beyond it while the band is thin (its inner edge then blurs
-      // into the outer one), else 8 px. Samples every 0.25 px.
-      const bool thin = band <= 10;
-      const double inner = thin ? band + 0.6 * cell : 8.0;
-      const double outer = std::min(0.9 * cell, 8.0);
+      BorderProfile pr;
+      pr.p = a + (0.15 + 0.7 * i / samples) * (b - a);
+      pr.n = n;
+      const auto at = [&](double s) { return Sample(grey, pr.p.x + s * n.x, pr.p.y + s * n.y); };
+      pr.in = at(-0.5 * cells[k]);
+      pr.out = at(0.5 * cells[k]);
+      if (pr.out - pr.in < 20) continue;
       for (double sp = -inner; sp <= outer; sp += 0.25) {
-        ss.push_back(sp);
-        vs.push_back(at(sp));
+        pr.s.push_back(sp);
+        pr.v.push_back(at(sp));
       }
-      double prm[5] = {0.0, 1.0, in, out, at(-band - 0.5 * cell)};  // e, sigma, B, W, D
-      const auto model = [&](const double* q, double sp) {
-        const double sg = std::max(0.2, q[1]);
-        const double p1 = 0.5 * std::erfc(-(sp - q[0]) / (sg * std::sqrt(2.0)));
-        const double p2 = 0.5 * std::erfc(-(sp - q[0] + band) / (sg * std::sqrt(2.0)));
-        return q[2] + (q[3] - q[2]) * p1 + (thin ? (q[4] - q[2]) * (1 - p2) : 0.0);
-      };
-      bool ok = true;
-      for (int it = 0; it < 10 && ok; ++it) {
-        cv::Matx<double, 5, 5> jtj = cv::Matx<double, 5, 5>::zeros();
-        cv::Vec<double, 5> jtr = cv::Vec<double, 5>::all(0);
-        for (size_t m = 0; m < ss.size(); ++m) {
-          const double r = model(prm, ss[m]) - vs[m];
-          double jrow[5];
-          for (int q = 0; q < 5; ++q) {
-            double hp[5];
-            std::copy(prm, prm + 5, hp);
-            const double dq = q < 2 ? 1e-4 : 1e-2;
-            hp[q] += dq;
-            jrow[q] = (model(hp, ss[m]) - model(prm, ss[m])) / dq;
-          }
-          for (int u = 0; u < 5; ++u) {
-            jtr[u] += jrow[u] * r;
-            for (int v = 0; v < 5; ++v) jtj(u, v) += jrow[u] * jrow[v];
-          }
-        }
-        for (int u = 0; u < 5; ++u) jtj(u, u) = jtj(u, u) * (1.0 + 1e-3) + 1e-9;
-        cv::Vec<double, 5> delta;
-        if (!cv::solve(jtj, -jtr, delta, cv::DECOMP_CHOLESKY)) {
-          ok = false;
-          break;
-        }
-        for (int q = 0; q < 5; ++q) prm[q] += delta[q];
-        prm[1] = std::clamp(prm[1], 0.2, cell);
-        if (std::abs(delta[0]) < 1e-4) break;
-      }
-      if (!ok || std::abs(prm[0]) > 0.5 * cell || prm[3] - prm[2] < 10) continue;
-      edge.emplace_back(static_cast<float>(p.x + prm[0] * n.x),
-                        static_cast<float>(p.y + prm[0] * n.y));
+      double prm[5];
+      if (FitBorderProfile(pr, band, thin, cells[k], -1, prm)) sigmas.push_back(prm[1]);
+      profiles[k].push_back(std::move(pr));
+    }
+  }
+  if (sigmas.size() < 8) return;
+  std::nth_element(sigmas.begin(), sigmas.begin() + static_cast<long>(sigmas.size() / 2),
+                   sigmas.end());
+  const double sigma = sigmas[sigmas.size() / 2];
+  std::array<cv::Vec4d, 4> lines;  // (point x, point y, direction x, direction y)
+  for (size_t k = 0; k < 4; ++k) {
+    std::vector<cv::Point2f> edge;
+    for (const BorderProfile& pr : profiles[k]) {
+      double prm[5];
+      if (!FitBorderProfile(pr, band_of(k), band_of(k) <= 10, cells[k], sigma, prm)) continue;
+      edge.emplace_back(static_cast<float>(pr.p.x + prm[0] * pr.n.x),
+                        static_cast<float>(pr.p.y + prm[0] * pr.n.y));
     }
     if (edge.size() < 5) return;
     cv::Vec4f line;
@@ -278,8 +311,7 @@ void RefineTagCorners(const cv::Mat& grey, int width_at_border, int border_cells
     const double dx = l2[0] - l1[0], dy = l2[1] - l1[1];
     const double u = (dx * (-l2[3]) - dy * (-l2[2])) / det;
     refined[k] = cv::Point2d(l1[0] + u * l1[2], l1[1] + u * l1[3]);
-    const double cell = cv::norm(c[(k + 1) % 4] - c[k]) / width_at_border;
-    if (cv::norm(refined[k] - c[k]) > 0.5 * cell) return;
+    if (cv::norm(refined[k] - c[k]) > 0.5 * cells[k]) return;
   }
   c = refined;
 }
