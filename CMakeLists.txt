@@ -11,7 +11,6 @@ endif()
 
 option(LIDCAL_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(LIDCAL_BUILD_BENCH "Build the benchmarks in bench/" ON)
-option(LIDCAL_WITH_DLIB "Use dlib's face landmarks as an optional eye locator (research-only model)" ON)
 option(LIDCAL_WARNINGS_AS_ERRORS "Treat compiler warnings as errors" OFF)
 
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
