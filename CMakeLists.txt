@@ -29,6 +29,7 @@ find_package(Ceres 2 REQUIRED)
 add_subdirectory(core)
 add_subdirectory(calib)
 add_subdirectory(fit)
+add_subdirectory(measure)
 add_subdirectory(render)
 add_subdirectory(cli)
 

@@ -20,3 +20,7 @@ lidcal_warnings(deform_speed)
 add_executable(fit_recovery fit_recovery.cc)
 target_link_libraries(fit_recovery PRIVATE lidcal::fit lidcal::render)
 lidcal_warnings(fit_recovery)
+
+add_executable(measure_iris_accuracy measure_iris_accuracy.cc)
+target_link_libraries(measure_iris_accuracy PRIVATE lidcal::measure lidcal::render)
+lidcal_warnings(measure_iris_accuracy)

@@ -1,0 +1,44 @@
+// lidcal::measure, first part: the iris and pupil of one eye (the measure issue
+// builds the lid margins on it).
+//
+// FindIris locates the iris in an eye region as the centre that the image's
+// dark-inside edges agree on (radial-symmetry voting on a reduced copy), then
+// refines centre and radius on the full photo from sub-pixel limbus points on
+// rays through the iris's left and right sides (the lids usually cover its top
+// and often its bottom, and the catchlight lies inside the searched annulus):
+// RANSAC picks the circle most points agree with (a lid crossing some rays puts
+// their points on another curve), least squares refines it on those points.
+// The pupil is taken concentric with the iris.
+//
+// Pixel convention (DESIGN.md): origin at the centre of the top-left pixel.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+namespace lidcal::measure {
+
+struct IrisOptions {
+  // Iris radius search range as fractions of the eye region's width.
+  double min_radius_frac = 0.06;
+  double max_radius_frac = 0.25;
+  // Limbus rays: half-width of each side arc around the horizontal, degrees.
+  double side_arc_deg = 35;
+  bool IsValid(std::string* why) const;
+};
+
+struct IrisResult {
+  bool found = false;
+  std::string reason;                  // why not (when !found)
+  cv::Point2d center_px;               // iris centre = pupil centre, photo pixels
+  double radius_px = 0;                // iris radius (horizontal)
+  double confidence = 0;               // share of rays with a limbus point that fits the circle
+  std::vector<cv::Point2d> limbus_px;  // the fitted limbus points
+};
+
+// `grey` is the 8-bit photo; `eye_roi` the eye's region in it.
+IrisResult FindIris(const cv::Mat& grey, const cv::Rect& eye_roi, const IrisOptions& options = {});
+
+}  // namespace lidcal::measure

@@ -1,0 +1,229 @@
+#include "lidcal/measure/iris.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include <opencv2/imgproc.hpp>
+
+namespace lidcal::measure {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+float Bilinear(const cv::Mat& img, double x, double y) {
+  if (x < 0 || y < 0 || x > img.cols - 1.001 || y > img.rows - 1.001) return NAN;
+  const int x0 = static_cast<int>(x), y0 = static_cast<int>(y);
+  const float fx = static_cast<float>(x - x0), fy = static_cast<float>(y - y0);
+  const float* r0 = img.ptr<float>(y0);
+  const float* r1 = img.ptr<float>(y0 + 1);
+  return (r0[x0] * (1 - fx) + r0[x0 + 1] * fx) * (1 - fy) +
+         (r1[x0] * (1 - fx) + r1[x0 + 1] * fx) * fy;
+}
+
+// Least-squares circle through points (algebraic fit, Kasa), then Gauss-Newton
+// on the geometric distances. Returns false for fewer than 5 points.
+bool FitCircle(const std::vector<cv::Point2d>& pts, cv::Point2d* c, double* r) {
+  if (pts.size() < 5) return false;
+  cv::Mat a(static_cast<int>(pts.size()), 3, CV_64F), b(static_cast<int>(pts.size()), 1, CV_64F);
+  for (int i = 0; i < static_cast<int>(pts.size()); ++i) {
+    const cv::Point2d& p = pts[static_cast<size_t>(i)];
+    a.at<double>(i, 0) = p.x;
+    a.at<double>(i, 1) = p.y;
+    a.at<double>(i, 2) = 1;
+    b.at<double>(i) = -(p.x * p.x + p.y * p.y);
+  }
+  cv::Mat x;
+  if (!cv::solve(a, b, x, cv::DECOMP_SVD)) return false;
+  *c = cv::Point2d(-x.at<double>(0) / 2, -x.at<double>(1) / 2);
+  const double r2 = c->dot(*c) - x.at<double>(2);
+  if (!(r2 > 0)) return false;
+  *r = std::sqrt(r2);
+  for (int it = 0; it < 10; ++it) {
+    cv::Matx33d jtj = cv::Matx33d::zeros();
+    cv::Vec3d jtr(0, 0, 0);
+    for (const cv::Point2d& p : pts) {
+      const cv::Point2d d = p - *c;
+      const double dist = std::max(1e-9, cv::norm(d));
+      const cv::Vec3d j(-d.x / dist, -d.y / dist, -1);
+      const double res = dist - *r;
+      jtj += j * j.t();
+      jtr += j * res;
+    }
+    cv::Vec3d delta;
+    if (!cv::solve(jtj, -jtr, delta, cv::DECOMP_CHOLESKY)) break;
+    *c += cv::Point2d(delta[0], delta[1]);
+    *r += delta[2];
+    if (std::abs(delta[0]) + std::abs(delta[1]) + std::abs(delta[2]) < 1e-6) break;
+  }
+  return *r > 0;
+}
+
+}  // namespace
+
+bool IrisOptions::IsValid(std::string* why) const {
+  if (!(min_radius_frac > 0 && min_radius_frac < max_radius_frac && max_radius_frac < 0.5)) {
+    if (why) *why = "need 0 < min_radius_frac < max_radius_frac < 0.5";
+    return false;
+  }
+  if (!(side_arc_deg > 10 && side_arc_deg <= 90)) {
+    if (why) *why = "side_arc_deg must be in (10, 90]";
+    return false;
+  }
+  return true;
+}
+
+IrisResult FindIris(const cv::Mat& grey, const cv::Rect& eye_roi, const IrisOptions& options) {
+  std::string why;
+  if (!options.IsValid(&why)) throw std::invalid_argument("IrisOptions: " + why);
+  IrisResult result;
+  const cv::Rect roi = eye_roi & cv::Rect(0, 0, grey.cols, grey.rows);
+  if (roi.width < 16 || roi.height < 8) {
+    result.reason = "eye region too small (" + std::to_string(roi.width) + "x" +
+                    std::to_string(roi.height) + " px)";
+    return result;
+  }
+  // 1. Coarse centre on a copy about 160 px wide: every strong edge votes along
+  //    its gradient, into the dark side, at the distances an iris can have.
+  const double scale = std::min(1.0, 160.0 / roi.width);
+  cv::Mat small;
+  cv::resize(grey(roi), small, cv::Size(), scale, scale, cv::INTER_AREA);
+  small.convertTo(small, CV_32F);
+  cv::GaussianBlur(small, small, cv::Size(0, 0), 1.0);
+  cv::Mat gx, gy;
+  cv::Sobel(small, gx, CV_32F, 1, 0, 3);
+  cv::Sobel(small, gy, CV_32F, 0, 1, 3);
+  cv::Mat mag;
+  cv::magnitude(gx, gy, mag);
+  std::vector<float> sorted(mag.begin<float>(), mag.end<float>());
+  std::nth_element(sorted.begin(), sorted.begin() + static_cast<long>(sorted.size() * 9 / 10),
+                   sorted.end());
+  const float strong = std::max(1.0f, sorted[sorted.size() * 9 / 10]);
+  const double rmin = options.min_radius_frac * small.cols,
+               rmax = options.max_radius_frac * small.cols;
+  cv::Mat votes = cv::Mat::zeros(small.size(), CV_32F);
+  for (int y = 0; y < small.rows; ++y) {
+    for (int x = 0; x < small.cols; ++x) {
+      const float m = mag.at<float>(y, x);
+      if (m < strong) continue;
+      const double ux = gx.at<float>(y, x) / m, uy = gy.at<float>(y, x) / m;  // toward bright
+      for (double r = rmin; r <= rmax; r += 0.5) {
+        const int cx = static_cast<int>(std::lround(x - r * ux)),
+                  cy = static_cast<int>(std::lround(y - r * uy));
+        if (cx < 0 || cy < 0 || cx >= small.cols || cy >= small.rows) break;
+        votes.at<float>(cy, cx) += m;
+      }
+    }
+  }
+  cv::GaussianBlur(votes, votes, cv::Size(0, 0), 1.5);
+  cv::Point best;
+  double best_votes = 0;
+  cv::minMaxLoc(votes, nullptr, &best_votes, nullptr, &best);
+  if (best_votes <= 0) {
+    result.reason = "no iris edge in the eye region (eye closed, or the region misses the eye)";
+    return result;
+  }
+  cv::Point2d center((best.x + 0.5) / scale - 0.5 + roi.x, (best.y + 0.5) / scale - 0.5 + roi.y);
+  // Coarse radius: the radial distance most strong outward edges share.
+  std::vector<double> hist(static_cast<size_t>(rmax) + 2, 0.0);
+  for (int y = 0; y < small.rows; ++y) {
+    for (int x = 0; x < small.cols; ++x) {
+      const float m = mag.at<float>(y, x);
+      if (m < strong) continue;
+      const double dx = x - best.x, dy = y - best.y, d = std::hypot(dx, dy);
+      if (d < rmin || d > rmax) continue;
+      if ((gx.at<float>(y, x) * dx + gy.at<float>(y, x) * dy) / (m * d) < 0.9) continue;
+      if (std::abs(dy) > std::abs(dx)) continue;  // sides only: the lids cover top and bottom
+      hist[static_cast<size_t>(std::lround(d))] += m;
+    }
+  }
+  const auto peak = std::max_element(hist.begin(), hist.end());
+  if (*peak <= 0) {
+    result.reason = "no limbus found around the darkest region (eye closed?)";
+    return result;
+  }
+  double radius = static_cast<double>(peak - hist.begin()) / scale;
+
+  // 2. Full resolution: limbus points on rays through the sides, then a robust
+  //    circle; twice, re-centred.
+  const int margin = static_cast<int>(std::ceil(radius * 1.5)) + 4;
+  const cv::Rect big = cv::Rect(static_cast<int>(center.x) - margin,
+                                static_cast<int>(center.y) - margin, 2 * margin, 2 * margin) &
+                       cv::Rect(0, 0, grey.cols, grey.rows);
+  cv::Mat patch;
+  grey(big).convertTo(patch, CV_32F);
+  cv::GaussianBlur(patch, patch, cv::Size(0, 0), std::max(1.0, radius / 40));
+  const cv::Point2d origin(big.x, big.y);
+  int rays = 0;
+  for (int round = 0; round < 3; ++round) {
+    std::vector<cv::Point2d> pts;
+    rays = 0;
+    for (int side = 0; side < 2; ++side) {
+      for (double a = -options.side_arc_deg; a <= options.side_arc_deg; a += 2) {
+        const double t = (side == 0 ? 0.0 : 180.0 + 0.0) * kPi / 180 + a * kPi / 180;
+        const cv::Point2d u(std::cos(t), std::sin(t));
+        ++rays;
+        double best_g = 0, best_s = -1;
+        const double step = 0.25;
+        for (double s = 0.75 * radius; s <= 1.25 * radius; s += step) {
+          const cv::Point2d q = center - origin + s * u;
+          const float g =
+              Bilinear(patch, q.x + u.x, q.y + u.y) - Bilinear(patch, q.x - u.x, q.y - u.y);
+          if (std::isnan(g)) break;
+          if (g > best_g) {
+            best_g = g;
+            best_s = s;
+          }
+        }
+        if (best_s < 0 || best_g < 8) continue;
+        const auto grad_at = [&](double s) {
+          const cv::Point2d q = center - origin + s * u;
+          return Bilinear(patch, q.x + u.x, q.y + u.y) - Bilinear(patch, q.x - u.x, q.y - u.y);
+        };
+        const double gm = grad_at(best_s - step), gp = grad_at(best_s + step);
+        const double den = gm - 2 * best_g + gp;
+        const double s0 = best_s + (den < 0 ? 0.5 * step * (gm - gp) / den : 0.0);
+        pts.push_back(center + s0 * u);
+      }
+    }
+    // RANSAC: the circle through three points that the most points agree with
+    // (to 0.7 px); a lid crossing some rays gives points on another curve.
+    if (pts.size() < 8) break;
+    std::vector<cv::Point2d> kept;
+    unsigned seed = 12345;
+    const auto next = [&seed]() {
+      seed = seed * 1103515245u + 12345u;
+      return (seed >> 8) & 0xffffffu;
+    };
+    for (int trial = 0; trial < 300; ++trial) {
+      const size_t i = next() % pts.size(), j = next() % pts.size(), k = next() % pts.size();
+      if (i == j || j == k || i == k) continue;
+      cv::Point2d c3;
+      double r3;
+      if (!FitCircle({pts[i], pts[j], pts[k], pts[i], pts[j]}, &c3, &r3)) continue;
+      if (r3 < 0.5 * radius || r3 > 1.5 * radius) continue;
+      std::vector<cv::Point2d> in;
+      for (const cv::Point2d& p : pts) {
+        if (std::abs(cv::norm(p - c3) - r3) < 0.7) in.push_back(p);
+      }
+      if (in.size() > kept.size()) kept = in;
+    }
+    cv::Point2d c;
+    double r;
+    if (!FitCircle(kept, &c, &r)) break;
+    center = c;
+    radius = r;
+    result.limbus_px = kept;
+  }
+  if (result.limbus_px.size() < 8) {
+    result.reason =
+        "too few limbus points (" + std::to_string(result.limbus_px.size()) + ") for a circle";
+    return result;
+  }
+  result.found = true;
+  result.center_px = center;
+  result.radius_px = radius;
+  result.confidence = static_cast<double>(result.limbus_px.size()) / rays;
+  return result;
+}
+
+}  // namespace lidcal::measure

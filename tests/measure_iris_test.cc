@@ -1,0 +1,58 @@
+// The iris/pupil finder against rendered truth, and its outcomes.
+#include "lidcal/measure/iris.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+
+#include "lidcal/core/image_io.h"
+#include "lidcal/render/render.h"
+
+namespace lidcal::measure {
+namespace {
+
+TEST(Iris, PupilCentreWithinHalfAPixelOfTruth) {
+  render::SessionSpec spec;
+  spec.seed = 41;
+  spec.head_motion_mm = 0.3;
+  const render::RenderedSession s = render::RenderSession(spec);
+  std::vector<double> errors;
+  for (const OrderedJson& t : s.truth["images"]) {
+    cv::Mat grey;
+    for (const auto& f : s.images) {
+      if (f.name == t["file"].get<std::string>()) grey = ToGrey(DecodeImage(f.bytes, f.name));
+    }
+    for (const char* side : {"right", "left"}) {
+      const auto& r = s.manifest["eyes"][side]["roi"];
+      const IrisResult iris = FindIris(
+          grey, cv::Rect(r[0].get<int>(), r[1].get<int>(), r[2].get<int>(), r[3].get<int>()));
+      ASSERT_TRUE(iris.found) << iris.reason;
+      const cv::Point2d truth(t["eyes"][side]["pupil_px"][0].get<double>(),
+                              t["eyes"][side]["pupil_px"][1].get<double>());
+      errors.push_back(cv::norm(iris.center_px - truth));
+      EXPECT_NEAR(iris.radius_px, t["eyes"][side]["iris_radius_px"].get<double>(), 1.5);
+      EXPECT_GT(iris.confidence, 0.5);
+    }
+  }
+  std::sort(errors.begin(), errors.end());
+  std::printf("pupil centre error over %zu eyes: median %.3f px, max %.3f px\n", errors.size(),
+              errors[errors.size() / 2], errors.back());
+  EXPECT_LT(errors[errors.size() / 2], 0.5);
+  EXPECT_LT(errors.back(), 1.0);
+}
+
+TEST(Iris, Outcomes) {
+  const cv::Mat flat(400, 600, CV_8UC1, cv::Scalar(150));
+  IrisResult r = FindIris(flat, cv::Rect(100, 100, 300, 150));
+  EXPECT_FALSE(r.found);
+  EXPECT_FALSE(r.reason.empty());
+  r = FindIris(flat, cv::Rect(0, 0, 10, 5));
+  EXPECT_FALSE(r.found);
+  EXPECT_NE(r.reason.find("too small"), std::string::npos);
+  IrisOptions bad;
+  bad.min_radius_frac = 0.3;
+  EXPECT_THROW(FindIris(flat, cv::Rect(100, 100, 300, 150), bad), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace lidcal::measure
