@@ -6,7 +6,8 @@
 
 #include <opencv2/calib3d.hpp>
 
-#include "bench_util.h"
+#include "lidcal/calib/calib.h"
+#include "lidcal/render/truth.h"
 
 using namespace lidcal;
 
@@ -38,13 +39,13 @@ int main() {
           spec.board_rotation_deg = 10;
           spec.effects.blur_sigma_px = blur;
           spec.effects.jpeg_quality = jpeg;
-          const bench::RenderedBoard b = bench::RenderBoard(spec);
+          const render::RenderedBoard b = render::RenderBoardPhoto(spec);
           const calib::BoardDetection d = calib::DetectBoard(b.grey, spec.board);
           if (!d.found) {
             max_rms = max_err = INFINITY;
             continue;
           }
-          max_rms = std::max(max_rms, bench::CornerRmsPx(d.image_px, b.truth));
+          max_rms = std::max(max_rms, render::CornerRmsPx(d.image_px, b.truth));
           const calib::Calibration c = calib::Calibrate({d}, spec.board);
           const double err = c.mm_per_px / b.truth["mm_per_px"].get<double>() - 1;
           max_err = std::max(max_err, std::abs(err));
@@ -55,7 +56,7 @@ int main() {
             if (cv::findChessboardCornersSB(b.grey, cv::Size(9, 6), plain,
                                             cv::CALIB_CB_EXHAUSTIVE | cv::CALIB_CB_ACCURACY)) {
               std::vector<cv::Point2d> p(plain.begin(), plain.end());
-              max_plain = std::max(max_plain, bench::CornerRmsPx(p, b.truth));
+              max_plain = std::max(max_plain, render::CornerRmsPx(p, b.truth));
             }
           }
         }

@@ -7,7 +7,8 @@
 #include <opencv2/calib3d.hpp>
 
 #include "apriltag_adapter.h"
-#include "bench_util.h"
+#include "lidcal/calib/calib.h"
+#include "lidcal/render/truth.h"
 
 using namespace lidcal;
 
@@ -26,9 +27,9 @@ render::SessionSpec Spec12Mp(bool april) {
   return spec;
 }
 
-const bench::RenderedBoard& Board(bool april) {
-  static const bench::RenderedBoard checker = bench::RenderBoard(Spec12Mp(false));
-  static const bench::RenderedBoard grid = bench::RenderBoard(Spec12Mp(true));
+const render::RenderedBoard& Board(bool april) {
+  static const render::RenderedBoard checker = render::RenderBoardPhoto(Spec12Mp(false));
+  static const render::RenderedBoard grid = render::RenderBoardPhoto(Spec12Mp(true));
   return april ? grid : checker;
 }
 
@@ -36,7 +37,7 @@ void BM_Checkerboard_Lidcal(benchmark::State& state) {
   const auto& b = Board(false);
   calib::BoardDetection d;
   for (auto _ : state) d = calib::DetectBoard(b.grey, Spec12Mp(false).board);
-  state.counters["corner_rms_px"] = bench::CornerRmsPx(d.image_px, b.truth);
+  state.counters["corner_rms_px"] = render::CornerRmsPx(d.image_px, b.truth);
   state.counters["points"] = static_cast<double>(d.image_px.size());
 }
 
@@ -49,7 +50,7 @@ void BM_Checkerboard_PlainSB_FullRes(benchmark::State& state) {
                                 cv::CALIB_CB_EXHAUSTIVE | cv::CALIB_CB_ACCURACY);
   }
   state.counters["corner_rms_px"] =
-      bench::CornerRmsPx(std::vector<cv::Point2d>(c.begin(), c.end()), b.truth);
+      render::CornerRmsPx(std::vector<cv::Point2d>(c.begin(), c.end()), b.truth);
   state.counters["points"] = static_cast<double>(c.size());
 }
 
@@ -57,7 +58,7 @@ void BM_AprilGrid_Lidcal(benchmark::State& state) {
   const auto& b = Board(true);
   calib::BoardDetection d;
   for (auto _ : state) d = calib::DetectBoard(b.grey, Spec12Mp(true).board);
-  state.counters["corner_rms_px"] = bench::CornerRmsPx(d.image_px, b.truth);
+  state.counters["corner_rms_px"] = render::CornerRmsPx(d.image_px, b.truth);
   state.counters["points"] = static_cast<double>(d.image_px.size());
 }
 
@@ -71,7 +72,7 @@ void BM_AprilGrid_PlainDecimate1(benchmark::State& state) {
   for (auto _ : state) tags = detector.Detect(b.grey);
   std::vector<cv::Point2d> pts;
   for (const auto& t : tags) pts.insert(pts.end(), t.corners_px.begin(), t.corners_px.end());
-  state.counters["corner_rms_px"] = bench::CornerRmsPx(pts, b.truth);
+  state.counters["corner_rms_px"] = render::CornerRmsPx(pts, b.truth);
   state.counters["points"] = static_cast<double>(pts.size());
 }
 

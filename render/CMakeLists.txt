@@ -5,7 +5,8 @@ add_library(lidcal_render
   src/face.cc
   src/raster.cc
   src/render.cc
-  src/sample_rig.cc)
+  src/sample_rig.cc
+  src/truth.cc)
 add_library(lidcal::render ALIAS lidcal_render)
 target_include_directories(lidcal_render
   PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include

@@ -13,21 +13,15 @@
 
 #include "lidcal/core/image_io.h"
 #include "lidcal/render/render.h"
+#include "lidcal/render/truth.h"
 #include "test_util.h"
 
 namespace lidcal::calib {
 namespace {
 
-struct RenderedBoard {
-  cv::Mat grey;
-  OrderedJson truth;
-};
+using render::RenderedBoard;
 
-RenderedBoard Render(render::SessionSpec spec) {
-  spec.board_only = true;
-  const render::RenderedSession s = render::RenderSession(spec);
-  return {ToGrey(DecodeImage(s.images[0].bytes, "board.jpg")), s.truth["board"]};
-}
+RenderedBoard Render(const render::SessionSpec& spec) { return render::RenderBoardPhoto(spec); }
 
 render::SessionSpec AprilSpec() {
   render::SessionSpec spec;
@@ -36,25 +30,8 @@ render::SessionSpec AprilSpec() {
   return spec;
 }
 
-// RMS distance from each detected point to the nearest true point.
 double CornerRms(const BoardDetection& d, const OrderedJson& truth) {
-  std::vector<cv::Point2d> t;
-  if (truth.contains("corners_px")) {
-    for (const auto& p : truth["corners_px"])
-      t.emplace_back(p[0].get<double>(), p[1].get<double>());
-  } else {
-    for (const auto& tag : truth["tags"]) {
-      for (const auto& p : tag["corners_px"])
-        t.emplace_back(p[0].get<double>(), p[1].get<double>());
-    }
-  }
-  double ss = 0;
-  for (const cv::Point2d& p : d.image_px) {
-    double best = 1e18;
-    for (const cv::Point2d& q : t) best = std::min(best, cv::norm(p - q));
-    ss += best * best;
-  }
-  return std::sqrt(ss / static_cast<double>(d.image_px.size()));
+  return render::CornerRmsPx(d.image_px, truth);
 }
 
 TEST(Calib, CheckerboardScaleWithinATenthOfAPercent) {
