@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 #include <opencv2/imgproc.hpp>
 
@@ -63,6 +64,10 @@ bool FitCircle(const std::vector<cv::Point2d>& pts, cv::Point2d* c, double* r) {
 bool IrisOptions::IsValid(std::string* why) const {
   if (!(min_radius_frac > 0 && min_radius_frac < max_radius_frac && max_radius_frac < 0.5)) {
     if (why) *why = "need 0 < min_radius_frac < max_radius_frac < 0.5";
+    return false;
+  }
+  if (!(min_confidence >= 0 && min_confidence <= 1)) {
+    if (why) *why = "min_confidence must be in [0, 1]";
     return false;
   }
   if (!(side_arc_deg > 10 && side_arc_deg <= 90)) {
@@ -219,8 +224,18 @@ IrisResult FindIris(const cv::Mat& grey, const cv::Rect& eye_roi, const IrisOpti
         "too few limbus points (" + std::to_string(result.limbus_px.size()) + ") for a circle";
     return result;
   }
-  result.found = true;
   result.center_px = center;
+  result.radius_px = radius;
+  result.confidence = static_cast<double>(result.limbus_px.size()) / rays;
+  if (result.confidence < options.min_confidence) {
+    char buf[120];
+    std::snprintf(buf, sizeof buf,
+                  "no clear limbus: %.0f%% of the rays fit a circle (under %.0f%%)",
+                  100 * result.confidence, 100 * options.min_confidence);
+    result.reason = buf;
+    return result;
+  }
+  result.found = true;
   result.radius_px = radius;
   result.confidence = static_cast<double>(result.limbus_px.size()) / rays;
   return result;

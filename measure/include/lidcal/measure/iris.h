@@ -26,6 +26,9 @@ struct IrisOptions {
   double max_radius_frac = 0.25;
   // Limbus rays: half-width of each side arc around the horizontal, degrees.
   double side_arc_deg = 35;
+  // Share of the limbus rays that must carry a point on the fitted circle; a
+  // lower share is "no iris" (noise, a closed eye).
+  double min_confidence = 0.3;
   bool IsValid(std::string* why) const;
 };
 
