@@ -1,7 +1,8 @@
-# lidcal::measure — eyes, pupil and iris, lid margins and tips (in progress:
-# the iris and pupil so far).
-add_library(lidcal_measure src/iris.cc)
+# lidcal::measure — eyes, pupil and iris, lid margins and tips, head motion and
+# displacements in mm (measurements.json).
+add_library(lidcal_measure src/eyes.cc src/iris.cc src/lids.cc src/measure.cc)
 add_library(lidcal::measure ALIAS lidcal_measure)
 target_include_directories(lidcal_measure PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(lidcal_measure PUBLIC opencv_core PRIVATE opencv_imgproc)
+target_link_libraries(lidcal_measure PUBLIC lidcal::core lidcal::calib opencv_core
+                      PRIVATE opencv_imgproc opencv_objdetect opencv_video)
 lidcal_warnings(lidcal_measure)

@@ -1,0 +1,47 @@
+// lidcal::measure: finding both eyes in a photo without ROI hints.
+//
+// LocateEyes works on photos of the whole face and on photos of the eye region
+// only (both eyes, perhaps the brows, no nose or mouth):
+//  1. When OpenCV's frontal-face cascade (from the opencv-data package) finds a
+//     face, the search is limited to the upper part of the largest face and the
+//     iris size to the face's width; otherwise the whole photo is searched with
+//     iris sizes from the photo's width (an eye-region photo).
+//  2. Iris candidates: on a copy about 480 px wide, strong edges vote along
+//     their gradient into their dark side at every plausible iris radius (the
+//     same radial-symmetry vote FindIris uses); the vote map's peaks are the
+//     candidates.
+//  3. The pair: two candidates side by side (nearly level, at a distance that
+//     fits the iris size) with the most votes between them. The ROIs are sized
+//     from that distance (an eye's fissure is about 0.45 interpupillary
+//     distances wide).
+// FindIris then refines each eye inside its ROI.
+#pragma once
+
+#include <array>
+#include <string>
+
+#include <opencv2/core.hpp>
+
+namespace lidcal::measure {
+
+struct EyeFinderOptions {
+  // Folder holding haarcascade_frontalface_default.xml; "" = the opencv-data
+  // package's folder. A missing cascade file is not an error (no face box).
+  std::string cascade_dir;
+  // Width of the working copy, px.
+  int work_width_px = 480;
+  bool IsValid(std::string* why) const;
+};
+
+struct EyeLocation {
+  bool found = false;
+  std::string reason;           // why not (when !found)
+  std::string method;           // "face cascade + iris pair" or "iris pair"
+  std::array<cv::Rect, 2> roi;  // [0] the subject's right eye (image left), [1] the left
+  std::array<cv::Point2d, 2> center_px;
+};
+
+// `grey` is the 8-bit photo.
+EyeLocation LocateEyes(const cv::Mat& grey, const EyeFinderOptions& options = {});
+
+}  // namespace lidcal::measure

@@ -1,0 +1,99 @@
+// lidcal::measure: the upper and lower lid margins of one eye, their tips and
+// their points on the pupil's vertical line.
+//
+// Method (per lid), in the frame of the iris found by FindIris (centre c,
+// radius R; every size below is a multiple of R, so the method does not depend
+// on the photo's scale):
+//  1. Edge evidence. The eye region is smoothed (Gaussian, σ = max(1 px,
+//     smooth_sigma_r·R)) and differentiated vertically. The upper margin is
+//     where the dark lash line gives way, downward, to the brighter globe
+//     (sclera or iris): only dark-above edges count. Below the globe the lower
+//     margin goes from bright sclera to the darker lid rim (only bright-above
+//     edges count there); over the iris, whose brightness is close to the rim's,
+//     either sign counts. The pupil (and a catchlight in it) is masked out, and
+//     the lower lid must lie below the upper.
+//  2. A path, one row per column, through the evidence by dynamic programming
+//     (Viterbi): it maximises the summed edge strength minus a penalty on the
+//     vertical change between columns, with the slope bounded. Isolated strong
+//     edges (a lash hanging over the globe, a lash tip, the crease, the upper
+//     lid's shadow on the sclera) cannot pull a smooth path away for long.
+//  3. Sub-pixel: in every column the gradient peak nearest the path, refined by
+//     a parabola through the three samples around it.
+//  4. Outliers: a point far from the running median of its neighbours (a lash
+//     crossing the margin) is dropped. The fissure ends (the canthi) where the
+//     edge fades or the two lids meet.
+//  5. Tip = extreme point of the margin in the image's vertical direction
+//     (DESIGN.md): a robust quadratic fit to the points around the extreme
+//     column, its vertex; the pupil-line point is the same kind of fit around
+//     the iris centre's column, evaluated there.
+// A lid is not measured, with a reason, when its margin is not seen near the
+// tip (occluded), or when the fissure at the pupil line is shorter than
+// min_fissure_r·R (eye closed or nearly closed), or when the upper lid lies
+// below the pupil centre (half-closed).
+//
+// Pixel convention (DESIGN.md): origin at the centre of the top-left pixel.
+#pragma once
+
+#include <array>
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "lidcal/measure/iris.h"
+
+namespace lidcal::measure {
+
+struct LidOptions {
+  // Columns searched on each side of the iris centre, in iris radii (the
+  // fissure is about 2.4 R each side).
+  double half_width_r = 3.2;
+  // Rows searched, relative to the iris centre, in iris radii (y down).
+  double upper_from_r = -2.0, upper_to_r = 1.0;
+  double lower_from_r = -0.6, lower_to_r = 2.0;
+  // Smoothing before differentiation, in iris radii (at least 1 px).
+  double smooth_sigma_r = 0.01;
+  // Largest margin slope the path may take, px per px.
+  double max_slope = 2.5;
+  // Path penalty per pixel of vertical change, in units of a typical margin
+  // edge's strength.
+  double slope_penalty = 0.08;
+  // A column's edge counts toward the fissure while it is at least this share
+  // of the median strength near the tip.
+  double min_edge_share = 0.08;
+  // Half-width of the tip and pupil-line fits, in iris radii.
+  double tip_window_r = 0.6;
+  // Fissure height at the pupil line below which the eye is called closed.
+  double min_fissure_r = 0.35;
+  // Width of the lower lid's bright band (wet line and rim), px, for photos in
+  // which too few of its columns cross the iris to measure it (see FindLids);
+  // negative: unknown, the band's lower side is taken as the margin.
+  double lower_band_px = -1;
+  bool IsValid(std::string* why) const;
+};
+
+struct LidMargin {
+  bool found = false;
+  std::string reason;                   // why not (when !found)
+  std::vector<cv::Point2d> contour_px;  // image left to right, canthus to canthus
+  cv::Point2d tip_px;                   // extreme point (highest upper, lowest lower)
+  cv::Point2d pupil_line_px;            // margin at the iris centre's column
+  cv::Point2d tip_sigma_px;             // 1σ of tip_px (x, y) from the fit's residuals
+  double confidence = 0;                // 0..1: edge support and fit quality near the tip
+  double band_px = NAN;                 // lower lid: bright band width measured here, px
+};
+
+struct EyeLids {
+  LidMargin upper, lower;
+  // Where the two margins meet, image left and image right (the caller names
+  // them medial/lateral from the eye's side). Valid when both lids were found.
+  std::array<cv::Point2d, 2> canthus_px{};
+};
+
+// `grey` is the 8-bit photo, `iris` a found iris of the eye in it. The search
+// window follows from the iris (see LidOptions) and is cut to the photo.
+// Throws std::invalid_argument for invalid options or an iris that was not found.
+EyeLids FindLids(const cv::Mat& grey, const IrisResult& iris, const LidOptions& options = {});
+
+}  // namespace lidcal::measure

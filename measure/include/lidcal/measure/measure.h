@@ -1,0 +1,126 @@
+// lidcal::measure: the measure stage (DESIGN.md, measurements.json). From
+// head-fixed gaze photos it finds both eyes, the iris and pupil, the upper and
+// lower lid margins and their tips, registers every photo to the 0° photo on the
+// skin around the eyes (head motion), and turns the tips' motion into
+// millimetres on the board plane, upward positive.
+//
+// Pipeline of MeasureSession:
+//  1. Eyes: the manifest's ROIs when given, else LocateEyes on the 0° photo
+//     (eyes.h). In a head-fixed set the eyes are found once and tracked: every
+//     other photo uses the 0° ROIs moved by its head shift.
+//  2. Per photo and eye: FindIris (iris.h), then FindLids (lids.h).
+//  3. Head shift of each photo against the 0° photo: enhanced-correlation (ECC,
+//     Evangelidis & Psarakis 2008, OpenCV findTransformECC) translation on a
+//     copy with iris radius ≈ 40 px, on the skin only: the eyes' boxes (lids,
+//     lashes, fissure: everything that moves with the gaze) are masked out.
+//  4. Displacements: every tip, minus its photo's head shift, is mapped to board
+//     mm by calib::PlaneMm (undistorting first when the calibration has a
+//     camera) and the 0° tip subtracted; several photos at one angle give the
+//     median, with their spread.
+// Libraries print nothing; outcomes that are not errors (an eye not found, a
+// lid not measurable) carry a reason.
+#pragma once
+
+#include <array>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "lidcal/calib/calib.h"
+#include "lidcal/core/json_io.h"
+#include "lidcal/measure/eyes.h"
+#include "lidcal/measure/iris.h"
+#include "lidcal/measure/lids.h"
+
+namespace lidcal::measure {
+
+struct HeadMotionOptions {
+  bool enabled = true;
+  // Largest head shift looked for, in iris radii (head-fixed: small).
+  double max_shift_r = 1.0;
+  bool IsValid(std::string* why) const;
+};
+
+struct MeasureOptions {
+  EyeFinderOptions finder;
+  IrisOptions iris;
+  LidOptions lids;
+  HeadMotionOptions head;
+  // Systematic tip error added in quadrature to each tip's fit σ for the
+  // displacement σ, px: the fit's σ alone is far smaller than the tip errors
+  // seen against rendered truth (bench/measure_accuracy: up to about 0.5 px).
+  double tip_floor_px = 0.3;
+  bool IsValid(std::string* why) const;  // the message names the field
+};
+OrderedJson MeasureOptionsToJson(const MeasureOptions& options);
+
+enum EyeSide { kRight = 0, kLeft = 1 };  // the subject's (DESIGN.md)
+enum LidSide { kUpper = 0, kLower = 1 };
+const char* EyeName(EyeSide side);
+const char* LidName(LidSide lid);
+
+struct EyeMeasurement {
+  bool found = false;
+  std::string reason;  // why the eye was not measured (when !found)
+  cv::Rect roi;
+  IrisResult iris;
+  EyeLids lids;
+  cv::Point2d medial_canthus_px, lateral_canthus_px;  // when both lids were found
+};
+
+struct PhotoMeasurement {
+  std::string file;
+  double gaze_deg = 0;
+  std::string role = "fit";
+  cv::Point2d head_shift_px;           // this photo's skin minus the 0° photo's, px
+  double head_shift_score = 1;         // ECC correlation (1 for the reference photo)
+  std::array<EyeMeasurement, 2> eyes;  // [kRight], [kLeft]
+};
+
+// One photo; `rois[e]` empty (area 0) means "find it" (LocateEyes on this photo).
+// `band_hint_px` passes each eye's lower-lid band width (LidOptions::lower_band_px).
+PhotoMeasurement MeasurePhoto(const cv::Mat& grey, const std::array<cv::Rect, 2>& rois,
+                              const MeasureOptions& options,
+                              const std::array<double, 2>& band_hint_px = {-1, -1});
+
+struct SessionPhoto {
+  std::string file;  // as written to measurements.json
+  double gaze_deg = 0;
+  std::string role = "fit";
+  cv::Mat grey;  // 8-bit
+};
+
+struct Displacement {
+  double gaze_deg = 0;
+  std::string role;
+  int photos = 0;
+  // [eye][lid]: mm on the board plane, x right, y up; nullopt when not measured.
+  std::array<std::array<std::optional<cv::Point2d>, 2>, 2> mm;
+  std::array<std::array<cv::Point2d, 2>, 2> sigma_mm;   // 1σ from the tip fits
+  std::array<std::array<cv::Point2d, 2>, 2> spread_mm;  // half range over the photos
+  std::array<std::array<std::string, 2>, 2> reason;     // why not, when nullopt
+};
+
+struct SessionMeasurement {
+  std::vector<PhotoMeasurement> photos;     // in input order
+  std::vector<Displacement> displacements;  // one per non-zero angle; empty without a plane
+  std::string eye_source;                   // "manifest ROIs", or LocateEyes' method
+  std::vector<std::string> warnings;
+};
+
+// `photos` must hold exactly one photo at 0° (as the first such); `rois` are the
+// manifest's hints (either may be absent). Without `plane`, no displacements.
+// Throws std::invalid_argument for invalid options or photos of different sizes.
+SessionMeasurement MeasureSession(const std::vector<SessionPhoto>& photos,
+                                  const std::array<std::optional<cv::Rect>, 2>& rois,
+                                  const calib::PlaneMm* plane, const MeasureOptions& options = {});
+
+// measurements.json (lidcal.measurements/1) without provenance.
+OrderedJson MeasurementsToJson(const SessionMeasurement& m);
+
+// The overlay: pupil, iris, both margins, tips and canthi on a copy of `bgr`.
+cv::Mat DrawMeasurement(const cv::Mat& bgr, const PhotoMeasurement& m);
+
+}  // namespace lidcal::measure

@@ -1,0 +1,180 @@
+#include "lidcal/measure/eyes.h"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <stdexcept>
+#include <vector>
+
+#include <opencv2/imgproc.hpp>
+#include <opencv2/objdetect.hpp>
+
+namespace lidcal::measure {
+namespace {
+
+constexpr const char* kDefaultCascadeDir = "/usr/share/opencv4/haarcascades";
+
+struct Candidate {
+  cv::Point2d p;  // working-copy pixels
+  double votes = 0;
+};
+
+// Radial-symmetry vote (see FindIris): strong edges vote into their dark side
+// at radii [rmin, rmax], within `area`.
+cv::Mat DarkDiscVotes(const cv::Mat& small, const cv::Rect& area, double rmin, double rmax) {
+  cv::Mat blurred;
+  cv::GaussianBlur(small, blurred, cv::Size(0, 0), std::max(1.0, rmin / 6));
+  cv::Mat gx, gy, mag;
+  cv::Sobel(blurred, gx, CV_32F, 1, 0, 3);
+  cv::Sobel(blurred, gy, CV_32F, 0, 1, 3);
+  cv::magnitude(gx, gy, mag);
+  std::vector<float> values;
+  for (int y = area.y; y < area.br().y; ++y)
+    for (int x = area.x; x < area.br().x; ++x) values.push_back(mag.at<float>(y, x));
+  cv::Mat votes = cv::Mat::zeros(small.size(), CV_32F);
+  if (values.empty()) return votes;
+  const auto q = values.begin() + static_cast<long>(values.size() * 9 / 10);
+  std::nth_element(values.begin(), q, values.end());
+  // Sobel units (8 × grey levels per px): an iris edge is tens of levels over a
+  // pixel or two; noise on flat skin stays under this floor.
+  const float strong = std::max(48.0f, *q);
+  const double dr = std::max(0.5, (rmax - rmin) / 40);
+  for (int y = area.y; y < area.br().y; ++y) {
+    for (int x = area.x; x < area.br().x; ++x) {
+      const float m = mag.at<float>(y, x);
+      if (m < strong) continue;
+      const double ux = gx.at<float>(y, x) / m, uy = gy.at<float>(y, x) / m;
+      for (double r = rmin; r <= rmax; r += dr) {
+        const int cx = static_cast<int>(std::lround(x - r * ux)),
+                  cy = static_cast<int>(std::lround(y - r * uy));
+        if (!area.contains(cv::Point(cx, cy))) break;
+        votes.at<float>(cy, cx) += m / static_cast<float>(r);  // per unit of arc
+      }
+    }
+  }
+  cv::GaussianBlur(votes, votes, cv::Size(0, 0), std::max(1.0, rmin / 3));
+  return votes;
+}
+
+std::vector<Candidate> Peaks(const cv::Mat& votes, double min_dist, size_t max_count) {
+  cv::Mat dil;
+  cv::dilate(
+      votes, dil,
+      cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * static_cast<int>(min_dist) + 1,
+                                                            2 * static_cast<int>(min_dist) + 1)));
+  std::vector<Candidate> out;
+  for (int y = 0; y < votes.rows; ++y) {
+    for (int x = 0; x < votes.cols; ++x) {
+      const float v = votes.at<float>(y, x);
+      if (v > 0 && v >= dil.at<float>(y, x)) out.push_back({cv::Point2d(x, y), v});
+    }
+  }
+  std::sort(out.begin(), out.end(),
+            [](const Candidate& a, const Candidate& b) { return a.votes > b.votes; });
+  if (out.size() > max_count) out.resize(max_count);
+  return out;
+}
+
+}  // namespace
+
+bool EyeFinderOptions::IsValid(std::string* why) const {
+  if (work_width_px < 120 || work_width_px > 4000) {
+    if (why) *why = "work_width_px must be in [120, 4000]";
+    return false;
+  }
+  return true;
+}
+
+EyeLocation LocateEyes(const cv::Mat& grey, const EyeFinderOptions& options) {
+  std::string why;
+  if (!options.IsValid(&why)) throw std::invalid_argument("EyeFinderOptions: " + why);
+  if (grey.type() != CV_8UC1)
+    throw std::invalid_argument("LocateEyes: expected an 8-bit grey photo");
+  EyeLocation loc;
+  if (grey.cols < 32 || grey.rows < 16) {
+    loc.reason = "photo too small to find eyes in";
+    return loc;
+  }
+  const double scale = std::min(1.0, static_cast<double>(options.work_width_px) / grey.cols);
+  cv::Mat small;
+  cv::resize(grey, small, cv::Size(), scale, scale, cv::INTER_AREA);
+
+  // 1. Face box, when the cascade finds one.
+  cv::Rect area(0, 0, small.cols, small.rows);
+  double ref_width = small.cols;                // what the iris size is taken relative to
+  double rmin_frac = 0.025, rmax_frac = 0.075;  // eye-region photo: R ≈ width / 19
+  double dmin_frac = 0.35, dmax_frac = 0.8;     // interpupillary distance / width
+  loc.method = "iris pair";
+  const std::filesystem::path cascade =
+      std::filesystem::path(options.cascade_dir.empty() ? kDefaultCascadeDir
+                                                        : options.cascade_dir) /
+      "haarcascade_frontalface_default.xml";
+  std::error_code ec;
+  if (std::filesystem::is_regular_file(cascade, ec)) {
+    cv::CascadeClassifier face;
+    if (face.load(cascade.string())) {
+      cv::Mat eq;
+      cv::equalizeHist(small, eq);
+      std::vector<cv::Rect> faces;
+      const int min_face = std::max(24, small.cols / 8);
+      face.detectMultiScale(eq, faces, 1.1, 4, 0, cv::Size(min_face, min_face));
+      if (!faces.empty()) {
+        const cv::Rect f = *std::max_element(faces.begin(), faces.end(),
+                                             [](auto& a, auto& b) { return a.area() < b.area(); });
+        area = cv::Rect(f.x, f.y + f.height / 6, f.width, f.height * 5 / 12) &
+               cv::Rect(0, 0, small.cols, small.rows);
+        ref_width = f.width;
+        rmin_frac = 0.02;
+        rmax_frac = 0.06;
+        dmin_frac = 0.25;
+        dmax_frac = 0.6;
+        loc.method = "face cascade + iris pair";
+      }
+    }
+  }
+
+  // 2. Candidates, 3. the best pair.
+  const double rmin = std::max(2.0, rmin_frac * ref_width), rmax = rmax_frac * ref_width;
+  const cv::Mat votes = DarkDiscVotes(small, area, rmin, rmax);
+  const std::vector<Candidate> cand = Peaks(votes, 2 * rmin, 12);
+  double best = 0;
+  size_t bi = 0, bj = 0;
+  for (size_t i = 0; i < cand.size(); ++i) {
+    for (size_t j = 0; j < cand.size(); ++j) {
+      const cv::Point2d a = cand[i].p, b = cand[j].p;
+      if (a.x >= b.x) continue;
+      const double d = cv::norm(b - a);
+      if (d < dmin_frac * ref_width || d > dmax_frac * ref_width) continue;
+      if (std::abs(b.y - a.y) > 0.25 * d) continue;
+      const double s = std::sqrt(cand[i].votes * cand[j].votes) * (1.0 - std::abs(b.y - a.y) / d);
+      if (s > best) {
+        best = s;
+        bi = i;
+        bj = j;
+      }
+    }
+  }
+  if (best <= 0) {
+    loc.reason = "no pair of eyes found (" + std::to_string(cand.size()) +
+                 " iris-like dark discs, none side by side at a plausible distance)";
+    return loc;
+  }
+  const cv::Point2d right_eye =
+      (cand[bi].p + cv::Point2d(0.5, 0.5)) / scale - cv::Point2d(0.5, 0.5);
+  const cv::Point2d left_eye = (cand[bj].p + cv::Point2d(0.5, 0.5)) / scale - cv::Point2d(0.5, 0.5);
+  const double d = cv::norm(left_eye - right_eye);
+  const cv::Rect photo(0, 0, grey.cols, grey.rows);
+  for (size_t e = 0; e < 2; ++e) {
+    const cv::Point2d c = e == 0 ? right_eye : left_eye;
+    const int w = static_cast<int>(std::lround(0.7 * d)),
+              h = static_cast<int>(std::lround(0.48 * d));
+    loc.roi[e] = cv::Rect(static_cast<int>(std::lround(c.x - w / 2.0)),
+                          static_cast<int>(std::lround(c.y - h / 2.0)), w, h) &
+                 photo;
+    loc.center_px[e] = c;
+  }
+  loc.found = true;
+  return loc;
+}
+
+}  // namespace lidcal::measure

@@ -1,0 +1,504 @@
+#include "lidcal/measure/lids.h"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include <opencv2/imgproc.hpp>
+
+namespace lidcal::measure {
+namespace {
+
+enum class Lid { kUpper, kLower };
+
+// One refined margin sample: the column, the sub-pixel row and the edge
+// strength there (in units of a typical margin edge).
+struct Sample {
+  double x = 0, y = 0, strength = 0;
+  bool kept = false;
+};
+
+double Median(std::vector<double> v) {
+  if (v.empty()) return NAN;
+  const auto mid = v.begin() + static_cast<long>(v.size() / 2);
+  std::nth_element(v.begin(), mid, v.end());
+  return *mid;
+}
+
+// Viterbi over the sampled columns: the row path maximising Σ score − penalty·|Δrow|
+// with |Δrow| ≤ max_jump. Rows of column j are limited to [lo[j], hi[j]].
+// Returns one row per column, or an empty vector when a column has no rows.
+std::vector<int> BestPath(const cv::Mat& score, const std::vector<int>& cols,
+                          const std::vector<int>& lo, const std::vector<int>& hi, int max_jump,
+                          double penalty) {
+  const size_t n = cols.size();
+  const int rows = score.rows;
+  std::vector<std::vector<double>> value(n, std::vector<double>(static_cast<size_t>(rows), -1e30));
+  std::vector<std::vector<int>> from(n, std::vector<int>(static_cast<size_t>(rows), -1));
+  for (size_t j = 0; j < n; ++j) {
+    if (lo[j] > hi[j]) return {};
+    for (int r = lo[j]; r <= hi[j]; ++r) {
+      const double s = score.at<float>(r, cols[j]);
+      if (j == 0) {
+        value[j][static_cast<size_t>(r)] = s;
+        continue;
+      }
+      double best = -1e30;
+      int best_r = -1;
+      for (int q = std::max(lo[j - 1], r - max_jump); q <= std::min(hi[j - 1], r + max_jump); ++q) {
+        const double v = value[j - 1][static_cast<size_t>(q)] - penalty * std::abs(r - q);
+        if (v > best) {
+          best = v;
+          best_r = q;
+        }
+      }
+      if (best_r < 0) continue;
+      value[j][static_cast<size_t>(r)] = best + s;
+      from[j][static_cast<size_t>(r)] = best_r;
+    }
+  }
+  std::vector<int> path(n, -1);
+  const auto& last = value[n - 1];
+  path[n - 1] = static_cast<int>(std::max_element(last.begin(), last.end()) - last.begin());
+  if (last[static_cast<size_t>(path[n - 1])] <= -1e29) return {};
+  for (size_t j = n - 1; j > 0; --j) {
+    path[j - 1] = from[j][static_cast<size_t>(path[j])];
+    if (path[j - 1] < 0) return {};
+  }
+  return path;
+}
+
+// Robust quadratic y = a u² + b u + c, u = x − x0, on the samples with
+// |u| ≤ half_width; three rounds that drop residuals over max(0.5 px, 3·rms).
+struct Quadratic {
+  bool ok = false;
+  double x0 = 0, a = 0, b = 0, c = 0, rms = 0;
+  int used = 0;
+  cv::Matx33d cov;  // of (a, b, c)
+};
+
+Quadratic FitQuadratic(const std::vector<Sample>& s, double x0, double half_width) {
+  Quadratic q;
+  q.x0 = x0;
+  std::vector<const Sample*> pts;
+  for (const Sample& p : s) {
+    if (p.kept && std::abs(p.x - x0) <= half_width) pts.push_back(&p);
+  }
+  double limit = 1e30;
+  for (int round = 0; round < 3; ++round) {
+    cv::Matx33d ata = cv::Matx33d::zeros();
+    cv::Vec3d aty(0, 0, 0);
+    int n = 0;
+    for (const Sample* p : pts) {
+      const double u = p->x - x0;
+      if (round > 0 && std::abs(p->y - (q.a * u * u + q.b * u + q.c)) > limit) continue;
+      const cv::Vec3d row(u * u, u, 1);
+      ata += row * row.t();
+      aty += row * p->y;
+      ++n;
+    }
+    if (n < 5) return Quadratic{};
+    cv::Vec3d abc;
+    if (!cv::solve(ata, aty, abc, cv::DECOMP_CHOLESKY)) return Quadratic{};
+    q.a = abc[0];
+    q.b = abc[1];
+    q.c = abc[2];
+    double ss = 0;
+    for (const Sample* p : pts) {
+      const double u = p->x - x0;
+      const double r = p->y - (q.a * u * u + q.b * u + q.c);
+      if (round > 0 && std::abs(r) > limit) continue;
+      ss += r * r;
+    }
+    q.rms = std::sqrt(ss / std::max(1, n - 3));
+    q.used = n;
+    q.cov = ata.inv(cv::DECOMP_CHOLESKY) * (q.rms * q.rms);
+    limit = std::max(0.5, 3 * q.rms);
+  }
+  q.ok = true;
+  return q;
+}
+
+// The margin of one lid along the sampled columns.
+struct Trace {
+  std::vector<Sample> samples;
+  size_t first = 0, last = 0;  // extent of the fissure (inclusive sample indices)
+  bool ok = false;
+  std::string reason;
+};
+
+}  // namespace
+
+bool LidOptions::IsValid(std::string* why) const {
+  const auto fail = [why](const char* m) {
+    if (why) *why = m;
+    return false;
+  };
+  if (!(half_width_r > 1 && half_width_r < 6)) return fail("half_width_r must be in (1, 6)");
+  if (!(upper_from_r < upper_to_r) || !(lower_from_r < lower_to_r))
+    return fail("each search range needs from_r < to_r");
+  if (!(smooth_sigma_r >= 0 && smooth_sigma_r < 0.2))
+    return fail("smooth_sigma_r must be in [0, 0.2)");
+  if (!(max_slope > 0.2 && max_slope <= 10)) return fail("max_slope must be in (0.2, 10]");
+  if (!(slope_penalty >= 0 && slope_penalty < 10)) return fail("slope_penalty must be in [0, 10)");
+  if (!(min_edge_share > 0 && min_edge_share < 1)) return fail("min_edge_share must be in (0, 1)");
+  if (!(tip_window_r > 0.1 && tip_window_r < 2)) return fail("tip_window_r must be in (0.1, 2)");
+  if (!(min_fissure_r >= 0 && min_fissure_r < 2)) return fail("min_fissure_r must be in [0, 2)");
+  if (!(lower_band_px < 1e4)) return fail("lower_band_px must be a number under 10000");
+  return true;
+}
+
+EyeLids FindLids(const cv::Mat& grey, const IrisResult& iris, const LidOptions& options) {
+  std::string why;
+  if (!options.IsValid(&why)) throw std::invalid_argument("LidOptions: " + why);
+  if (!iris.found || !(iris.radius_px > 0)) throw std::invalid_argument("FindLids: iris not found");
+  if (grey.type() != CV_8UC1) throw std::invalid_argument("FindLids: expected an 8-bit grey photo");
+  EyeLids out;
+  const double r = iris.radius_px;
+  const cv::Point2d c = iris.center_px;
+  const auto not_found = [&out](const std::string& reason) {
+    for (LidMargin* m : {&out.upper, &out.lower}) {
+      m->found = false;  // the contour seen, if any, stays for the overlay
+      m->confidence = 0;
+      m->reason = reason;
+    }
+    return out;
+  };
+
+  // Search window (photo pixels), one smoothed, differentiated patch for both lids.
+  const double sigma = std::max(1.0, options.smooth_sigma_r * r);
+  const int pad = static_cast<int>(std::ceil(3 * sigma)) + 2;
+  const cv::Rect want(
+      static_cast<int>(std::floor(c.x - options.half_width_r * r)) - pad,
+      static_cast<int>(std::floor(c.y + std::min(options.upper_from_r, options.lower_from_r) * r)) -
+          pad,
+      static_cast<int>(std::ceil(2 * options.half_width_r * r)) + 2 * pad,
+      static_cast<int>(std::ceil((std::max(options.upper_to_r, options.lower_to_r) -
+                                  std::min(options.upper_from_r, options.lower_from_r)) *
+                                 r)) +
+          2 * pad);
+  const cv::Rect win = want & cv::Rect(0, 0, grey.cols, grey.rows);
+  if (win.width < 16 || win.height < 16) return not_found("eye too close to the photo's edge");
+  cv::Mat patch;
+  grey(win).convertTo(patch, CV_32F);
+  cv::GaussianBlur(patch, patch, cv::Size(0, 0), sigma);
+  cv::Mat gy;
+  cv::Sobel(patch, gy, CV_32F, 0, 1, 3, 1.0 / 8.0);  // intensity per px, y down
+  const cv::Point2d origin(win.x, win.y);
+
+  const int step = std::max(1, static_cast<int>(std::lround(r / 40)));
+  std::vector<int> cols;
+  const int col_lo =
+      std::max(pad, static_cast<int>(std::ceil(c.x - options.half_width_r * r - origin.x)));
+  const int col_hi = std::min(
+      win.width - 1 - pad, static_cast<int>(std::floor(c.x + options.half_width_r * r - origin.x)));
+  for (int x = col_lo; x <= col_hi; x += step) cols.push_back(x);
+  if (cols.size() < 8) return not_found("eye too close to the photo's edge");
+  const auto row_of = [&](double rel_r) {
+    return std::clamp(static_cast<int>(std::lround(c.y + rel_r * r - origin.y)), pad,
+                      win.height - 1 - pad);
+  };
+  const int max_jump = std::max(1, static_cast<int>(std::ceil(options.max_slope * step)));
+  const double pupil_r = 0.5 * r, limbus_band = 3 * sigma + 2;
+
+  // Signed evidence for one lid: positive where the edge has the lid's polarity.
+  const auto evidence = [&](Lid lid) {
+    cv::Mat s(gy.size(), CV_32F);
+    for (int y = 0; y < gy.rows; ++y) {
+      const float* g = gy.ptr<float>(y);
+      float* o = s.ptr<float>(y);
+      for (int x = 0; x < gy.cols; ++x) {
+        const double d = std::hypot(x + origin.x - c.x, y + origin.y - c.y);
+        const bool below_centre = y + origin.y > c.y;
+        if (d < pupil_r) {
+          o[x] = 0;
+        } else if (lid == Lid::kUpper) {
+          // The iris's lower limbus is a dark-above edge too: not a lid.
+          o[x] = below_centre && std::abs(d - r) < limbus_band ? 0.0f : std::max(0.0f, g[x]);
+        } else {
+          // The bright globe (or the wet line under it) above the darker rim.
+          o[x] = std::max(0.0f, -g[x]);
+        }
+      }
+    }
+    return s;
+  };
+
+  const auto trace = [&](Lid lid, const cv::Mat& score, const std::vector<int>* above) {
+    Trace t;
+    std::vector<int> lo(cols.size()), hi(cols.size());
+    for (size_t j = 0; j < cols.size(); ++j) {
+      lo[j] = row_of(lid == Lid::kUpper ? options.upper_from_r : options.lower_from_r);
+      hi[j] = row_of(lid == Lid::kUpper ? options.upper_to_r : options.lower_to_r);
+      if (above) lo[j] = std::max(lo[j], (*above)[j] + 2);
+    }
+    // Typical margin strength: median column maximum near the iris.
+    std::vector<double> central;
+    for (size_t j = 0; j < cols.size(); ++j) {
+      if (std::abs(cols[j] + origin.x - c.x) > r) continue;
+      double m = 0;
+      for (int y = lo[j]; y <= hi[j]; ++y)
+        m = std::max(m, static_cast<double>(score.at<float>(y, cols[j])));
+      central.push_back(m);
+    }
+    const double norm = Median(central);
+    if (!(norm > 1e-3)) {
+      t.reason = "no lid edge above the noise near the iris";
+      return t;
+    }
+    cv::Mat unit = score / norm;
+    const std::vector<int> path = BestPath(unit, cols, lo, hi, max_jump, options.slope_penalty);
+    if (path.empty()) {
+      t.reason = "no room for the lid between the search limits";
+      return t;
+    }
+    // Sub-pixel refinement: the evidence peak nearest the path.
+    t.samples.resize(cols.size());
+    for (size_t j = 0; j < cols.size(); ++j) {
+      Sample& s = t.samples[j];
+      s.x = cols[j] + origin.x;
+      s.y = path[j] + origin.y;
+      int best = -1;
+      float best_v = 0;
+      for (int y = std::max(1, path[j] - 2); y <= std::min(unit.rows - 2, path[j] + 2); ++y) {
+        const float v = unit.at<float>(y, cols[j]);
+        if (v > best_v && v >= unit.at<float>(y - 1, cols[j]) &&
+            v >= unit.at<float>(y + 1, cols[j])) {
+          best_v = v;
+          best = y;
+        }
+      }
+      if (best < 0) continue;
+      const double gm = unit.at<float>(best - 1, cols[j]), g0 = best_v,
+                   gp = unit.at<float>(best + 1, cols[j]);
+      const double den = gm - 2 * g0 + gp;
+      const double off = den < 0 ? std::clamp(0.5 * (gm - gp) / den, -0.5, 0.5) : 0.0;
+      s.y = best + off + origin.y;
+      s.strength = g0;
+      s.kept = true;
+    }
+    // Outliers: far from the running median of the neighbours.
+    const int k = std::max(3, static_cast<int>(std::lround(0.1 * r / step)));
+    const double tol = std::max(1.0, 0.03 * r);
+    std::vector<Sample> raw = t.samples;
+    for (size_t j = 0; j < raw.size(); ++j) {
+      if (!raw[j].kept) continue;
+      std::vector<double> near;
+      for (long i = static_cast<long>(j) - k; i <= static_cast<long>(j) + k; ++i) {
+        if (i >= 0 && i < static_cast<long>(raw.size()) && raw[static_cast<size_t>(i)].kept)
+          near.push_back(raw[static_cast<size_t>(i)].y);
+      }
+      if (std::abs(raw[j].y - Median(near)) > tol) t.samples[j].kept = false;
+    }
+    // Fissure extent: outward from the iris centre until the edge fades.
+    size_t mid = 0;
+    for (size_t j = 0; j < cols.size(); ++j) {
+      if (std::abs(t.samples[j].x - c.x) < std::abs(t.samples[mid].x - c.x)) mid = j;
+    }
+    const int max_gap = std::max(3, static_cast<int>(std::lround(0.12 * r / step)));
+    const auto valid = [&](size_t j) {
+      const Sample& s = t.samples[j];
+      return s.kept && s.strength >= options.min_edge_share;
+    };
+    t.first = t.last = mid;
+    for (long j = static_cast<long>(mid), gap = 0; j >= 0 && gap <= max_gap; --j) {
+      if (valid(static_cast<size_t>(j))) {
+        t.first = static_cast<size_t>(j);
+        gap = 0;
+      } else {
+        ++gap;
+      }
+    }
+    for (size_t j = mid, gap = 0; j < cols.size() && gap <= static_cast<size_t>(max_gap); ++j) {
+      if (valid(j)) {
+        t.last = j;
+        gap = 0;
+      } else {
+        ++gap;
+      }
+    }
+    for (size_t j = 0; j < cols.size(); ++j) {
+      if (j < t.first || j > t.last || !valid(j)) t.samples[j].kept = false;
+    }
+    t.ok = true;
+    return t;
+  };
+
+  const cv::Mat upper_score = evidence(Lid::kUpper);
+  Trace up = trace(Lid::kUpper, upper_score, nullptr);
+  if (!up.ok) return not_found("upper lid: " + up.reason);
+  std::vector<int> up_rows(cols.size());
+  for (size_t j = 0; j < cols.size(); ++j)
+    up_rows[j] = static_cast<int>(std::lround(up.samples[j].y - origin.y));
+  Trace lo = trace(Lid::kLower, evidence(Lid::kLower), &up_rows);
+  if (!lo.ok) return not_found("lower lid: " + lo.reason);
+  // The lower lid's bright band: the wet line, and often the rim, are as bright
+  // as the sclera, so the bright-above edge found is the band's lower side. Where
+  // the iris lies above the lid, the band's upper side (dark iris above, bright
+  // band below) is the margin itself, and its distance to the lower side gives
+  // the band's width; elsewhere the margin is the lower side moved up by that
+  // width (the median over this photo's iris columns, or the caller's
+  // `lower_band_px` when too few columns cross the iris).
+  {
+    const int reach = static_cast<int>(std::ceil(std::max(0.12 * r, 2.5 * sigma + 2)));
+    std::vector<double> widths;
+    std::vector<double> top(cols.size(), NAN);
+    for (size_t j = 0; j < cols.size(); ++j) {
+      Sample& s = lo.samples[j];
+      if (!s.kept) continue;
+      const int y1 = static_cast<int>(std::lround(s.y - origin.y));
+      const float neg = -gy.at<float>(y1, cols[j]);
+      int best = -1;
+      float best_v = 0;
+      for (int y = std::max(1, y1 - reach); y <= y1 - 1; ++y) {
+        const float v = gy.at<float>(y, cols[j]);
+        if (v > best_v && v >= gy.at<float>(y - 1, cols[j]) && v >= gy.at<float>(y + 1, cols[j])) {
+          best_v = v;
+          best = y;
+        }
+      }
+      if (best < 0 || best_v < 0.3f * neg) continue;
+      const double gm = gy.at<float>(best - 1, cols[j]), gp = gy.at<float>(best + 1, cols[j]);
+      const double den = gm - 2 * best_v + gp;
+      const double y0 =
+          best + (den < 0 ? std::clamp(0.5 * (gm - gp) / den, -0.5, 0.5) : 0.0) + origin.y;
+      if (std::hypot(s.x - c.x, y0 - c.y) > r - 2 * sigma - 1) continue;  // not over the iris
+      top[j] = y0;
+      widths.push_back(s.y - y0);
+    }
+    double band = NAN;
+    if (widths.size() >= 5)
+      band = Median(widths);
+    else if (options.lower_band_px >= 0)
+      band = options.lower_band_px;
+    out.lower.band_px = widths.size() >= 5 ? band : NAN;
+    if (!std::isnan(band)) {
+      for (size_t j = 0; j < cols.size(); ++j) {
+        Sample& s = lo.samples[j];
+        s.y = std::isnan(top[j]) ? s.y - band : top[j];
+      }
+    }
+  }
+
+  // Where the lids meet, the fissure ends: walking outward from the iris
+  // centre, the first column with the lids closer than max(1.5 px, 0.05 R)
+  // (or a lid missing) cuts both margins.
+  {
+    size_t mid = 0;
+    for (size_t j = 0; j < cols.size(); ++j) {
+      if (std::abs(cols[j] + origin.x - c.x) < std::abs(cols[mid] + origin.x - c.x)) mid = j;
+    }
+    const double meet = std::max(1.5, 0.05 * r);
+    const int max_gap = std::max(3, static_cast<int>(std::lround(0.12 * r / step)));
+    for (int dir : {-1, 1}) {
+      bool cut = false;
+      int missing = 0;
+      for (long j = static_cast<long>(mid); j >= 0 && j < static_cast<long>(cols.size());
+           j += dir) {
+        Sample& a = up.samples[static_cast<size_t>(j)];
+        Sample& b = lo.samples[static_cast<size_t>(j)];
+        if (!cut) {
+          if (a.kept && b.kept) {
+            missing = 0;
+            if (b.y - a.y < meet) cut = true;
+          } else if (++missing > max_gap) {
+            cut = true;
+          }
+        }
+        if (cut) a.kept = b.kept = false;
+      }
+    }
+  }
+
+  const double window = options.tip_window_r * r;
+  const auto finish = [&](Lid lid, const Trace& t, LidMargin* m) {
+    std::vector<const Sample*> kept;
+    for (const Sample& s : t.samples) {
+      if (s.kept) {
+        kept.push_back(&s);
+        m->contour_px.emplace_back(s.x, s.y);
+      }
+    }
+    if (kept.size() < 8) {
+      m->reason = "margin not seen (occluded or out of focus)";
+      return;
+    }
+    // Extreme column from the median-smoothed margin.
+    const double sign = lid == Lid::kUpper ? 1.0 : -1.0;  // minimise sign·y
+    double best = 1e30, x_ext = kept.front()->x;
+    for (size_t i = 0; i < kept.size(); ++i) {
+      std::vector<double> near;
+      for (size_t q = (i >= 3 ? i - 3 : 0); q < std::min(kept.size(), i + 4); ++q)
+        near.push_back(kept[q]->y);
+      const double v = sign * Median(near);
+      if (v < best) {
+        best = v;
+        x_ext = kept[i]->x;
+      }
+    }
+    Quadratic q = FitQuadratic(t.samples, x_ext, window);
+    for (int it = 0; it < 2 && q.ok && sign * q.a > 0; ++it) {
+      const double u = -q.b / (2 * q.a);
+      if (std::abs(u) > window) break;
+      q = FitQuadratic(t.samples, q.x0 + u, window);
+    }
+    if (!q.ok) {
+      m->reason = "too few margin points near the tip (occluded?)";
+      return;
+    }
+    double tip_u = 0;
+    if (sign * q.a > 0) tip_u = std::clamp(-q.b / (2 * q.a), -window, window);
+    m->tip_px = cv::Point2d(q.x0 + tip_u, q.a * tip_u * tip_u + q.b * tip_u + q.c);
+    const cv::Vec3d grad_y(tip_u * tip_u, tip_u, 1);  // ∂y/∂(a,b,c) at a fixed u
+    // The vertex u = −b / 2a: ∂u/∂a = b / 2a², ∂u/∂b = −1 / 2a.
+    const cv::Vec3d grad_x = std::abs(q.a) > 1e-12
+                                 ? cv::Vec3d(q.b / (2 * q.a * q.a), -1 / (2 * q.a), 0)
+                                 : cv::Vec3d(0, 0, 0);
+    m->tip_sigma_px =
+        cv::Point2d(std::min(window, std::sqrt(std::max(0.0, (grad_x.t() * q.cov * grad_x)[0]))),
+                    std::sqrt(std::max(0.0, (grad_y.t() * q.cov * grad_y)[0])));
+    const Quadratic p = FitQuadratic(t.samples, c.x, window);
+    if (!p.ok) {
+      m->reason = "margin not seen on the pupil's vertical line";
+      return;
+    }
+    m->pupil_line_px = cv::Point2d(c.x, p.c);
+    // Confidence: share of the tip window's columns that carry a margin point,
+    // times the edge strength there, times how well the quadratic fits.
+    int cols_in = 0;
+    std::vector<double> strength;
+    for (const Sample& s : t.samples) {
+      if (std::abs(s.x - q.x0) > window) continue;
+      ++cols_in;
+      if (s.kept) strength.push_back(s.strength);
+    }
+    const double support = cols_in > 0 ? static_cast<double>(q.used) / cols_in : 0;
+    m->confidence = std::clamp(support, 0.0, 1.0) * std::clamp(Median(strength), 0.0, 1.0) *
+                    std::exp(-q.rms / (0.5 + 0.01 * r));
+    m->found = true;
+  };
+  finish(Lid::kUpper, up, &out.upper);
+  finish(Lid::kLower, lo, &out.lower);
+  if (out.upper.found && out.lower.found) {
+    const double fissure = out.lower.pupil_line_px.y - out.upper.pupil_line_px.y;
+    if (fissure < options.min_fissure_r * r) {
+      char buf[160];
+      std::snprintf(buf, sizeof buf,
+                    "eye closed or nearly closed: fissure %.1f px at the pupil line (under %.2f "
+                    "iris radii)",
+                    fissure, options.min_fissure_r);
+      return not_found(buf);
+    }
+    if (out.upper.pupil_line_px.y > c.y) {
+      return not_found("half-closed: the upper lid lies below the pupil centre");
+    }
+    for (int e = 0; e < 2; ++e) {
+      const cv::Point2d a = e == 0 ? out.upper.contour_px.front() : out.upper.contour_px.back();
+      const cv::Point2d b = e == 0 ? out.lower.contour_px.front() : out.lower.contour_px.back();
+      out.canthus_px[static_cast<size_t>(e)] = 0.5 * (a + b);
+    }
+  }
+  return out;
+}
+
+}  // namespace lidcal::measure

@@ -1,0 +1,512 @@
+#include "lidcal/measure/measure.h"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <stdexcept>
+
+#include <opencv2/imgproc.hpp>
+#include <opencv2/video/tracking.hpp>
+
+namespace lidcal::measure {
+namespace {
+
+double Median(std::vector<double> v) {
+  if (v.empty()) return NAN;
+  std::sort(v.begin(), v.end());
+  const size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+double Round(double v, double unit) { return std::round(v / unit) * unit; }
+OrderedJson Pt(const cv::Point2d& p, double unit = 1e-3) {
+  return OrderedJson::array({Round(p.x, unit), Round(p.y, unit)});
+}
+
+// The part of the face that moves with the gaze, per found eye: lids, lashes
+// and fissure (photo pixels).
+cv::Rect MovingBox(const EyeMeasurement& e) {
+  const double r = e.iris.radius_px;
+  const cv::Point2d c = e.iris.center_px;
+  return cv::Rect(cv::Point(static_cast<int>(c.x - 3.4 * r), static_cast<int>(c.y - 2.6 * r)),
+                  cv::Point(static_cast<int>(c.x + 3.4 * r), static_cast<int>(c.y + 1.9 * r)));
+}
+
+struct Shift {
+  bool ok = false;
+  cv::Point2d px;
+  double score = 0;
+  std::string why;
+};
+
+// ECC translation of `photo` against `ref` on the skin (the eyes' moving boxes
+// masked out), on a copy where the iris radius is about 40 px.
+Shift HeadShift(const cv::Mat& ref, const cv::Mat& photo, const std::array<EyeMeasurement, 2>& eyes,
+                const HeadMotionOptions& options) {
+  Shift s;
+  double r = 0;
+  int n = 0;
+  for (const EyeMeasurement& e : eyes) {
+    if (e.found) {
+      r += e.iris.radius_px;
+      ++n;
+    }
+  }
+  if (n == 0) {
+    s.why = "no eye found in the 0° photo to register on";
+    return s;
+  }
+  r /= n;
+  const double scale = std::min(1.0, 40.0 / r);
+  cv::Mat a, b;
+  cv::resize(ref, a, cv::Size(), scale, scale, cv::INTER_AREA);
+  cv::resize(photo, b, cv::Size(), scale, scale, cv::INTER_AREA);
+  cv::Mat mask(a.size(), CV_8U, cv::Scalar(255));
+  for (const EyeMeasurement& e : eyes) {
+    const cv::Rect box = e.found ? MovingBox(e) : e.roi;
+    const cv::Rect small(
+        cv::Point(static_cast<int>(box.x * scale), static_cast<int>(box.y * scale)),
+        cv::Point(static_cast<int>(std::ceil(box.br().x * scale)),
+                  static_cast<int>(std::ceil(box.br().y * scale))));
+    mask(small & cv::Rect(0, 0, a.cols, a.rows)).setTo(0);
+  }
+  if (cv::countNonZero(mask) < 0.05 * static_cast<double>(mask.total())) {
+    s.why = "too little skin outside the eyes to register on";
+    return s;
+  }
+  cv::Mat warp = cv::Mat::eye(2, 3, CV_32F);
+  try {
+    s.score = cv::findTransformECC(
+        a, b, warp, cv::MOTION_TRANSLATION,
+        cv::TermCriteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, 100, 1e-5), mask, 5);
+  } catch (const cv::Exception&) {
+    s.why = "registration on the skin did not converge";
+    return s;
+  }
+  s.px = cv::Point2d(warp.at<float>(0, 2), warp.at<float>(1, 2)) / scale;
+  if (!(cv::norm(s.px) <= options.max_shift_r * r)) {
+    s.why = "head shift beyond the limit (head_motion.max_shift_r)";
+    return s;
+  }
+  s.ok = true;
+  return s;
+}
+
+OrderedJson LidToJson(const LidMargin& m) {
+  OrderedJson j;
+  if (m.found) {
+    j["tip_px"] = Pt(m.tip_px);
+    j["pupil_line_px"] = Pt(m.pupil_line_px);
+  } else {
+    j["tip_px"] = nullptr;
+    j["pupil_line_px"] = nullptr;
+    j["reason"] = m.reason;
+  }
+  OrderedJson contour = OrderedJson::array();
+  if (m.found) {
+    for (const cv::Point2d& p : m.contour_px) contour.push_back(Pt(p, 1e-2));
+  }
+  j["contour_px"] = contour;
+  j["confidence"] = Round(m.confidence, 1e-3);
+  if (m.found) j["tip_sigma_px"] = Pt(m.tip_sigma_px);
+  if (!std::isnan(m.band_px)) j["band_px"] = Round(m.band_px, 1e-3);
+  return j;
+}
+
+}  // namespace
+
+bool HeadMotionOptions::IsValid(std::string* why) const {
+  if (!(max_shift_r > 0 && max_shift_r <= 5)) {
+    if (why) *why = "max_shift_r must be in (0, 5]";
+    return false;
+  }
+  return true;
+}
+
+bool MeasureOptions::IsValid(std::string* why) const {
+  std::string w;
+  const auto fail = [&](const char* field) {
+    if (why) *why = std::string(field) + ": " + w;
+    return false;
+  };
+  if (!finder.IsValid(&w)) return fail("finder");
+  if (!iris.IsValid(&w)) return fail("iris");
+  if (!lids.IsValid(&w)) return fail("lids");
+  if (!head.IsValid(&w)) return fail("head_motion");
+  if (!(tip_floor_px >= 0 && tip_floor_px < 100)) {
+    w = "must be in [0, 100)";
+    return fail("tip_floor_px");
+  }
+  return true;
+}
+
+OrderedJson MeasureOptionsToJson(const MeasureOptions& o) {
+  return {{"finder",
+           {{"cascade_dir", o.finder.cascade_dir}, {"work_width_px", o.finder.work_width_px}}},
+          {"iris",
+           {{"min_radius_frac", o.iris.min_radius_frac},
+            {"max_radius_frac", o.iris.max_radius_frac},
+            {"side_arc_deg", o.iris.side_arc_deg},
+            {"min_confidence", o.iris.min_confidence}}},
+          {"lids",
+           {{"half_width_r", o.lids.half_width_r},
+            {"upper_from_r", o.lids.upper_from_r},
+            {"upper_to_r", o.lids.upper_to_r},
+            {"lower_from_r", o.lids.lower_from_r},
+            {"lower_to_r", o.lids.lower_to_r},
+            {"smooth_sigma_r", o.lids.smooth_sigma_r},
+            {"max_slope", o.lids.max_slope},
+            {"slope_penalty", o.lids.slope_penalty},
+            {"min_edge_share", o.lids.min_edge_share},
+            {"tip_window_r", o.lids.tip_window_r},
+            {"min_fissure_r", o.lids.min_fissure_r}}},
+          {"head_motion", {{"enabled", o.head.enabled}, {"max_shift_r", o.head.max_shift_r}}},
+          {"tip_floor_px", o.tip_floor_px}};
+}
+
+const char* EyeName(EyeSide side) { return side == kRight ? "right" : "left"; }
+const char* LidName(LidSide lid) { return lid == kUpper ? "upper" : "lower"; }
+
+PhotoMeasurement MeasurePhoto(const cv::Mat& grey, const std::array<cv::Rect, 2>& rois,
+                              const MeasureOptions& options,
+                              const std::array<double, 2>& band_hint_px) {
+  std::string why;
+  if (!options.IsValid(&why)) throw std::invalid_argument("MeasureOptions: " + why);
+  PhotoMeasurement m;
+  std::array<cv::Rect, 2> use = rois;
+  std::string locate_reason;
+  if (use[0].area() == 0 || use[1].area() == 0) {
+    const EyeLocation loc = LocateEyes(grey, options.finder);
+    for (size_t e = 0; e < 2; ++e) {
+      if (use[e].area() == 0 && loc.found) use[e] = loc.roi[e];
+    }
+    if (!loc.found) locate_reason = "eye not found: " + loc.reason;
+  }
+  for (size_t e = 0; e < 2; ++e) {
+    EyeMeasurement& eye = m.eyes[e];
+    eye.roi = use[e];
+    if (use[e].area() == 0) {
+      eye.reason = locate_reason;
+      continue;
+    }
+    eye.iris = FindIris(grey, use[e], options.iris);
+    if (!eye.iris.found) {
+      eye.reason = "iris not found: " + eye.iris.reason;
+      continue;
+    }
+    LidOptions lid_options = options.lids;
+    lid_options.lower_band_px = band_hint_px[e];
+    eye.lids = FindLids(grey, eye.iris, lid_options);
+    eye.found = true;
+    if (eye.lids.upper.found && eye.lids.lower.found) {
+      // canthus_px is [image left, image right]; the right eye's medial corner
+      // is on the image right (toward the nose), the left eye's on the image left.
+      eye.medial_canthus_px = eye.lids.canthus_px[e == kRight ? 1 : 0];
+      eye.lateral_canthus_px = eye.lids.canthus_px[e == kRight ? 0 : 1];
+    }
+  }
+  return m;
+}
+
+SessionMeasurement MeasureSession(const std::vector<SessionPhoto>& photos,
+                                  const std::array<std::optional<cv::Rect>, 2>& rois,
+                                  const calib::PlaneMm* plane, const MeasureOptions& options) {
+  std::string why;
+  if (!options.IsValid(&why)) throw std::invalid_argument("MeasureOptions: " + why);
+  size_t ref = photos.size();
+  for (size_t i = 0; i < photos.size(); ++i) {
+    if (photos[i].grey.size() != photos.front().grey.size())
+      throw std::invalid_argument("MeasureSession: photos of different sizes");
+    if (photos[i].gaze_deg == 0 && ref == photos.size()) ref = i;
+  }
+  if (ref == photos.size()) throw std::invalid_argument("MeasureSession: no 0° photo");
+  SessionMeasurement out;
+  out.photos.resize(photos.size());
+
+  // 1. Eyes in the 0° photo: the hints, or found.
+  std::array<cv::Rect, 2> ref_rois{};
+  bool all_hinted = true;
+  for (size_t e = 0; e < 2; ++e) {
+    if (rois[e])
+      ref_rois[e] = *rois[e];
+    else
+      all_hinted = false;
+  }
+  out.eye_source = all_hinted ? "manifest ROIs" : "";
+  if (!all_hinted) {
+    const EyeLocation loc = LocateEyes(photos[ref].grey, options.finder);
+    out.eye_source = loc.found ? loc.method : "not found: " + loc.reason;
+    if (rois[0] || rois[1]) out.eye_source = "manifest ROI + " + out.eye_source;
+  }
+
+  // 2. The 0° photo, then the others with their head shift and the 0° lower-lid
+  //    band widths as hints.
+  const auto measure_at = [&](size_t i, const std::array<cv::Rect, 2>& r,
+                              const std::array<double, 2>& hints) {
+    PhotoMeasurement pm = MeasurePhoto(photos[i].grey, r, options, hints);
+    pm.file = photos[i].file;
+    pm.gaze_deg = photos[i].gaze_deg;
+    pm.role = photos[i].role;
+    return pm;
+  };
+  out.photos[ref] = measure_at(ref, ref_rois, {-1, -1});
+  std::array<cv::Rect, 2> found_rois;
+  for (size_t e = 0; e < 2; ++e) found_rois[e] = out.photos[ref].eyes[e].roi;
+  std::array<double, 2> hints = {-1, -1};
+  for (size_t e = 0; e < 2; ++e) {
+    const double b = out.photos[ref].eyes[e].lids.lower.band_px;
+    if (!std::isnan(b)) hints[e] = b;
+  }
+  std::vector<Shift> shifts(photos.size());
+  for (size_t i = 0; i < photos.size(); ++i) {
+    if (i == ref) continue;
+    Shift s;
+    if (options.head.enabled) {
+      s = HeadShift(photos[ref].grey, photos[i].grey, out.photos[ref].eyes, options.head);
+      if (!s.ok) {
+        out.warnings.push_back(photos[i].file + ": head shift not measured (" + s.why +
+                               "); taken as 0");
+        s.px = cv::Point2d(0, 0);
+      }
+    }
+    shifts[i] = s;
+    std::array<cv::Rect, 2> r = found_rois;
+    for (cv::Rect& q : r) {
+      if (q.area() > 0) {
+        q = (q + cv::Point(static_cast<int>(std::lround(s.px.x)),
+                           static_cast<int>(std::lround(s.px.y)))) &
+            cv::Rect(0, 0, photos[i].grey.cols, photos[i].grey.rows);
+      }
+    }
+    out.photos[i] = measure_at(i, r, hints);
+    out.photos[i].head_shift_px = s.px;
+    out.photos[i].head_shift_score = s.score;
+  }
+  // When the 0° photo could not measure a band width, take the median of the
+  // others' and measure again the photos that had none.
+  for (size_t e = 0; e < 2; ++e) {
+    if (hints[e] >= 0) continue;
+    std::vector<double> bands;
+    for (const PhotoMeasurement& p : out.photos) {
+      if (!std::isnan(p.eyes[e].lids.lower.band_px)) bands.push_back(p.eyes[e].lids.lower.band_px);
+    }
+    if (bands.empty()) continue;
+    std::array<double, 2> h = {-1, -1};
+    h[e] = Median(bands);
+    for (size_t i = 0; i < photos.size(); ++i) {
+      if (!out.photos[i].eyes[e].found || !std::isnan(out.photos[i].eyes[e].lids.lower.band_px))
+        continue;
+      LidOptions lid_options = options.lids;
+      lid_options.lower_band_px = h[e];
+      out.photos[i].eyes[e].lids =
+          FindLids(photos[i].grey, out.photos[i].eyes[e].iris, lid_options);
+    }
+  }
+  if (!plane) return out;
+
+  // 3. Displacements.
+  const auto tip_mm = [&](const PhotoMeasurement& p, size_t e,
+                          size_t l) -> std::optional<cv::Point2d> {
+    const EyeMeasurement& eye = p.eyes[e];
+    const LidMargin& m = l == kUpper ? eye.lids.upper : eye.lids.lower;
+    if (!eye.found || !m.found) return std::nullopt;
+    return plane->FromPx(m.tip_px - p.head_shift_px);
+  };
+  const auto mm_per_px_at = [&](const cv::Point2d& px) {
+    return cv::norm(plane->FromPx(px + cv::Point2d(0, 1)) - plane->FromPx(px));
+  };
+  const double floor2 = options.tip_floor_px * options.tip_floor_px;
+  const auto tip_sigma_mm = [&](const LidMargin& m) {
+    const cv::Point2d s = m.tip_sigma_px;
+    return cv::Point2d(std::sqrt(s.x * s.x + floor2), std::sqrt(s.y * s.y + floor2)) *
+           mm_per_px_at(m.tip_px);
+  };
+  std::array<std::array<std::optional<cv::Point2d>, 2>, 2> zero;
+  std::array<std::array<cv::Point2d, 2>, 2> zero_sigma;
+  for (size_t e = 0; e < 2; ++e) {
+    for (size_t l = 0; l < 2; ++l) {
+      std::vector<double> xs, ys;
+      for (const PhotoMeasurement& p : out.photos) {
+        if (p.gaze_deg != 0) continue;
+        if (auto t = tip_mm(p, e, l)) {
+          xs.push_back(t->x);
+          ys.push_back(t->y);
+        }
+      }
+      if (!xs.empty()) zero[e][l] = cv::Point2d(Median(xs), Median(ys));
+      const EyeMeasurement& eye = out.photos[ref].eyes[e];
+      const LidMargin& m = l == kUpper ? eye.lids.upper : eye.lids.lower;
+      if (m.found) zero_sigma[e][l] = tip_sigma_mm(m);
+    }
+  }
+  std::map<std::pair<double, std::string>, std::vector<size_t>> groups;
+  std::vector<std::pair<double, std::string>> order;
+  for (size_t i = 0; i < out.photos.size(); ++i) {
+    if (out.photos[i].gaze_deg == 0) continue;
+    const auto key = std::make_pair(out.photos[i].gaze_deg, out.photos[i].role);
+    if (!groups.count(key)) order.push_back(key);
+    groups[key].push_back(i);
+  }
+  for (const auto& key : order) {
+    Displacement d;
+    d.gaze_deg = key.first;
+    d.role = key.second;
+    d.photos = static_cast<int>(groups[key].size());
+    for (size_t e = 0; e < 2; ++e) {
+      for (size_t l = 0; l < 2; ++l) {
+        if (!zero[e][l]) {
+          d.reason[e][l] = "not measured in the 0° photo";
+          continue;
+        }
+        std::vector<double> xs, ys;
+        cv::Point2d sigma2(0, 0);
+        std::string reason;
+        for (size_t i : groups[key]) {
+          const PhotoMeasurement& p = out.photos[i];
+          if (auto t = tip_mm(p, e, l)) {
+            xs.push_back(t->x - zero[e][l]->x);
+            ys.push_back(t->y - zero[e][l]->y);
+            const LidMargin& m = l == kUpper ? p.eyes[e].lids.upper : p.eyes[e].lids.lower;
+            const cv::Point2d s = tip_sigma_mm(m);
+            sigma2 += cv::Point2d(s.x * s.x, s.y * s.y);
+          } else if (reason.empty()) {
+            const EyeMeasurement& eye = p.eyes[e];
+            reason = p.file + ": " +
+                     (!eye.found ? eye.reason
+                                 : (l == kUpper ? eye.lids.upper.reason : eye.lids.lower.reason));
+          }
+        }
+        if (xs.empty()) {
+          d.reason[e][l] = reason;
+          continue;
+        }
+        const double n = static_cast<double>(xs.size());
+        d.mm[e][l] = cv::Point2d(Median(xs), Median(ys));
+        const auto [xmin, xmax] = std::minmax_element(xs.begin(), xs.end());
+        const auto [ymin, ymax] = std::minmax_element(ys.begin(), ys.end());
+        d.spread_mm[e][l] = cv::Point2d((*xmax - *xmin) / 2, (*ymax - *ymin) / 2);
+        const cv::Point2d z = zero_sigma[e][l];
+        d.sigma_mm[e][l] = cv::Point2d(std::sqrt(sigma2.x / (n * n) + z.x * z.x +
+                                                 d.spread_mm[e][l].x * d.spread_mm[e][l].x / n),
+                                       std::sqrt(sigma2.y / (n * n) + z.y * z.y +
+                                                 d.spread_mm[e][l].y * d.spread_mm[e][l].y / n));
+      }
+    }
+    out.displacements.push_back(d);
+  }
+  return out;
+}
+
+OrderedJson MeasurementsToJson(const SessionMeasurement& m) {
+  OrderedJson doc;
+  doc["format"] = "lidcal.measurements/1";
+  doc["eye_source"] = m.eye_source;
+  OrderedJson images = OrderedJson::array();
+  for (const PhotoMeasurement& p : m.photos) {
+    OrderedJson im;
+    im["file"] = p.file;
+    im["gaze_deg"] = p.gaze_deg;
+    im["role"] = p.role;
+    im["head_shift_px"] = Pt(p.head_shift_px);
+    im["head_shift_score"] = Round(p.head_shift_score, 1e-4);
+    OrderedJson eyes;
+    for (size_t e = 0; e < 2; ++e) {
+      const EyeMeasurement& eye = p.eyes[e];
+      OrderedJson j;
+      j["roi"] = {eye.roi.x, eye.roi.y, eye.roi.width, eye.roi.height};
+      if (!eye.found) {
+        j["pupil_px"] = nullptr;
+        j["iris_radius_px"] = nullptr;
+        j["reason"] = eye.reason;
+        for (const char* lid : {"upper", "lower"})
+          j[lid] = {{"tip_px", nullptr}, {"pupil_line_px", nullptr}, {"reason", eye.reason}};
+      } else {
+        j["pupil_px"] = Pt(eye.iris.center_px);
+        j["iris_radius_px"] = Round(eye.iris.radius_px, 1e-3);
+        j["iris_confidence"] = Round(eye.iris.confidence, 1e-3);
+        j["upper"] = LidToJson(eye.lids.upper);
+        j["lower"] = LidToJson(eye.lids.lower);
+        if (eye.lids.upper.found && eye.lids.lower.found) {
+          j["medial_canthus_px"] = Pt(eye.medial_canthus_px);
+          j["lateral_canthus_px"] = Pt(eye.lateral_canthus_px);
+        }
+      }
+      eyes[EyeName(static_cast<EyeSide>(e))] = j;
+    }
+    im["eyes"] = eyes;
+    images.push_back(im);
+  }
+  doc["images"] = images;
+  if (!m.displacements.empty()) {
+    OrderedJson ds = OrderedJson::array();
+    for (const Displacement& d : m.displacements) {
+      OrderedJson j;
+      j["gaze_deg"] = d.gaze_deg;
+      j["role"] = d.role;
+      j["photos"] = d.photos;
+      for (size_t e = 0; e < 2; ++e) {
+        for (size_t l = 0; l < 2; ++l) {
+          const std::string key = std::string(EyeName(static_cast<EyeSide>(e))) + "_" +
+                                  LidName(static_cast<LidSide>(l));
+          if (d.mm[e][l]) {
+            j[key + "_mm"] = Pt(*d.mm[e][l], 1e-4);
+            j[key + "_sigma_mm"] = Pt(d.sigma_mm[e][l], 1e-4);
+            if (d.photos > 1) j[key + "_spread_mm"] = Pt(d.spread_mm[e][l], 1e-4);
+          } else {
+            j[key + "_mm"] = nullptr;
+            j[key + "_reason"] = d.reason[e][l];
+          }
+        }
+      }
+      ds.push_back(j);
+    }
+    doc["displacements"] = ds;
+  }
+  doc["warnings"] = m.warnings;
+  return doc;
+}
+
+cv::Mat DrawMeasurement(const cv::Mat& bgr, const PhotoMeasurement& m) {
+  cv::Mat out = bgr.clone();
+  const int t = std::max(1, std::min(out.cols, out.rows) / 500);
+  const int sh = 4;  // sub-pixel drawing: 1/16 px
+  const auto P = [](const cv::Point2d& p) {
+    return cv::Point(static_cast<int>(std::lround((p.x) * 16)),
+                     static_cast<int>(std::lround((p.y) * 16)));
+  };
+  for (const EyeMeasurement& eye : m.eyes) {
+    if (eye.roi.area() > 0) cv::rectangle(out, eye.roi, {128, 128, 128}, t);
+    if (!eye.found) {
+      cv::putText(out, eye.reason.substr(0, 60), eye.roi.tl() + cv::Point(4, 20),
+                  cv::FONT_HERSHEY_SIMPLEX, 0.5 * t, {0, 0, 255}, t);
+      continue;
+    }
+    cv::circle(out, P(eye.iris.center_px), static_cast<int>(eye.iris.radius_px * 16), {255, 128, 0},
+               t, cv::LINE_AA, sh);
+    cv::drawMarker(out, cv::Point(eye.iris.center_px), {255, 128, 0}, cv::MARKER_CROSS, 6 * t, t);
+    int row = 0;
+    for (const LidMargin* lm : {&eye.lids.upper, &eye.lids.lower}) {
+      const cv::Scalar colour =
+          lm == &eye.lids.upper ? cv::Scalar(0, 220, 0) : cv::Scalar(0, 220, 220);
+      std::vector<cv::Point> poly;
+      for (const cv::Point2d& p : lm->contour_px) poly.push_back(P(p));
+      if (poly.size() > 1) cv::polylines(out, poly, false, colour, t, cv::LINE_AA, sh);
+      if (lm->found) {
+        cv::drawMarker(out, cv::Point(lm->tip_px), {0, 0, 255}, cv::MARKER_TILTED_CROSS, 10 * t, t);
+        cv::drawMarker(out, cv::Point(lm->pupil_line_px), {0, 255, 255}, cv::MARKER_DIAMOND, 6 * t,
+                       t);
+      } else {
+        cv::putText(out, lm->reason.substr(0, 60), eye.roi.tl() + cv::Point(4, 20 + 20 * row * t),
+                    cv::FONT_HERSHEY_SIMPLEX, 0.5 * t, {0, 0, 255}, t);
+      }
+      ++row;
+    }
+    if (eye.lids.upper.found && eye.lids.lower.found) {
+      for (const cv::Point2d& c : {eye.medial_canthus_px, eye.lateral_canthus_px})
+        cv::drawMarker(out, cv::Point(c), {255, 0, 255}, cv::MARKER_SQUARE, 6 * t, t);
+    }
+  }
+  return out;
+}
+
+}  // namespace lidcal::measure

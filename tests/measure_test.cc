@@ -1,0 +1,203 @@
+// The measure stage against rendered truth: lid tips, displacements, head shift
+// and automatic eye finding on a whole rendered session, and the outcomes for
+// photos where nothing can be measured.
+#include "lidcal/measure/measure.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+
+#include <opencv2/imgproc.hpp>
+
+#include "lidcal/core/image_io.h"
+#include "lidcal/render/render.h"
+
+namespace lidcal::measure {
+namespace {
+
+struct Rendered {
+  render::RenderedSession s;
+  std::vector<SessionPhoto> photos;
+  std::array<std::optional<cv::Rect>, 2> rois;
+  cv::Mat board;
+};
+
+// A session at 14 px/mm with 0.4 mm head motion (seeded, so the numbers below
+// are stable); 5 gaze photos.
+const Rendered& Session() {
+  static const Rendered r = [] {
+    render::SessionSpec spec;
+    spec.seed = 77;
+    spec.head_motion_mm = 0.4;
+    spec.supersamples = 34;
+    Rendered out;
+    out.s = render::RenderSession(spec);
+    const auto grey = [&](const std::string& name) {
+      for (const auto& f : out.s.images)
+        if (f.name == name) return ToGrey(DecodeImage(f.bytes, f.name));
+      return cv::Mat();
+    };
+    for (const auto& im : out.s.manifest["images"]) {
+      const std::string f = im["file"].get<std::string>();
+      out.photos.push_back({f, im["gaze_deg"].get<double>(), im.value("role", "fit"), grey(f)});
+    }
+    for (size_t k = 0; k < 2; ++k) {
+      const auto& q = out.s.manifest["eyes"][k == 0 ? "right" : "left"]["roi"];
+      out.rois[k] = cv::Rect(q[0].get<int>(), q[1].get<int>(), q[2].get<int>(), q[3].get<int>());
+    }
+    out.board = grey(out.s.manifest["board"]["image"].get<std::string>());
+    return out;
+  }();
+  return r;
+}
+
+// The plane from the renderer's own exact board homography, so that the test
+// measures the measure stage only.
+calib::PlaneMm TruthPlane(const Rendered& r) {
+  cv::Matx33d h;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j)
+      h(i, j) = r.s.truth["board"]["board_mm_from_px"][i][j].get<double>();
+  return calib::PlaneMm(h, cv::Point2d(r.photos[0].grey.cols / 2.0, r.photos[0].grey.rows / 2.0));
+}
+
+TEST(Measure, TipsDisplacementsAndHeadShiftAgainstTruth) {
+  const Rendered& r = Session();
+  const calib::PlaneMm plane = TruthPlane(r);
+  const SessionMeasurement m = MeasureSession(r.photos, r.rois, &plane);
+  EXPECT_EQ(m.eye_source, "manifest ROIs");
+  const double mm_per_px = r.s.truth["board"]["mm_per_px"].get<double>();
+  std::vector<double> upper, lower;
+  for (size_t i = 0; i < r.photos.size(); ++i) {
+    const OrderedJson& t = r.s.truth["images"][i];
+    const PhotoMeasurement& p = m.photos[i];
+    // Head shift within 0.2 px (0.014 mm): registration on skin only.
+    const cv::Point2d ts(t["head_shift_px"][0].get<double>(), t["head_shift_px"][1].get<double>());
+    EXPECT_LT(cv::norm(p.head_shift_px - ts), 0.2) << p.file;
+    for (size_t k = 0; k < 2; ++k) {
+      const OrderedJson& te = t["eyes"][k == 0 ? "right" : "left"];
+      ASSERT_TRUE(p.eyes[k].found) << p.file << " " << p.eyes[k].reason;
+      const EyeLids& lids = p.eyes[k].lids;
+      ASSERT_TRUE(lids.upper.found) << p.file << " " << lids.upper.reason;
+      ASSERT_TRUE(lids.lower.found) << p.file << " " << lids.lower.reason;
+      upper.push_back(std::abs(lids.upper.tip_px.y - te["upper"]["tip_px"][1].get<double>()) *
+                      mm_per_px);
+      lower.push_back(std::abs(lids.lower.tip_px.y - te["lower"]["tip_px"][1].get<double>()) *
+                      mm_per_px);
+      EXPECT_GT(lids.upper.confidence, 0.1);
+      EXPECT_GT(lids.upper.contour_px.size(), 40u);
+    }
+  }
+  std::sort(upper.begin(), upper.end());
+  std::sort(lower.begin(), lower.end());
+  std::printf("tip error mm: upper median %.4f max %.4f, lower median %.4f max %.4f\n",
+              upper[upper.size() / 2], upper.back(), lower[lower.size() / 2], lower.back());
+  // Upper tips: within 0.05 mm (0.7 px here) every one; lower tips, whose wet
+  // line blurs the globe's edge, within 0.15 mm.
+  EXPECT_LT(upper.back(), 0.05);
+  EXPECT_LT(lower[lower.size() / 2], 0.1);
+  EXPECT_LT(lower.back(), 0.2);
+
+  ASSERT_EQ(m.displacements.size(), 4u);
+  std::vector<double> errs;
+  for (size_t d = 0; d < 4; ++d) {
+    const OrderedJson& td = r.s.truth["displacements"][d];
+    EXPECT_EQ(m.displacements[d].gaze_deg, td["gaze_deg"].get<double>());
+    for (size_t k = 0; k < 2; ++k) {
+      for (size_t l = 0; l < 2; ++l) {
+        const std::string key =
+            std::string(k == 0 ? "right" : "left") + (l == 0 ? "_upper_mm" : "_lower_mm");
+        ASSERT_TRUE(m.displacements[d].mm[k][l]) << key << ": " << m.displacements[d].reason[k][l];
+        const double e = m.displacements[d].mm[k][l]->y - td[key][1].get<double>();
+        errs.push_back(std::abs(e));
+        EXPECT_LT(std::abs(e), l == 0 ? 0.05 : 0.15) << key << " at " << td["gaze_deg"];
+        EXPECT_GT(m.displacements[d].sigma_mm[k][l].y, 0);
+      }
+    }
+  }
+  std::sort(errs.begin(), errs.end());
+  EXPECT_LT(errs[errs.size() / 2], 0.05);
+}
+
+TEST(Measure, FindsTheEyesWithoutRoisAndTracksThem) {
+  const Rendered& r = Session();
+  const EyeLocation loc = LocateEyes(r.photos[0].grey);
+  ASSERT_TRUE(loc.found) << loc.reason;
+  for (size_t k = 0; k < 2; ++k) {
+    const OrderedJson& te = r.s.truth["images"][0]["eyes"][k == 0 ? "right" : "left"];
+    const cv::Point pupil(static_cast<int>(te["pupil_px"][0].get<double>()),
+                          static_cast<int>(te["pupil_px"][1].get<double>()));
+    EXPECT_TRUE(loc.roi[k].contains(pupil)) << k;
+  }
+  const SessionMeasurement m = MeasureSession(r.photos, {}, nullptr);
+  EXPECT_EQ(m.eye_source, "iris pair");
+  EXPECT_TRUE(m.displacements.empty());  // no plane, no mm
+  for (const PhotoMeasurement& p : m.photos) {
+    for (size_t k = 0; k < 2; ++k) {
+      EXPECT_TRUE(p.eyes[k].found && p.eyes[k].lids.upper.found && p.eyes[k].lids.lower.found)
+          << p.file << " " << p.eyes[k].reason;
+    }
+  }
+  const OrderedJson j = MeasurementsToJson(m);
+  EXPECT_EQ(j["format"], "lidcal.measurements/1");
+  EXPECT_FALSE(j.contains("displacements"));
+  EXPECT_TRUE(j["images"][1]["eyes"]["left"]["upper"]["tip_px"].is_array());
+}
+
+TEST(Measure, NothingToMeasureGivesReasonsNotPoints) {
+  // Skin only: no eyes anywhere.
+  cv::Mat skin(600, 1200, CV_8UC1, cv::Scalar(140));
+  cv::randn(skin, 140, 3);
+  const EyeLocation loc = LocateEyes(skin);
+  EXPECT_FALSE(loc.found);
+  EXPECT_FALSE(loc.reason.empty());
+  const PhotoMeasurement p = MeasurePhoto(skin, {cv::Rect(100, 100, 400, 300), cv::Rect()}, {});
+  EXPECT_FALSE(p.eyes[0].found);
+  EXPECT_NE(p.eyes[0].reason.find("iris not found"), std::string::npos) << p.eyes[0].reason;
+  EXPECT_FALSE(p.eyes[1].found);
+  EXPECT_NE(p.eyes[1].reason.find("eye not found"), std::string::npos) << p.eyes[1].reason;
+  const OrderedJson j = MeasurementsToJson(SessionMeasurement{{p}, {}, "test", {}});
+  EXPECT_TRUE(j["images"][0]["eyes"]["right"]["upper"]["tip_px"].is_null());
+  EXPECT_TRUE(j["images"][0]["eyes"]["right"]["upper"].contains("reason"));
+}
+
+TEST(Measure, ClosedEyeIsNotMeasured) {
+  // The 0° photo with the right eye's fissure painted over by the lid's skin
+  // colour: the iris is gone, so is the eye.
+  const Rendered& r = Session();
+  cv::Mat grey = r.photos[0].grey.clone();
+  const OrderedJson& te = r.s.truth["images"][0]["eyes"]["right"];
+  std::vector<cv::Point> poly;
+  for (const char* lid : {"upper", "lower"}) {
+    const auto& c = te[lid]["contour_px"];
+    for (size_t i = 0; i < c.size(); ++i) {
+      const size_t q = std::string(lid) == "upper" ? i : c.size() - 1 - i;
+      poly.emplace_back(static_cast<int>(c[q][0].get<double>()),
+                        static_cast<int>(c[q][1].get<double>()));
+    }
+  }
+  const cv::Point above(static_cast<int>(te["upper"]["tip_px"][0].get<double>()),
+                        static_cast<int>(te["upper"]["tip_px"][1].get<double>()) - 120);
+  cv::fillPoly(grey, std::vector<std::vector<cv::Point>>{poly},
+               cv::Scalar(grey.at<unsigned char>(above)));
+  const PhotoMeasurement p = MeasurePhoto(grey, {*r.rois[0], *r.rois[1]}, {});
+  EXPECT_FALSE(p.eyes[0].found && p.eyes[0].lids.upper.found && p.eyes[0].lids.lower.found);
+  EXPECT_TRUE(p.eyes[1].found && p.eyes[1].lids.upper.found);
+}
+
+TEST(Measure, OptionsAreValidated) {
+  MeasureOptions o;
+  std::string why;
+  EXPECT_TRUE(o.IsValid(&why));
+  o.lids.max_slope = 0;
+  EXPECT_FALSE(o.IsValid(&why));
+  EXPECT_NE(why.find("lids: max_slope"), std::string::npos) << why;
+  o = MeasureOptions{};
+  o.head.max_shift_r = -1;
+  EXPECT_FALSE(o.IsValid(&why));
+  EXPECT_NE(why.find("head_motion"), std::string::npos);
+  EXPECT_THROW(MeasurePhoto(cv::Mat(100, 100, CV_8UC1), {}, o), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace lidcal::measure
