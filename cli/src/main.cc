@@ -49,6 +49,28 @@ int main(int argc, char** argv) {
   calib_app->add_option("--threads", calib.options.threads, "Detector threads (default 1)");
   calib_app->add_flag("--fix-aspect-ratio", calib.options.fix_aspect_ratio, "Intrinsics: fx = fy");
 
+  lidcal::cli::MeasureCommand measure;
+  CLI::App* measure_app = app.add_subcommand(
+      "measure",
+      "Find the eyes, pupils, upper and lower lid margins and tips in the gaze photos, register "
+      "each photo to the 0 deg one, and write measurements.json (displacements in mm with "
+      "--calibration).");
+  measure_app->add_option("session", measure.session, "Session manifest (session.json)");
+  measure_app->add_option("--image", measure.image,
+                          "One photo instead of a manifest: pixels only, eyes found automatically");
+  measure_app->add_option("--calibration", measure.calibration,
+                          "calibration.json from lidcal calib (gives the displacements in mm)");
+  measure_app->add_option("-o,--output", measure.output, "Output measurements.json")->required();
+  measure_app->add_option("--overlay", measure.overlay_dir,
+                          "Folder for PNGs showing pupil, margins, tips and canthi");
+  measure_app->add_option("--max-pixels", measure.max_pixels,
+                          "Largest accepted image in pixels (default 100000000)");
+  measure_app->add_option("--cascade-dir", measure.options.finder.cascade_dir,
+                          "Folder with OpenCV's haarcascade_frontalface_default.xml (default: "
+                          "the opencv-data package's)");
+  measure_app->add_flag("!--no-head-motion", measure.options.head.enabled,
+                        "Do not register the photos on the skin (assume a perfectly fixed head)");
+
   lidcal::cli::FitCommand fit;
   CLI::App* fit_app = app.add_subcommand(
       "fit",
@@ -114,6 +136,15 @@ int main(int argc, char** argv) {
     }
     return lidcal::cli::RunGuarded(
         "check", std::cerr, [&] { return lidcal::cli::RunCheck(check, std::cout, std::cerr); });
+  }
+  if (measure_app->parsed()) {
+    if (measure.session.empty() == measure.image.empty()) {
+      std::cerr << "lidcal measure: give SESSION.json or --image FILE, not both\n";
+      return static_cast<int>(ExitCode::kUsage);
+    }
+    return lidcal::cli::RunGuarded("measure", std::cerr, [&] {
+      return lidcal::cli::RunMeasure(measure, std::cout, std::cerr);
+    });
   }
   if (fit_app->parsed()) {
     return lidcal::cli::RunGuarded("fit", std::cerr,

@@ -17,6 +17,7 @@
 #include "lidcal/core/json_io.h"
 #include "lidcal/fit/deformer.h"
 #include "lidcal/fit/fit.h"
+#include "lidcal/measure/measure.h"
 
 namespace lidcal::cli {
 
@@ -45,6 +46,25 @@ struct CalibCommand {
   std::int64_t max_pixels = 100'000'000;
 };
 ExitCode RunCalib(const CalibCommand& command, std::ostream& out, std::ostream& err);
+
+// lidcal measure SESSION.json [--calibration calibration.json] -o measurements.json
+// lidcal measure --image FACE.jpg -o measurements.json
+// Finds the eyes (manifest ROIs, or automatically), the pupil, both lid margins
+// and tips in every gaze photo, registers each photo to the 0° photo, and writes
+// measurements.json (DESIGN.md) with displacements in mm when a calibration is
+// given; --overlay DIR adds one PNG per photo, all or nothing. When no lid tip
+// at all can be measured in the 0° photo (or the --image photo) that is an
+// outcome: one line, exit 5, nothing written.
+struct MeasureCommand {
+  std::string session;      // manifest, or empty with `image`
+  std::string image;        // --image: one photo, pixels only, eyes found automatically
+  std::string calibration;  // --calibration (optional: without it no displacements)
+  std::string output;       // -o
+  std::string overlay_dir;  // --overlay (created if missing)
+  measure::MeasureOptions options;
+  std::int64_t max_pixels = 100'000'000;
+};
+ExitCode RunMeasure(const MeasureCommand& command, std::ostream& out, std::ostream& err);
 
 // lidcal fit measurements.json --rig-def rig_def.json -o rig.json
 // Fits k per muscle and measured angle (role fit) and writes rig.json.

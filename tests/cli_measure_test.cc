@@ -1,0 +1,123 @@
+// `lidcal measure` through the real binary: a rendered session with its
+// calibration, --image, the overlay, determinism, and bad inputs.
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include "test_util.h"
+
+namespace lidcal {
+namespace {
+
+using testing::RunBinary;
+using testing::RunResult;
+
+class MeasureCli : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = new testing::TempDir();
+    RunResult r = RunBinary(testing::Env("LIDCAL_RENDER_BIN"),
+                            {"-o", (*dir_ / "s").string(), "--px-per-mm", "12", "--seed", "23",
+                             "--head-motion-mm", "0.3", "--supersamples", "21"});
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    r = RunBinary(testing::Env("LIDCAL_BIN"), {"calib", P("s/session.json"), "-o", P("cal.json")});
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+  }
+  static void TearDownTestSuite() { delete dir_; }
+  static std::string P(const std::string& name) { return (*dir_ / name).string(); }
+  static testing::TempDir* dir_;
+};
+testing::TempDir* MeasureCli::dir_ = nullptr;
+
+TEST_F(MeasureCli, SessionWithCalibrationAgreesWithTruthAndIsDeterministic) {
+  const std::string bin = testing::Env("LIDCAL_BIN");
+  RunResult r = RunBinary(bin, {"measure", P("s/session.json"), "--calibration", P("cal.json"),
+                                "-o", P("m1.json"), "--overlay", P("ov")});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("20 of 20 lid tips measured"), std::string::npos) << r.out;
+  const auto m = nlohmann::json::parse(testing::ReadFile(P("m1.json")));
+  const auto truth = nlohmann::json::parse(testing::ReadFile(P("s/truth.json")));
+  EXPECT_EQ(m["format"], "lidcal.measurements/1");
+  ASSERT_EQ(m["images"].size(), 5u);
+  EXPECT_EQ(m["images"][0]["file"], "gaze_000.jpg");
+  EXPECT_TRUE(m["images"][0]["eyes"]["right"]["upper"]["contour_px"].size() > 30);
+  EXPECT_TRUE(m["provenance"]["inputs_sha256"].contains("cal.json"));
+  ASSERT_EQ(m["displacements"].size(), 4u);
+  for (size_t d = 0; d < 4; ++d) {
+    const auto& md = m["displacements"][d];
+    const auto& td = truth["displacements"][d];
+    EXPECT_EQ(md["gaze_deg"], td["gaze_deg"]);
+    EXPECT_EQ(md["role"], td["role"]);
+    for (const char* key : {"right_upper_mm", "left_upper_mm"})
+      EXPECT_NEAR(md[key][1].get<double>(), td[key][1].get<double>(), 0.1) << key;
+    for (const char* key : {"right_lower_mm", "left_lower_mm"})
+      EXPECT_NEAR(md[key][1].get<double>(), td[key][1].get<double>(), 0.2) << key;
+  }
+  EXPECT_EQ(testing::ListFiles(P("ov")).size(), 5u);
+  // fit reads it as it is.
+  r = RunBinary(
+      bin, {"measure", P("s/session.json"), "--calibration", P("cal.json"), "-o", P("m2.json")});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(testing::ReadFile(P("m1.json")), testing::ReadFile(P("m2.json")));
+}
+
+TEST_F(MeasureCli, OnePhotoInPixels) {
+  const RunResult r = RunBinary(testing::Env("LIDCAL_BIN"),
+                                {"measure", "--image", P("s/gaze_dn15.jpg"), "-o", P("one.json")});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto m = nlohmann::json::parse(testing::ReadFile(P("one.json")));
+  EXPECT_FALSE(m.contains("displacements"));
+  EXPECT_EQ(m["eye_source"], "iris pair");
+  EXPECT_TRUE(m["images"][0]["eyes"]["left"]["lower"]["tip_px"].is_array());
+}
+
+TEST_F(MeasureCli, FailuresWriteNothing) {
+  const std::string bin = testing::Env("LIDCAL_BIN");
+  testing::WriteFile(*dir_ / "bad_cal.json",
+                     R"({"format": "lidcal.calibration/1", "mm_per_px": 1})");
+  testing::WriteFile(*dir_ / "wrong.json", R"({"format": "lidcal.rig/1"})");
+  // A photo with no eyes in it: flat grey (binary PGM).
+  testing::WriteFile(*dir_ / "flat.pgm", "P5\n400 200\n255\n" + std::string(400 * 200, '\x8c'));
+  struct Case {
+    std::vector<std::string> args;
+    int code;
+    std::vector<std::string> needles;
+  };
+  const std::vector<Case> cases = {
+      {{"measure", "--image", P("flat.pgm"), "-o", P("x.json"), "--overlay", P("ov_x")},
+       5,
+       {"flat.pgm", "no lid tip measurable", "eye not found"}},
+      {{"measure", P("s/session.json"), "--calibration", P("nope.json"), "-o", P("x.json")},
+       3,
+       {"nope.json", "file not found"}},
+      {{"measure", P("s/session.json"), "--calibration", P("bad_cal.json"), "-o", P("x.json")},
+       3,
+       {"bad_cal.json", "board_mm_from_px"}},
+      {{"measure", P("s/session.json"), "--calibration", P("wrong.json"), "-o", P("x.json")},
+       3,
+       {"wrong.json", "format"}},
+      {{"measure", "--image", P("s/missing.jpg"), "-o", P("x.json")}, 3, {"missing.jpg"}},
+      {{"measure", P("s/session.json"), "--image", P("s/gaze_000.jpg"), "-o", P("x.json")},
+       2,
+       {"not both"}},
+      {{"measure", "--image", P("s/gaze_000.jpg"), "--calibration", P("cal.json"), "-o",
+        P("x.json")},
+       3,
+       {"--calibration"}},
+  };
+  for (const Case& c : cases) {
+    const RunResult r = RunBinary(bin, c.args);
+    EXPECT_EQ(r.exit_code, c.code) << c.args[1] << " " << r.err;
+    const auto lines = r.ErrLines();
+    ASSERT_GE(lines.size(), 1u);
+    if (c.code != 2) {
+      EXPECT_EQ(lines.size(), 1u) << r.err;
+    }
+    for (const std::string& n : c.needles) EXPECT_NE(r.err.find(n), std::string::npos) << r.err;
+    EXPECT_FALSE(std::filesystem::exists(P("x.json")));
+  }
+  EXPECT_TRUE(!std::filesystem::exists(P("ov_x")) || testing::ListFiles(P("ov_x")).empty());
+}
+
+}  // namespace
+}  // namespace lidcal
