@@ -24,3 +24,11 @@ lidcal_warnings(fit_recovery)
 add_executable(measure_iris_accuracy measure_iris_accuracy.cc)
 target_link_libraries(measure_iris_accuracy PRIVATE lidcal::measure lidcal::render)
 lidcal_warnings(measure_iris_accuracy)
+
+add_executable(measure_accuracy measure_accuracy.cc)
+target_link_libraries(measure_accuracy PRIVATE lidcal::measure lidcal::render)
+lidcal_warnings(measure_accuracy)
+
+add_executable(measure_speed measure_speed.cc)
+target_link_libraries(measure_speed PRIVATE lidcal::measure lidcal::render benchmark::benchmark)
+lidcal_warnings(measure_speed)

@@ -1,0 +1,223 @@
+// Accuracy of the measure stage on rendered sessions with exact truth. For every
+// configuration of a sweep (scale, skin tone, lashes, lid shadow, blur, noise,
+// JPEG quality, head motion) a whole session is rendered, its board photo
+// calibrated (lidcal::calib) and its gaze photos measured (MeasureSession with
+// the manifest's ROIs, and again with automatic eye finding). Prints, per
+// configuration: vertical tip error (mm, |measured − true|, upper and lower
+// separately), displacement error (mm, vertical), pupil centre error (px), head
+// shift error (px) and lids not measured; then the whole sweep's summary.
+// The measure issue's goals: tip median ≤ 0.05 mm, 95th ≤ 0.15 mm; displacement
+// median ≤ 0.05 mm; pupil ≤ 0.5 px.
+#include <algorithm>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+#include <vector>
+
+#include "lidcal/calib/calib.h"
+#include "lidcal/core/image_io.h"
+#include "lidcal/measure/measure.h"
+#include "lidcal/render/render.h"
+
+using namespace lidcal;
+
+namespace {
+
+struct Config {
+  const char* name;
+  double px_per_mm = 14;
+  const char* tone = "";
+  double lash_density = 3.2, lash_length = 7, hang = 0, shadow = 0.25, blur = 0.7, noise = 1.2;
+  int jpeg = 92;
+  double head_mm = 0.3;
+};
+
+double Q(std::vector<double> v, double f) {
+  if (v.empty()) return NAN;
+  std::sort(v.begin(), v.end());
+  return v[std::min(v.size() - 1, static_cast<size_t>(f * static_cast<double>(v.size())))];
+}
+
+struct Errors {
+  std::vector<double> upper_mm, lower_mm, disp_mm, pupil_px, shift_px;
+  int lids = 0, missing = 0, auto_found = 0, auto_total = 0;
+  void Add(const Errors& o) {
+    for (auto [a, b] : {std::pair{&upper_mm, &o.upper_mm},
+                        {&lower_mm, &o.lower_mm},
+                        {&disp_mm, &o.disp_mm},
+                        {&pupil_px, &o.pupil_px},
+                        {&shift_px, &o.shift_px}})
+      a->insert(a->end(), b->begin(), b->end());
+    lids += o.lids;
+    missing += o.missing;
+    auto_found += o.auto_found;
+    auto_total += o.auto_total;
+  }
+};
+
+void Print(const char* name, const Errors& e) {
+  std::printf(
+      "| %s | %.3f / %.3f | %.3f / %.3f | %.3f / %.3f | %.3f | %.2f / %.2f | %.3f | %d/%d | %d/%d "
+      "|\n",
+      name, Q(e.upper_mm, 0.5), Q(e.upper_mm, 0.95), Q(e.lower_mm, 0.5), Q(e.lower_mm, 0.95),
+      Q(e.disp_mm, 0.5), Q(e.disp_mm, 0.95), e.disp_mm.empty() ? NAN : Q(e.disp_mm, 1.0),
+      Q(e.pupil_px, 0.5), Q(e.pupil_px, 1.0), Q(e.shift_px, 0.95), e.missing, e.lids, e.auto_found,
+      e.auto_total);
+  std::fflush(stdout);
+}
+
+Errors Run(const Config& c, std::uint64_t seed) {
+  render::SessionSpec spec;
+  spec.seed = seed;
+  spec.camera.px_per_mm = c.px_per_mm;
+  spec.face.skin_tone = c.tone;
+  spec.face.lash_density_per_mm = c.lash_density;
+  spec.face.lash_length_mm = c.lash_length;
+  spec.face.lash_hang_fraction = c.hang;
+  spec.face.lid_shadow = c.shadow;
+  spec.effects.blur_sigma_px = c.blur;
+  spec.effects.read_noise = c.noise;
+  spec.effects.jpeg_quality = c.jpeg;
+  spec.head_motion_mm = c.head_mm;
+  const render::RenderedSession s = render::RenderSession(spec);
+  const auto image = [&](const std::string& name) {
+    for (const auto& f : s.images)
+      if (f.name == name) return ToGrey(DecodeImage(f.bytes, f.name));
+    std::abort();
+  };
+  // Calibrate the board photo, as lidcal calib does.
+  const BoardSpec board = ParseBoardSpec(JsonView(s.manifest["board"], "session.json"), nullptr);
+  const calib::BoardDetection det =
+      calib::DetectBoard(image(s.manifest["board"]["image"].get<std::string>()), board);
+  const calib::Calibration cal = calib::Calibrate({det}, board);
+  Errors e;
+  if (!cal.ok) {
+    std::printf("calibration failed: %s\n", cal.reason.c_str());
+    return e;
+  }
+  const calib::PlaneMm plane(cal.board_mm_from_px, cal.board_center_px, cal.camera);
+  std::vector<measure::SessionPhoto> photos;
+  for (const auto& im : s.manifest["images"]) {
+    const std::string f = im["file"].get<std::string>();
+    photos.push_back({f, im["gaze_deg"].get<double>(), im.value("role", "fit"), image(f)});
+  }
+  std::array<std::optional<cv::Rect>, 2> rois;
+  for (size_t k = 0; k < 2; ++k) {
+    const auto& r = s.manifest["eyes"][k == 0 ? "right" : "left"]["roi"];
+    rois[k] = cv::Rect(r[0].get<int>(), r[1].get<int>(), r[2].get<int>(), r[3].get<int>());
+  }
+  const measure::SessionMeasurement m = measure::MeasureSession(photos, rois, &plane);
+  const measure::SessionMeasurement a = measure::MeasureSession(photos, {}, &plane);
+  for (size_t i = 0; i < photos.size(); ++i) {
+    const OrderedJson& t = s.truth["images"][i];
+    const measure::PhotoMeasurement& p = m.photos[i];
+    const cv::Point2d ts(t["head_shift_px"][0].get<double>(), t["head_shift_px"][1].get<double>());
+    if (i > 0) e.shift_px.push_back(cv::norm(p.head_shift_px - ts));
+    for (size_t k = 0; k < 2; ++k) {
+      const char* side = k == 0 ? "right" : "left";
+      const OrderedJson& te = t["eyes"][side];
+      const cv::Point2d pupil(te["pupil_px"][0].get<double>(), te["pupil_px"][1].get<double>());
+      ++e.auto_total;
+      if (a.photos[i].eyes[k].found && cv::norm(a.photos[i].eyes[k].iris.center_px - pupil) < 2)
+        ++e.auto_found;
+      const measure::EyeMeasurement& eye = p.eyes[k];
+      if (eye.found) e.pupil_px.push_back(cv::norm(eye.iris.center_px - pupil));
+      for (size_t l = 0; l < 2; ++l) {
+        ++e.lids;
+        const measure::LidMargin& lm = l == 0 ? eye.lids.upper : eye.lids.lower;
+        if (!eye.found || !lm.found) {
+          ++e.missing;
+          continue;
+        }
+        const double err_px =
+            lm.tip_px.y - te[l == 0 ? "upper" : "lower"]["tip_px"][1].get<double>();
+        (l == 0 ? e.upper_mm : e.lower_mm).push_back(std::abs(err_px) * cal.mm_per_px);
+      }
+    }
+  }
+  for (size_t d = 0; d < m.displacements.size(); ++d) {
+    const OrderedJson& td = s.truth["displacements"][d];
+    for (size_t k = 0; k < 2; ++k) {
+      for (size_t l = 0; l < 2; ++l) {
+        const std::string key =
+            std::string(k == 0 ? "right" : "left") + (l == 0 ? "_upper_mm" : "_lower_mm");
+        if (m.displacements[d].mm[k][l])
+          e.disp_mm.push_back(std::abs(m.displacements[d].mm[k][l]->y - td[key][1].get<double>()));
+      }
+    }
+  }
+  return e;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const int seeds = argc > 1 ? std::atoi(argv[1]) : 2;
+  std::vector<Config> configs;
+  for (double s : {10.0, 14.0, 24.0}) {
+    Config c{"scale"};
+    c.px_per_mm = s;
+    configs.push_back(c);
+  }
+  for (const char* tone : {"light", "medium", "tan", "dark"}) {
+    Config c{tone};
+    c.tone = tone;
+    configs.push_back(c);
+  }
+  Config c;
+  c = Config{"dense long lashes"};
+  c.lash_density = 5;
+  c.lash_length = 10;
+  configs.push_back(c);
+  c = Config{"sparse short lashes"};
+  c.lash_density = 1.5;
+  c.lash_length = 4;
+  configs.push_back(c);
+  c = Config{"hanging lashes 30%"};
+  c.hang = 0.3;
+  configs.push_back(c);
+  c = Config{"lid shadow 0.5"};
+  c.shadow = 0.5;
+  configs.push_back(c);
+  c = Config{"no lid shadow"};
+  c.shadow = 0;
+  configs.push_back(c);
+  c = Config{"blur 1.5 px"};
+  c.blur = 1.5;
+  configs.push_back(c);
+  c = Config{"noise 4"};
+  c.noise = 4;
+  configs.push_back(c);
+  c = Config{"JPEG 60"};
+  c.jpeg = 60;
+  configs.push_back(c);
+  c = Config{"head motion 0.5 mm"};
+  c.head_mm = 0.5;
+  configs.push_back(c);
+  c = Config{"scale 8"};
+  c.px_per_mm = 8;
+  configs.push_back(c);
+  c = Config{"scale 6"};
+  c.px_per_mm = 6;
+  configs.push_back(c);
+  if (!std::getenv("LIDCAL_BENCH_QUICK")) {
+    c = Config{"scale 40"};
+    c.px_per_mm = 40;
+    configs.push_back(c);
+  }
+  std::printf(
+      "| config | upper tip err median / 95th mm | lower tip err median / 95th mm | displacement "
+      "err median / 95th mm | max mm | pupil err median / max px | head shift err 95th px | lids "
+      "not measured | eyes found automatically |\n|---|---|---|---|---|---|---|---|---|\n");
+  Errors all;
+  for (const Config& cfg : configs) {
+    Errors e;
+    for (int k = 0; k < seeds; ++k) e.Add(Run(cfg, 500 + static_cast<std::uint64_t>(k)));
+    char name[64];
+    std::snprintf(name, sizeof name, "%s (%.0f px/mm)", cfg.name, cfg.px_per_mm);
+    Print(name, e);
+    if (cfg.px_per_mm >= 10) all.Add(e);
+  }
+  Print("**all at 10-40 px/mm**", all);
+  return 0;
+}
