@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # The main job on sample_images/: set up, build, then for every sample session
-# validate it and calibrate its board (out/<session>/), and fit, validate and
+# validate it, calibrate its board, measure the lids in its gaze photos, fit the
+# sample rig to those displacements and validate it on the +-7.5 deg photos
+# (out/<session>/, overlays in out/<session>/overlays/); then fit, validate and
 # drive the sample rig on the thesis's Table 4.2 displacements (out/rig/).
-# The measure stage is not in yet; see README.md.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
@@ -14,6 +15,12 @@ for session in sample_images/*/session.json; do
   echo "== $session"
   "$lidcal" check "$session"
   "$lidcal" calib "$session" -o "out/$name/calibration.json" --overlay "out/$name/overlays"
+  "$lidcal" measure "$session" --calibration "out/$name/calibration.json" \
+    -o "out/$name/measurements.json" --overlay "out/$name/overlays"
+  "$lidcal" fit "out/$name/measurements.json" --rig-def sample_images/rig/rig_def.json \
+    -o "out/$name/rig.json"
+  "$lidcal" validate "out/$name/rig.json" "out/$name/measurements.json" \
+    -o "out/$name/validation.json"
 done
 echo "== sample rig, Table 4.2 displacements (MODEL.md section 6)"
 mkdir -p out/rig
