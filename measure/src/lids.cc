@@ -38,7 +38,7 @@ std::vector<int> BestPath(const cv::Mat& score, const std::vector<int>& cols,
   for (size_t j = 0; j < n; ++j) {
     if (lo[j] > hi[j]) return {};
     for (int r = lo[j]; r <= hi[j]; ++r) {
-      const double s = score.at<float>(r, cols[j]);
+      const double s = score.at<float>(r, static_cast<int>(j));
       if (j == 0) {
         value[j][static_cast<size_t>(r)] = s;
         continue;
@@ -201,24 +201,28 @@ EyeLids FindLids(const cv::Mat& grey, const IrisResult& iris, const LidOptions& 
   const int max_jump = std::max(1, static_cast<int>(std::ceil(options.max_slope * step)));
   const double pupil_r = 0.5 * r, limbus_band = 3 * sigma + 2;
 
-  // Signed evidence for one lid: positive where the edge has the lid's polarity.
+  // Signed evidence for one lid at the sampled columns (one matrix column per
+  // sample): positive where the edge has the lid's polarity.
   const auto evidence = [&](Lid lid) {
-    cv::Mat s(gy.size(), CV_32F);
+    cv::Mat s(gy.rows, static_cast<int>(cols.size()), CV_32F);
     for (int y = 0; y < gy.rows; ++y) {
       const float* g = gy.ptr<float>(y);
       float* o = s.ptr<float>(y);
-      for (int x = 0; x < gy.cols; ++x) {
-        const double d = std::hypot(x + origin.x - c.x, y + origin.y - c.y);
-        const bool below_centre = y + origin.y > c.y;
+      const double dy = y + origin.y - c.y;
+      for (size_t j = 0; j < cols.size(); ++j) {
+        const int x = cols[j];
+        const double d = std::sqrt((x + origin.x - c.x) * (x + origin.x - c.x) + dy * dy);
+        float v;
         if (d < pupil_r) {
-          o[x] = 0;
+          v = 0;
         } else if (lid == Lid::kUpper) {
           // The iris's lower limbus is a dark-above edge too: not a lid.
-          o[x] = below_centre && std::abs(d - r) < limbus_band ? 0.0f : std::max(0.0f, g[x]);
+          v = dy > 0 && std::abs(d - r) < limbus_band ? 0.0f : std::max(0.0f, g[x]);
         } else {
           // The bright globe (or the wet line under it) above the darker rim.
-          o[x] = std::max(0.0f, -g[x]);
+          v = std::max(0.0f, -g[x]);
         }
+        o[j] = v;
       }
     }
     return s;
@@ -238,7 +242,7 @@ EyeLids FindLids(const cv::Mat& grey, const IrisResult& iris, const LidOptions& 
       if (std::abs(cols[j] + origin.x - c.x) > r) continue;
       double m = 0;
       for (int y = lo[j]; y <= hi[j]; ++y)
-        m = std::max(m, static_cast<double>(score.at<float>(y, cols[j])));
+        m = std::max(m, static_cast<double>(score.at<float>(y, static_cast<int>(j))));
       central.push_back(m);
     }
     const double norm = Median(central);
@@ -256,21 +260,21 @@ EyeLids FindLids(const cv::Mat& grey, const IrisResult& iris, const LidOptions& 
     t.samples.resize(cols.size());
     for (size_t j = 0; j < cols.size(); ++j) {
       Sample& s = t.samples[j];
+      const int jc = static_cast<int>(j);
       s.x = cols[j] + origin.x;
       s.y = path[j] + origin.y;
       int best = -1;
       float best_v = 0;
       for (int y = std::max(1, path[j] - 2); y <= std::min(unit.rows - 2, path[j] + 2); ++y) {
-        const float v = unit.at<float>(y, cols[j]);
-        if (v > best_v && v >= unit.at<float>(y - 1, cols[j]) &&
-            v >= unit.at<float>(y + 1, cols[j])) {
+        const float v = unit.at<float>(y, jc);
+        if (v > best_v && v >= unit.at<float>(y - 1, jc) && v >= unit.at<float>(y + 1, jc)) {
           best_v = v;
           best = y;
         }
       }
       if (best < 0) continue;
-      const double gm = unit.at<float>(best - 1, cols[j]), g0 = best_v,
-                   gp = unit.at<float>(best + 1, cols[j]);
+      const double gm = unit.at<float>(best - 1, jc), g0 = best_v,
+                   gp = unit.at<float>(best + 1, jc);
       const double den = gm - 2 * g0 + gp;
       const double off = den < 0 ? std::clamp(0.5 * (gm - gp) / den, -0.5, 0.5) : 0.0;
       s.y = best + off + origin.y;

@@ -5,6 +5,7 @@
 #include <map>
 #include <stdexcept>
 
+#include <opencv2/core/utility.hpp>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/video/tracking.hpp>
 
@@ -172,6 +173,8 @@ PhotoMeasurement MeasurePhoto(const cv::Mat& grey, const std::array<cv::Rect, 2>
                               const std::array<double, 2>& band_hint_px) {
   std::string why;
   if (!options.IsValid(&why)) throw std::invalid_argument("MeasureOptions: " + why);
+  if (grey.empty() || grey.type() != CV_8UC1)
+    throw std::invalid_argument("MeasurePhoto: expected a non-empty 8-bit grey photo");
   PhotoMeasurement m;
   std::array<cv::Rect, 2> use = rois;
   std::string locate_reason;
@@ -182,29 +185,36 @@ PhotoMeasurement MeasurePhoto(const cv::Mat& grey, const std::array<cv::Rect, 2>
     }
     if (!loc.found) locate_reason = "eye not found: " + loc.reason;
   }
-  for (size_t e = 0; e < 2; ++e) {
-    EyeMeasurement& eye = m.eyes[e];
-    eye.roi = use[e];
-    if (use[e].area() == 0) {
-      eye.reason = locate_reason;
-      continue;
-    }
-    eye.iris = FindIris(grey, use[e], options.iris);
-    if (!eye.iris.found) {
-      eye.reason = "iris not found: " + eye.iris.reason;
-      continue;
-    }
-    LidOptions lid_options = options.lids;
-    lid_options.lower_band_px = band_hint_px[e];
-    eye.lids = FindLids(grey, eye.iris, lid_options);
-    eye.found = true;
-    if (eye.lids.upper.found && eye.lids.lower.found) {
-      // canthus_px is [image left, image right]; the right eye's medial corner
-      // is on the image right (toward the nose), the left eye's on the image left.
-      eye.medial_canthus_px = eye.lids.canthus_px[e == kRight ? 1 : 0];
-      eye.lateral_canthus_px = eye.lids.canthus_px[e == kRight ? 0 : 1];
-    }
-  }
+  // The two eyes are independent: one per core.
+  cv::parallel_for_(
+      cv::Range(0, 2),
+      [&](const cv::Range& range) {
+        for (int ei = range.start; ei < range.end; ++ei) {
+          const size_t e = static_cast<size_t>(ei);
+          EyeMeasurement& eye = m.eyes[e];
+          eye.roi = use[e];
+          if (use[e].area() == 0) {
+            eye.reason = locate_reason;
+            continue;
+          }
+          eye.iris = FindIris(grey, use[e], options.iris);
+          if (!eye.iris.found) {
+            eye.reason = "iris not found: " + eye.iris.reason;
+            continue;
+          }
+          LidOptions lid_options = options.lids;
+          lid_options.lower_band_px = band_hint_px[e];
+          eye.lids = FindLids(grey, eye.iris, lid_options);
+          eye.found = true;
+          if (eye.lids.upper.found && eye.lids.lower.found) {
+            // canthus_px is [image left, image right]; the right eye's medial corner
+            // is on the image right (toward the nose), the left eye's on the image left.
+            eye.medial_canthus_px = eye.lids.canthus_px[e == kRight ? 1 : 0];
+            eye.lateral_canthus_px = eye.lids.canthus_px[e == kRight ? 0 : 1];
+          }
+        }
+      },
+      2);
   return m;
 }
 
