@@ -6,3 +6,9 @@ target_include_directories(lidcal_measure PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/inc
 target_link_libraries(lidcal_measure PUBLIC lidcal::core lidcal::calib opencv_core
                       PRIVATE opencv_imgproc opencv_objdetect opencv_video)
 lidcal_warnings(lidcal_measure)
+if(LIDCAL_HAVE_DLIB)
+  target_sources(lidcal_measure PRIVATE src/dlib/face_landmarks.cc)
+  target_link_libraries(lidcal_measure PRIVATE dlib::dlib)
+else()
+  target_sources(lidcal_measure PRIVATE src/dlib/no_dlib.cc)
+endif()

@@ -13,6 +13,7 @@ PACKAGES=(
   libceres-dev libeigen3-dev         # least-squares fit
   nlohmann-json3-dev libcli11-dev    # JSON, command line
   libgtest-dev libgmock-dev libbenchmark-dev
+  libdlib-dev libdlib-data           # optional eye locator (LIDCAL_WITH_DLIB); model: non-commercial
 )
 
 missing=()

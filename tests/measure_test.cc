@@ -6,11 +6,15 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
 
 #include <opencv2/imgproc.hpp>
 
 #include "lidcal/core/image_io.h"
 #include "lidcal/render/render.h"
+#include "test_util.h"
 
 namespace lidcal::measure {
 namespace {
@@ -185,6 +189,38 @@ TEST(Measure, ClosedEyeIsNotMeasured) {
   EXPECT_TRUE(p.eyes[1].found && p.eyes[1].lids.upper.found);
 }
 
+// The optional dlib locator on a real annotated face (../shared/data, research-
+// only terms, read in place): its eye ROIs hold the annotated eye corners'
+// midpoints. Without dlib built in, "dlib" says so.
+TEST(Measure, DlibLocatorOnARealFace) {
+  const std::filesystem::path dir =
+      std::filesystem::path(testing::Env("LIDCAL_SHARED_DATA")) / "faces_lfpw_ibug68";
+  if (!std::filesystem::exists(dir / "image_0004.png"))
+    GTEST_SKIP() << dir << " not found: the real-photo check needs ../shared/data";
+  const cv::Mat grey = ToGrey(LoadImage(dir / "image_0004.png"));
+  EyeFinderOptions o;
+  o.locator = "dlib";
+  const EyeLocation loc = LocateEyes(grey, o);
+  if (!DlibAvailable()) {
+    EXPECT_FALSE(loc.found);
+    EXPECT_NE(loc.reason.find("without dlib"), std::string::npos) << loc.reason;
+    return;
+  }
+  ASSERT_TRUE(loc.found) << loc.reason;
+  EXPECT_EQ(loc.method, "dlib landmarks");
+  // iBUG .pts, 1-based: eye corners 36/39 (image left) and 42/45.
+  std::ifstream in(dir / "image_0004.pts");
+  std::string line;
+  std::vector<cv::Point2d> p;
+  while (std::getline(in, line)) {
+    double x, y;
+    if (std::sscanf(line.c_str(), "%lf %lf", &x, &y) == 2) p.emplace_back(x - 1, y - 1);
+  }
+  ASSERT_EQ(p.size(), 68u);
+  EXPECT_TRUE(loc.roi[0].contains(cv::Point(0.5 * (p[36] + p[39]))));
+  EXPECT_TRUE(loc.roi[1].contains(cv::Point(0.5 * (p[42] + p[45]))));
+}
+
 TEST(Measure, OptionsAreValidated) {
   MeasureOptions o;
   std::string why;
@@ -197,6 +233,10 @@ TEST(Measure, OptionsAreValidated) {
   EXPECT_FALSE(o.IsValid(&why));
   EXPECT_NE(why.find("head_motion"), std::string::npos);
   EXPECT_THROW(MeasurePhoto(cv::Mat(100, 100, CV_8UC1), {}, o), std::invalid_argument);
+  o = MeasureOptions{};
+  o.finder.locator = "magic";
+  EXPECT_FALSE(o.IsValid(&why));
+  EXPECT_NE(why.find("finder: locator"), std::string::npos) << why;
 }
 
 }  // namespace

@@ -82,14 +82,68 @@ bool EyeFinderOptions::IsValid(std::string* why) const {
     if (why) *why = "work_width_px must be in [120, 4000]";
     return false;
   }
+  if (locator != "auto" && locator != "own" && locator != "dlib") {
+    if (why) *why = "locator must be auto, own or dlib, not \"" + locator + "\"";
+    return false;
+  }
   return true;
 }
+
+namespace {
+
+// ROIs around dlib's eye landmarks, sized like the own finder's (from the
+// distance between the eye centres).
+EyeLocation LocateWithDlib(const cv::Mat& grey, const EyeFinderOptions& options) {
+  EyeLocation loc;
+  loc.method = "dlib landmarks";
+  const FaceLandmarksResult r = DetectFaceLandmarks(grey, options.dlib_model);
+  if (r.faces.empty()) {
+    loc.reason = r.reason;
+    return loc;
+  }
+  const FaceLandmarks& f = *std::max_element(
+      r.faces.begin(), r.faces.end(),
+      [](const FaceLandmarks& a, const FaceLandmarks& b) { return a.face.area() < b.face.area(); });
+  for (size_t e = 0; e < 2; ++e) {
+    cv::Point2d c(0, 0);
+    for (size_t i = 36 + 6 * e; i < 42 + 6 * e; ++i) c += f.points[i];
+    loc.center_px[e] = c / 6.0;
+  }
+  const double d = cv::norm(loc.center_px[1] - loc.center_px[0]);
+  const cv::Rect photo(0, 0, grey.cols, grey.rows);
+  for (size_t e = 0; e < 2; ++e) {
+    const int w = static_cast<int>(std::lround(0.7 * d)),
+              h = static_cast<int>(std::lround(0.48 * d));
+    loc.roi[e] = cv::Rect(static_cast<int>(std::lround(loc.center_px[e].x - w / 2.0)),
+                          static_cast<int>(std::lround(loc.center_px[e].y - h / 2.0)), w, h) &
+                 photo;
+  }
+  loc.found = d > 4 && loc.roi[0].area() > 0 && loc.roi[1].area() > 0;
+  if (!loc.found) loc.reason = "dlib's eye landmarks are degenerate";
+  return loc;
+}
+
+EyeLocation LocateOwn(const cv::Mat& grey, const EyeFinderOptions& options);
+
+}  // namespace
 
 EyeLocation LocateEyes(const cv::Mat& grey, const EyeFinderOptions& options) {
   std::string why;
   if (!options.IsValid(&why)) throw std::invalid_argument("EyeFinderOptions: " + why);
   if (grey.type() != CV_8UC1)
     throw std::invalid_argument("LocateEyes: expected an 8-bit grey photo");
+  if (options.locator == "dlib") return LocateWithDlib(grey, options);
+  EyeLocation own = LocateOwn(grey, options);
+  if (own.found || options.locator == "own" || !DlibAvailable()) return own;
+  EyeLocation d = LocateWithDlib(grey, options);
+  if (d.found) return d;
+  own.reason += "; " + d.reason;
+  return own;
+}
+
+namespace {
+
+EyeLocation LocateOwn(const cv::Mat& grey, const EyeFinderOptions& options) {
   EyeLocation loc;
   if (grey.cols < 32 || grey.rows < 16) {
     loc.reason = "photo too small to find eyes in";
@@ -176,5 +230,7 @@ EyeLocation LocateEyes(const cv::Mat& grey, const EyeFinderOptions& options) {
   loc.found = true;
   return loc;
 }
+
+}  // namespace
 
 }  // namespace lidcal::measure

@@ -15,10 +15,17 @@
 //     from that distance (an eye's fissure is about 0.45 interpupillary
 //     distances wide).
 // FindIris then refines each eye inside its ROI.
+//
+// Optionally (LIDCAL_WITH_DLIB, on by default when dlib is installed), dlib's
+// HOG face detector and 68-point shape predictor locate the eyes instead:
+// `locator` "dlib", or "auto" when lidcal's own finder finds no pair. dlib's
+// model (libdlib-data) was trained on iBUG 300-W, whose terms restrict it to
+// non-commercial use; lidcal works fully without it.
 #pragma once
 
 #include <array>
 #include <string>
+#include <vector>
 
 #include <opencv2/core.hpp>
 
@@ -30,18 +37,35 @@ struct EyeFinderOptions {
   std::string cascade_dir;
   // Width of the working copy, px.
   int work_width_px = 480;
+  // "own" (cascade + iris pair), "dlib", or "auto" (own, then dlib if built).
+  std::string locator = "auto";
+  std::string dlib_model = "/usr/share/dlib/shape_predictor_68_face_landmarks.dat";
   bool IsValid(std::string* why) const;
 };
 
 struct EyeLocation {
   bool found = false;
   std::string reason;           // why not (when !found)
-  std::string method;           // "face cascade + iris pair" or "iris pair"
+  std::string method;           // "face cascade + iris pair", "iris pair" or "dlib landmarks"
   std::array<cv::Rect, 2> roi;  // [0] the subject's right eye (image left), [1] the left
   std::array<cv::Point2d, 2> center_px;
 };
 
 // `grey` is the 8-bit photo.
 EyeLocation LocateEyes(const cv::Mat& grey, const EyeFinderOptions& options = {});
+
+// dlib's 68 face landmarks (iBUG order, 0-based; the eyes are points 36-41 and
+// 42-47), photo pixels as dlib gives them (integers). For the eye locator and
+// for benchmarks that compare with dlib.
+struct FaceLandmarks {
+  cv::Rect face;
+  std::array<cv::Point2d, 68> points;
+};
+struct FaceLandmarksResult {
+  std::vector<FaceLandmarks> faces;
+  std::string reason;  // why none
+};
+bool DlibAvailable();
+FaceLandmarksResult DetectFaceLandmarks(const cv::Mat& grey, const std::string& model_path);
 
 }  // namespace lidcal::measure
