@@ -216,8 +216,11 @@ EyeLids FindLids(const cv::Mat& grey, const IrisResult& iris, const LidOptions& 
         if (d < pupil_r) {
           v = 0;
         } else if (lid == Lid::kUpper) {
-          // The iris's lower limbus is a dark-above edge too: not a lid.
-          v = dy > 0 && std::abs(d - r) < limbus_band ? 0.0f : std::max(0.0f, g[x]);
+          // The iris's lower limbus is a dark-above edge too, and so are the
+          // pupil's and the iris pattern's lower sides: not a lid. (An upper lid
+          // that low makes the eye half-closed; the test for that comes later.)
+          const bool iris_below = dy > 0.2 * r && d < r + limbus_band;
+          v = iris_below || (dy > 0 && std::abs(d - r) < limbus_band) ? 0.0f : std::max(0.0f, g[x]);
         } else {
           // The bright globe (or the wet line under it) above the darker rim.
           v = std::max(0.0f, -g[x]);

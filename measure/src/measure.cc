@@ -479,6 +479,7 @@ OrderedJson MeasurementsToJson(const SessionMeasurement& m) {
 cv::Mat DrawMeasurement(const cv::Mat& bgr, const PhotoMeasurement& m) {
   cv::Mat out = bgr.clone();
   const int t = std::max(1, std::min(out.cols, out.rows) / 500);
+  const double font = std::max(0.3, std::min(out.cols, out.rows) / 1500.0);
   const int sh = 4;  // sub-pixel drawing: 1/16 px
   const auto P = [](const cv::Point2d& p) {
     return cv::Point(static_cast<int>(std::lround((p.x) * 16)),
@@ -487,8 +488,9 @@ cv::Mat DrawMeasurement(const cv::Mat& bgr, const PhotoMeasurement& m) {
   for (const EyeMeasurement& eye : m.eyes) {
     if (eye.roi.area() > 0) cv::rectangle(out, eye.roi, {128, 128, 128}, t);
     if (!eye.found) {
-      cv::putText(out, eye.reason.substr(0, 60), eye.roi.tl() + cv::Point(4, 20),
-                  cv::FONT_HERSHEY_SIMPLEX, 0.5 * t, {0, 0, 255}, t);
+      cv::putText(out, eye.reason.substr(0, 60),
+                  eye.roi.tl() + cv::Point(4, static_cast<int>(30 * font)),
+                  cv::FONT_HERSHEY_SIMPLEX, font, {0, 0, 255}, 1);
       continue;
     }
     cv::circle(out, P(eye.iris.center_px), static_cast<int>(eye.iris.radius_px * 16), {255, 128, 0},
@@ -506,8 +508,9 @@ cv::Mat DrawMeasurement(const cv::Mat& bgr, const PhotoMeasurement& m) {
         cv::drawMarker(out, cv::Point(lm->pupil_line_px), {0, 255, 255}, cv::MARKER_DIAMOND, 6 * t,
                        t);
       } else {
-        cv::putText(out, lm->reason.substr(0, 60), eye.roi.tl() + cv::Point(4, 20 + 20 * row * t),
-                    cv::FONT_HERSHEY_SIMPLEX, 0.5 * t, {0, 0, 255}, t);
+        cv::putText(out, lm->reason.substr(0, 60),
+                    eye.roi.tl() + cv::Point(4, static_cast<int>(30 * font * (row + 1))),
+                    cv::FONT_HERSHEY_SIMPLEX, font, {0, 0, 255}, 1);
       }
       ++row;
     }
