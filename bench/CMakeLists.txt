@@ -32,3 +32,8 @@ lidcal_warnings(measure_accuracy)
 add_executable(measure_speed measure_speed.cc)
 target_link_libraries(measure_speed PRIVATE lidcal::measure lidcal::render benchmark::benchmark)
 lidcal_warnings(measure_speed)
+
+add_executable(measure_real measure_real.cc)
+target_link_libraries(measure_real PRIVATE lidcal::measure nlohmann_json::nlohmann_json opencv_imgproc opencv_imgcodecs)
+target_compile_definitions(measure_real PRIVATE LIDCAL_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data")
+lidcal_warnings(measure_real)

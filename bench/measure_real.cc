@@ -1,0 +1,258 @@
+// The lid margins on real annotated faces (../shared/data/: faces_lfpw_ibug68,
+// faces_menpo, faces_mmpose_samples; third-party annotations, research-only
+// terms, read in place and never copied). For every human-annotated lid point
+// (x, y): the vertical distance at x between the point and the detected margin
+// contour, in px and as a fraction of the outer-canthus distance, for
+//   lidcal, eyes from ROIs around the annotated eye (the margin finder alone),
+//   lidcal, eyes found automatically (the whole measure stage),
+//   dlib's 68-point predictor (its lid polyline), when lidcal is built with dlib.
+// iBUG 68 lid points: 37, 38 / 43, 44 upper, 40, 41 / 46, 47 lower (0-based);
+// COFW: 12, 14 upper and 13, 15 lower apex. Caveat: dlib's model was trained on
+// iBUG 300-W, which contains the LFPW training images used here.
+#include <algorithm>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "lidcal/core/image_io.h"
+#include "lidcal/measure/measure.h"
+
+using namespace lidcal;
+namespace fs = std::filesystem;
+
+namespace {
+
+struct LidPoint {
+  size_t eye;  // 0 = subject's right (image left)
+  size_t lid;  // 0 upper, 1 lower
+  cv::Point2d p;
+};
+
+struct Face {
+  std::string name;
+  fs::path image;
+  std::vector<LidPoint> points;
+  std::array<std::array<cv::Point2d, 2>, 2> corners;  // [eye][outer, inner] (annotated)
+  double outer_canthus_px = 0;
+};
+
+std::vector<cv::Point2d> ReadPts(const fs::path& path) {
+  std::ifstream in(path);
+  std::string line;
+  std::vector<cv::Point2d> pts;
+  bool open = false;
+  while (std::getline(in, line)) {
+    if (line.find('{') != std::string::npos) {
+      open = true;
+      continue;
+    }
+    if (line.find('}') != std::string::npos) break;
+    if (!open) continue;
+    std::istringstream s(line);
+    double x, y;
+    if (s >> x >> y) pts.emplace_back(x - 1, y - 1);  // iBUG .pts are 1-based
+  }
+  return pts;
+}
+
+Face Ibug(const std::string& name, const fs::path& image, const fs::path& pts_file) {
+  const std::vector<cv::Point2d> p = ReadPts(pts_file);
+  Face f{name, image, {}, {}, 0};
+  if (p.size() != 68) return f;
+  for (size_t i : {37, 38}) f.points.push_back({0, 0, p[i]});
+  for (size_t i : {40, 41}) f.points.push_back({0, 1, p[i]});
+  for (size_t i : {43, 44}) f.points.push_back({1, 0, p[i]});
+  for (size_t i : {46, 47}) f.points.push_back({1, 1, p[i]});
+  f.corners = {{{p[36], p[39]}, {p[45], p[42]}}};
+  f.outer_canthus_px = cv::norm(p[45] - p[36]);
+  return f;
+}
+
+std::vector<Face> LoadFaces(const fs::path& data) {
+  std::vector<Face> faces;
+  for (const char* set : {"faces_lfpw_ibug68", "faces_menpo"}) {
+    std::vector<fs::path> files;
+    for (const auto& e : fs::directory_iterator(data / set))
+      if (e.path().extension() == ".pts") files.push_back(e.path());
+    std::sort(files.begin(), files.end());
+    for (const fs::path& pts : files) {
+      for (const char* ext : {".png", ".jpg", ".ppm"}) {
+        fs::path im = pts;
+        im.replace_extension(ext);
+        if (fs::exists(im))
+          faces.push_back(Ibug(std::string(set) + "/" + im.filename().string(), im, pts));
+      }
+    }
+  }
+  for (const char* seq : {"001", "401"}) {
+    const fs::path dir = data / "faces_mmpose_samples/300vw" / seq;
+    std::vector<fs::path> files;
+    for (const auto& e : fs::directory_iterator(dir / "annot")) files.push_back(e.path());
+    std::sort(files.begin(), files.end());
+    for (const fs::path& pts : files) {
+      const fs::path im = dir / "imgs" / (pts.stem().string() + ".jpg");
+      if (fs::exists(im))
+        faces.push_back(Ibug(std::string("300vw/") + seq + "/" + im.filename().string(), im, pts));
+    }
+  }
+  std::ifstream in(data / "faces_mmpose_samples/cofw/test_cofw.json");
+  const nlohmann::json cofw = nlohmann::json::parse(in);
+  for (const auto& img : cofw["images"]) {
+    for (const auto& a : cofw["annotations"]) {
+      if (a["image_id"] != img["id"]) continue;
+      const auto k = a["keypoints"];
+      const auto P = [&](size_t i) {
+        return cv::Point2d(k[3 * i].get<double>(), k[3 * i + 1].get<double>());
+      };
+      Face f{"cofw/" + img["file_name"].get<std::string>(),
+             data / "faces_mmpose_samples/cofw" / img["file_name"].get<std::string>(),
+             {},
+             {},
+             0};
+      f.points = {{0, 0, P(12)}, {0, 1, P(13)}, {1, 0, P(14)}, {1, 1, P(15)}};
+      f.corners = {{{P(8), P(10)}, {P(9), P(11)}}};
+      f.outer_canthus_px = cv::norm(P(9) - P(8));
+      faces.push_back(f);
+    }
+  }
+  return faces;
+}
+
+// y of a polyline at x (linear), if x is within it.
+std::optional<double> YAt(const std::vector<cv::Point2d>& line, double x) {
+  for (size_t i = 0; i + 1 < line.size(); ++i) {
+    cv::Point2d a = line[i], b = line[i + 1];
+    if (a.x > b.x) std::swap(a, b);
+    if (a.x <= x && x <= b.x) return b.x > a.x ? a.y + (b.y - a.y) * (x - a.x) / (b.x - a.x) : a.y;
+  }
+  return std::nullopt;
+}
+
+struct Tally {
+  std::vector<double> px, frac;
+  int missed = 0;
+  void Add(std::optional<double> y, const LidPoint& p, double scale) {
+    if (!y) {
+      ++missed;
+      return;
+    }
+    px.push_back(std::abs(*y - p.p.y));
+    frac.push_back(std::abs(*y - p.p.y) / scale);
+  }
+};
+
+double Median(std::vector<double> v) {
+  if (v.empty()) return NAN;
+  std::sort(v.begin(), v.end());
+  return v[v.size() / 2];
+}
+
+std::string Cell(const Tally& t) {
+  char b[96];
+  std::snprintf(b, sizeof b, "%.2f px (%.4f) n=%zu%s", Median(t.px), Median(t.frac), t.px.size(),
+                t.missed ? (" miss " + std::to_string(t.missed)).c_str() : "");
+  return b;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const fs::path data = argc > 1 ? fs::path(argv[1]) : fs::path(LIDCAL_SHARED_DATA);
+  if (!fs::exists(data / "faces_lfpw_ibug68")) {
+    std::printf("skipped: %s not found (real annotated faces live outside the repository)\n",
+                data.string().c_str());
+    return 0;
+  }
+  const std::vector<Face> faces = LoadFaces(data);
+  std::printf("dlib: %s\n\n", measure::DlibAvailable() ? "built in" : "not built (no comparison)");
+  std::printf(
+      "| photo | outer canthi px | lidcal, ROI from annotation | lidcal, automatic | dlib 68 "
+      "|\n|---|---|---|---|---|\n");
+  Tally all_roi, all_auto, all_dlib;
+  measure::MeasureOptions own;
+  own.finder.locator = "own";
+  for (const Face& f : faces) {
+    if (f.points.empty()) continue;
+    const cv::Mat grey = ToGrey(LoadImage(f.image));
+    // ROIs sized as the locator sizes them, around the annotated eye corners.
+    std::array<cv::Rect, 2> rois;
+    std::array<cv::Point2d, 2> centre;
+    for (size_t e = 0; e < 2; ++e) centre[e] = 0.5 * (f.corners[e][0] + f.corners[e][1]);
+    const double d = cv::norm(centre[1] - centre[0]);
+    for (size_t e = 0; e < 2; ++e) {
+      rois[e] = cv::Rect(static_cast<int>(centre[e].x - 0.35 * d),
+                         static_cast<int>(centre[e].y - 0.24 * d), static_cast<int>(0.7 * d),
+                         static_cast<int>(0.48 * d)) &
+                cv::Rect(0, 0, grey.cols, grey.rows);
+    }
+    const measure::PhotoMeasurement with_roi = measure::MeasurePhoto(grey, rois, own);
+    const measure::PhotoMeasurement automatic = measure::MeasurePhoto(grey, {}, own);
+    const measure::FaceLandmarksResult dl =
+        measure::DlibAvailable() ? measure::DetectFaceLandmarks(grey, own.finder.dlib_model)
+                                 : measure::FaceLandmarksResult{};
+    // dlib's face: the one whose eyes are nearest the annotated ones.
+    const measure::FaceLandmarks* df = nullptr;
+    double best = 1e30;
+    for (const auto& cand : dl.faces) {
+      const double dist = cv::norm(cand.points[36] - f.corners[0][0]);
+      if (dist < best) {
+        best = dist;
+        df = &cand;
+      }
+    }
+    if (const char* dir = std::getenv("LIDCAL_BENCH_OVERLAY")) {
+      // What lidcal saw (ROIs from the annotation), annotated lid points in white.
+      cv::Mat bgr = measure::DrawMeasurement(LoadImage(f.image).bgr, with_roi);
+      for (const LidPoint& p : f.points) cv::circle(bgr, cv::Point(p.p), 2, {255, 255, 255}, -1);
+      std::string name = f.name;
+      std::replace(name.begin(), name.end(), '/', '_');
+      cv::Mat crop = bgr(rois[0] | rois[1]), big;
+      cv::resize(crop, big, cv::Size(), 3, 3, cv::INTER_NEAREST);
+      cv::imwrite((fs::path(dir) / (name + ".png")).string(), big);
+      for (const auto& eye : with_roi.eyes)
+        std::fprintf(stderr, "%s: %s | %s | %s\n", f.name.c_str(), eye.reason.c_str(),
+                     eye.lids.upper.reason.c_str(), eye.lids.lower.reason.c_str());
+    }
+    Tally roi_t, auto_t, dlib_t;
+    for (const LidPoint& p : f.points) {
+      const auto contour = [&](const measure::PhotoMeasurement& m) -> std::optional<double> {
+        const measure::EyeMeasurement& eye = m.eyes[p.eye];
+        const measure::LidMargin& lm = p.lid == 0 ? eye.lids.upper : eye.lids.lower;
+        if (!eye.found || !lm.found) return std::nullopt;
+        return YAt(lm.contour_px, p.p.x);
+      };
+      roi_t.Add(contour(with_roi), p, f.outer_canthus_px);
+      auto_t.Add(contour(automatic), p, f.outer_canthus_px);
+      if (measure::DlibAvailable()) {
+        std::optional<double> y;
+        if (df) {
+          const size_t b = p.eye == 0 ? 36 : 42;
+          const std::vector<size_t> idx = p.lid == 0 ? std::vector<size_t>{b, b + 1, b + 2, b + 3}
+                                                     : std::vector<size_t>{b + 3, b + 4, b + 5, b};
+          std::vector<cv::Point2d> line;
+          for (size_t i : idx) line.push_back(df->points[i]);
+          y = YAt(line, p.p.x);
+        }
+        dlib_t.Add(y, p, f.outer_canthus_px);
+      }
+    }
+    std::printf("| %s | %.0f | %s | %s | %s |\n", f.name.c_str(), f.outer_canthus_px,
+                Cell(roi_t).c_str(), Cell(auto_t).c_str(),
+                measure::DlibAvailable() ? Cell(dlib_t).c_str() : "-");
+    for (auto [a, b] : {std::pair{&all_roi, &roi_t}, {&all_auto, &auto_t}, {&all_dlib, &dlib_t}}) {
+      a->px.insert(a->px.end(), b->px.begin(), b->px.end());
+      a->frac.insert(a->frac.end(), b->frac.begin(), b->frac.end());
+      a->missed += b->missed;
+    }
+    std::fflush(stdout);
+  }
+  std::printf("| **all** | | %s | %s | %s |\n", Cell(all_roi).c_str(), Cell(all_auto).c_str(),
+              measure::DlibAvailable() ? Cell(all_dlib).c_str() : "-");
+  return 0;
+}
