@@ -191,9 +191,12 @@ IrisResult FindIris(const cv::Mat& grey, const cv::Rect& eye_roi, const IrisOpti
       }
     }
     // RANSAC: the circle through three points that the most points agree with
-    // (to 0.7 px); a lid crossing some rays gives points on another curve.
+    // (to max(0.7 px, 1 % of the radius): the limbus is a blurred, textured
+    // edge whose points scatter with its size); a lid crossing some rays gives
+    // points on another curve.
     if (pts.size() < 8) break;
     std::vector<cv::Point2d> kept;
+    const double tolerance = std::max(0.7, 0.01 * radius);
     unsigned seed = 12345;
     const auto next = [&seed]() {
       seed = seed * 1103515245u + 12345u;
@@ -208,7 +211,7 @@ IrisResult FindIris(const cv::Mat& grey, const cv::Rect& eye_roi, const IrisOpti
       if (r3 < 0.5 * radius || r3 > 1.5 * radius) continue;
       std::vector<cv::Point2d> in;
       for (const cv::Point2d& p : pts) {
-        if (std::abs(cv::norm(p - c3) - r3) < 0.7) in.push_back(p);
+        if (std::abs(cv::norm(p - c3) - r3) < tolerance) in.push_back(p);
       }
       if (in.size() > kept.size()) kept = in;
     }
