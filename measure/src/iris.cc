@@ -161,34 +161,49 @@ IrisResult FindIris(const cv::Mat& grey, const cv::Rect& eye_roi, const IrisOpti
   int rays = 0;
   for (int round = 0; round < 3; ++round) {
     std::vector<cv::Point2d> pts;
+    std::vector<double> strength;
     rays = 0;
+    // Differences across ±h px, h growing with the iris like the blur.
+    const double h = std::max(1.0, radius / 40);
     for (int side = 0; side < 2; ++side) {
       for (double a = -options.side_arc_deg; a <= options.side_arc_deg; a += 2) {
         const double t = (side == 0 ? 0.0 : 180.0 + 0.0) * kPi / 180 + a * kPi / 180;
         const cv::Point2d u(std::cos(t), std::sin(t));
         ++rays;
+        const auto grad_at = [&](double s) {
+          const cv::Point2d q = center - origin + s * u;
+          return Bilinear(patch, q.x + h * u.x, q.y + h * u.y) -
+                 Bilinear(patch, q.x - h * u.x, q.y - h * u.y);
+        };
         double best_g = 0, best_s = -1;
         const double step = 0.25;
         for (double s = 0.75 * radius; s <= 1.25 * radius; s += step) {
-          const cv::Point2d q = center - origin + s * u;
-          const float g =
-              Bilinear(patch, q.x + u.x, q.y + u.y) - Bilinear(patch, q.x - u.x, q.y - u.y);
+          const float g = grad_at(s);
           if (std::isnan(g)) break;
           if (g > best_g) {
             best_g = g;
             best_s = s;
           }
         }
-        if (best_s < 0 || best_g < 8) continue;
-        const auto grad_at = [&](double s) {
-          const cv::Point2d q = center - origin + s * u;
-          return Bilinear(patch, q.x + u.x, q.y + u.y) - Bilinear(patch, q.x - u.x, q.y - u.y);
-        };
+        if (best_s < 0 || best_g < 2) continue;
         const double gm = grad_at(best_s - step), gp = grad_at(best_s + step);
         const double den = gm - 2 * best_g + gp;
         const double s0 = best_s + (den < 0 ? 0.5 * step * (gm - gp) / den : 0.0);
         pts.push_back(center + s0 * u);
+        strength.push_back(best_g);
       }
+    }
+    // Weak rays (under 30 % of the median, or under 8 grey levels where the
+    // edge is sharp) are lid, lash or noise, not limbus.
+    if (!strength.empty()) {
+      std::vector<double> by_strength = strength;
+      const auto mid = by_strength.begin() + static_cast<long>(by_strength.size() / 2);
+      std::nth_element(by_strength.begin(), mid, by_strength.end());
+      const double floor = std::max(std::min(8.0, 4.0 * h), 0.3 * *mid);
+      std::vector<cv::Point2d> kept_rays;
+      for (size_t i = 0; i < pts.size(); ++i)
+        if (strength[i] >= floor) kept_rays.push_back(pts[i]);
+      pts.swap(kept_rays);
     }
     // RANSAC: the circle through three points that the most points agree with
     // (to max(0.7 px, 1 % of the radius): the limbus is a blurred, textured

@@ -222,8 +222,11 @@ EyeLids FindLids(const cv::Mat& grey, const IrisResult& iris, const LidOptions& 
           const bool iris_below = dy > 0.2 * r && d < r + limbus_band;
           v = iris_below || (dy > 0 && std::abs(d - r) < limbus_band) ? 0.0f : std::max(0.0f, g[x]);
         } else {
-          // The bright globe (or the wet line under it) above the darker rim.
-          v = std::max(0.0f, -g[x]);
+          // The bright globe (or the wet line under it) above the darker rim;
+          // not in the iris's upper part (the lower lid never lies that high in
+          // an open eye, and the iris has bright-above edges of its own there).
+          const bool iris_above = dy < 0.2 * r && d < r + limbus_band;
+          v = iris_above ? 0.0f : std::max(0.0f, -g[x]);
         }
         o[j] = v;
       }
@@ -389,7 +392,8 @@ EyeLids FindLids(const cv::Mat& grey, const IrisResult& iris, const LidOptions& 
 
   // Where the lids meet, the fissure ends: walking outward from the iris
   // centre, the first column with the lids closer than max(1.5 px, 0.05 R)
-  // (or a lid missing) cuts both margins.
+  // (or both lids missing for a while) cuts both margins. A lid's own edge
+  // fading has already ended it (its trace's extent).
   {
     size_t mid = 0;
     for (size_t j = 0; j < cols.size(); ++j) {
@@ -408,8 +412,8 @@ EyeLids FindLids(const cv::Mat& grey, const IrisResult& iris, const LidOptions& 
           if (a.kept && b.kept) {
             missing = 0;
             if (b.y - a.y < meet) cut = true;
-          } else if (++missing > max_gap) {
-            cut = true;
+          } else if (!a.kept && !b.kept && ++missing > max_gap) {
+            cut = true;  // both gone: past the fissure
           }
         }
         if (cut) a.kept = b.kept = false;

@@ -138,6 +138,10 @@ bool MeasureOptions::IsValid(std::string* why) const {
     w = "must be in [0, 100)";
     return fail("tip_floor_px");
   }
+  if (min_eye_width_px < 0 || min_eye_width_px > 2000) {
+    w = "must be in [0, 2000]";
+    return fail("min_eye_width_px");
+  }
   return true;
 }
 
@@ -162,11 +166,78 @@ OrderedJson MeasureOptionsToJson(const MeasureOptions& o) {
             {"tip_window_r", o.lids.tip_window_r},
             {"min_fissure_r", o.lids.min_fissure_r}}},
           {"head_motion", {{"enabled", o.head.enabled}, {"max_shift_r", o.head.max_shift_r}}},
-          {"tip_floor_px", o.tip_floor_px}};
+          {"tip_floor_px", o.tip_floor_px},
+          {"min_eye_width_px", o.min_eye_width_px}};
 }
 
 const char* EyeName(EyeSide side) { return side == kRight ? "right" : "left"; }
 const char* LidName(LidSide lid) { return lid == kUpper ? "upper" : "lower"; }
+
+namespace {
+
+// Iris and lids of one eye in its ROI. An eye whose ROI is narrower than
+// options.min_eye_width_px is measured on an upsampled (bicubic) copy of the
+// region around it, so that the finders' pixel-sized limits (1 px smoothing,
+// 2 px peak search, a few columns per tip fit) stay small against the eye;
+// every result is mapped back to photo pixels.
+void MeasureEye(const cv::Mat& grey, size_t e, const MeasureOptions& options, double band_hint_px,
+                EyeMeasurement* eye) {
+  const cv::Rect roi = eye->roi;
+  double f = 1;
+  cv::Mat work = grey;
+  cv::Rect work_roi = roi;
+  cv::Point2d offset(0, 0);
+  if (roi.width < options.min_eye_width_px) {
+    f = static_cast<double>(options.min_eye_width_px) / roi.width;
+    const cv::Rect crop =
+        cv::Rect(roi.x - roi.width / 2, roi.y - roi.height, 2 * roi.width, 3 * roi.height) &
+        cv::Rect(0, 0, grey.cols, grey.rows);
+    cv::resize(grey(crop), work, cv::Size(), f, f, cv::INTER_CUBIC);
+    offset = crop.tl();
+    work_roi =
+        cv::Rect(static_cast<int>((roi.x - crop.x) * f), static_cast<int>((roi.y - crop.y) * f),
+                 static_cast<int>(roi.width * f), static_cast<int>(roi.height * f)) &
+        cv::Rect(0, 0, work.cols, work.rows);
+  }
+  const auto back = [&](const cv::Point2d& p) {
+    return f == 1 ? p : (p + cv::Point2d(0.5, 0.5)) / f - cv::Point2d(0.5, 0.5) + offset;
+  };
+  eye->found = false;
+  eye->reason.clear();
+  eye->lids = EyeLids{};
+  IrisResult iris = FindIris(work, work_roi, options.iris);
+  if (!iris.found) {
+    eye->iris = iris;
+    eye->reason = "iris not found: " + iris.reason;
+    return;
+  }
+  LidOptions lid_options = options.lids;
+  lid_options.lower_band_px = band_hint_px >= 0 ? band_hint_px * f : -1;
+  EyeLids lids = FindLids(work, iris, lid_options);
+  // Back to photo pixels.
+  iris.center_px = back(iris.center_px);
+  iris.radius_px /= f;
+  for (cv::Point2d& p : iris.limbus_px) p = back(p);
+  for (LidMargin* m : {&lids.upper, &lids.lower}) {
+    for (cv::Point2d& p : m->contour_px) p = back(p);
+    m->tip_px = back(m->tip_px);
+    m->pupil_line_px = back(m->pupil_line_px);
+    m->tip_sigma_px /= f;
+    m->band_px /= f;
+  }
+  for (cv::Point2d& p : lids.canthus_px) p = back(p);
+  eye->iris = iris;
+  eye->lids = lids;
+  eye->found = true;
+  if (lids.upper.found && lids.lower.found) {
+    // canthus_px is [image left, image right]; the right eye's medial corner
+    // is on the image right (toward the nose), the left eye's on the image left.
+    eye->medial_canthus_px = lids.canthus_px[e == kRight ? 1 : 0];
+    eye->lateral_canthus_px = lids.canthus_px[e == kRight ? 0 : 1];
+  }
+}
+
+}  // namespace
 
 PhotoMeasurement MeasurePhoto(const cv::Mat& grey, const std::array<cv::Rect, 2>& rois,
                               const MeasureOptions& options,
@@ -197,21 +268,7 @@ PhotoMeasurement MeasurePhoto(const cv::Mat& grey, const std::array<cv::Rect, 2>
             eye.reason = locate_reason;
             continue;
           }
-          eye.iris = FindIris(grey, use[e], options.iris);
-          if (!eye.iris.found) {
-            eye.reason = "iris not found: " + eye.iris.reason;
-            continue;
-          }
-          LidOptions lid_options = options.lids;
-          lid_options.lower_band_px = band_hint_px[e];
-          eye.lids = FindLids(grey, eye.iris, lid_options);
-          eye.found = true;
-          if (eye.lids.upper.found && eye.lids.lower.found) {
-            // canthus_px is [image left, image right]; the right eye's medial corner
-            // is on the image right (toward the nose), the left eye's on the image left.
-            eye.medial_canthus_px = eye.lids.canthus_px[e == kRight ? 1 : 0];
-            eye.lateral_canthus_px = eye.lids.canthus_px[e == kRight ? 0 : 1];
-          }
+          MeasureEye(grey, e, options, band_hint_px[e], &eye);
         }
       },
       2);
@@ -306,10 +363,7 @@ SessionMeasurement MeasureSession(const std::vector<SessionPhoto>& photos,
     for (size_t i = 0; i < photos.size(); ++i) {
       if (!out.photos[i].eyes[e].found || !std::isnan(out.photos[i].eyes[e].lids.lower.band_px))
         continue;
-      LidOptions lid_options = options.lids;
-      lid_options.lower_band_px = h[e];
-      out.photos[i].eyes[e].lids =
-          FindLids(photos[i].grey, out.photos[i].eyes[e].iris, lid_options);
+      MeasureEye(photos[i].grey, e, options, h[e], &out.photos[i].eyes[e]);
     }
   }
   if (!plane) return out;

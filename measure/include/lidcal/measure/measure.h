@@ -52,6 +52,10 @@ struct MeasureOptions {
   // displacement σ, px: the fit's σ alone is far smaller than the tip errors
   // seen against rendered truth (bench/measure_accuracy: up to about 0.5 px).
   double tip_floor_px = 0.3;
+  // Eyes whose ROI is narrower than this (px) are measured on an upsampled
+  // copy (bicubic), results mapped back: the finders' pixel-sized limits then
+  // stay small against small eyes.
+  int min_eye_width_px = 240;
   bool IsValid(std::string* why) const;  // the message names the field
 };
 OrderedJson MeasureOptionsToJson(const MeasureOptions& options);
