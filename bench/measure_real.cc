@@ -136,12 +136,14 @@ std::optional<double> YAt(const std::vector<cv::Point2d>& line, double x) {
 
 struct Tally {
   std::vector<double> px, frac;
+  std::array<std::vector<double>, 2> signed_px;  // per lid, detected − annotated (y down)
   int missed = 0;
   void Add(std::optional<double> y, const LidPoint& p, double scale) {
     if (!y) {
       ++missed;
       return;
     }
+    signed_px[p.lid].push_back(*y - p.p.y);
     px.push_back(std::abs(*y - p.p.y));
     frac.push_back(std::abs(*y - p.p.y) / scale);
   }
@@ -249,10 +251,17 @@ int main(int argc, char** argv) {
       a->px.insert(a->px.end(), b->px.begin(), b->px.end());
       a->frac.insert(a->frac.end(), b->frac.begin(), b->frac.end());
       a->missed += b->missed;
+      for (size_t l = 0; l < 2; ++l)
+        a->signed_px[l].insert(a->signed_px[l].end(), b->signed_px[l].begin(),
+                               b->signed_px[l].end());
     }
     std::fflush(stdout);
   }
   std::printf("| **all** | | %s | %s | %s |\n", Cell(all_roi).c_str(), Cell(all_auto).c_str(),
               measure::DlibAvailable() ? Cell(all_dlib).c_str() : "-");
+  std::printf("\nsigned median (detected - annotated, px, y down): upper / lower\n");
+  for (auto [name, t] :
+       {std::pair{"lidcal ROI", &all_roi}, {"lidcal auto", &all_auto}, {"dlib", &all_dlib}})
+    std::printf("  %-12s %+.2f / %+.2f\n", name, Median(t->signed_px[0]), Median(t->signed_px[1]));
   return 0;
 }
