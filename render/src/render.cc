@@ -376,6 +376,8 @@ RenderedSession RenderSession(const SessionSpec& spec) {
     }
     manifest["eyes"] = eyes;
   }
+  if (!spec.rig_definition.empty() && !spec.board_only)
+    manifest["rig_definition"] = spec.rig_definition;
   out.manifest = manifest;
   return out;
 }
@@ -429,6 +431,7 @@ SessionSpec SessionSpecFromJson(const JsonView& root) {
   if (auto f = root.Find("validation_gaze_deg")) s.validation_gaze_deg = angles(*f);
   num(root, "head_motion_mm", s.head_motion_mm);
   if (auto f = root.Find("write_rois")) s.write_rois = f->Bool();
+  if (auto f = root.Find("rig_definition")) s.rig_definition = f->String();
   if (auto f = root.Find("supersamples")) s.supersamples = f->Int();
   std::string why;
   if (!s.IsValid(&why)) root.Fail(why);

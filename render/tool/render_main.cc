@@ -36,6 +36,9 @@ int main(int argc, char** argv) {
                  "Samples in a pixel an edge crosses: 13, 21, 34, 55, 89 (default 89)");
   app.add_option("--jpeg-quality", jpeg_quality, "JPEG quality 1..100, 0 for PNG (default 92)");
   app.add_flag("--no-rois", no_rois, "Leave the eye ROIs out of session.json");
+  std::string rig_definition;
+  app.add_option("--rig-definition", rig_definition,
+                 "rig_definition to name in session.json (path relative to it)");
   app.add_flag(
       "--sample-rig", sample_rig,
       "Write the sample rig instead of a session: face.obj (30,000 vertices) and rig_def.json");
@@ -73,6 +76,7 @@ int main(int argc, char** argv) {
     if (supersamples > 0) spec.supersamples = supersamples;
     if (jpeg_quality >= 0) spec.effects.jpeg_quality = jpeg_quality;
     if (no_rois) spec.write_rois = false;
+    if (!rig_definition.empty()) spec.rig_definition = rig_definition;
     std::string why;
     if (!spec.IsValid(&why)) {
       std::cerr << "lidcal-render: " << why << "\n";
