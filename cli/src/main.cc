@@ -71,6 +71,21 @@ int main(int argc, char** argv) {
   measure_app->add_flag("!--no-head-motion", measure.options.head.enabled,
                         "Do not register the photos on the skin (assume a perfectly fixed head)");
 
+  lidcal::cli::RunCommand run;
+  CLI::App* run_app = app.add_subcommand(
+      "run",
+      "The main job: calib, measure, fit (when the manifest names a rig definition) and validate "
+      "(when it has validation photos) a session folder, with overlays and report.html, into "
+      "OUT_DIR.");
+  run_app->add_option("session", run.session, "Session folder (holding session.json) or manifest")
+      ->required();
+  run_app->add_option("-o,--output", run.output_dir, "Output folder (created if missing)")
+      ->required();
+  run_app->add_flag("!--no-overlays", run.overlays,
+                    "Write no overlay PNGs (the report then has no pictures)");
+  run_app->add_option("--max-pixels", run.max_pixels,
+                      "Largest accepted image in pixels (default 100000000)");
+
   lidcal::cli::FitCommand fit;
   CLI::App* fit_app = app.add_subcommand(
       "fit",
@@ -136,6 +151,10 @@ int main(int argc, char** argv) {
     }
     return lidcal::cli::RunGuarded(
         "check", std::cerr, [&] { return lidcal::cli::RunCheck(check, std::cout, std::cerr); });
+  }
+  if (run_app->parsed()) {
+    return lidcal::cli::RunGuarded("run", std::cerr,
+                                   [&] { return lidcal::cli::RunRun(run, std::cout, std::cerr); });
   }
   if (measure_app->parsed()) {
     if (measure.session.empty() == measure.image.empty()) {

@@ -104,6 +104,24 @@ struct ValidateCommand {
 };
 ExitCode RunValidate(const ValidateCommand& command, std::ostream& out, std::ostream& err);
 
+// lidcal run SESSION_DIR -o OUT_DIR [--no-overlays]
+// The main job: calib -> measure -> fit (when the manifest names a rig
+// definition) -> validate (when there are validation photos), writing
+// calibration.json, measurements.json, rig.json, validation.json, overlays/
+// and report.html into OUT_DIR. A stage that fails stops the run with its
+// reason and exit code; the files written before it stay valid. SESSION_DIR is
+// a folder holding session.json, or the manifest itself.
+struct RunCommand {
+  std::string session;
+  std::string output_dir;
+  bool overlays = true;
+  calib::CalibOptions calib;
+  measure::MeasureOptions measure;
+  fit::FitOptions fit;
+  std::int64_t max_pixels = 100'000'000;
+};
+ExitCode RunRun(const RunCommand& command, std::ostream& out, std::ostream& err);
+
 // The provenance block every output carries: tool version, SHA-256 of each
 // input (name → hash, in the order given) and the effective options.
 OrderedJson Provenance(const std::vector<std::pair<std::string, std::string>>& input_sha256,

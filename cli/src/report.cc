@@ -1,0 +1,309 @@
+#include "report.h"
+
+#include <algorithm>
+#include <cmath>
+#include <iomanip>
+#include <map>
+#include <sstream>
+#include <vector>
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "lidcal/core/error.h"
+#include "lidcal/core/file_io.h"
+#include "lidcal/core/json_io.h"
+
+namespace lidcal::cli {
+namespace fs = std::filesystem;
+namespace {
+
+// Thesis Table 4.2 (MODEL.md §6): vertical tip displacement at ±15°, mm, up positive.
+const std::map<std::string, std::pair<double, double>> kTable42 = {{"right_upper", {2.1, -3.0}},
+                                                                   {"left_upper", {1.8, -2.9}},
+                                                                   {"right_lower", {0.8, -1.4}},
+                                                                   {"left_lower", {1.2, -1.5}}};
+const char* kMuscles[] = {"right_upper", "right_lower", "left_upper", "left_lower"};
+
+std::string Escape(const std::string& s) {
+  std::string o;
+  for (char c : s) {
+    switch (c) {
+      case '<':
+        o += "&lt;";
+        break;
+      case '>':
+        o += "&gt;";
+        break;
+      case '&':
+        o += "&amp;";
+        break;
+      case '"':
+        o += "&quot;";
+        break;
+      default:
+        o += c;
+    }
+  }
+  return o;
+}
+
+std::string Base64(const std::vector<unsigned char>& in) {
+  static const char* k = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::string out;
+  out.reserve((in.size() + 2) / 3 * 4);
+  for (size_t i = 0; i < in.size(); i += 3) {
+    const unsigned v = (static_cast<unsigned>(in[i]) << 16) |
+                       (i + 1 < in.size() ? static_cast<unsigned>(in[i + 1]) << 8 : 0u) |
+                       (i + 2 < in.size() ? static_cast<unsigned>(in[i + 2]) : 0u);
+    out += k[(v >> 18) & 63];
+    out += k[(v >> 12) & 63];
+    out += i + 1 < in.size() ? k[(v >> 6) & 63] : '=';
+    out += i + 2 < in.size() ? k[v & 63] : '=';
+  }
+  return out;
+}
+
+// An <img> of `image`, at most `max_width` px wide, as an inline JPEG or PNG.
+std::string Img(const cv::Mat& image, int max_width, bool png, const std::string& alt) {
+  if (image.empty()) return "<p class=missing>(image missing: " + Escape(alt) + ")</p>";
+  cv::Mat shown = image;
+  if (image.cols > max_width) {
+    const double s = static_cast<double>(max_width) / image.cols;
+    cv::resize(image, shown, cv::Size(), s, s, cv::INTER_AREA);
+  }
+  std::vector<unsigned char> bytes;
+  if (png) {
+    cv::imencode(".png", shown, bytes);
+  } else {
+    cv::imencode(".jpg", shown, bytes, {cv::IMWRITE_JPEG_QUALITY, 85});
+  }
+  return "<img alt=\"" + Escape(alt) + "\" src=\"data:image/" + (png ? "png" : "jpeg") +
+         ";base64," + Base64(bytes) + "\">";
+}
+
+std::string Num(double v, int decimals) {
+  std::ostringstream s;
+  s << std::fixed << std::setprecision(decimals) << v;
+  return s.str();
+}
+
+// k(θ) per muscle: the table's points with ±k_sigma bars and the piecewise
+// linear interpolation the deformer applies.
+std::string KPlot(const JsonView& muscle) {
+  std::vector<double> g, k, ks;
+  for (const JsonView& row : muscle.Get("table").Elements()) {
+    g.push_back(row.Get("gaze_deg").Number());
+    k.push_back(row.Get("k").Number());
+    ks.push_back(row.Has("k_sigma") ? row.Get("k_sigma").Number() : 0.0);
+  }
+  if (g.empty()) return "";
+  double gmin = -20, gmax = 20, kmin = 0, kmax = 0;
+  for (size_t i = 0; i < g.size(); ++i) {
+    gmin = std::min(gmin, g[i] - 2);
+    gmax = std::max(gmax, g[i] + 2);
+    kmin = std::min(kmin, k[i] - ks[i]);
+    kmax = std::max(kmax, k[i] + ks[i]);
+  }
+  const double pad = 0.1 * std::max(0.5, kmax - kmin);
+  kmin -= pad;
+  kmax += pad;
+  const double w = 300, h = 180, l = 40, b = 25;
+  const auto X = [&](double v) { return l + (v - gmin) / (gmax - gmin) * (w - l - 5); };
+  const auto Y = [&](double v) { return 5 + (kmax - v) / (kmax - kmin) * (h - b - 5); };
+  std::ostringstream s;
+  s << "<svg viewBox=\"0 0 " << w << " " << h << "\" width=\"" << w << "\" height=\"" << h
+    << "\" role=\"img\"><rect x=\"" << l << "\" y=\"5\" width=\"" << (w - l - 5) << "\" height=\""
+    << (h - b - 5) << "\" fill=\"#fafafa\" stroke=\"#999\"/>";
+  s << "<line x1=\"" << l << "\" x2=\"" << (w - 5) << "\" y1=\"" << Y(0) << "\" y2=\"" << Y(0)
+    << "\" stroke=\"#ccc\"/>";
+  s << "<polyline fill=\"none\" stroke=\"#1565c0\" stroke-width=\"1.5\" points=\"";
+  for (size_t i = 0; i < g.size(); ++i) s << X(g[i]) << "," << Y(k[i]) << " ";
+  s << "\"/>";
+  for (size_t i = 0; i < g.size(); ++i) {
+    s << "<line x1=\"" << X(g[i]) << "\" x2=\"" << X(g[i]) << "\" y1=\"" << Y(k[i] - ks[i])
+      << "\" y2=\"" << Y(k[i] + ks[i]) << "\" stroke=\"#c62828\" stroke-width=\"2\"/>";
+    s << "<circle cx=\"" << X(g[i]) << "\" cy=\"" << Y(k[i]) << "\" r=\"3\" fill=\"#c62828\"/>";
+  }
+  for (double tick : {-15.0, 0.0, 15.0}) {
+    s << "<text x=\"" << X(tick) << "\" y=\"" << (h - 8) << "\" font-size=\"10\" "
+      << "text-anchor=\"middle\">" << Num(tick, 0) << "°</text>";
+  }
+  s << "<text x=\"2\" y=\"" << Y(kmax - pad) + 4 << "\" font-size=\"10\">" << Num(kmax - pad, 2)
+    << "</text><text x=\"2\" y=\"" << Y(kmin + pad) << "\" font-size=\"10\">" << Num(kmin + pad, 2)
+    << "</text></svg>";
+  return s.str();
+}
+
+Json Load(const fs::path& p) { return ParseJson(ReadFileBytes(p, kMaxJsonBytes), p.string()); }
+
+}  // namespace
+
+std::string RenderReport(const fs::path& out_dir, const std::string& subject) {
+  const Json cal = Load(out_dir / "calibration.json");
+  const Json meas = Load(out_dir / "measurements.json");
+  const JsonView cal_v(cal, (out_dir / "calibration.json").string());
+  const JsonView meas_v(meas, (out_dir / "measurements.json").string());
+  const bool has_rig = fs::exists(out_dir / "rig.json");
+  const bool has_val = fs::exists(out_dir / "validation.json");
+  std::vector<std::string> warnings;
+
+  std::ostringstream h;
+  h << "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">"
+    << "<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">"
+    << "<title>lidcal report: " << Escape(subject) << "</title><style>"
+    << "body{font-family:system-ui,sans-serif;margin:1.5em;max-width:1300px;color:#222}"
+    << "h1{font-size:1.5em}h2{margin-top:1.6em;border-bottom:1px solid #ddd}"
+    << "table{border-collapse:collapse;margin:.5em 0}td,th{border:1px solid #ccc;padding:3px 7px;"
+    << "text-align:right}th{background:#f3f3f3}td.l,th.l{text-align:left}"
+    << "img{max-width:100%;height:auto}.grid{display:flex;flex-wrap:wrap;gap:10px}"
+    << ".eye img{image-rendering:pixelated;width:320px}.eye details img{width:auto;max-width:none}"
+    << ".warn{color:#b71c1c}.ok{color:#1b5e20}.missing{color:#b71c1c}figure{margin:0}"
+    << "figcaption{font-size:.85em;color:#555}</style></head><body>\n";
+  h << "<h1>lidcal report: " << Escape(subject) << "</h1>\n";
+
+  // Scale.
+  h << "<h2>Scale (board)</h2>\n";
+  const double mm_per_px = cal_v.Get("mm_per_px").Number();
+  const double sigma = cal_v.Get("mm_per_px_sigma").Number();
+  h << "<p><b>" << Num(mm_per_px, 6) << " mm/px</b> ± " << std::setprecision(2) << sigma
+    << " (1σ), i.e. " << Num(1 / mm_per_px, 2) << " px/mm at the board centre";
+  if (cal_v.Has("camera")) h << "; camera intrinsics estimated from the board views";
+  h << ".</p>\n<div class=grid>";
+  for (const JsonView& im : cal_v.Get("images").Elements()) {
+    const std::string file = im.Get("file").String();
+    h << "<figure>"
+      << Img(cv::imread(
+                 (out_dir / "overlays" / (fs::path(file).stem().string() + "_board.png")).string()),
+             640, false, file)
+      << "<figcaption>" << Escape(file) << ": " << im.Get("inliers").Int() << " points, RMS "
+      << Num(im.Get("reprojection_rms_px").Number(), 3) << " px</figcaption></figure>";
+  }
+  h << "</div>\n";
+  for (const JsonView& w : cal_v.Get("warnings").Elements()) warnings.push_back(w.String());
+
+  // Photos.
+  h << "<h2>Gaze photos</h2>\n<p>Eyes: " << Escape(meas_v.Get("eye_source").String())
+    << ". Green: upper margin, cyan: lower margin, red ×: tips, yellow ◇: pupil-line points, "
+       "blue: iris. Click an eye to see it at full size.</p>\n";
+  for (const JsonView& im : meas_v.Get("images").Elements()) {
+    const std::string file = im.Get("file").String();
+    const cv::Mat overlay = cv::imread(
+        (out_dir / "overlays" / (fs::path(file).stem().string() + "_lids.png")).string());
+    const std::vector<double> shift = im.Get("head_shift_px").Numbers(2);
+    h << "<h3>" << Escape(file) << " — gaze " << Num(im.Get("gaze_deg").Number(), 1) << "° ("
+      << Escape(im.Get("role").String()) << "), head shift " << Num(shift[0], 2) << ", "
+      << Num(shift[1], 2) << " px</h3>\n<div class=grid>";
+    const double shift_mm = std::hypot(shift[0], shift[1]) * mm_per_px;
+    if (shift_mm > 0.5)
+      warnings.push_back(file + ": large head motion, " + Num(shift_mm, 2) +
+                         " mm from the 0° photo");
+    h << "<figure>" << Img(overlay, 560, false, file) << "</figure>";
+    for (const char* side : {"right", "left"}) {
+      const JsonView eye = im.Get("eyes").Get(side);
+      const std::vector<double> roi = eye.Get("roi").Numbers(4);
+      h << "<figure class=eye><figcaption>" << side << " eye";
+      cv::Mat crop;
+      const cv::Rect r(static_cast<int>(roi[0]), static_cast<int>(roi[1]), static_cast<int>(roi[2]),
+                       static_cast<int>(roi[3]));
+      if (!overlay.empty() && r.area() > 0)
+        crop = overlay(r & cv::Rect(0, 0, overlay.cols, overlay.rows));
+      for (const char* lid : {"upper", "lower"}) {
+        const JsonView m = eye.Get(lid);
+        if (m.Get("tip_px").IsNull()) {
+          h << "; <span class=warn>" << lid << ": " << Escape(m.Get("reason").String())
+            << "</span>";
+          warnings.push_back(file + ": " + side + " " + lid +
+                             " not measured: " + m.Get("reason").String());
+        } else {
+          const double c = m.Get("confidence").Number();
+          h << "; " << lid << " confidence " << Num(c, 2);
+          if (c < 0.3)
+            warnings.push_back(file + ": " + side + " " + lid + " lid: low confidence " +
+                               Num(c, 2));
+        }
+      }
+      h << "</figcaption><details><summary>" << Img(crop, 320, false, std::string(side) + " eye")
+        << "</summary>" << Img(crop, 1600, false, std::string(side) + " eye, full size")
+        << "</details></figure>";
+    }
+    h << "</div>\n";
+  }
+  for (const JsonView& w : meas_v.Get("warnings").Elements()) warnings.push_back(w.String());
+
+  // Displacements.
+  if (meas_v.Has("displacements")) {
+    h << "<h2>Displacements (mm, up positive)</h2>\n<table><tr><th>gaze</th><th class=l>role</th>";
+    for (const char* m : kMuscles) h << "<th>" << m << " dy</th>";
+    h << "</tr>\n";
+    for (const JsonView& d : meas_v.Get("displacements").Elements()) {
+      const double gaze = d.Get("gaze_deg").Number();
+      h << "<tr><td>" << Num(gaze, 1) << "°</td><td class=l>" << Escape(d.Get("role").String())
+        << "</td>";
+      for (const char* m : kMuscles) {
+        const JsonView v = d.Get(std::string(m) + "_mm");
+        h << "<td>" << (v.IsNull() ? std::string("—") : Num(v.Numbers(2)[1], 3)) << "</td>";
+      }
+      h << "</tr>\n";
+    }
+    h << "<tr><td>+15.0°</td><td class=l>thesis Table 4.2</td>";
+    for (const char* m : kMuscles) h << "<td>" << Num(kTable42.at(m).first, 1) << "</td>";
+    h << "</tr>\n<tr><td>−15.0°</td><td class=l>thesis Table 4.2</td>";
+    for (const char* m : kMuscles) h << "<td>" << Num(kTable42.at(m).second, 1) << "</td>";
+    h << "</tr></table>\n<p>Table 4.2 is one subject's measurement in the thesis, for reference "
+         "only.</p>\n";
+  }
+
+  // Rig.
+  if (has_rig) {
+    const Json rig = Load(out_dir / "rig.json");
+    const JsonView rig_v(rig, (out_dir / "rig.json").string());
+    h << "<h2>Rig: k(θ) per muscle</h2>\n<p>Red: fitted k with ±k_sigma; blue: the "
+      << Escape(rig_v.Has("interpolation") ? rig_v.Get("interpolation").String() : "linear")
+      << " interpolation the deformer uses. Fit residual RMS "
+      << Num(rig_v.Get("fit").Get("residual_rms_mm").Number(), 3) << " mm over "
+      << rig_v.Get("fit").Get("observations").Int() << " observations.</p>\n<div class=grid>";
+    for (const JsonView& m : rig_v.Get("muscles").Elements()) {
+      h << "<figure>" << KPlot(m) << "<figcaption>" << Escape(m.Get("name").String())
+        << "</figcaption></figure>";
+    }
+    h << "</div>\n";
+    for (const JsonView& w : rig_v.Get("fit").Get("warnings").Elements())
+      warnings.push_back(w.String());
+  }
+
+  // Validation.
+  if (has_val) {
+    const Json val = Load(out_dir / "validation.json");
+    const JsonView val_v(val, (out_dir / "validation.json").string());
+    h << "<h2>Validation (photos not used for fitting)</h2>\n<p>RMS error <b>"
+      << Num(val_v.Get("rms_error_mm").Number(), 3) << " mm</b>.</p>\n<table><tr><th>gaze</th>"
+      << "<th class=l>muscle</th><th>measured dy</th><th>predicted dy</th><th>error mm</th></tr>\n";
+    for (const JsonView& c : val_v.Get("comparisons").Elements()) {
+      const std::vector<double> me = c.Get("measured_mm").Numbers(2),
+                                pr = c.Get("predicted_mm").Numbers(2);
+      h << "<tr><td>" << Num(c.Get("gaze_deg").Number(), 1) << "°</td><td class=l>"
+        << Escape(c.Get("muscle").String()) << "</td><td>" << Num(me[1], 3) << "</td><td>"
+        << Num(pr[1], 3) << "</td><td>" << Num(pr[1] - me[1], 3) << "</td></tr>\n";
+      if (c.Has("clamped") && c.Get("clamped").Bool())
+        warnings.push_back("validation at " + Num(c.Get("gaze_deg").Number(), 1) + "° (" +
+                           c.Get("muscle").String() + "): outside the fitted angles, k clamped");
+    }
+    h << "</table>\n";
+  }
+
+  h << "<h2>Warnings</h2>\n";
+  if (warnings.empty()) {
+    h << "<p class=ok>None.</p>\n";
+  } else {
+    h << "<ul>";
+    for (const std::string& w : warnings) h << "<li class=warn>" << Escape(w) << "</li>";
+    h << "</ul>\n";
+  }
+  h << "<p><small>lidcal " << Escape(cal_v.Get("provenance").Get("tool_version").String())
+    << "; every JSON file in this folder carries its inputs' SHA-256 and the options "
+       "used.</small></p>\n</body></html>\n";
+  return h.str();
+}
+
+}  // namespace lidcal::cli

@@ -1,0 +1,108 @@
+// `lidcal run` through the real binary: a rendered session naming a rig
+// definition gives every output and a self-contained report; a broken session
+// stops at the failing stage and keeps what was written before it. When
+// Debian's chromium is installed, the report is rendered headless: the
+// screenshot must not be blank and the page must log no console error.
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "test_util.h"
+
+namespace lidcal {
+namespace {
+
+using testing::RunBinary;
+using testing::RunResult;
+
+class RunCli : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = new testing::TempDir();
+    const std::string render = testing::Env("LIDCAL_RENDER_BIN");
+    RunResult r = RunBinary(render, {"--sample-rig", "-o", P("rig")});
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    r = RunBinary(render, {"-o", P("s"), "--px-per-mm", "10", "--seed", "5", "--supersamples", "13",
+                           "--rig-definition", "../rig/rig_def.json"});
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+  }
+  static void TearDownTestSuite() { delete dir_; }
+  static std::string P(const std::string& name) { return (*dir_ / name).string(); }
+  static testing::TempDir* dir_;
+};
+testing::TempDir* RunCli::dir_ = nullptr;
+
+TEST_F(RunCli, SessionToRigWithReport) {
+  const RunResult r = RunBinary(testing::Env("LIDCAL_BIN"), {"run", P("s"), "-o", P("out")});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  for (const char* f : {"calibration.json", "measurements.json", "rig.json", "validation.json",
+                        "report.html", "overlays/gaze_000_lids.png", "overlays/board_board.png"})
+    EXPECT_TRUE(std::filesystem::exists(*dir_ / "out" / f)) << f;
+  const auto rig = nlohmann::json::parse(testing::ReadFile(P("out/rig.json")));
+  EXPECT_EQ(rig["muscles"].size(), 4u);
+  EXPECT_TRUE(rig["provenance"]["inputs_sha256"].contains("measurements.json"));
+  const std::string html = testing::ReadFile(P("out/report.html"));
+  for (const char* needle :
+       {"<!DOCTYPE html>", "Scale (board)", "Gaze photos", "Displacements", "Table 4.2", "k(θ)",
+        "<svg", "Validation", "Warnings", "data:image/jpeg;base64,"})
+    EXPECT_NE(html.find(needle), std::string::npos) << needle;
+  // Self-contained: nothing fetched from anywhere.
+  EXPECT_EQ(html.find("http:"), std::string::npos);
+  EXPECT_EQ(html.find("https:"), std::string::npos);
+  EXPECT_EQ(html.find("src=\"/"), std::string::npos);
+
+  const char* chromium = "/usr/bin/chromium";
+  if (!std::filesystem::exists(chromium))
+    GTEST_SKIP() << "chromium not installed: report not rendered";
+  const std::string shot = P("shot.png");
+  const RunResult c =
+      RunBinary(chromium, {"--headless", "--no-sandbox", "--disable-gpu", "--hide-scrollbars",
+                           "--enable-logging=stderr", "--v=0", "--window-size=1280,2400",
+                           "--screenshot=" + shot, "file://" + P("out/report.html")});
+  ASSERT_TRUE(std::filesystem::exists(shot)) << c.err;
+  EXPECT_EQ(c.err.find(":CONSOLE("), std::string::npos) << c.err;
+  // Not blank: the screenshot has more than a handful of distinct grey levels.
+  const RunResult check = RunBinary(testing::Env("LIDCAL_BIN"), {"check", "--image", shot});
+  EXPECT_EQ(check.exit_code, 0) << check.err;
+  const std::string png = testing::ReadFile(shot);
+  EXPECT_GT(png.size(), 50'000u);  // a blank 1280x2400 PNG compresses to a few kB
+}
+
+TEST_F(RunCli, ABrokenSessionStopsAtTheFailingStage) {
+  // The board photo replaced by a gaze photo: calib finds no board.
+  std::filesystem::create_directories(*dir_ / "broken");
+  for (const auto& e : std::filesystem::directory_iterator(*dir_ / "s"))
+    std::filesystem::copy_file(e.path(), *dir_ / "broken" / e.path().filename());
+  std::filesystem::copy_file(*dir_ / "s" / "gaze_000.jpg", *dir_ / "broken" / "board.jpg",
+                             std::filesystem::copy_options::overwrite_existing);
+  const RunResult r = RunBinary(testing::Env("LIDCAL_BIN"), {"run", P("broken"), "-o", P("out_b")});
+  EXPECT_EQ(r.exit_code, 5) << r.err;
+  EXPECT_NE(r.err.find("board.jpg"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("stopped at calib"), std::string::npos) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(*dir_ / "out_b" / "calibration.json"));
+  EXPECT_FALSE(std::filesystem::exists(*dir_ / "out_b" / "measurements.json"));
+
+  // Measure fails after calib succeeded: calibration.json stays.
+  std::filesystem::create_directories(*dir_ / "broken2");
+  for (const auto& e : std::filesystem::directory_iterator(*dir_ / "s"))
+    std::filesystem::copy_file(e.path(), *dir_ / "broken2" / e.path().filename());
+  {
+    // A manifest whose ROIs point at bare skin: no eye, nothing measurable.
+    auto m = nlohmann::json::parse(testing::ReadFile(P("broken2/session.json")));
+    m["eyes"]["right"]["roi"] = {0, 0, 60, 40};
+    m["eyes"]["left"]["roi"] = {1000, 0, 60, 40};  // the photo is 1120 px wide
+    m.erase("rig_definition");
+    std::ofstream(P("broken2/session.json")) << m.dump(2);
+  }
+  const RunResult r2 =
+      RunBinary(testing::Env("LIDCAL_BIN"), {"run", P("broken2"), "-o", P("out_c")});
+  EXPECT_EQ(r2.exit_code, 5) << r2.err;
+  EXPECT_NE(r2.err.find("stopped at measure"), std::string::npos) << r2.err;
+  EXPECT_TRUE(std::filesystem::exists(*dir_ / "out_c" / "calibration.json"));
+  EXPECT_FALSE(std::filesystem::exists(*dir_ / "out_c" / "measurements.json"));
+}
+
+}  // namespace
+}  // namespace lidcal
