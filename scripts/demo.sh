@@ -1,9 +1,9 @@
 #!/usr/bin/env bash
 # The main job on sample_images/: set up, build, then for every sample session
-# validate it, calibrate its board, measure the lids in its gaze photos, fit the
-# sample rig to those displacements and validate it on the +-7.5 deg photos
-# (out/<session>/, overlays in out/<session>/overlays/); then fit, validate and
-# drive the sample rig on the thesis's Table 4.2 displacements (out/rig/).
+# check it and `lidcal run` it: calibrate the board, measure the lids in the
+# gaze photos, fit the sample rig it names, validate it on the +-7.5 deg photos,
+# and write report.html (out/<session>/); then fit, validate and drive the
+# sample rig on the thesis's Table 4.2 displacements (out/rig/).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
@@ -14,13 +14,7 @@ for session in sample_images/*/session.json; do
   mkdir -p "out/$name"
   echo "== $session"
   "$lidcal" check "$session"
-  "$lidcal" calib "$session" -o "out/$name/calibration.json" --overlay "out/$name/overlays"
-  "$lidcal" measure "$session" --calibration "out/$name/calibration.json" \
-    -o "out/$name/measurements.json" --overlay "out/$name/overlays"
-  "$lidcal" fit "out/$name/measurements.json" --rig-def sample_images/rig/rig_def.json \
-    -o "out/$name/rig.json"
-  "$lidcal" validate "out/$name/rig.json" "out/$name/measurements.json" \
-    -o "out/$name/validation.json"
+  "$lidcal" run "$(dirname "$session")" -o "out/$name"
 done
 echo "== sample rig, Table 4.2 displacements (MODEL.md section 6)"
 mkdir -p out/rig
@@ -36,4 +30,4 @@ JSON
 "$lidcal" fit out/rig/table42_measurements.json --rig-def sample_images/rig/rig_def.json -o out/rig/rig.json
 "$lidcal" validate out/rig/rig.json out/rig/table42_measurements.json -o out/rig/validation.json
 "$lidcal" deform out/rig/rig.json sample_images/rig/face.obj --gaze-deg 7.5 -o out/rig/face_up07.obj
-echo "done: outputs in out/"
+echo "done: outputs in out/; open out/*/report.html in a browser"

@@ -3,7 +3,11 @@
 # Idempotent: packages already installed are left alone. Installing needs root:
 # as another user it uses sudo when there is one, and otherwise prints the
 # apt-get line to run and exits non-zero.
+# With --test it also tries Debian's chromium (the report's headless-browser
+# test); that one is optional: if it cannot be installed, that test skips.
 set -euo pipefail
+with_test_extras=0
+[ "${1:-}" = "--test" ] && with_test_extras=1
 
 PACKAGES=(
   build-essential cmake pkg-config
@@ -16,12 +20,16 @@ PACKAGES=(
   libdlib-dev libdlib-data           # optional eye locator (LIDCAL_WITH_DLIB); model: non-commercial
 )
 
-missing=()
-for p in "${PACKAGES[@]}"; do
-  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
-done
+OPTIONAL=()
+[ "$with_test_extras" -eq 1 ] && OPTIONAL+=(chromium)
 
-if [ ${#missing[@]} -eq 0 ]; then
+installed() { dpkg-query -W -f='${Status}' "$1" 2>/dev/null | grep -q "install ok installed"; }
+missing=()
+for p in "${PACKAGES[@]}"; do installed "$p" || missing+=("$p"); done
+missing_optional=()
+for p in "${OPTIONAL[@]}"; do installed "$p" || missing_optional+=("$p"); done
+
+if [ ${#missing[@]} -eq 0 ] && [ ${#missing_optional[@]} -eq 0 ]; then
   echo "setup: all ${#PACKAGES[@]} packages are installed"
   exit 0
 fi
@@ -31,13 +39,24 @@ as_root=()
 if [ "$(id -u)" -ne 0 ]; then
   if command -v sudo >/dev/null 2>&1; then
     as_root=(sudo)
+  elif [ ${#missing[@]} -eq 0 ]; then
+    echo "setup: optional ${missing_optional[*]} not installed (needs root); its tests will skip" >&2
+    exit 0
   else
     echo "setup: these packages are missing; as root, run:" >&2
     echo "  apt-get update && $line" >&2
     exit 1
   fi
 fi
-echo "setup: installing ${missing[*]}"
 "${as_root[@]}" env DEBIAN_FRONTEND=noninteractive apt-get update -qq
-# shellcheck disable=SC2086
-"${as_root[@]}" env DEBIAN_FRONTEND=noninteractive $line
+if [ ${#missing[@]} -gt 0 ]; then
+  echo "setup: installing ${missing[*]}"
+  # shellcheck disable=SC2086
+  "${as_root[@]}" env DEBIAN_FRONTEND=noninteractive $line
+fi
+if [ ${#missing_optional[@]} -gt 0 ]; then
+  echo "setup: installing (optional) ${missing_optional[*]}"
+  "${as_root[@]}" env DEBIAN_FRONTEND=noninteractive apt-get install -y --no-install-recommends \
+    "${missing_optional[@]}" ||
+    echo "setup: could not install ${missing_optional[*]}; the tests that need it will skip" >&2
+fi
