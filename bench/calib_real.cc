@@ -54,10 +54,13 @@ int main(int argc, char** argv) {
   const std::pair<const char*, int> grids[] = {{"iphone", 66},     {"EuRoC", 36},    {"TUM_VI", 36},
                                                {"right", 36},      {"r45", 36},      {"top", 36},
                                                {"two_boards", 72}, {"top_right", -1}};
-  BoardSpec grid;
-  grid.type = BoardSpec::Type::kAprilTagGrid;
-  grid.apriltag_grid = {"tag36h11", 12, 12, 8.8, 2.64, 0};
   for (const auto& [name, expected] : grids) {
+    // The 36-tag photos show a 6 x 6 Kalibr grid (ids 0-35); for the others the
+    // layout is not documented: a 12 x 12 spec accepts every id up to 143.
+    BoardSpec grid;
+    grid.type = BoardSpec::Type::kAprilTagGrid;
+    grid.apriltag_grid = {"tag36h11", 12, 12, 8.8, 2.64, 0};
+    if (expected == 36 || expected < 0) grid.apriltag_grid.cols = grid.apriltag_grid.rows = 6;
     const Image img = LoadImage(data / "board_aprilgrid" / (std::string(name) + ".png"));
     const calib::BoardDetection d = calib::DetectBoard(ToGrey(img), grid);
     std::printf("| %s | %dx%d %d-bit | %d | %s |\n", name, img.info.width, img.info.height,
