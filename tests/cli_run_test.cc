@@ -104,5 +104,33 @@ TEST_F(RunCli, ABrokenSessionStopsAtTheFailingStage) {
   EXPECT_FALSE(std::filesystem::exists(*dir_ / "out_c" / "measurements.json"));
 }
 
+TEST_F(RunCli, BatchRunsEverySessionAndReportsEach) {
+  // A folder of sessions: the good one twice (copied) and a broken one.
+  const auto copy_session = [&](const std::string& name) {
+    std::filesystem::create_directories(*dir_ / "batch" / name);
+    for (const auto& e : std::filesystem::directory_iterator(*dir_ / "s"))
+      std::filesystem::copy_file(e.path(), *dir_ / "batch" / name / e.path().filename());
+  };
+  copy_session("a");
+  copy_session("b");
+  copy_session("c_broken");
+  std::filesystem::copy_file(*dir_ / "s" / "gaze_000.jpg",
+                             *dir_ / "batch" / "c_broken" / "board.jpg",
+                             std::filesystem::copy_options::overwrite_existing);
+  // Their manifests name ../rig/rig_def.json; a folder without session.json is
+  // not taken for a session.
+  std::filesystem::copy(*dir_ / "rig", *dir_ / "batch" / "rig");
+  const RunResult r =
+      RunBinary(testing::Env("LIDCAL_BIN"), {"run", P("batch"), "-o", P("batch_out"), "-j", "2"});
+  EXPECT_EQ(r.exit_code, 5) << r.err;  // the broken session's code
+  for (const char* name : {"a", "b"}) {
+    EXPECT_TRUE(std::filesystem::exists(*dir_ / "batch_out" / name / "report.html")) << name;
+    EXPECT_NE(r.out.find(std::string("| ") + name + " | ok |"), std::string::npos) << r.out;
+  }
+  EXPECT_NE(r.out.find("| c_broken | failed (exit 5) |"), std::string::npos) << r.out;
+  EXPECT_TRUE(std::filesystem::exists(*dir_ / "batch_out" / "c_broken" / "run.log"));
+  EXPECT_NE(r.err.find("c_broken: FAILED: lidcal calib:"), std::string::npos) << r.err;
+}
+
 }  // namespace
 }  // namespace lidcal

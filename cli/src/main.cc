@@ -77,8 +77,12 @@ int main(int argc, char** argv) {
       "The main job: calib, measure, fit (when the manifest names a rig definition) and validate "
       "(when it has validation photos) a session folder, with overlays and report.html, into "
       "OUT_DIR.");
-  run_app->add_option("session", run.session, "Session folder (holding session.json) or manifest")
+  run_app
+      ->add_option("session", run.sessions,
+                   "Session folder (holding session.json) or manifest; several, or a folder of "
+                   "session folders, for a batch")
       ->required();
+  run_app->add_option("-j,--jobs", run.jobs, "Batch: sessions run at once (default 1)");
   run_app->add_option("-o,--output", run.output_dir, "Output folder (created if missing)")
       ->required();
   run_app->add_flag("!--no-overlays", run.overlays,

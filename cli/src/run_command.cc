@@ -1,4 +1,13 @@
+#include <algorithm>
+#include <atomic>
+#include <cstdio>
 #include <filesystem>
+#include <iomanip>
+#include <mutex>
+#include <optional>
+#include <thread>
+
+#include <unistd.h>
 #include <ostream>
 #include <sstream>
 
@@ -10,8 +19,11 @@
 namespace lidcal::cli {
 namespace fs = std::filesystem;
 
-ExitCode RunRun(const RunCommand& command, std::ostream& out, std::ostream& err) {
-  fs::path manifest = command.session;
+namespace {
+
+// One session into `dir` (see RunCommand).
+ExitCode RunSession(const RunCommand& command, fs::path manifest, const fs::path& dir,
+                    std::ostream& out, std::ostream& err) {
   std::error_code ec;
   if (fs::is_directory(manifest, ec)) manifest /= "session.json";
   SessionLoadOptions load;
@@ -19,7 +31,6 @@ ExitCode RunRun(const RunCommand& command, std::ostream& out, std::ostream& err)
   std::string why;
   if (!load.image.IsValid(&why)) throw InputError("--max-pixels", "", why);
   const Session session = LoadSession(manifest, load);
-  const fs::path dir = command.output_dir;
   fs::create_directories(dir, ec);
   if (!fs::is_directory(dir, ec))
     throw OutputError(dir.string(), "cannot create the output folder");
@@ -83,6 +94,158 @@ ExitCode RunRun(const RunCommand& command, std::ostream& out, std::ostream& err)
   WriteFileAtomic(dir / "report.html", RenderReport(dir, subject));
   out << (dir / "report.html").string() << ": the report; open it in a browser\n";
   return ExitCode::kOk;
+}
+
+struct Outcome {
+  ExitCode code = ExitCode::kOk;
+  std::string log;   // everything the stages printed
+  std::string line;  // the first error line, when failed
+};
+
+Outcome RunGuardedSession(const RunCommand& command, const fs::path& session, const fs::path& dir) {
+  std::ostringstream out, err;
+  Outcome o;
+  try {
+    o.code = RunSession(command, session, dir, out, err);
+  } catch (const InputError& e) {
+    err << "lidcal run: " << OneLine(e.what()) << "\n";
+    o.code = ExitCode::kInvalidInput;
+  } catch (const OutputError& e) {
+    err << "lidcal run: " << OneLine(e.what()) << "\n";
+    o.code = ExitCode::kOutputFailed;
+  } catch (const std::exception& e) {
+    err << "lidcal run: internal error: " << OneLine(e.what()) << "\n";
+    o.code = ExitCode::kInternal;
+  }
+  o.log = out.str() + err.str();
+  std::istringstream lines(err.str());
+  for (std::string l; std::getline(lines, l);) {
+    if (l.rfind("warning:", 0) == 0 || l.rfind("note:", 0) == 0) continue;
+    o.line = l;
+    break;
+  }
+  return o;
+}
+
+// Key numbers of a finished session, read back from what it wrote.
+std::string KeyNumbers(const fs::path& dir) {
+  std::ostringstream s;
+  const auto load = [&](const char* name) -> std::optional<Json> {
+    try {
+      return ParseJson(ReadFileBytes(dir / name, kMaxJsonBytes), (dir / name).string());
+    } catch (const std::exception&) {
+      return std::nullopt;
+    }
+  };
+  if (auto c = load("calibration.json")) s << (*c)["mm_per_px"].get<double>() << " mm/px";
+  if (auto m = load("measurements.json")) {
+    int tips = 0, total = 0;
+    for (const auto& im : (*m)["images"]) {
+      for (const char* side : {"right", "left"}) {
+        for (const char* lid : {"upper", "lower"}) {
+          ++total;
+          tips += im["eyes"][side][lid]["tip_px"].is_array();
+        }
+      }
+    }
+    s << " | " << tips << "/" << total << " tips";
+  } else {
+    s << " | -";
+  }
+  if (auto v = load("validation.json")) {
+    s << " | " << std::setprecision(3) << (*v)["rms_error_mm"].get<double>() << " mm";
+  } else {
+    s << " | -";
+  }
+  return s.str();
+}
+
+bool IsSession(const fs::path& p) {
+  std::error_code ec;
+  return fs::is_regular_file(p, ec) || fs::is_regular_file(p / "session.json", ec);
+}
+
+}  // namespace
+
+ExitCode RunRun(const RunCommand& command, std::ostream& out, std::ostream& err) {
+  if (command.jobs < 1 || command.jobs > 64) throw InputError("--jobs", "", "must be in [1, 64]");
+  if (command.sessions.empty()) throw InputError("command line", "", "no session given");
+  // One session: its files go straight into OUT_DIR.
+  if (command.sessions.size() == 1 && IsSession(command.sessions[0]))
+    return RunSession(command, command.sessions[0], command.output_dir, out, err);
+
+  // Batch: the sessions given, or the session folders inside the one folder given.
+  std::vector<fs::path> sessions;
+  std::error_code ec;
+  if (command.sessions.size() == 1) {
+    if (!fs::is_directory(command.sessions[0], ec))
+      throw InputError(command.sessions[0], "",
+                       "not a session folder, manifest or folder of sessions");
+    for (const auto& e : fs::directory_iterator(command.sessions[0], ec))
+      if (e.is_directory() && IsSession(e.path())) sessions.push_back(e.path());
+    std::sort(sessions.begin(), sessions.end());
+    if (sessions.empty())
+      throw InputError(command.sessions[0], "", "no session.json in it or in its subfolders");
+  } else {
+    for (const std::string& s : command.sessions) sessions.emplace_back(s);
+  }
+  std::vector<std::string> names;
+  for (const fs::path& s : sessions) {
+    fs::path folder = fs::is_directory(s, ec) ? s : s.parent_path();
+    std::string name = folder.filename().string();
+    if (name.empty() || name == ".") name = "session";
+    std::string unique = name;
+    for (int k = 2; std::find(names.begin(), names.end(), unique) != names.end(); ++k)
+      unique = name + "_" + std::to_string(k);
+    names.push_back(unique);
+  }
+  fs::create_directories(command.output_dir, ec);
+  if (!fs::is_directory(command.output_dir, ec))
+    throw OutputError(command.output_dir, "cannot create the output folder");
+
+  std::vector<Outcome> outcomes(sessions.size());
+  std::atomic<size_t> next{0};
+  std::mutex print;
+  size_t done = 0;
+  const bool tty = isatty(fileno(stderr));
+  const auto worker = [&] {
+    for (size_t i = next++; i < sessions.size(); i = next++) {
+      const fs::path dir = fs::path(command.output_dir) / names[i];
+      outcomes[i] = RunGuardedSession(command, sessions[i], dir);
+      std::error_code e2;
+      if (fs::is_directory(dir, e2)) {
+        try {
+          WriteFileAtomic(dir / "run.log", outcomes[i].log);
+        } catch (const std::exception&) {
+        }
+      }
+      std::lock_guard<std::mutex> lock(print);
+      ++done;
+      if (tty) err << "\r\033[K";
+      err << "[" << done << "/" << sessions.size() << "] " << names[i] << ": "
+          << (outcomes[i].code == ExitCode::kOk ? "ok" : "FAILED: " + outcomes[i].line) << "\n";
+      if (tty && done < sessions.size())
+        err << "running " << (sessions.size() - done) << " more..." << std::flush;
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int t = 0; t < std::min<int>(command.jobs, static_cast<int>(sessions.size())); ++t)
+    pool.emplace_back(worker);
+  for (std::thread& t : pool) t.join();
+
+  out << "| session | status | mm/px | lid tips | validation RMS | output |\n"
+      << "|---|---|---|---|---|---|\n";
+  ExitCode first_failure = ExitCode::kOk;
+  for (size_t i = 0; i < sessions.size(); ++i) {
+    const fs::path dir = fs::path(command.output_dir) / names[i];
+    const bool ok = outcomes[i].code == ExitCode::kOk;
+    if (!ok && first_failure == ExitCode::kOk) first_failure = outcomes[i].code;
+    out << "| " << names[i] << " | "
+        << (ok ? std::string("ok")
+               : "failed (exit " + std::to_string(static_cast<int>(outcomes[i].code)) + ")")
+        << " | " << KeyNumbers(dir) << " | " << dir.string() << " |\n";
+  }
+  return first_failure;
 }
 
 }  // namespace lidcal::cli

@@ -105,16 +105,23 @@ struct ValidateCommand {
 ExitCode RunValidate(const ValidateCommand& command, std::ostream& out, std::ostream& err);
 
 // lidcal run SESSION_DIR -o OUT_DIR [--no-overlays]
+// lidcal run SESSION_DIR... -o OUT_DIR [-j N]    (batch)
 // The main job: calib -> measure -> fit (when the manifest names a rig
 // definition) -> validate (when there are validation photos), writing
 // calibration.json, measurements.json, rig.json, validation.json, overlays/
 // and report.html into OUT_DIR. A stage that fails stops the run with its
 // reason and exit code; the files written before it stay valid. SESSION_DIR is
 // a folder holding session.json, or the manifest itself.
+// Batch: several sessions, or one folder whose subfolders are sessions. Each
+// goes to OUT_DIR/<its folder name>/ (with run.log), N at a time; one failing
+// does not stop the others. Progress goes to `err` (a live line on a
+// terminal), a summary table of every session to `out`; the exit code is the
+// first failure's, 0 when all succeed.
 struct RunCommand {
-  std::string session;
+  std::vector<std::string> sessions;
   std::string output_dir;
   bool overlays = true;
+  int jobs = 1;
   calib::CalibOptions calib;
   measure::MeasureOptions measure;
   fit::FitOptions fit;
