@@ -17,3 +17,4 @@ lidcal_add_test(NAME measure/iris SOURCES measure_iris_test.cc LIBS lidcal::meas
 lidcal_add_test(NAME measure/session SOURCES measure_test.cc LIBS lidcal::measure lidcal::render opencv_imgproc)
 lidcal_add_test(NAME cli/measure SOURCES cli_measure_test.cc LIBS nlohmann_json::nlohmann_json)
 lidcal_add_test(NAME cli/run SOURCES cli_run_test.cc LIBS nlohmann_json::nlohmann_json)
+lidcal_add_test(NAME cli/init SOURCES cli_init_test.cc LIBS nlohmann_json::nlohmann_json)

@@ -71,6 +71,18 @@ int main(int argc, char** argv) {
   measure_app->add_flag("!--no-head-motion", measure.options.head.enabled,
                         "Do not register the photos on the skin (assume a perfectly fixed head)");
 
+  lidcal::cli::InitCommand init;
+  CLI::App* init_app = app.add_subcommand(
+      "init",
+      "Write a starter session.json for a folder of photos: the board photo and gaze angles from "
+      "the file names (board*, gaze_000, gaze_up15, gaze_dn15, gaze_up07p5, ...), FILL IN "
+      "placeholders for the rest.");
+  init_app->add_option("dir", init.dir, "Folder of photos")->required();
+  init_app->add_option("--board", init.board_file, "BOARD.json for the board block");
+  init_app->add_option("--rig-def", init.rig_definition,
+                       "rig_definition to name (path relative to the folder)");
+  init_app->add_flag("--force", init.force, "Replace an existing session.json");
+
   lidcal::cli::RunCommand run;
   CLI::App* run_app = app.add_subcommand(
       "run",
@@ -155,6 +167,10 @@ int main(int argc, char** argv) {
     }
     return lidcal::cli::RunGuarded(
         "check", std::cerr, [&] { return lidcal::cli::RunCheck(check, std::cout, std::cerr); });
+  }
+  if (init_app->parsed()) {
+    return lidcal::cli::RunGuarded(
+        "init", std::cerr, [&] { return lidcal::cli::RunInit(init, std::cout, std::cerr); });
   }
   if (run_app->parsed()) {
     return lidcal::cli::RunGuarded("run", std::cerr,

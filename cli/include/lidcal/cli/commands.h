@@ -129,6 +129,25 @@ struct RunCommand {
 };
 ExitCode RunRun(const RunCommand& command, std::ostream& out, std::ostream& err);
 
+// lidcal init DIR [--board BOARD.json] [--rig-def PATH] [--force]
+// Writes a starter DIR/session.json for a folder of photos. File names give:
+//   the board photo(s): the name contains board, checker, apriltag, aprilgrid,
+//     chart or calib;
+//   the gaze angle: up15 / dn15 / down15 (also up_15, up15deg; p for a decimal
+//     point: up07p5 = +7.5), or +15deg / -7p5deg, or 0, 000, neutral,
+//     straight, centre, front for 0 deg (case-insensitive).
+// Several photos at one angle become one entry with a file list. Roles: 0 deg
+// and the largest angles up and down are fit; angles in between are
+// validation. What the names do not give is written as a "FILL IN ..." string,
+// which lidcal check then reports by field until it is filled in.
+struct InitCommand {
+  std::string dir;
+  std::string board_file;      // --board: BOARD.json for the board block
+  std::string rig_definition;  // --rig-def: written as rig_definition (relative to DIR)
+  bool force = false;          // replace an existing session.json
+};
+ExitCode RunInit(const InitCommand& command, std::ostream& out, std::ostream& err);
+
 // The provenance block every output carries: tool version, SHA-256 of each
 // input (name → hash, in the order given) and the effective options.
 OrderedJson Provenance(const std::vector<std::pair<std::string, std::string>>& input_sha256,
