@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <cstring>
 #include <sstream>
+#include <algorithm>
 #include <stdexcept>
 
 #include "lidcal/core/error.h"
@@ -121,6 +122,17 @@ Deformer::Deformer(const Rig& rig, const std::vector<float>& rest_xyz,
                         static_cast<float>(shell)});
     }
   }
+}
+
+std::vector<float> Deformer::UnitField(size_t m) const {
+  if (m >= fields_.size()) throw std::out_of_range("Deformer::UnitField: no such muscle");
+  std::vector<float> out(rest_.size(), 0.0f);
+  const Field& f = fields_[m];
+  for (const Run& r : f.runs) {
+    std::copy(f.d.begin() + r.offset, f.d.begin() + r.offset + 3 * r.count,
+              out.begin() + 3 * static_cast<std::ptrdiff_t>(r.first));
+  }
+  return out;
 }
 
 std::vector<size_t> Deformer::MovedVertexCounts() const {

@@ -56,6 +56,10 @@ class Deformer {
   size_t vertex_count() const { return rest_.size() / 3; }
   // Vertices each muscle moves (non-zero field), in rig order.
   std::vector<size_t> MovedVertexCounts() const;
+  // Muscle `m`'s displacement field at k = 1 for every vertex (3 floats per
+  // vertex, zero where it does not move the vertex): the morph target that,
+  // weighted by k_m(θ) and summed, gives Deform without project_to_eyeball.
+  std::vector<float> UnitField(size_t m) const;
   // Vertices kept on an eyeball shell (0 unless project_to_eyeball).
   size_t ShellVertexCount() const { return shell_.size(); }
 
