@@ -21,6 +21,6 @@ function(lidcal_add_test)
   lidcal_warnings(${exe})
   add_test(NAME ${T_NAME} COMMAND ${exe})
   set_tests_properties(${T_NAME} PROPERTIES
-    ENVIRONMENT "LIDCAL_BIN=$<TARGET_FILE:lidcal>;LIDCAL_RENDER_BIN=$<TARGET_FILE:lidcal-render>;LIDCAL_SOURCE_DIR=${PROJECT_SOURCE_DIR};LIDCAL_SHARED_DATA=${PROJECT_SOURCE_DIR}/../shared/data"
+    ENVIRONMENT "LIDCAL_BIN=$<TARGET_FILE:lidcal>;LIDCAL_RENDER_BIN=$<TARGET_FILE:lidcal-render>;LIDCAL_SOURCE_DIR=${PROJECT_SOURCE_DIR};LIDCAL_SHARED_DATA=${PROJECT_SOURCE_DIR}/../shared/data;LIDCAL_NODE_MODULES=${PROJECT_BINARY_DIR}/npm/node_modules"
     TIMEOUT 600)
 endfunction()

@@ -18,6 +18,7 @@ PACKAGES=(
   nlohmann-json3-dev libcli11-dev    # JSON, command line
   libgtest-dev libgmock-dev libbenchmark-dev
   libdlib-dev libdlib-data           # optional eye locator (LIDCAL_WITH_DLIB); model: non-commercial
+  libtinygltf-dev                    # glTF 2.0 export of the morph targets
 )
 
 OPTIONAL=()

@@ -38,7 +38,8 @@ TEST_F(RunCli, SessionToRigWithReport) {
   const RunResult r = RunBinary(testing::Env("LIDCAL_BIN"), {"run", P("s"), "-o", P("out")});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   for (const char* f : {"calibration.json", "measurements.json", "rig.json", "validation.json",
-                        "report.html", "overlays/gaze_000_lids.png", "overlays/board_board.png"})
+                        "report.html", "overlays/gaze_000_lids.png", "overlays/board_board.png",
+                        "export/rig_morphs.glb", "export/driver_curves.csv"})
     EXPECT_TRUE(std::filesystem::exists(*dir_ / "out" / f)) << f;
   const auto rig = nlohmann::json::parse(testing::ReadFile(P("out/rig.json")));
   EXPECT_EQ(rig["muscles"].size(), 4u);

@@ -71,6 +71,17 @@ int main(int argc, char** argv) {
   measure_app->add_flag("!--no-head-motion", measure.options.head.enabled,
                         "Do not register the photos on the skin (assume a perfectly fixed head)");
 
+  lidcal::cli::ExportCommand export_cmd;
+  CLI::App* export_app = app.add_subcommand(
+      "export",
+      "Export a rig for DCC tools and engines: k(theta) driver curves (JSON, CSV), the mesh with "
+      "one glTF morph target per muscle (.glb), and the camera as OpenCV YAML.");
+  export_app->add_option("rig", export_cmd.rig, "rig.json")->required();
+  export_app->add_option("mesh", export_cmd.mesh, "MESH.obj (default: the rig's mesh)");
+  export_app->add_option("-o,--output", export_cmd.output_dir, "Output folder")->required();
+  export_app->add_option("--calibration", export_cmd.calibration,
+                         "calibration.json: also write its camera block as camera.yml");
+
   lidcal::cli::InitCommand init;
   CLI::App* init_app = app.add_subcommand(
       "init",
@@ -167,6 +178,11 @@ int main(int argc, char** argv) {
     }
     return lidcal::cli::RunGuarded(
         "check", std::cerr, [&] { return lidcal::cli::RunCheck(check, std::cout, std::cerr); });
+  }
+  if (export_app->parsed()) {
+    return lidcal::cli::RunGuarded("export", std::cerr, [&] {
+      return lidcal::cli::RunExport(export_cmd, std::cout, std::cerr);
+    });
   }
   if (init_app->parsed()) {
     return lidcal::cli::RunGuarded(

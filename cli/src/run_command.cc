@@ -59,8 +59,8 @@ ExitCode RunSession(const RunCommand& command, fs::path manifest, const fs::path
   measure.max_pixels = command.max_pixels;
   if (ExitCode rc = RunMeasure(measure, out, err); rc != ExitCode::kOk) return stop("measure", rc);
 
-  // 3. fit, when the manifest names a rig definition; 4. validate, when it has
-  //    validation photos.
+  // 3. fit and export, when the manifest names a rig definition; 4. validate,
+  //    when it has validation photos.
   bool fitted = false;
   if (session.rig_definition) {
     FitCommand fit;
@@ -70,6 +70,16 @@ ExitCode RunSession(const RunCommand& command, fs::path manifest, const fs::path
     fit.options = command.fit;
     if (ExitCode rc = RunFit(fit, out, err); rc != ExitCode::kOk) return stop("fit", rc);
     fitted = true;
+    // Exports for DCC tools: the mesh is the rig definition's, relative to it.
+    ExportCommand ex;
+    ex.rig = fit.output;
+    ex.output_dir = (dir / "export").string();
+    ex.calibration = calib.output;
+    const Json def =
+        ParseJson(ReadFileBytes(fit.rig_definition, kMaxJsonBytes), fit.rig_definition);
+    if (def.contains("mesh") && def["mesh"].is_string())
+      ex.mesh = (session.rig_definition->parent_path() / def["mesh"].get<std::string>()).string();
+    if (ExitCode rc = RunExport(ex, out, err); rc != ExitCode::kOk) return stop("export", rc);
   } else {
     err << "note: " << manifest.string()
         << ": no rig_definition in the manifest, so no fit (rig.json) and no validation\n";

@@ -148,6 +148,23 @@ struct InitCommand {
 };
 ExitCode RunInit(const InitCommand& command, std::ostream& out, std::ostream& err);
 
+// lidcal export rig.json [MESH.obj] -o OUT_DIR [--calibration calibration.json]
+// The rig for the tools riggers use, so Blender, Maya or an engine can drive
+// the lids from the eye's pitch without lidcal: driver_curves.json and .csv
+// (k(θ) per muscle; linear, clamped), rig_morphs.glb (glTF 2.0 binary: the
+// mesh in metres with each muscle's unit displacement field as a morph
+// target named in extras.targetNames; weights k(θ) reproduce `deform` without
+// --project-to-eyeball), and with --calibration camera.yml (the camera block
+// as OpenCV FileStorage YAML). The mesh defaults to the rig's "mesh", taken
+// relative to rig.json's folder.
+struct ExportCommand {
+  std::string rig;
+  std::string mesh;
+  std::string output_dir;
+  std::string calibration;
+};
+ExitCode RunExport(const ExportCommand& command, std::ostream& out, std::ostream& err);
+
 // The provenance block every output carries: tool version, SHA-256 of each
 // input (name → hash, in the order given) and the effective options.
 OrderedJson Provenance(const std::vector<std::pair<std::string, std::string>>& input_sha256,

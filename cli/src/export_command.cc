@@ -1,0 +1,227 @@
+// lidcal export: the rig for the tools riggers use (see ExportCommand).
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <iomanip>
+#include <ostream>
+#include <sstream>
+
+#include <tiny_gltf.h>
+#include <opencv2/core/persistence.hpp>
+
+#include "lidcal/calib/calib.h"
+#include "lidcal/cli/commands.h"
+#include "lidcal/core/file_io.h"
+#include "lidcal/fit/deformer.h"
+#include "lidcal/fit/rig.h"
+
+namespace lidcal::cli {
+namespace fs = std::filesystem;
+namespace {
+
+// Triangles of the OBJ's faces (fan-triangulated polygons; 1-based or negative
+// indices, "v/vt/vn" forms). Throws InputError for an index out of range.
+std::vector<std::uint32_t> Triangles(const fit::ObjMesh& mesh, const std::string& name) {
+  std::vector<std::uint32_t> tri;
+  const long n = static_cast<long>(mesh.vertex_count());
+  for (size_t li = 0; li < mesh.lines.size(); ++li) {
+    const std::string& line = mesh.lines[li];
+    if (line.size() < 2 || line[0] != 'f' || (line[1] != ' ' && line[1] != '\t')) continue;
+    std::istringstream s(line.substr(2));
+    std::vector<std::uint32_t> poly;
+    for (std::string tok; s >> tok;) {
+      long v = 0;
+      try {
+        v = std::stol(tok.substr(0, tok.find('/')));
+      } catch (const std::exception&) {
+        throw InputError(name, "line " + std::to_string(li + 1), "malformed face \"" + tok + "\"");
+      }
+      if (v < 0) v = n + v + 1;
+      if (v < 1 || v > n)
+        throw InputError(name, "line " + std::to_string(li + 1),
+                         "face index " + tok + " outside the " + std::to_string(n) + " vertices");
+      poly.push_back(static_cast<std::uint32_t>(v - 1));
+    }
+    for (size_t k = 1; k + 1 < poly.size(); ++k) {
+      tri.push_back(poly[0]);
+      tri.push_back(poly[k]);
+      tri.push_back(poly[k + 1]);
+    }
+  }
+  return tri;
+}
+
+// Appends `bytes` to the buffer (4-byte aligned) and returns its bufferView.
+int AddView(tinygltf::Model& model, const void* data, size_t bytes, int target) {
+  std::vector<unsigned char>& buf = model.buffers[0].data;
+  while (buf.size() % 4) buf.push_back(0);
+  tinygltf::BufferView view;
+  view.buffer = 0;
+  view.byteOffset = buf.size();
+  view.byteLength = bytes;
+  view.target = target;
+  const auto* p = static_cast<const unsigned char*>(data);
+  buf.insert(buf.end(), p, p + bytes);
+  model.bufferViews.push_back(view);
+  return static_cast<int>(model.bufferViews.size() - 1);
+}
+
+int AddVec3Accessor(tinygltf::Model& model, const std::vector<float>& xyz) {
+  tinygltf::Accessor a;
+  a.bufferView =
+      AddView(model, xyz.data(), xyz.size() * sizeof(float), TINYGLTF_TARGET_ARRAY_BUFFER);
+  a.componentType = TINYGLTF_COMPONENT_TYPE_FLOAT;
+  a.type = TINYGLTF_TYPE_VEC3;
+  a.count = xyz.size() / 3;
+  a.minValues = {1e30, 1e30, 1e30};
+  a.maxValues = {-1e30, -1e30, -1e30};
+  for (size_t i = 0; i < xyz.size(); ++i) {
+    a.minValues[i % 3] = std::min(a.minValues[i % 3], static_cast<double>(xyz[i]));
+    a.maxValues[i % 3] = std::max(a.maxValues[i % 3], static_cast<double>(xyz[i]));
+  }
+  model.accessors.push_back(a);
+  return static_cast<int>(model.accessors.size() - 1);
+}
+
+std::string Number(double v) {
+  std::ostringstream s;
+  s << std::setprecision(9) << v;
+  return s.str();
+}
+
+}  // namespace
+
+ExitCode RunExport(const ExportCommand& command, std::ostream& out, std::ostream& err) {
+  const std::string rig_bytes = ReadFileBytes(command.rig, kMaxJsonBytes);
+  const Json rig_doc = ParseJsonDocument(rig_bytes, command.rig, "lidcal.rig", 1);
+  const fit::Rig rig = fit::ParseRig(JsonView(rig_doc, command.rig));
+  const fs::path dir = command.output_dir;
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (!fs::is_directory(dir, ec))
+    throw OutputError(dir.string(), "cannot create the output folder");
+  OutputBatch batch;
+
+  // Driver curves: k(θ) per muscle, JSON and CSV.
+  OrderedJson curves = OrderedJson::array();
+  std::vector<double> angles;
+  for (const fit::FittedMuscle& m : rig.muscles) {
+    OrderedJson keys = OrderedJson::array();
+    for (const fit::TableRow& r : m.table) {
+      keys.push_back({r.gaze_deg, r.k});
+      angles.push_back(r.gaze_deg);
+    }
+    curves.push_back({{"target", m.def.name}, {"keys", keys}});
+  }
+  std::sort(angles.begin(), angles.end());
+  angles.erase(std::unique(angles.begin(), angles.end()), angles.end());
+  OrderedJson dc;
+  dc["format"] = "lidcal.driver_curves/1";
+  dc["driver"] = "eye pitch: gaze_deg, degrees, up positive (0 = neutral, all weights 0)";
+  dc["value"] = "morph target weight = muscle parameter k";
+  dc["interpolation"] = "linear";
+  dc["extrapolation"] = "clamp";
+  dc["curves"] = curves;
+  dc["source_rig_sha256"] = Sha256Hex(rig_bytes);
+  batch.Add(dir / "driver_curves.json", DumpJson(dc));
+  std::ostringstream csv;
+  csv << "gaze_deg";
+  for (const fit::FittedMuscle& m : rig.muscles) csv << "," << m.def.name;
+  csv << "\n";
+  for (double g : angles) {
+    csv << Number(g);
+    for (const fit::FittedMuscle& m : rig.muscles) csv << "," << Number(fit::Rig::K(m, g));
+    csv << "\n";
+  }
+  batch.Add(dir / "driver_curves.csv", csv.str());
+
+  // glTF 2.0 binary: the mesh (metres, as glTF wants) with one morph target per
+  // muscle, its unit displacement field; default weights 0.
+  std::string mesh_path = command.mesh;
+  if (mesh_path.empty() && rig_doc.contains("mesh") && rig_doc["mesh"].is_string())
+    mesh_path = (fs::path(command.rig).parent_path() / rig_doc["mesh"].get<std::string>()).string();
+  if (!mesh_path.empty()) {
+    const fit::ObjMesh mesh = fit::ParseObj(ReadFileBytes(mesh_path, 1LL << 31), mesh_path);
+    const std::vector<std::uint32_t> tri = Triangles(mesh, mesh_path);
+    if (tri.empty()) throw InputError(mesh_path, "", "no faces: a glTF mesh needs triangles");
+    const fit::Deformer deformer(rig, mesh.positions);
+    constexpr float kMetresPerMm = 0.001f;
+    tinygltf::Model model;
+    model.asset.version = "2.0";
+    model.asset.generator = "lidcal";
+    model.buffers.resize(1);
+    std::vector<float> rest = mesh.positions;
+    for (float& v : rest) v *= kMetresPerMm;
+    tinygltf::Primitive prim;
+    prim.mode = TINYGLTF_MODE_TRIANGLES;
+    prim.attributes["POSITION"] = AddVec3Accessor(model, rest);
+    tinygltf::Accessor idx;
+    idx.bufferView = AddView(model, tri.data(), tri.size() * sizeof(std::uint32_t),
+                             TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER);
+    idx.componentType = TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT;
+    idx.type = TINYGLTF_TYPE_SCALAR;
+    idx.count = tri.size();
+    model.accessors.push_back(idx);
+    prim.indices = static_cast<int>(model.accessors.size() - 1);
+    tinygltf::Mesh gmesh;
+    gmesh.name = "face";
+    std::vector<tinygltf::Value> names;
+    for (size_t m = 0; m < rig.muscles.size(); ++m) {
+      std::vector<float> field = deformer.UnitField(m);
+      for (float& v : field) v *= kMetresPerMm;
+      prim.targets.push_back({{"POSITION", AddVec3Accessor(model, field)}});
+      gmesh.weights.push_back(0.0);
+      names.emplace_back(rig.muscles[m].def.name);
+    }
+    gmesh.primitives.push_back(prim);
+    tinygltf::Value::Object extras;
+    extras["targetNames"] = tinygltf::Value(names);
+    gmesh.extras = tinygltf::Value(extras);
+    model.meshes.push_back(gmesh);
+    tinygltf::Node node;
+    node.mesh = 0;
+    node.name = "face";
+    model.nodes.push_back(node);
+    tinygltf::Scene scene;
+    scene.nodes = {0};
+    model.scenes.push_back(scene);
+    model.defaultScene = 0;
+    model.buffers[0].uri.clear();
+    std::ostringstream glb;
+    tinygltf::TinyGLTF writer;
+    if (!writer.WriteGltfSceneToStream(&model, glb, /*prettyPrint=*/false, /*writeBinary=*/true))
+      throw OutputError((dir / "rig_morphs.glb").string(), "the glTF writer failed");
+    batch.Add(dir / "rig_morphs.glb", glb.str());
+  } else {
+    err << "note: " << command.rig << ": no mesh named, so no glTF (give MESH.obj)\n";
+  }
+
+  // The camera as OpenCV FileStorage YAML.
+  if (!command.calibration.empty()) {
+    const Json cal = ParseJsonDocument(ReadFileBytes(command.calibration, kMaxJsonBytes),
+                                       command.calibration, "lidcal.calibration", 1);
+    const calib::CalibrationFile c = calib::ParseCalibration(JsonView(cal, command.calibration));
+    if (!c.camera) {
+      err << "note: " << command.calibration
+          << ": no camera block (one board view), so no camera.yml\n";
+    } else {
+      cv::FileStorage fs_out(".yml", cv::FileStorage::WRITE | cv::FileStorage::MEMORY);
+      fs_out << "image_width" << c.camera->image_size.width;
+      fs_out << "image_height" << c.camera->image_size.height;
+      fs_out << "camera_matrix" << cv::Mat(c.camera->K);
+      fs_out << "distortion_coefficients" << cv::Mat(c.camera->dist).reshape(1, 1);
+      fs_out << "distortion_model"
+             << "opencv k1 k2 p1 p2 k3";
+      batch.Add(dir / "camera.yml", fs_out.releaseAndGetString());
+    }
+  }
+  batch.Commit();
+  out << dir.string() << ": driver_curves.json, driver_curves.csv"
+      << (mesh_path.empty()
+              ? ""
+              : ", rig_morphs.glb (" + std::to_string(rig.muscles.size()) + " morph targets)")
+      << "\n";
+  return ExitCode::kOk;
+}
+
+}  // namespace lidcal::cli

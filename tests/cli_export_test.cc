@@ -1,0 +1,147 @@
+// `lidcal export` through the real binary: the driver curves, the glTF with one
+// morph target per muscle (Khronos' validator must report no error, when
+// node and the npm package gltf-validator are installed), morph targets
+// weighted by k(θ) reproducing `lidcal deform` exactly, and the camera as
+// OpenCV YAML that cv::FileStorage reads back.
+#include <gtest/gtest.h>
+
+#include <tiny_gltf.h>
+#include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
+
+#include <cstring>
+
+#include "test_util.h"
+
+namespace lidcal {
+namespace {
+
+using testing::RunBinary;
+using testing::RunResult;
+
+class ExportCli : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = new testing::TempDir();
+    RunResult r = RunBinary(testing::Env("LIDCAL_RENDER_BIN"), {"--sample-rig", "-o", P("rig")});
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    // The thesis's Table 4.2 displacements as measurements.
+    testing::WriteFile(*dir_ / "m.json", R"({"format": "lidcal.measurements/1", "displacements": [
+      {"gaze_deg": 15, "right_upper_mm": [null, 2.1], "left_upper_mm": [null, 1.8],
+       "right_lower_mm": [null, 0.8], "left_lower_mm": [null, 1.2]},
+      {"gaze_deg": -15, "right_upper_mm": [null, -3.0], "left_upper_mm": [null, -2.9],
+       "right_lower_mm": [null, -1.4], "left_lower_mm": [null, -1.5]}]})");
+    r = RunBinary(testing::Env("LIDCAL_BIN"),
+                  {"fit", P("m.json"), "--rig-def", P("rig/rig_def.json"), "-o", P("rig.json")});
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+  }
+  static void TearDownTestSuite() { delete dir_; }
+  static std::string P(const std::string& name) { return (*dir_ / name).string(); }
+  static testing::TempDir* dir_;
+};
+testing::TempDir* ExportCli::dir_ = nullptr;
+
+TEST_F(ExportCli, MorphTargetsWeightedByKAreTheDeformer) {
+  const std::string bin = testing::Env("LIDCAL_BIN");
+  RunResult r = RunBinary(bin, {"export", P("rig.json"), P("rig/face.obj"), "-o", P("ex")});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto curves = nlohmann::json::parse(testing::ReadFile(P("ex/driver_curves.json")));
+  ASSERT_EQ(curves["curves"].size(), 4u);
+  EXPECT_NE(testing::ReadFile(P("ex/driver_curves.csv")).find("gaze_deg,"), std::string::npos);
+
+  tinygltf::Model model;
+  tinygltf::TinyGLTF loader;
+  std::string error, warning;
+  ASSERT_TRUE(loader.LoadBinaryFromFile(&model, &error, &warning, P("ex/rig_morphs.glb"))) << error;
+  ASSERT_EQ(model.meshes.size(), 1u);
+  const tinygltf::Primitive& prim = model.meshes[0].primitives[0];
+  ASSERT_EQ(prim.targets.size(), 4u);
+  const auto floats = [&](int accessor) {
+    const tinygltf::Accessor& a = model.accessors[static_cast<size_t>(accessor)];
+    const tinygltf::BufferView& v = model.bufferViews[static_cast<size_t>(a.bufferView)];
+    std::vector<float> out(a.count * 3);
+    std::memcpy(out.data(), model.buffers[0].data.data() + v.byteOffset + a.byteOffset,
+                out.size() * sizeof(float));
+    return out;
+  };
+  std::vector<float> pos = floats(prim.attributes.at("POSITION"));
+  const double gaze = 7.5;
+  for (size_t m = 0; m < 4; ++m) {
+    // k(7.5°) from the driver curve: linear between its keys.
+    const auto& keys = curves["curves"][m]["keys"];
+    double k = 0;
+    for (size_t i = 0; i + 1 < keys.size(); ++i) {
+      const double g0 = keys[i][0], g1 = keys[i + 1][0];
+      if (g0 <= gaze && gaze <= g1)
+        k = keys[i][1].get<double>() +
+            (keys[i + 1][1].get<double>() - keys[i][1].get<double>()) * (gaze - g0) / (g1 - g0);
+    }
+    const std::vector<float> d = floats(prim.targets[m].at("POSITION"));
+    for (size_t i = 0; i < pos.size(); ++i) pos[i] += static_cast<float>(k) * d[i];
+  }
+  r = RunBinary(
+      bin, {"deform", P("rig.json"), P("rig/face.obj"), "--gaze-deg", "7.5", "-o", P("d.obj")});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  std::istringstream obj(testing::ReadFile(P("d.obj")));
+  size_t v = 0;
+  double worst = 0;
+  for (std::string line; std::getline(obj, line);) {
+    if (line.rfind("v ", 0) != 0) continue;
+    std::istringstream s(line.substr(2));
+    double x, y, z;
+    s >> x >> y >> z;
+    // glTF is in metres; the OBJ (7 significant digits) in mm.
+    worst = std::max({worst, std::abs(pos[3 * v] - 0.001 * x), std::abs(pos[3 * v + 1] - 0.001 * y),
+                      std::abs(pos[3 * v + 2] - 0.001 * z)});
+    ++v;
+  }
+  EXPECT_EQ(v, pos.size() / 3);
+  EXPECT_LT(worst, 2e-7) << "metres";  // float and 7-digit OBJ rounding at ~100 mm
+
+  // Khronos' validator, when it is installed (test.sh installs it with npm).
+  const std::string node_modules = testing::Env("LIDCAL_NODE_MODULES");
+  if (node_modules.empty() ||
+      !std::filesystem::exists(std::filesystem::path(node_modules) / "gltf-validator"))
+    GTEST_SKIP() << "gltf-validator (npm) not installed: glTF not validated";
+  setenv("NODE_PATH", node_modules.c_str(), 1);
+  const RunResult val = RunBinary(
+      "/usr/bin/env", {"node", testing::Env("LIDCAL_SOURCE_DIR") + "/tests/gltf_validate.js",
+                       P("ex/rig_morphs.glb")});
+  EXPECT_EQ(val.exit_code, 0) << val.out << val.err;
+  EXPECT_NE(val.out.find("\"errors\":0"), std::string::npos) << val.out;
+}
+
+TEST_F(ExportCli, CameraYamlReadsBack) {
+  testing::WriteFile(*dir_ / "cal.json", R"({"format": "lidcal.calibration/1",
+    "board_mm_from_px": [[0.07, 0, -50], [0, 0.07, -25], [0, 0, 1]], "board_center_px": [700, 350],
+    "mm_per_px": 0.07, "camera": {"image_size": [1400, 700],
+    "K": [[3000, 0, 699.5], [0, 3001, 349.5], [0, 0, 1]], "dist": [-0.1, 0.02, 0.001, -0.002, 0]}})");
+  const RunResult r =
+      RunBinary(testing::Env("LIDCAL_BIN"),
+                {"export", P("rig.json"), P("rig/face.obj"), "-o", P("ex2"), "--calibration", P("cal.json")});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  cv::FileStorage fs(P("ex2/camera.yml"), cv::FileStorage::READ);
+  ASSERT_TRUE(fs.isOpened());
+  cv::Mat k, dist;
+  fs["camera_matrix"] >> k;
+  fs["distortion_coefficients"] >> dist;
+  EXPECT_EQ(static_cast<int>(fs["image_width"]), 1400);
+  EXPECT_DOUBLE_EQ(k.at<double>(1, 1), 3001);
+  EXPECT_DOUBLE_EQ(dist.at<double>(0, 3), -0.002);
+  EXPECT_TRUE(std::filesystem::exists(*dir_ / "ex2" / "rig_morphs.glb"));
+}
+
+TEST_F(ExportCli, BadInputsWriteNothing) {
+  testing::WriteFile(*dir_ / "bad.obj", "v 0 0 0\nv 1 0 0\nf 1 2 9\n");
+  RunResult r = RunBinary(testing::Env("LIDCAL_BIN"),
+                          {"export", P("rig.json"), P("bad.obj"), "-o", P("ex3")});
+  EXPECT_EQ(r.exit_code, 3);
+  EXPECT_NE(r.err.find("bad.obj: line 3"), std::string::npos) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(*dir_ / "ex3" / "driver_curves.json"));
+  r = RunBinary(testing::Env("LIDCAL_BIN"), {"export", P("m.json"), "-o", P("ex4")});
+  EXPECT_EQ(r.exit_code, 3);
+  EXPECT_NE(r.err.find("format"), std::string::npos) << r.err;
+}
+
+}  // namespace
+}  // namespace lidcal
