@@ -12,6 +12,7 @@
 #include "lidcal/calib/calib.h"
 #include "lidcal/cli/commands.h"
 #include "lidcal/core/file_io.h"
+#include "lidcal/core/version.h"
 #include "lidcal/fit/deformer.h"
 #include "lidcal/fit/rig.h"
 
@@ -122,7 +123,8 @@ ExitCode RunExport(const ExportCommand& command, std::ostream& out, std::ostream
   dc["interpolation"] = "linear";
   dc["extrapolation"] = "clamp";
   dc["curves"] = curves;
-  dc["source_rig_sha256"] = Sha256Hex(rig_bytes);
+  const std::string rig_name = fs::path(command.rig).filename().string();
+  dc["provenance"] = Provenance({{rig_name, Sha256Hex(rig_bytes)}}, OrderedJson::object());
   batch.Add(dir / "driver_curves.json", DumpJson(dc));
   std::ostringstream csv;
   csv << "gaze_deg";
@@ -148,7 +150,17 @@ ExitCode RunExport(const ExportCommand& command, std::ostream& out, std::ostream
     constexpr float kMetresPerMm = 0.001f;
     tinygltf::Model model;
     model.asset.version = "2.0";
-    model.asset.generator = "lidcal";
+    model.asset.generator = std::string("lidcal ") + kVersion;
+    {
+      // Provenance: the rig's hash, as every lidcal output carries it.
+      tinygltf::Value::Object p;
+      p["source_rig"] = tinygltf::Value(rig_name);
+      p["source_rig_sha256"] = tinygltf::Value(Sha256Hex(rig_bytes));
+      p["units"] = tinygltf::Value(std::string("metres (the rig is in mm)"));
+      tinygltf::Value::Object extras;
+      extras["lidcal"] = tinygltf::Value(p);
+      model.asset.extras = tinygltf::Value(extras);
+    }
     model.buffers.resize(1);
     std::vector<float> rest = mesh.positions;
     for (float& v : rest) v *= kMetresPerMm;
@@ -206,6 +218,9 @@ ExitCode RunExport(const ExportCommand& command, std::ostream& out, std::ostream
           << ": no camera block (one board view), so no camera.yml\n";
     } else {
       cv::FileStorage fs_out(".yml", cv::FileStorage::WRITE | cv::FileStorage::MEMORY);
+      fs_out.writeComment(std::string("lidcal ") + kVersion + ", from " +
+                          fs::path(command.calibration).filename().string() + " (sha256 " +
+                          Sha256Hex(ReadFileBytes(command.calibration, kMaxJsonBytes)) + ")");
       fs_out << "image_width" << c.camera->image_size.width;
       fs_out << "image_height" << c.camera->image_size.height;
       fs_out << "camera_matrix" << cv::Mat(c.camera->K);

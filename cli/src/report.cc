@@ -300,9 +300,22 @@ std::string RenderReport(const fs::path& out_dir, const std::string& subject) {
     for (const std::string& w : warnings) h << "<li class=warn>" << Escape(w) << "</li>";
     h << "</ul>\n";
   }
-  h << "<p><small>lidcal " << Escape(cal_v.Get("provenance").Get("tool_version").String())
-    << "; every JSON file in this folder carries its inputs' SHA-256 and the options "
-       "used.</small></p>\n</body></html>\n";
+  // Provenance: the inputs every stage read, by SHA-256 (each JSON file here
+  // carries its own, with the options used).
+  h << "<h2>Provenance</h2>\n<p>lidcal "
+    << Escape(cal_v.Get("provenance").Get("tool_version").String())
+    << ". Inputs (SHA-256):</p>\n<table><tr><th class=l>file</th><th class=l>sha256</th></tr>\n";
+  std::map<std::string, std::string> inputs;
+  for (const Json* doc : {&cal, &meas}) {
+    if (doc->contains("provenance") && (*doc)["provenance"].contains("inputs_sha256")) {
+      for (const auto& [name, sha] : (*doc)["provenance"]["inputs_sha256"].items())
+        if (sha.is_string()) inputs[name] = sha.get<std::string>();
+    }
+  }
+  for (const auto& [name, sha] : inputs)
+    h << "<tr><td class=l>" << Escape(name) << "</td><td class=l><code>" << Escape(sha)
+      << "</code></td></tr>\n";
+  h << "</table>\n</body></html>\n";
   return h.str();
 }
 
