@@ -11,6 +11,7 @@ endif()
 
 option(LIDCAL_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(LIDCAL_BUILD_BENCH "Build the benchmarks in bench/" ON)
+option(LIDCAL_BUILD_FUZZERS "Build the libFuzzer targets in fuzz/ (clang)" OFF)
 option(LIDCAL_WARNINGS_AS_ERRORS "Treat compiler warnings as errors" OFF)
 option(LIDCAL_WITH_DLIB
        "dlib's 68-point face landmarks as an optional eye locator (its model: non-commercial use)"
@@ -50,6 +51,9 @@ if(LIDCAL_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)
   add_subdirectory(tests)
+endif()
+if(LIDCAL_BUILD_FUZZERS)
+  add_subdirectory(fuzz)
 endif()
 if(LIDCAL_BUILD_BENCH)
   find_package(benchmark REQUIRED)

@@ -3,8 +3,9 @@
 # Idempotent: packages already installed are left alone. Installing needs root:
 # as another user it uses sudo when there is one, and otherwise prints the
 # apt-get line to run and exits non-zero.
-# With --test it also tries Debian's chromium (the report's headless-browser
-# test); that one is optional: if it cannot be installed, that test skips.
+# With --test it also installs clang and its runtimes (scripts/fuzz.sh) and tries
+# Debian's chromium (the report's headless-browser test); chromium is optional:
+# if it cannot be installed, that test skips.
 set -euo pipefail
 with_test_extras=0
 [ "${1:-}" = "--test" ] && with_test_extras=1
@@ -22,7 +23,10 @@ PACKAGES=(
 )
 
 OPTIONAL=()
-[ "$with_test_extras" -eq 1 ] && OPTIONAL+=(chromium)
+if [ "$with_test_extras" -eq 1 ]; then
+  PACKAGES+=(clang libclang-rt-14-dev)  # the libFuzzer targets (scripts/fuzz.sh)
+  OPTIONAL+=(chromium)
+fi
 
 installed() { dpkg-query -W -f='${Status}' "$1" 2>/dev/null | grep -q "install ok installed"; }
 missing=()
