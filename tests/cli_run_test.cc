@@ -5,7 +5,12 @@
 // screenshot must not be blank and the page must log no console error.
 #include <gtest/gtest.h>
 
+#include <csignal>
 #include <cstdlib>
+
+#include <fcntl.h>
+#include <sys/wait.h>
+#include <unistd.h>
 #include <fstream>
 #include <nlohmann/json.hpp>
 
@@ -131,6 +136,59 @@ TEST_F(RunCli, BatchRunsEverySessionAndReportsEach) {
   EXPECT_NE(r.out.find("| c_broken | failed (exit 5) |"), std::string::npos) << r.out;
   EXPECT_TRUE(std::filesystem::exists(*dir_ / "batch_out" / "c_broken" / "run.log"));
   EXPECT_NE(r.err.find("c_broken: FAILED: lidcal calib:"), std::string::npos) << r.err;
+}
+
+// Killing `lidcal run` (SIGKILL, no chance to clean up) at several moments
+// leaves each output either complete or absent: every JSON present parses,
+// every PNG present decodes (lidcal check --image), report.html is whole.
+TEST_F(RunCli, KilledAtAnyMomentLeavesCompleteFilesOrNone) {
+  const std::string bin = testing::Env("LIDCAL_BIN");
+  for (int delay_ms : {30, 120, 300, 600, 1000, 1600}) {
+    const std::string out = P("killed_" + std::to_string(delay_ms));
+    const pid_t pid = fork();
+    ASSERT_GE(pid, 0);
+    if (pid == 0) {
+      const int devnull = open("/dev/null", O_WRONLY);
+      dup2(devnull, 1);
+      dup2(devnull, 2);
+      execl(bin.c_str(), bin.c_str(), "run", P("s").c_str(), "-o", out.c_str(), nullptr);
+      _exit(127);
+    }
+    usleep(static_cast<useconds_t>(delay_ms) * 1000);
+    kill(pid, SIGKILL);
+    int status = 0;
+    waitpid(pid, &status, 0);
+    if (!std::filesystem::exists(out)) continue;
+    for (const auto& e : std::filesystem::recursive_directory_iterator(out)) {
+      if (!e.is_regular_file()) continue;
+      const std::string name = e.path().filename().string();
+      if (name.find(".tmp-") != std::string::npos) continue;  // a temporary, never a result name
+      const std::string ext = e.path().extension().string();
+      if (ext == ".json") {
+        EXPECT_TRUE(nlohmann::json::accept(testing::ReadFile(e.path()))) << e.path();
+      } else if (ext == ".png") {
+        EXPECT_EQ(RunBinary(bin, {"check", "--image", e.path().string()}).exit_code, 0) << e.path();
+      } else if (ext == ".html") {
+        const std::string html = testing::ReadFile(e.path());
+        EXPECT_NE(html.find("</html>"), std::string::npos) << e.path();
+      }
+    }
+  }
+}
+
+// The same inputs give byte-identical JSON whatever the number of threads
+// OpenCV may use (its parallel loops, the two eyes measured at once).
+TEST_F(RunCli, OutputsDoNotDependOnThreads) {
+  const std::string bin = testing::Env("LIDCAL_BIN");
+  setenv("OPENCV_FOR_THREADS_NUM", "1", 1);
+  RunResult r = RunBinary(bin, {"run", P("s"), "-o", P("t1")});
+  unsetenv("OPENCV_FOR_THREADS_NUM");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  r = RunBinary(bin, {"run", P("s"), "-o", P("t2")});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  for (const char* f : {"calibration.json", "measurements.json", "rig.json", "validation.json",
+                        "report.html", "export/driver_curves.json", "export/rig_morphs.glb"})
+    EXPECT_EQ(testing::ReadFile(*dir_ / "t1" / f), testing::ReadFile(*dir_ / "t2" / f)) << f;
 }
 
 }  // namespace
