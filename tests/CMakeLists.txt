@@ -19,3 +19,4 @@ lidcal_add_test(NAME cli/measure SOURCES cli_measure_test.cc LIBS nlohmann_json:
 lidcal_add_test(NAME cli/run SOURCES cli_run_test.cc LIBS nlohmann_json::nlohmann_json)
 lidcal_add_test(NAME cli/init SOURCES cli_init_test.cc LIBS nlohmann_json::nlohmann_json)
 lidcal_add_test(NAME cli/export SOURCES cli_export_test.cc LIBS nlohmann_json::nlohmann_json opencv_core TinyGLTF::TinyGLTF)
+lidcal_add_test(NAME cli/bad_inputs SOURCES cli_bad_inputs_test.cc LIBS nlohmann_json::nlohmann_json opencv_imgcodecs opencv_imgproc)

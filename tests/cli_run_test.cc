@@ -135,7 +135,7 @@ TEST_F(RunCli, BatchRunsEverySessionAndReportsEach) {
   }
   EXPECT_NE(r.out.find("| c_broken | failed (exit 5) |"), std::string::npos) << r.out;
   EXPECT_TRUE(std::filesystem::exists(*dir_ / "batch_out" / "c_broken" / "run.log"));
-  EXPECT_NE(r.err.find("c_broken: FAILED: lidcal calib:"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("c_broken: FAILED: lidcal run: stopped at calib:"), std::string::npos) << r.err;
 }
 
 // Killing `lidcal run` (SIGKILL, no chance to clean up) at several moments

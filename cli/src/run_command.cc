@@ -35,8 +35,25 @@ ExitCode RunSession(const RunCommand& command, fs::path manifest, const fs::path
   if (!fs::is_directory(dir, ec))
     throw OutputError(dir.string(), "cannot create the output folder");
   const std::string overlays = command.overlays ? (dir / "overlays").string() : "";
-  const auto stop = [&](const char* stage, ExitCode rc) {
-    err << "lidcal run: stopped at " << stage << "; the files written before it stay valid\n";
+  // Each stage's messages are held back: on success they pass on as they are;
+  // a failing stage's reason becomes the run's one line. (An input error a
+  // stage throws names its file and field and ends the run as it is.)
+  const auto stage = [&](const char* name, const auto& body) {
+    std::ostringstream held;
+    const ExitCode rc = body(held);
+    if (rc == ExitCode::kOk) {
+      err << held.str();
+      return rc;
+    }
+    std::string reason;
+    std::istringstream lines(held.str());
+    for (std::string l; std::getline(lines, l);) {
+      if (l.rfind("warning:", 0) == 0 || l.rfind("note:", 0) == 0) continue;
+      reason = l.rfind("lidcal ", 0) == 0 ? l.substr(l.find(": ") + 2) : l;
+      break;
+    }
+    err << "lidcal run: stopped at " << name << ": " << reason
+        << " (the files written before it stay valid)\n";
     return rc;
   };
 
@@ -47,7 +64,9 @@ ExitCode RunSession(const RunCommand& command, fs::path manifest, const fs::path
   calib.overlay_dir = overlays;
   calib.options = command.calib;
   calib.max_pixels = command.max_pixels;
-  if (ExitCode rc = RunCalib(calib, out, err); rc != ExitCode::kOk) return stop("calib", rc);
+  if (ExitCode rc = stage("calib", [&](std::ostream& e) { return RunCalib(calib, out, e); });
+      rc != ExitCode::kOk)
+    return rc;
 
   // 2. measure
   MeasureCommand measure;
@@ -57,7 +76,9 @@ ExitCode RunSession(const RunCommand& command, fs::path manifest, const fs::path
   measure.overlay_dir = overlays;
   measure.options = command.measure;
   measure.max_pixels = command.max_pixels;
-  if (ExitCode rc = RunMeasure(measure, out, err); rc != ExitCode::kOk) return stop("measure", rc);
+  if (ExitCode rc = stage("measure", [&](std::ostream& e) { return RunMeasure(measure, out, e); });
+      rc != ExitCode::kOk)
+    return rc;
 
   // 3. fit and export, when the manifest names a rig definition; 4. validate,
   //    when it has validation photos.
@@ -68,7 +89,9 @@ ExitCode RunSession(const RunCommand& command, fs::path manifest, const fs::path
     fit.rig_definition = session.rig_definition->string();
     fit.output = (dir / "rig.json").string();
     fit.options = command.fit;
-    if (ExitCode rc = RunFit(fit, out, err); rc != ExitCode::kOk) return stop("fit", rc);
+    if (ExitCode rc = stage("fit", [&](std::ostream& e) { return RunFit(fit, out, e); });
+        rc != ExitCode::kOk)
+      return rc;
     fitted = true;
     // Exports for DCC tools: the mesh is the rig definition's, relative to it.
     ExportCommand ex;
@@ -79,7 +102,9 @@ ExitCode RunSession(const RunCommand& command, fs::path manifest, const fs::path
         ParseJson(ReadFileBytes(fit.rig_definition, kMaxJsonBytes), fit.rig_definition);
     if (def.contains("mesh") && def["mesh"].is_string())
       ex.mesh = (session.rig_definition->parent_path() / def["mesh"].get<std::string>()).string();
-    if (ExitCode rc = RunExport(ex, out, err); rc != ExitCode::kOk) return stop("export", rc);
+    if (ExitCode rc = stage("export", [&](std::ostream& e) { return RunExport(ex, out, e); });
+        rc != ExitCode::kOk)
+      return rc;
   } else {
     err << "note: " << manifest.string()
         << ": no rig_definition in the manifest, so no fit (rig.json) and no validation\n";
@@ -95,8 +120,10 @@ ExitCode RunSession(const RunCommand& command, fs::path manifest, const fs::path
     validate.overlay_dir = overlays;
     validate.photos_dir = manifest.parent_path().empty() ? "." : manifest.parent_path().string();
     validate.max_pixels = command.max_pixels;
-    if (ExitCode rc = RunValidate(validate, out, err); rc != ExitCode::kOk)
-      return stop("validate", rc);
+    if (ExitCode rc =
+            stage("validate", [&](std::ostream& e) { return RunValidate(validate, out, e); });
+        rc != ExitCode::kOk)
+      return rc;
   }
 
   // 5. report.html
