@@ -30,10 +30,12 @@ int TipsFound(const measure::PhotoMeasurement& p) {
 
 // The first reason a photo gives for a tip it could not measure.
 std::string FirstReason(const measure::PhotoMeasurement& p) {
-  for (const measure::EyeMeasurement& e : p.eyes) {
-    if (!e.found) return e.reason;
-    if (!e.lids.upper.found) return e.lids.upper.reason;
-    if (!e.lids.lower.found) return e.lids.lower.reason;
+  for (size_t k = 0; k < 2; ++k) {
+    const measure::EyeMeasurement& e = p.eyes[k];
+    const std::string side = measure::EyeName(static_cast<measure::EyeSide>(k));
+    if (!e.found) return "eyes." + side + ": " + e.reason;
+    if (!e.lids.upper.found) return "eyes." + side + ".upper: " + e.lids.upper.reason;
+    if (!e.lids.lower.found) return "eyes." + side + ".lower: " + e.lids.lower.reason;
   }
   return "";
 }
