@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The whole test suite again, built with AddressSanitizer and
+# The test suite again, built with AddressSanitizer and
 # UndefinedBehaviorSanitizer (build-asan/, Debug, -O1): any report fails it.
 # CI runs it after scripts/test.sh (which also did the setup).
 set -euo pipefail
@@ -13,4 +13,7 @@ cmake --build build-asan -j"${JOBS:-2}"
 if [ -d build/npm/node_modules ] && [ ! -e build-asan/npm ]; then ln -s ../build/npm build-asan/npm; fi
 export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:strict_string_checks=1
 export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
-ctest --test-dir build-asan --output-on-failure -j"${JOBS:-2}"
+# render/ground_truth checks the test renderer itself (not product code) and is
+# by far the slowest under ASan (3.6 min of 6): it runs in test.sh only.
+ctest --test-dir build-asan --output-on-failure -j"${JOBS:-2}" -E '^render/ground_truth$'
+
