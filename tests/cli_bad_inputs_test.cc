@@ -355,7 +355,7 @@ TEST(BadInputs, EverySubcommandAnswersWithOneLineAndWritesNothing) {
        5,
        {"board_half_visible.jpg", "stopped at calib"},
        P("run_h/calibration.json")},
-      {"unknown subcommand", {"frobnicate"}, 2, {}, ""},
+      {"unknown subcommand", {"frobnicate"}, 2, {"unknown subcommand 'frobnicate'"}, ""},
   };
 
   std::printf("| case | exit | message |\n|---|---|---|\n");

@@ -46,6 +46,22 @@ TEST_F(CalibCli, SessionCalibrationMatchesTruthAndIsDeterministic) {
   EXPECT_EQ(testing::ReadFile(P("cal1.json")), testing::ReadFile(P("cal2.json")));
 }
 
+// The AprilTag detector's thread count changes nothing in the output.
+TEST_F(CalibCli, ByteIdenticalWhateverTheThreadCount) {
+  const std::string bin = testing::Env("LIDCAL_BIN");
+  RunResult r = RunBinary(testing::Env("LIDCAL_RENDER_BIN"),
+                          {"-o", P("tags"), "--board", "apriltag", "--px-per-mm", "8", "--seed",
+                           "4", "--supersamples", "13"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  r = RunBinary(bin, {"calib", P("tags/session.json"), "-o", P("t1.json"), "--threads", "1"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  r = RunBinary(bin, {"calib", P("tags/session.json"), "-o", P("t2.json"), "--threads", "2"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::string a = testing::ReadFile(P("t1.json")), b = testing::ReadFile(P("t2.json"));
+  // Only the echoed option differs.
+  EXPECT_EQ(a.substr(0, a.find("\"provenance\"")), b.substr(0, b.find("\"provenance\"")));
+}
+
 TEST_F(CalibCli, BoardFileMode) {
   testing::WriteFile(*dir_ / "board.json",
                      R"({"type": "checkerboard", "inner_corners": [9, 6], "square_mm": 4})");

@@ -164,6 +164,13 @@ int main(int argc, char** argv) {
   validate_app->add_option("--photos", validate.photos_dir,
                            "Folder of the photos (default: measurements.json's)");
 
+  bool known = argc < 2 || argv[1][0] == '-';
+  for (const CLI::App* sub : app.get_subcommands([](const CLI::App*) { return true; }))
+    known = known || sub->get_name() == argv[1];
+  if (!known) {
+    std::cerr << "lidcal: unknown subcommand '" << argv[1] << "' (see lidcal --help)\n";
+    return static_cast<int>(ExitCode::kUsage);
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
