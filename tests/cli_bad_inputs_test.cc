@@ -18,20 +18,6 @@ namespace {
 using testing::RunBinary;
 using testing::RunResult;
 
-// An APP1 Exif segment holding only IFD0 with Orientation = `orientation`.
-std::string ExifApp1(int orientation) {
-  std::string tiff = std::string("MM\0*", 4) + std::string("\0\0\0\x08", 4);
-  tiff += std::string("\0\x01", 2);
-  tiff += std::string("\x01\x12\0\x03\0\0\0\x01", 8);
-  tiff +=
-      std::string(1, '\0') + std::string(1, static_cast<char>(orientation)) + std::string(2, '\0');
-  tiff += std::string(4, '\0');
-  const std::string payload = std::string("Exif\0\0", 6) + tiff;
-  const size_t len = payload.size() + 2;
-  return std::string("\xFF\xE1", 2) + static_cast<char>(len >> 8) + static_cast<char>(len & 0xFF) +
-         payload;
-}
-
 std::string Encode(const cv::Mat& m, const std::string& ext) {
   std::vector<unsigned char> b;
   cv::imencode(ext, m, b);
@@ -86,7 +72,8 @@ TEST(BadInputs, EverySubcommandAnswersWithOneLineAndWritesNothing) {
                      Encode(cv::Mat(30, 40, CV_8UC4, cv::Scalar(1, 2, 3, 4)), ".png"));
   testing::WriteFile(dir / "grey.pgm", Encode(cv::Mat(30, 40, CV_8UC1, cv::Scalar(7)), ".pgm"));
   const std::string small = Encode(cv::Mat(30, 40, CV_8UC3, cv::Scalar(9, 99, 199)), ".jpg");
-  testing::WriteFile(dir / "rotated.jpg", small.substr(0, 2) + ExifApp1(6) + small.substr(2));
+  testing::WriteFile(dir / "rotated.jpg",
+                     small.substr(0, 2) + testing::ExifApp1(6) + small.substr(2));
   std::filesystem::create_directories(dir / "a dir.jpg");
   // Manifests.
   nlohmann::json m = manifest;

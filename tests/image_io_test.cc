@@ -31,20 +31,6 @@ std::string ErrorOf(const std::string& bytes, const ImageLoadOptions& options = 
   return "(no error)";
 }
 
-// An APP1 Exif segment holding only IFD0 with Orientation = `orientation`.
-std::string ExifApp1(int orientation) {
-  std::string tiff = std::string("MM\0*", 4) + std::string("\0\0\0\x08", 4);
-  tiff += std::string("\0\x01", 2);                    // one entry
-  tiff += std::string("\x01\x12\0\x03\0\0\0\x01", 8);  // tag 0x0112, SHORT, count 1
-  tiff +=
-      std::string(1, '\0') + std::string(1, static_cast<char>(orientation)) + std::string(2, '\0');
-  tiff += std::string(4, '\0');  // no next IFD
-  const std::string payload = std::string("Exif\0\0", 6) + tiff;
-  const size_t len = payload.size() + 2;
-  return std::string("\xFF\xE1", 2) + static_cast<char>(len >> 8) + static_cast<char>(len & 0xFF) +
-         payload;
-}
-
 TEST(ImageIo, ColourJpegRoundTrip) {
   const cv::Mat src(30, 40, CV_8UC3, cv::Scalar(10, 120, 240));
   const Image img = DecodeImage(Encode(src, ".jpg", {cv::IMWRITE_JPEG_QUALITY, 100}), "a.jpg");
@@ -94,7 +80,7 @@ TEST(ImageIo, ExifOrientationIsApplied) {
   cv::Mat src(20, 40, CV_8UC1, cv::Scalar(0));
   src(cv::Rect(0, 0, 8, 8)).setTo(255);  // bright block at the stored top-left
   const std::string jpeg = Encode(src, ".jpg", {cv::IMWRITE_JPEG_QUALITY, 100});
-  const std::string rotated = jpeg.substr(0, 2) + ExifApp1(6) + jpeg.substr(2);
+  const std::string rotated = jpeg.substr(0, 2) + testing::ExifApp1(6) + jpeg.substr(2);
   const Image img = DecodeImage(rotated, "r.jpg");
   EXPECT_EQ(img.info.orientation, 6);
   EXPECT_EQ(img.info.width, 20);

@@ -104,4 +104,18 @@ inline std::vector<std::string> ListFiles(const std::filesystem::path& dir) {
   return names;
 }
 
+// An APP1 Exif segment holding only IFD0 with Orientation = `orientation`.
+inline std::string ExifApp1(int orientation) {
+  std::string tiff = std::string("MM\0*", 4) + std::string("\0\0\0\x08", 4);
+  tiff += std::string("\0\x01", 2);                    // one entry
+  tiff += std::string("\x01\x12\0\x03\0\0\0\x01", 8);  // tag 0x0112, SHORT, count 1
+  tiff +=
+      std::string(1, '\0') + std::string(1, static_cast<char>(orientation)) + std::string(2, '\0');
+  tiff += std::string(4, '\0');  // no next IFD
+  const std::string payload = std::string("Exif\0\0", 6) + tiff;
+  const size_t len = payload.size() + 2;
+  return std::string("\xFF\xE1", 2) + static_cast<char>(len >> 8) + static_cast<char>(len & 0xFF) +
+         payload;
+}
+
 }  // namespace lidcal::testing
