@@ -134,6 +134,37 @@ std::optional<double> YAt(const std::vector<cv::Point2d>& line, double x) {
   return std::nullopt;
 }
 
+// One annotated point: signed vertical error (detected − annotated, px, y
+// down) of each method, when it measured the point.
+struct PointResult {
+  size_t lid;
+  double scale_px;  // outer-canthus distance
+  std::optional<double> roi, automatic, dlib;
+};
+
+// Median |error| px (per canthus distance), signed median px and points of
+// one method over the records `use` keeps.
+template <typename Get, typename Use>
+std::string Summary(const std::vector<PointResult>& records, Get get, Use use) {
+  std::vector<double> px, frac, sgn;
+  for (const PointResult& r : records) {
+    if (!use(r) || !get(r)) continue;
+    sgn.push_back(*get(r));
+    px.push_back(std::abs(*get(r)));
+    frac.push_back(std::abs(*get(r)) / r.scale_px);
+  }
+  const auto med = [](std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    return v.empty()      ? NAN
+           : v.size() % 2 ? v[v.size() / 2]
+                          : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
+  };
+  char b[96];
+  std::snprintf(b, sizeof b, "%.2f px (%.4f), signed %+.2f, n=%zu", med(px), med(frac), med(sgn),
+                px.size());
+  return b;
+}
+
 struct Tally {
   std::vector<double> px, frac;
   std::array<std::vector<double>, 2> signed_px;  // per lid, detected − annotated (y down)
@@ -177,6 +208,7 @@ int main(int argc, char** argv) {
       "| photo | outer canthi px | lidcal, ROI from annotation | lidcal, automatic | dlib 68 "
       "|\n|---|---|---|---|---|\n");
   Tally all_roi, all_auto, all_dlib;
+  std::vector<PointResult> records;
   measure::MeasureOptions own;
   own.finder.locator = "own";
   for (const Face& f : faces) {
@@ -209,17 +241,45 @@ int main(int argc, char** argv) {
       }
     }
     if (const char* dir = std::getenv("LIDCAL_BENCH_OVERLAY")) {
-      // What lidcal saw (ROIs from the annotation), annotated lid points in white.
-      cv::Mat bgr = measure::DrawMeasurement(LoadImage(f.image).bgr, with_roi);
-      for (const LidPoint& p : f.points) cv::circle(bgr, cv::Point(p.p), 2, {255, 255, 255}, -1);
+      // Each eye enlarged 8x (cubic): lidcal's margins (green upper, yellow
+      // lower) and iris (blue) from the annotation's ROIs, dlib's lid polyline
+      // (red), annotated lid points (white).
+      const cv::Mat bgr = LoadImage(f.image).bgr;
       std::string name = f.name;
       std::replace(name.begin(), name.end(), '/', '_');
-      cv::Mat crop = bgr(rois[0] | rois[1]), big;
-      cv::resize(crop, big, cv::Size(), 3, 3, cv::INTER_NEAREST);
-      cv::imwrite((fs::path(dir) / (name + ".png")).string(), big);
-      for (const auto& eye : with_roi.eyes)
-        std::fprintf(stderr, "%s: %s | %s | %s\n", f.name.c_str(), eye.reason.c_str(),
+      constexpr double kZoom = 8;
+      for (size_t e = 0; e < 2; ++e) {
+        const cv::Rect r = rois[e];
+        if (r.area() == 0) continue;
+        cv::Mat big;
+        cv::resize(bgr(r), big, cv::Size(), kZoom, kZoom, cv::INTER_CUBIC);
+        const auto Z = [&](cv::Point2d p) {
+          return cv::Point(cvRound((p.x - r.x + 0.5) * kZoom - 0.5),
+                           cvRound((p.y - r.y + 0.5) * kZoom - 0.5));
+        };
+        const auto line = [&](const std::vector<cv::Point2d>& pts, cv::Scalar colour) {
+          for (size_t i = 0; i + 1 < pts.size(); ++i)
+            cv::line(big, Z(pts[i]), Z(pts[i + 1]), colour, 1, cv::LINE_AA);
+        };
+        const measure::EyeMeasurement& eye = with_roi.eyes[e];
+        if (eye.found) {
+          cv::circle(big, Z(eye.iris.center_px), cvRound(eye.iris.radius_px * kZoom), {255, 128, 0},
+                     1, cv::LINE_AA);
+          if (eye.lids.upper.found) line(eye.lids.upper.contour_px, {0, 255, 0});
+          if (eye.lids.lower.found) line(eye.lids.lower.contour_px, {0, 255, 255});
+        }
+        if (df) {
+          const size_t b0 = e == 0 ? 36 : 42;
+          std::vector<cv::Point2d> poly;
+          for (size_t i = 0; i <= 6; ++i) poly.push_back(df->points[b0 + i % 6]);
+          line(poly, {0, 0, 255});
+        }
+        for (const LidPoint& p : f.points)
+          if (p.eye == e) cv::circle(big, Z(p.p), 3, {255, 255, 255}, -1, cv::LINE_AA);
+        cv::imwrite((fs::path(dir) / (name + "_" + std::to_string(e) + ".png")).string(), big);
+        std::fprintf(stderr, "%s eye %zu: %s | %s | %s\n", f.name.c_str(), e, eye.reason.c_str(),
                      eye.lids.upper.reason.c_str(), eye.lids.lower.reason.c_str());
+      }
     }
     Tally roi_t, auto_t, dlib_t;
     for (const LidPoint& p : f.points) {
@@ -231,6 +291,12 @@ int main(int argc, char** argv) {
       };
       roi_t.Add(contour(with_roi), p, f.outer_canthus_px);
       auto_t.Add(contour(automatic), p, f.outer_canthus_px);
+      PointResult rec{p.lid, f.outer_canthus_px, contour(with_roi), contour(automatic), {}};
+      for (auto* y : {&rec.roi, &rec.automatic})
+        if (*y) **y -= p.p.y;
+      if (std::getenv("LIDCAL_BENCH_POINTS"))
+        std::fprintf(stderr, "%s eye %zu lid %zu at (%.1f, %.1f): lidcal %+.2f\n", f.name.c_str(),
+                     p.eye, p.lid, p.p.x, p.p.y, rec.roi ? *rec.roi : NAN);
       if (measure::DlibAvailable()) {
         std::optional<double> y;
         if (df) {
@@ -242,7 +308,9 @@ int main(int argc, char** argv) {
           y = YAt(line, p.p.x);
         }
         dlib_t.Add(y, p, f.outer_canthus_px);
+        if (y) rec.dlib = *y - p.p.y;
       }
+      records.push_back(rec);
     }
     std::printf("| %s | %.0f | %s | %s | %s |\n", f.name.c_str(), f.outer_canthus_px,
                 Cell(roi_t).c_str(), Cell(auto_t).c_str(),
@@ -259,9 +327,28 @@ int main(int argc, char** argv) {
   }
   std::printf("| **all** | | %s | %s | %s |\n", Cell(all_roi).c_str(), Cell(all_auto).c_str(),
               measure::DlibAvailable() ? Cell(all_dlib).c_str() : "-");
-  std::printf("\nsigned median (detected - annotated, px, y down): upper / lower\n");
-  for (auto [name, t] :
-       {std::pair{"lidcal ROI", &all_roi}, {"lidcal auto", &all_auto}, {"dlib", &all_dlib}})
-    std::printf("  %-12s %+.2f / %+.2f\n", name, Median(t->signed_px[0]), Median(t->signed_px[1]));
+  // By lid, over all points each method measured and over the points both
+  // lidcal (ROI) and dlib measured. Signed = detected − annotated, y down.
+  std::printf(
+      "\n| points | lid | lidcal, ROI from annotation | lidcal, automatic | dlib 68 |\n"
+      "|---|---|---|---|---|\n");
+  const auto roi = [](const PointResult& r) { return r.roi; };
+  const auto aut = [](const PointResult& r) { return r.automatic; };
+  const auto dlb = [](const PointResult& r) { return r.dlib; };
+  for (const bool common : {false, true}) {
+    for (const int lid : {0, 1, -1}) {
+      const auto use = [&](const PointResult& r) {
+        return (lid < 0 || r.lid == static_cast<size_t>(lid)) &&
+               (!common || (r.roi.has_value() && r.dlib.has_value()));
+      };
+      std::printf("| %s | %s | %s | %s | %s |\n",
+                  common ? "measured by lidcal and dlib" : "each method's own",
+                  lid == 0   ? "upper"
+                  : lid == 1 ? "lower"
+                             : "both",
+                  Summary(records, roi, use).c_str(), Summary(records, aut, use).c_str(),
+                  Summary(records, dlb, use).c_str());
+    }
+  }
   return 0;
 }
