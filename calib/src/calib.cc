@@ -344,10 +344,11 @@ BoardDetection DetectAprilGrid(const cv::Mat& grey, const AprilTagGridSpec& spec
     auto wide = std::make_unique<apriltag::Family>(spec.family, 2);
     const apriltag::Detector detector(*wide, o);
     std::vector<apriltag::TagDetection> kalibr;
-    const auto merge = [&](const std::vector<apriltag::TagDetection>& found, double scale) {
+    const auto merge = [&](const std::vector<apriltag::TagDetection>& found, double sx,
+                           double sy) {
       for (apriltag::TagDetection t : found) {
         for (cv::Point2d& p : t.corners_px)
-          p = (p + cv::Point2d(0.5, 0.5)) / scale - cv::Point2d(0.5, 0.5);
+          p = cv::Point2d((p.x + 0.5) / sx - 0.5, (p.y + 0.5) / sy - 0.5);
         const cv::Point2d c = (t.corners_px[0] + t.corners_px[2]) * 0.5;
         bool dup = false;
         for (const auto& k : kalibr) {
@@ -363,15 +364,27 @@ BoardDetection DetectAprilGrid(const cv::Mat& grey, const AprilTagGridSpec& spec
                  cv::getStructuringElement(cv::MORPH_RECT, cv::Size(2 * r + 1, 2 * r + 1)));
       return out;
     };
-    merge(detector.Detect(grey), 1);
-    merge(detector.Detect(dilated(grey, 1)), 1);
+    merge(detector.Detect(grey), 1, 1);
+    merge(detector.Detect(dilated(grey, 1)), 1, 1);
     if (grey.total() <= 2'000'000) {
       // Small photos: the contact between corner squares and tags spans a
       // pixel or two, so also search enlarged copies with a little more dilation.
       for (const double scale : {1.5, 2.0, 3.0}) {
         cv::Mat up;
         cv::resize(grey, up, cv::Size(), scale, scale, cv::INTER_CUBIC);
-        for (const int r : {1, 2, 3}) merge(detector.Detect(dilated(up, r)), scale);
+        for (const int r : {1, 2, 3}) merge(detector.Detect(dilated(up, r)), scale, scale);
+      }
+      if (ours(kalibr) < spec.cols * spec.rows) {
+        // Tags seen obliquely (the edge of a fisheye view) are foreshortened
+        // to cells under two pixels along one axis: stretch that axis.
+        apriltag::DetectorOptions smooth = o;
+        smooth.quad_sigma = 0.8f;
+        const apriltag::Detector stretched(*wide, smooth);
+        for (const auto& [sx, sy] : {std::pair{2.0, 1.0}, {1.0, 2.0}, {3.0, 2.0}, {2.0, 3.0}}) {
+          cv::Mat up;
+          cv::resize(grey, up, cv::Size(), sx, sy, cv::INTER_CUBIC);
+          for (const int r : {1, 2}) merge(stretched.Detect(dilated(up, r)), sx, sy);
+        }
       }
     }
     if (ours(kalibr) > ours(tags)) {
