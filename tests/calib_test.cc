@@ -4,10 +4,13 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <map>
 
+#include <opencv2/calib3d.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -223,11 +226,11 @@ TEST(CalibRealPhotos, KalibrAprilGridsAreFound) {
   BoardSpec grid;
   grid.type = BoardSpec::Type::kAprilTagGrid;
   grid.apriltag_grid = {"tag36h11", 12, 12, 8.8, 2.64, 0};
-  // Expected counts from the upstream tests; the three fisheye views are not
-  // complete yet (see the calib notes), so they guard against regressions.
+  // Expected counts from the upstream tests; 'top' is not complete yet (32 of
+  // 36, see the calib notes), so it guards against regressions.
   const std::pair<const char*, int> expected[] = {{"iphone", 66},     {"EuRoC", 36}, {"TUM_VI", 36},
-                                                  {"two_boards", 72}, {"right", 31}, {"r45", 33},
-                                                  {"top", 28}};
+                                                  {"two_boards", 72}, {"right", 36}, {"r45", 36},
+                                                  {"top", 32}};
   for (const auto& [name, count] : expected) {
     const BoardDetection d =
         DetectBoard(ToGrey(LoadImage(dir / (std::string(name) + ".png"))), grid);
@@ -236,6 +239,70 @@ TEST(CalibRealPhotos, KalibrAprilGridsAreFound) {
               name == std::string("iphone") ? 66 : (name == std::string("two_boards") ? 72 : 36))
         << name;
     EXPECT_EQ(d.tag_layout, "kalibr") << name;
+  }
+}
+
+// For every tag whose eight grid neighbours were all found: how far its
+// corners lie from where a homography of the neighbours' corners puts them
+// (px). Lens distortion barely bends a 3 x 3 patch of tags, so this stays
+// small when ids are mapped to the right board positions and corners are
+// accurate, and grows to tens of pixels when the id layout is wrong.
+std::vector<double> LocalGridResidualsPx(const BoardDetection& d, const AprilTagGridSpec& spec) {
+  std::map<int, std::vector<size_t>> points_of;
+  for (size_t i = 0; i < d.tag_ids.size(); ++i)
+    points_of[d.tag_ids[i] - spec.first_id].push_back(i);
+  std::vector<double> residuals;
+  for (const auto& [k, own] : points_of) {
+    std::vector<cv::Point2d> mm, px;
+    int neighbours = 0;
+    for (int dr = -1; dr <= 1; ++dr) {
+      for (int dc = -1; dc <= 1; ++dc) {
+        const int r = k / spec.cols + dr, c = k % spec.cols + dc;
+        if ((dr == 0 && dc == 0) || r < 0 || c < 0 || r >= spec.rows || c >= spec.cols) continue;
+        const auto it = points_of.find(r * spec.cols + c);
+        if (it == points_of.end()) continue;
+        ++neighbours;
+        for (size_t i : it->second) {
+          mm.push_back(d.board_mm[i]);
+          px.push_back(d.image_px[i]);
+        }
+      }
+    }
+    if (neighbours < 8) continue;
+    const cv::Mat H = cv::findHomography(mm, px, 0);
+    for (size_t i : own) {
+      std::vector<cv::Point2d> p = {d.board_mm[i]};
+      cv::perspectiveTransform(p, p, H);
+      residuals.push_back(cv::norm(p[0] - d.image_px[i]));
+    }
+  }
+  return residuals;
+}
+
+TEST(CalibRealPhotos, KalibrGridIdsMapToTheirBoardPositions) {
+  const std::filesystem::path dir =
+      std::filesystem::path(testing::Env("LIDCAL_SHARED_DATA")) / "board_aprilgrid";
+  if (!std::filesystem::exists(dir / "EuRoC.png")) {
+    GTEST_SKIP() << "real photos not present (" << dir.string()
+                 << "); see ../shared/data/SOURCES.md";
+  }
+  BoardSpec grid;
+  grid.type = BoardSpec::Type::kAprilTagGrid;
+  grid.apriltag_grid = {"tag36h11", 6, 6, 88, 26.4, 0};
+  for (const char* name : {"EuRoC", "TUM_VI", "right", "r45", "top", "top_right"}) {
+    const BoardDetection d =
+        DetectBoard(ToGrey(LoadImage(dir / (std::string(name) + ".png"))), grid);
+    ASSERT_TRUE(d.found) << name;
+    std::vector<double> r = LocalGridResidualsPx(d, grid.apriltag_grid);
+    ASSERT_GE(r.size(), 16u) << name;
+    std::sort(r.begin(), r.end());
+    std::printf("%s: %zu tags, local grid residual median %.3f px, max %.3f px (%zu corners)\n",
+                name, d.tag_ids.size() / 4, r[r.size() / 2], r.back(), r.size());
+    // EuRoC's lens is nearly pinhole; the 1024 x 1024 fisheye views bend even
+    // a 3 x 3 patch by a few pixels. A wrong id layout gives 32-50 px.
+    const bool fisheye = std::string(name) != "EuRoC";
+    EXPECT_LT(r[r.size() / 2], fisheye ? 6.0 : 0.5) << name;
+    EXPECT_LT(r.back(), fisheye ? 8.0 : 1.5) << name;
   }
 }
 

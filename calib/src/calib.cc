@@ -316,6 +316,18 @@ void RefineTagCorners(const cv::Mat& grey, int width_at_border, int border_cells
   c = refined;
 }
 
+// Board-plane corners (mm) of grid tag k (0-based from first_id), in the
+// tag's own corner order (top-left, top-right, bottom-right, bottom-left as the
+// tag is drawn). Standard layout: ids row-major from the top-left. Kalibr's
+// AprilGrid: ids row-major from the bottom-left (tag 0 bottom-left, rows going
+// up, as Kalibr's target documents its point ordering).
+std::array<cv::Point2d, 4> GridTagMm(const AprilTagGridSpec& spec, int k, bool rows_from_bottom) {
+  const double spacing = spec.tag_mm + spec.gap_mm, s = spec.tag_mm;
+  const int row = rows_from_bottom ? spec.rows - 1 - k / spec.cols : k / spec.cols;
+  const double x = (k % spec.cols) * spacing, y = row * spacing;
+  return {{{x, y}, {x + s, y}, {x + s, y + s}, {x, y + s}}};
+}
+
 BoardDetection DetectAprilGrid(const cv::Mat& grey, const AprilTagGridSpec& spec,
                                const CalibOptions& options) {
   BoardDetection d;
@@ -344,8 +356,7 @@ BoardDetection DetectAprilGrid(const cv::Mat& grey, const AprilTagGridSpec& spec
     auto wide = std::make_unique<apriltag::Family>(spec.family, 2);
     const apriltag::Detector detector(*wide, o);
     std::vector<apriltag::TagDetection> kalibr;
-    const auto merge = [&](const std::vector<apriltag::TagDetection>& found, double sx,
-                           double sy) {
+    const auto merge = [&](const std::vector<apriltag::TagDetection>& found, double sx, double sy) {
       for (apriltag::TagDetection t : found) {
         for (cv::Point2d& p : t.corners_px)
           p = cv::Point2d((p.x + 0.5) / sx - 0.5, (p.y + 0.5) / sy - 0.5);
@@ -397,17 +408,15 @@ BoardDetection DetectAprilGrid(const cv::Mat& grey, const AprilTagGridSpec& spec
   d.tags_seen = static_cast<int>(tags.size());
   std::map<int, int> count;
   for (const auto& t : tags) ++count[t.id];
-  const double spacing = spec.tag_mm + spec.gap_mm;
   for (const auto& t : tags) {
     const int k = t.id - spec.first_id;
     if (k < 0 || k >= spec.cols * spec.rows || count[t.id] > 1) continue;  // not ours, or ambiguous
     std::array<cv::Point2d, 4> px = t.corners_px;
     RefineTagCorners(grey, family->width_at_border(), border_cells, px);
-    const double x = (k % spec.cols) * spacing, y = (k / spec.cols) * spacing, s = spec.tag_mm;
-    const cv::Point2d mm[4] = {{x, y}, {x + s, y}, {x + s, y + s}, {x, y + s}};
+    const std::array<cv::Point2d, 4> mm = GridTagMm(spec, k, border_cells == 2);
     for (int c = 0; c < 4; ++c) {
       d.image_px.push_back(px[static_cast<size_t>(c)]);
-      d.board_mm.push_back(mm[c]);
+      d.board_mm.push_back(mm[static_cast<size_t>(c)]);
       d.tag_ids.push_back(t.id);
     }
   }

@@ -65,10 +65,13 @@ struct BoardDetection {
   std::vector<cv::Point2d> board_mm;  // the same points on the board
   std::vector<int> tag_ids;           // AprilTag grid: id of each point's tag (4 per tag)
   int tags_seen = 0;                  // AprilTag: tags of the family seen (any id)
-  // AprilTag: "standard" (one-cell black border) or "kalibr" (two-cell border,
-  // as Kalibr's AprilGrid prints tag36h11; tried when no standard tag of the
-  // board is found, on the photo and on a copy with white dilated by one pixel
-  // so that the grid's corner squares do not touch the tags).
+  // AprilTag: "standard" (one-cell black border, ids row-major from the
+  // board's top-left) or "kalibr" (Kalibr's AprilGrid: tag36h11 with a two-cell
+  // border and ids row-major from the bottom-left, tag 0 at the bottom-left as
+  // Kalibr orders its points; tried when no standard tag of the board is found,
+  // on the photo, on copies with white dilated so that the grid's corner
+  // squares do not touch the tags, on small photos also enlarged and stretched
+  // along one axis).
   std::string tag_layout;
 };
 
