@@ -226,18 +226,13 @@ TEST(CalibRealPhotos, KalibrAprilGridsAreFound) {
   BoardSpec grid;
   grid.type = BoardSpec::Type::kAprilTagGrid;
   grid.apriltag_grid = {"tag36h11", 12, 12, 8.8, 2.64, 0};
-  // Expected counts from the upstream tests; 'top' is not complete yet (32 of
-  // 36, see the calib notes), so it guards against regressions.
-  const std::pair<const char*, int> expected[] = {{"iphone", 66},     {"EuRoC", 36}, {"TUM_VI", 36},
-                                                  {"two_boards", 72}, {"right", 36}, {"r45", 36},
-                                                  {"top", 32}};
-  for (const auto& [name, count] : expected) {
+  // Expected counts from the upstream tests. Their layouts are not documented:
+  // a 12 x 12 spec accepts every id up to 143. The 36-tag photos are checked
+  // with their 6 x 6 spec below.
+  for (const auto& [name, count] : {std::pair{"iphone", 66}, {"two_boards", 72}}) {
     const BoardDetection d =
         DetectBoard(ToGrey(LoadImage(dir / (std::string(name) + ".png"))), grid);
-    EXPECT_GE(d.tags_seen, count) << name;
-    EXPECT_LE(d.tags_seen,
-              name == std::string("iphone") ? 66 : (name == std::string("two_boards") ? 72 : 36))
-        << name;
+    EXPECT_EQ(d.tags_seen, count) << name;
     EXPECT_EQ(d.tag_layout, "kalibr") << name;
   }
 }
@@ -289,10 +284,20 @@ TEST(CalibRealPhotos, KalibrGridIdsMapToTheirBoardPositions) {
   BoardSpec grid;
   grid.type = BoardSpec::Type::kAprilTagGrid;
   grid.apriltag_grid = {"tag36h11", 6, 6, 88, 26.4, 0};
-  for (const char* name : {"EuRoC", "TUM_VI", "right", "r45", "top", "top_right"}) {
+  // Tags expected: the upstream tests' counts ('top' is not complete yet: 33
+  // of 36, see the calib notes; top_right has no upstream count).
+  for (const auto& [name, count] : {std::pair{"EuRoC", 36},
+                                    {"TUM_VI", 36},
+                                    {"right", 36},
+                                    {"r45", 36},
+                                    {"top", 33},
+                                    {"top_right", 36}}) {
     const BoardDetection d =
         DetectBoard(ToGrey(LoadImage(dir / (std::string(name) + ".png"))), grid);
     ASSERT_TRUE(d.found) << name;
+    EXPECT_EQ(d.tag_layout, "kalibr") << name;
+    EXPECT_GE(d.tag_ids.size() / 4, static_cast<size_t>(count)) << name;
+    EXPECT_LE(d.tags_seen, 36) << name;
     std::vector<double> r = LocalGridResidualsPx(d, grid.apriltag_grid);
     ASSERT_GE(r.size(), 16u) << name;
     std::sort(r.begin(), r.end());

@@ -328,6 +328,155 @@ std::array<cv::Point2d, 4> GridTagMm(const AprilTagGridSpec& spec, int k, bool r
   return {{{x, y}, {x + s, y}, {x + s, y + s}, {x, y + s}}};
 }
 
+// Grid-guided recovery of tags the detector missed (a Kalibr grid's tags at the
+// edge of a fisheye view, seen obliquely, fail quad finding): each missing
+// position is predicted by a homography of the found tags around it (grid
+// distance 1, else 2), its four corners, where the tag's black border meets
+// the grid's corner squares in an X junction, refined with cornerSubPix, and
+// the tag accepted only when the pattern sampled inside the refined quad
+// matches the expected id's drawing (border and data cells) within
+// `max_mismatch` cells. Repeats while tags are recovered, so a recovered tag
+// helps predict the next. Appends to `tags`; returns how many were recovered.
+int RecoverGridTags(const cv::Mat& grey, const AprilTagGridSpec& spec,
+                    const apriltag::Family& family, std::vector<apriltag::TagDetection>& tags,
+                    int max_mismatch) {
+  const int n = spec.cols * spec.rows;
+  const auto mm_corners = [&](int k) { return GridTagMm(spec, k, true); };
+  std::map<int, std::array<cv::Point2d, 4>> found;
+  std::map<int, int> count;
+  for (const auto& t : tags) ++count[t.id];
+  for (const auto& t : tags) {
+    const int k = t.id - spec.first_id;
+    if (k >= 0 && k < n && count[t.id] == 1) found[k] = t.corners_px;
+  }
+  cv::Mat smooth;
+  cv::GaussianBlur(grey, smooth, cv::Size(), 1.0);
+  const int total = family.total_width(), at_border = family.width_at_border();
+  const double b0 = 0.5 * (total - at_border);
+  int recovered = 0;
+  for (bool progress = true; progress;) {
+    progress = false;
+    for (int k = 0; k < n; ++k) {
+      if (found.count(k)) continue;
+      std::vector<cv::Point2d> mm, px;
+      for (const int reach : {1, 2}) {
+        mm.clear();
+        px.clear();
+        for (const auto& [j, c] : found) {
+          if (std::abs(j % spec.cols - k % spec.cols) > reach ||
+              std::abs(j / spec.cols - k / spec.cols) > reach)
+            continue;
+          const auto m = mm_corners(j);
+          mm.insert(mm.end(), m.begin(), m.end());
+          px.insert(px.end(), c.begin(), c.end());
+        }
+        if (mm.size() >= 12) break;
+      }
+      if (mm.size() < 8) continue;
+      const cv::Mat H = cv::findHomography(mm, px, 0);
+      if (H.empty()) continue;
+      const auto m = mm_corners(k);
+      std::vector<cv::Point2d> pred(m.begin(), m.end());
+      cv::perspectiveTransform(pred, pred, H);
+      const double side = 0.25 * (cv::norm(pred[0] - pred[1]) + cv::norm(pred[1] - pred[2]) +
+                                  cv::norm(pred[2] - pred[3]) + cv::norm(pred[3] - pred[0]));
+      // cornerSubPix leaves a point where it started when it would leave its
+      // window; such corners are predicted again from the neighbours and the
+      // corners that did converge, up to three rounds.
+      const int half =
+          std::max(2, static_cast<int>(std::lround(0.5 * side * spec.gap_mm / spec.tag_mm)));
+      bool inside = side >= 8;
+      for (const cv::Point2d& q : pred)
+        inside = inside && q.x >= half + 2 && q.y >= half + 2 && q.x < grey.cols - half - 3 &&
+                 q.y < grey.rows - half - 3;
+      if (!inside) continue;
+      std::vector<cv::Point2f> c(pred.begin(), pred.end());
+      std::array<bool, 4> refined{};
+      for (int round = 0; round < 3; ++round) {
+        std::vector<cv::Point2f> todo;
+        std::vector<size_t> which;
+        for (size_t i = 0; i < 4; ++i) {
+          if (refined[i]) continue;
+          todo.push_back(c[i]);
+          which.push_back(i);
+        }
+        if (todo.empty()) break;
+        const std::vector<cv::Point2f> start = todo;
+        cv::cornerSubPix(
+            smooth, todo, cv::Size(half, half), cv::Size(-1, -1),
+            cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 40, 0.01));
+        for (size_t j = 0; j < todo.size(); ++j) {
+          const double moved = cv::norm(todo[j] - start[j]);
+          if (moved > 1e-4 && moved < half) {
+            c[which[j]] = todo[j];
+            refined[which[j]] = true;
+          }
+        }
+        std::vector<cv::Point2d> mm2 = mm, px2 = px;
+        for (size_t i = 0; i < 4; ++i) {
+          if (!refined[i]) continue;
+          mm2.push_back(m[i]);
+          px2.push_back(cv::Point2d(c[i]));
+        }
+        const cv::Mat H2 = cv::findHomography(mm2, px2, 0);
+        if (H2.empty()) break;
+        std::vector<cv::Point2d> again(m.begin(), m.end());
+        cv::perspectiveTransform(again, again, H2);
+        for (size_t i = 0; i < 4; ++i)
+          if (!refined[i]) c[i] = cv::Point2f(again[i]);
+      }
+      if (!std::all_of(refined.begin(), refined.end(), [](bool r) { return r; })) continue;
+      // Sample every cell inside the border square's corners.
+      std::vector<cv::Point2d> cell_corners = {
+          {b0, b0}, {b0 + at_border, b0}, {b0 + at_border, b0 + at_border}, {b0, b0 + at_border}};
+      const cv::Mat G = cv::getPerspectiveTransform(
+          std::vector<cv::Point2f>(cell_corners.begin(), cell_corners.end()),
+          std::vector<cv::Point2f>(c.begin(), c.end()));
+      const std::vector<std::uint8_t> bitmap = family.Bitmap(spec.first_id + k);
+      std::vector<cv::Point2d> centres;
+      std::vector<int> expected;
+      for (int y = static_cast<int>(b0); y < static_cast<int>(b0) + at_border; ++y) {
+        for (int x = static_cast<int>(b0); x < static_cast<int>(b0) + at_border; ++x) {
+          centres.emplace_back(x + 0.5, y + 0.5);
+          expected.push_back(bitmap[static_cast<size_t>(y * total + x)] > 127);
+        }
+      }
+      cv::perspectiveTransform(centres, centres, G);
+      std::vector<double> level;
+      double sum[2] = {0, 0};
+      int num[2] = {0, 0};
+      for (size_t i = 0; i < centres.size(); ++i) {
+        const cv::Point2d& q = centres[i];
+        const int x0 = static_cast<int>(std::floor(q.x)), y0 = static_cast<int>(std::floor(q.y));
+        if (x0 < 0 || y0 < 0 || x0 + 1 >= grey.cols || y0 + 1 >= grey.rows) break;
+        const double fx = q.x - x0, fy = q.y - y0;
+        const double v =
+            (1 - fy) * ((1 - fx) * grey.at<uchar>(y0, x0) + fx * grey.at<uchar>(y0, x0 + 1)) +
+            fy * ((1 - fx) * grey.at<uchar>(y0 + 1, x0) + fx * grey.at<uchar>(y0 + 1, x0 + 1));
+        level.push_back(v);
+        sum[expected[i]] += v;
+        ++num[expected[i]];
+      }
+      if (level.size() != centres.size() || !num[0] || !num[1]) continue;
+      const double black = sum[0] / num[0], white = sum[1] / num[1];
+      if (white - black < 20) continue;
+      int mismatch = 0;
+      for (size_t i = 0; i < level.size(); ++i)
+        mismatch += (level[i] > 0.5 * (black + white)) != (expected[i] != 0);
+      if (mismatch > max_mismatch) continue;
+      apriltag::TagDetection t;
+      t.id = spec.first_id + k;
+      t.hamming = mismatch;
+      for (size_t i = 0; i < 4; ++i) t.corners_px[i] = cv::Point2d(c[i]);
+      tags.push_back(t);
+      found[k] = t.corners_px;
+      ++recovered;
+      progress = true;
+    }
+  }
+  return recovered;
+}
+
 BoardDetection DetectAprilGrid(const cv::Mat& grey, const AprilTagGridSpec& spec,
                                const CalibOptions& options) {
   BoardDetection d;
@@ -405,6 +554,8 @@ BoardDetection DetectAprilGrid(const cv::Mat& grey, const AprilTagGridSpec& spec
       d.tag_layout = "kalibr";
     }
   }
+  if (d.tag_layout == "kalibr")
+    RecoverGridTags(grey, spec, *family, tags, options.apriltag_max_hamming + 1);
   d.tags_seen = static_cast<int>(tags.size());
   std::map<int, int> count;
   for (const auto& t : tags) ++count[t.id];

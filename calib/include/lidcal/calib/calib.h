@@ -71,7 +71,8 @@ struct BoardDetection {
   // Kalibr orders its points; tried when no standard tag of the board is found,
   // on the photo, on copies with white dilated so that the grid's corner
   // squares do not touch the tags, on small photos also enlarged and stretched
-  // along one axis).
+  // along one axis; tags still missing are then predicted from their found
+  // neighbours and kept only when the expected id's pattern is read there).
   std::string tag_layout;
 };
 
