@@ -11,5 +11,5 @@ add_library(lidcal::calib ALIAS lidcal_calib)
 target_include_directories(lidcal_calib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(lidcal_calib
   PUBLIC lidcal::core opencv_core
-  PRIVATE lidcal_apriltag opencv_imgproc opencv_calib3d)
+  PRIVATE lidcal_apriltag opencv_imgproc opencv_calib3d opencv_video)
 lidcal_warnings(lidcal_calib)

@@ -284,8 +284,7 @@ TEST(CalibRealPhotos, KalibrGridIdsMapToTheirBoardPositions) {
   BoardSpec grid;
   grid.type = BoardSpec::Type::kAprilTagGrid;
   grid.apriltag_grid = {"tag36h11", 6, 6, 88, 26.4, 0};
-  // Tags expected: the upstream tests' counts ('top' is not complete yet: 33
-  // of 36, see the calib notes; top_right has no upstream count).
+  // Tags expected: the upstream tests' counts (top_right has none; all 36).
   for (const auto& [name, count] : {std::pair{"EuRoC", 36},
                                     {"TUM_VI", 36},
                                     {"right", 36},

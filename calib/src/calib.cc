@@ -8,6 +8,7 @@
 
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
+#include <opencv2/video/tracking.hpp>
 
 #include "apriltag_adapter.h"
 
@@ -331,11 +332,11 @@ std::array<cv::Point2d, 4> GridTagMm(const AprilTagGridSpec& spec, int k, bool r
 // Grid-guided recovery of tags the detector missed (a Kalibr grid's tags at the
 // edge of a fisheye view, seen obliquely, fail quad finding): each missing
 // position is predicted by a homography of the found tags around it (grid
-// distance 1, else 2), its four corners, where the tag's black border meets
-// the grid's corner squares in an X junction, refined with cornerSubPix, and
-// the tag accepted only when the pattern sampled inside the refined quad
-// matches the expected id's drawing (border and data cells) within
-// `max_mismatch` cells. Repeats while tags are recovered, so a recovered tag
+// distance 1, else 2); the expected drawing there (the id's cells, the white
+// gap and the grid's corner squares) is aligned to the photo by ECC on a
+// homography; the tag is accepted only when the correlation exceeds 0.7 and
+// the cells sampled inside the aligned quad match the id's drawing (border
+// and data cells) within `max_mismatch` cells. Repeats while tags are recovered, so a recovered tag
 // helps predict the next. Appends to `tags`; returns how many were recovered.
 int RecoverGridTags(const cv::Mat& grey, const AprilTagGridSpec& spec,
                     const apriltag::Family& family, std::vector<apriltag::TagDetection>& tags,
@@ -349,8 +350,6 @@ int RecoverGridTags(const cv::Mat& grey, const AprilTagGridSpec& spec,
     const int k = t.id - spec.first_id;
     if (k >= 0 && k < n && count[t.id] == 1) found[k] = t.corners_px;
   }
-  cv::Mat smooth;
-  cv::GaussianBlur(grey, smooth, cv::Size(), 1.0);
   const int total = family.total_width(), at_border = family.width_at_border();
   const double b0 = 0.5 * (total - at_border);
   int recovered = 0;
@@ -380,59 +379,67 @@ int RecoverGridTags(const cv::Mat& grey, const AprilTagGridSpec& spec,
       cv::perspectiveTransform(pred, pred, H);
       const double side = 0.25 * (cv::norm(pred[0] - pred[1]) + cv::norm(pred[1] - pred[2]) +
                                   cv::norm(pred[2] - pred[3]) + cv::norm(pred[3] - pred[0]));
-      // cornerSubPix leaves a point where it started when it would leave its
-      // window; such corners are predicted again from the neighbours and the
-      // corners that did converge, up to three rounds.
-      const int half =
-          std::max(2, static_cast<int>(std::lround(0.5 * side * spec.gap_mm / spec.tag_mm)));
-      bool inside = side >= 8;
-      for (const cv::Point2d& q : pred)
-        inside = inside && q.x >= half + 2 && q.y >= half + 2 && q.x < grey.cols - half - 3 &&
-                 q.y < grey.rows - half - 3;
-      if (!inside) continue;
-      std::vector<cv::Point2f> c(pred.begin(), pred.end());
-      std::array<bool, 4> refined{};
-      for (int round = 0; round < 3; ++round) {
-        std::vector<cv::Point2f> todo;
-        std::vector<size_t> which;
-        for (size_t i = 0; i < 4; ++i) {
-          if (refined[i]) continue;
-          todo.push_back(c[i]);
-          which.push_back(i);
-        }
-        if (todo.empty()) break;
-        const std::vector<cv::Point2f> start = todo;
-        cv::cornerSubPix(
-            smooth, todo, cv::Size(half, half), cv::Size(-1, -1),
-            cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 40, 0.01));
-        for (size_t j = 0; j < todo.size(); ++j) {
-          const double moved = cv::norm(todo[j] - start[j]);
-          if (moved > 1e-4 && moved < half) {
-            c[which[j]] = todo[j];
-            refined[which[j]] = true;
+      // Align the expected drawing (the tag, the white gap around it and the
+      // grid's corner squares at its corners, `margin` cells wide) to the
+      // photo by ECC on a homography that starts at the prediction.
+      constexpr double kMargin = 1.5;                             // cells around the border square
+      const double ppc = std::clamp(side / at_border, 3.0, 8.0);  // template px per cell
+      const int t_size = static_cast<int>(std::lround((at_border + 2 * kMargin) * ppc));
+      const std::vector<std::uint8_t> bitmap = family.Bitmap(spec.first_id + k);
+      cv::Mat templ(t_size, t_size, CV_8U);
+      for (int v = 0; v < t_size; ++v) {
+        for (int u = 0; u < t_size; ++u) {
+          const double x = (u + 0.5) / ppc - kMargin, y = (v + 0.5) / ppc - kMargin;
+          const bool in_x = x >= 0 && x < at_border, in_y = y >= 0 && y < at_border;
+          uchar value = 255;
+          if (in_x && in_y) {
+            value = bitmap[static_cast<size_t>(static_cast<int>(b0 + y) * total +
+                                               static_cast<int>(b0 + x))];
+          } else if (!in_x && !in_y) {
+            value = 0;  // a corner square
           }
+          templ.at<uchar>(v, u) = value;
         }
-        std::vector<cv::Point2d> mm2 = mm, px2 = px;
-        for (size_t i = 0; i < 4; ++i) {
-          if (!refined[i]) continue;
-          mm2.push_back(m[i]);
-          px2.push_back(cv::Point2d(c[i]));
-        }
-        const cv::Mat H2 = cv::findHomography(mm2, px2, 0);
-        if (H2.empty()) break;
-        std::vector<cv::Point2d> again(m.begin(), m.end());
-        cv::perspectiveTransform(again, again, H2);
-        for (size_t i = 0; i < 4; ++i)
-          if (!refined[i]) c[i] = cv::Point2f(again[i]);
       }
-      if (!std::all_of(refined.begin(), refined.end(), [](bool r) { return r; })) continue;
+      // template px -> cells -> board mm (the tag's corners m[0..3]) -> photo px
+      const cv::Matx33d cells_from_template(1 / ppc, 0, 0.5 / ppc - kMargin, 0, 1 / ppc,
+                                            0.5 / ppc - kMargin, 0, 0, 1);
+      const cv::Point2d ex = (m[1] - m[0]) / at_border, ey = (m[3] - m[0]) / at_border;
+      const cv::Matx33d mm_from_cells(ex.x, ey.x, m[0].x, ex.y, ey.y, m[0].y, 0, 0, 1);
+      const cv::Matx33d h(H.ptr<double>());  // findHomography returns CV_64F
+      cv::Matx33f warp = cv::Matx33f(h * mm_from_cells * cells_from_template);
+      warp *= 1.0f / warp(2, 2);
+      double ecc = 0;
+      try {
+        cv::Mat warp_mat(warp);
+        ecc = cv::findTransformECC(
+            templ, grey, warp_mat, cv::MOTION_HOMOGRAPHY,
+            cv::TermCriteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, 60, 1e-5),
+            cv::noArray(), 5);
+        warp = cv::Matx33f(warp_mat);
+      } catch (const cv::Exception&) {
+        continue;  // did not converge
+      }
+      if (!(ecc > 0.7)) continue;
+      std::vector<cv::Point2f> c;
+      for (const cv::Point2d& q : std::vector<cv::Point2d>{
+               {kMargin * ppc - 0.5, kMargin * ppc - 0.5},
+               {(kMargin + at_border) * ppc - 0.5, kMargin * ppc - 0.5},
+               {(kMargin + at_border) * ppc - 0.5, (kMargin + at_border) * ppc - 0.5},
+               {kMargin * ppc - 0.5, (kMargin + at_border) * ppc - 0.5}}) {
+        const cv::Vec3d w = cv::Matx33d(warp) * cv::Vec3d(q.x, q.y, 1);
+        c.emplace_back(static_cast<float>(w[0] / w[2]), static_cast<float>(w[1] / w[2]));
+      }
+      bool stayed = true;
+      for (size_t i = 0; i < 4; ++i)
+        stayed = stayed && cv::norm(cv::Point2d(c[i]) - pred[i]) < 0.3 * side;
+      if (!stayed) continue;
       // Sample every cell inside the border square's corners.
       std::vector<cv::Point2d> cell_corners = {
           {b0, b0}, {b0 + at_border, b0}, {b0 + at_border, b0 + at_border}, {b0, b0 + at_border}};
       const cv::Mat G = cv::getPerspectiveTransform(
           std::vector<cv::Point2f>(cell_corners.begin(), cell_corners.end()),
           std::vector<cv::Point2f>(c.begin(), c.end()));
-      const std::vector<std::uint8_t> bitmap = family.Bitmap(spec.first_id + k);
       std::vector<cv::Point2d> centres;
       std::vector<int> expected;
       for (int y = static_cast<int>(b0); y < static_cast<int>(b0) + at_border; ++y) {
