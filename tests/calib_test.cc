@@ -302,11 +302,26 @@ TEST(CalibRealPhotos, KalibrGridIdsMapToTheirBoardPositions) {
     std::sort(r.begin(), r.end());
     std::printf("%s: %zu tags, local grid residual median %.3f px, max %.3f px (%zu corners)\n",
                 name, d.tag_ids.size() / 4, r[r.size() / 2], r.back(), r.size());
+    // Tag side over tag pitch along the rows (top and bottom edges): 88 / 114.4
+    // by the board; corners biased toward the tag's centre make it smaller.
+    std::map<int, std::array<cv::Point2d, 4>> corners;
+    for (size_t i = 0; i < d.tag_ids.size(); ++i) corners[d.tag_ids[i]][i % 4] = d.image_px[i];
+    std::vector<double> ratio;
+    for (const auto& [id, c] : corners) {
+      const auto right = corners.find(id + 1);
+      if (id % 6 == 5 || right == corners.end()) continue;
+      ratio.push_back(cv::norm(c[1] - c[0]) / cv::norm(right->second[0] - c[0]));
+      ratio.push_back(cv::norm(c[2] - c[3]) / cv::norm(right->second[3] - c[3]));
+    }
+    std::sort(ratio.begin(), ratio.end());
+    const double ratio_error = ratio[ratio.size() / 2] / (88 / 114.4) - 1;
+    std::printf("%s: tag side / pitch median %+.2f %% from the board's\n", name, 100 * ratio_error);
     // EuRoC's lens is nearly pinhole; the 1024 x 1024 fisheye views bend even
     // a 3 x 3 patch by a few pixels. A wrong id layout gives 32-50 px.
     const bool fisheye = std::string(name) != "EuRoC";
     EXPECT_LT(r[r.size() / 2], fisheye ? 6.0 : 0.5) << name;
     EXPECT_LT(r.back(), fisheye ? 8.0 : 1.5) << name;
+    EXPECT_LT(std::abs(ratio_error), fisheye ? 0.02 : 0.005) << name;
   }
 }
 

@@ -329,6 +329,34 @@ std::array<cv::Point2d, 4> GridTagMm(const AprilTagGridSpec& spec, int k, bool r
   return {{{x, y}, {x + s, y}, {x + s, y + s}, {x, y + s}}};
 }
 
+// Kalibr's AprilGrid: each tag corner touches a corner square, an X junction
+// that cornerSubPix locates without the inward bias a detection on a dilated
+// copy leaves (and that the border-profile fit, disturbed by the corner
+// squares, does not remove: the tags' side over their pitch came out 1-3 %
+// short on the real AprilGrids, and within 0.2 % on the least distorted ones
+// with this). `smooth` is the photo blurred by 1 px; the window is 0.4 gap.
+// Returns false, leaving `c` as it was, unless every corner converged within
+// half the window.
+bool RefineGridJunctions(const cv::Mat& smooth, const AprilTagGridSpec& spec,
+                         std::vector<cv::Point2f>& c) {
+  double side = 0;
+  for (size_t i = 0; i < 4; ++i) side += 0.25 * cv::norm(c[i] - c[(i + 1) % 4]);
+  const int half =
+      std::max(2, static_cast<int>(std::lround(0.4 * side * spec.gap_mm / spec.tag_mm)));
+  const float lo = static_cast<float>(half + 2);
+  for (const cv::Point2f& q : c)
+    if (q.x < lo || q.y < lo || q.x > static_cast<float>(smooth.cols) - lo - 1 ||
+        q.y > static_cast<float>(smooth.rows) - lo - 1)
+      return false;
+  std::vector<cv::Point2f> sub = c;
+  cv::cornerSubPix(smooth, sub, cv::Size(half, half), cv::Size(-1, -1),
+                   cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 40, 0.01));
+  for (size_t i = 0; i < 4; ++i)
+    if (!(cv::norm(sub[i] - c[i]) < 0.5 * half)) return false;
+  c = sub;
+  return true;
+}
+
 // Grid-guided recovery of tags the detector missed (a Kalibr grid's tags at the
 // edge of a fisheye view, seen obliquely, fail quad finding): each missing
 // position is predicted by a homography of the found tags around it (grid
@@ -350,6 +378,8 @@ int RecoverGridTags(const cv::Mat& grey, const AprilTagGridSpec& spec,
     const int k = t.id - spec.first_id;
     if (k >= 0 && k < n && count[t.id] == 1) found[k] = t.corners_px;
   }
+  cv::Mat smooth;
+  cv::GaussianBlur(grey, smooth, cv::Size(), 1.0);
   const int total = family.total_width(), at_border = family.width_at_border();
   const double b0 = 0.5 * (total - at_border);
   int recovered = 0;
@@ -434,6 +464,9 @@ int RecoverGridTags(const cv::Mat& grey, const AprilTagGridSpec& spec,
       for (size_t i = 0; i < 4; ++i)
         stayed = stayed && cv::norm(cv::Point2d(c[i]) - pred[i]) < 0.3 * side;
       if (!stayed) continue;
+      // The homography fits the whole patch; each corner is then refined on
+      // its own.
+      RefineGridJunctions(smooth, spec, c);
       // Sample every cell inside the border square's corners.
       std::vector<cv::Point2d> cell_corners = {
           {b0, b0}, {b0 + at_border, b0}, {b0 + at_border, b0 + at_border}, {b0, b0 + at_border}};
@@ -566,11 +599,18 @@ BoardDetection DetectAprilGrid(const cv::Mat& grey, const AprilTagGridSpec& spec
   d.tags_seen = static_cast<int>(tags.size());
   std::map<int, int> count;
   for (const auto& t : tags) ++count[t.id];
+  cv::Mat smooth;
+  if (border_cells == 2) cv::GaussianBlur(grey, smooth, cv::Size(), 1.0);
   for (const auto& t : tags) {
     const int k = t.id - spec.first_id;
     if (k < 0 || k >= spec.cols * spec.rows || count[t.id] > 1) continue;  // not ours, or ambiguous
     std::array<cv::Point2d, 4> px = t.corners_px;
-    RefineTagCorners(grey, family->width_at_border(), border_cells, px);
+    std::vector<cv::Point2f> junctions(px.begin(), px.end());
+    if (border_cells == 2 && RefineGridJunctions(smooth, spec, junctions)) {
+      for (size_t i = 0; i < 4; ++i) px[i] = cv::Point2d(junctions[i]);
+    } else {
+      RefineTagCorners(grey, family->width_at_border(), border_cells, px);
+    }
     const std::array<cv::Point2d, 4> mm = GridTagMm(spec, k, border_cells == 2);
     for (int c = 0; c < 4; ++c) {
       d.image_px.push_back(px[static_cast<size_t>(c)]);
