@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <string>
 #include <vector>
 
@@ -132,6 +133,13 @@ Errors Run(const Config& c, std::uint64_t seed) {
         const double err_px =
             lm.tip_px.y - te[l == 0 ? "upper" : "lower"]["tip_px"][1].get<double>();
         (l == 0 ? e.upper_mm : e.lower_mm).push_back(std::abs(err_px) * cal.mm_per_px);
+        if (std::getenv("LIDCAL_BENCH_DETAIL"))
+          std::fprintf(stderr,
+                       "seed %llu %s gaze %+.1f %s %s: tip error %+.3f mm (x %.1f px from pupil), "
+                       "band %.2f px, conf %.2f\n",
+                       static_cast<unsigned long long>(seed), photos[i].file.c_str(),
+                       photos[i].gaze_deg, side, l == 0 ? "upper" : "lower", err_px * cal.mm_per_px,
+                       lm.tip_px.x - eye.iris.center_px.x, lm.band_px, lm.confidence);
       }
     }
   }
@@ -210,12 +218,14 @@ int main(int argc, char** argv) {
       "err median / 95th mm | max mm | pupil err median / max px | head shift err 95th px | lids "
       "not measured | eyes found automatically |\n|---|---|---|---|---|---|---|---|---|\n");
   Errors all;
+  const char* only = std::getenv("LIDCAL_BENCH_ONLY");  // run only configs whose name contains it
   for (const Config& cfg : configs) {
+    char label[64];
+    std::snprintf(label, sizeof label, "%s (%.0f px/mm)", cfg.name, cfg.px_per_mm);
+    if (only && !std::strstr(label, only)) continue;
     Errors e;
     for (int k = 0; k < seeds; ++k) e.Add(Run(cfg, 500 + static_cast<std::uint64_t>(k)));
-    char name[64];
-    std::snprintf(name, sizeof name, "%s (%.0f px/mm)", cfg.name, cfg.px_per_mm);
-    Print(name, e);
+    Print(label, e);
     if (cfg.px_per_mm >= 10) all.Add(e);
   }
   Print("**all at 10-40 px/mm**", all);
