@@ -142,6 +142,10 @@ bool MeasureOptions::IsValid(std::string* why) const {
     w = "must be in [0, 2000]";
     return fail("min_eye_width_px");
   }
+  if (!(max_upsample >= 1 && max_upsample <= 16)) {
+    w = "must be in [1, 16]";
+    return fail("max_upsample");
+  }
   return true;
 }
 
@@ -167,7 +171,8 @@ OrderedJson MeasureOptionsToJson(const MeasureOptions& o) {
             {"min_fissure_r", o.lids.min_fissure_r}}},
           {"head_motion", {{"enabled", o.head.enabled}, {"max_shift_r", o.head.max_shift_r}}},
           {"tip_floor_px", o.tip_floor_px},
-          {"min_eye_width_px", o.min_eye_width_px}};
+          {"min_eye_width_px", o.min_eye_width_px},
+          {"max_upsample", o.max_upsample}};
 }
 
 const char* EyeName(EyeSide side) { return side == kRight ? "right" : "left"; }
@@ -188,7 +193,7 @@ void MeasureEye(const cv::Mat& grey, size_t e, const MeasureOptions& options, do
   cv::Rect work_roi = roi;
   cv::Point2d offset(0, 0);
   if (roi.width < options.min_eye_width_px) {
-    f = static_cast<double>(options.min_eye_width_px) / roi.width;
+    f = std::min(options.max_upsample, static_cast<double>(options.min_eye_width_px) / roi.width);
     const cv::Rect crop =
         cv::Rect(roi.x - roi.width / 2, roi.y - roi.height, 2 * roi.width, 3 * roi.height) &
         cv::Rect(0, 0, grey.cols, grey.rows);

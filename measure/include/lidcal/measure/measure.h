@@ -53,9 +53,11 @@ struct MeasureOptions {
   // seen against rendered truth (bench/measure_accuracy: up to about 0.5 px).
   double tip_floor_px = 0.3;
   // Eyes whose ROI is narrower than this (px) are measured on an upsampled
-  // copy (bicubic), results mapped back: the finders' pixel-sized limits then
-  // stay small against small eyes.
-  int min_eye_width_px = 240;
+  // copy (bicubic), results mapped back: the finders' pixel-sized limits (the
+  // 1 px smoothing above all) then stay small against the eye. At most
+  // `max_upsample` times: tiny eyes gain nothing from more.
+  int min_eye_width_px = 960;
+  double max_upsample = 4;
   bool IsValid(std::string* why) const;  // the message names the field
 };
 OrderedJson MeasureOptionsToJson(const MeasureOptions& options);
