@@ -143,6 +143,7 @@ bool LidOptions::IsValid(std::string* why) const {
   if (!(slope_penalty >= 0 && slope_penalty < 10)) return fail("slope_penalty must be in [0, 10)");
   if (!(min_edge_share > 0 && min_edge_share < 1)) return fail("min_edge_share must be in (0, 1)");
   if (!(tip_window_r > 0.1 && tip_window_r < 2)) return fail("tip_window_r must be in (0.1, 2)");
+  if (!(tip_reach_r >= 0.5 && tip_reach_r <= 6)) return fail("tip_reach_r must be in [0.5, 6]");
   if (!(min_fissure_r >= 0 && min_fissure_r < 2)) return fail("min_fissure_r must be in [0, 2)");
   if (!(lower_band_px < 1e4)) return fail("lower_band_px must be a number under 10000");
   return true;
@@ -436,8 +437,9 @@ EyeLids FindLids(const cv::Mat& grey, const IrisResult& iris, const LidOptions& 
     }
     // Extreme column from the median-smoothed margin.
     const double sign = lid == Lid::kUpper ? 1.0 : -1.0;  // minimise sign·y
-    double best = 1e30, x_ext = kept.front()->x;
+    double best = 1e30, x_ext = c.x;
     for (size_t i = 0; i < kept.size(); ++i) {
+      if (std::abs(kept[i]->x - c.x) > options.tip_reach_r * r) continue;
       std::vector<double> near;
       for (size_t q = (i >= 3 ? i - 3 : 0); q < std::min(kept.size(), i + 4); ++q)
         near.push_back(kept[q]->y);

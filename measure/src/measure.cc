@@ -168,6 +168,7 @@ OrderedJson MeasureOptionsToJson(const MeasureOptions& o) {
             {"slope_penalty", o.lids.slope_penalty},
             {"min_edge_share", o.lids.min_edge_share},
             {"tip_window_r", o.lids.tip_window_r},
+            {"tip_reach_r", o.lids.tip_reach_r},
             {"min_fissure_r", o.lids.min_fissure_r}}},
           {"head_motion", {{"enabled", o.head.enabled}, {"max_shift_r", o.head.max_shift_r}}},
           {"tip_floor_px", o.tip_floor_px},

@@ -64,6 +64,10 @@ struct LidOptions {
   double min_edge_share = 0.08;
   // Half-width of the tip and pupil-line fits, in iris radii.
   double tip_window_r = 0.6;
+  // The extreme point is sought within this many iris radii of the iris
+  // centre's column: the lid's apex lies over or beside the globe's top or
+  // bottom, and a contour that runs on past a canthus into lashes must not win.
+  double tip_reach_r = 2.0;
   // Fissure height at the pupil line below which the eye is called closed.
   double min_fissure_r = 0.35;
   // Width of the lower lid's bright band (wet line and rim), px, for photos in
