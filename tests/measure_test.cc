@@ -189,6 +189,39 @@ TEST(Measure, ClosedEyeIsNotMeasured) {
   EXPECT_TRUE(p.eyes[1].found && p.eyes[1].lids.upper.found);
 }
 
+TEST(Measure, TooSmallAnEyeIsNotMeasurable) {
+  // A fissure under min_fissure_px (photo px) gives no lid, with the height.
+  const Rendered& r = Session();
+  MeasureOptions o;
+  o.min_fissure_px = 999;  // every fissure here is about 140 px
+  const PhotoMeasurement p = MeasurePhoto(r.photos[0].grey, {*r.rois[0], *r.rois[1]}, o);
+  for (const EyeMeasurement& eye : p.eyes) {
+    ASSERT_TRUE(eye.found) << eye.reason;
+    for (const LidMargin* m : {&eye.lids.upper, &eye.lids.lower}) {
+      EXPECT_FALSE(m->found);
+      EXPECT_NE(m->reason.find("eye too small to measure: fissure 1"), std::string::npos)
+          << m->reason;
+    }
+  }
+  // The same photo shrunk 20 times (fissure about 7 px): nothing made up.
+  cv::Mat small;
+  cv::resize(r.photos[0].grey, small, cv::Size(), 0.05, 0.05, cv::INTER_AREA);
+  std::array<cv::Rect, 2> rois;
+  for (size_t e = 0; e < 2; ++e) {
+    const cv::Rect q = *r.rois[e];
+    rois[e] = cv::Rect(q.x / 20, q.y / 20, q.width / 20, q.height / 20);
+  }
+  const PhotoMeasurement t = MeasurePhoto(small, rois, {});
+  for (const EyeMeasurement& eye : t.eyes) {
+    EXPECT_FALSE(eye.found && eye.lids.upper.found && eye.lids.lower.found);
+    const std::string why = !eye.found              ? eye.reason
+                            : !eye.lids.upper.found ? eye.lids.upper.reason
+                                                    : eye.lids.lower.reason;
+    EXPECT_FALSE(why.empty());
+    std::printf("shrunk 20x: %s\n", why.c_str());
+  }
+}
+
 // The optional dlib locator on a real annotated face (../shared/data, research-
 // only terms, read in place): its eye ROIs hold the annotated eye corners'
 // midpoints. Without dlib built in, "dlib" says so.

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <map>
 #include <stdexcept>
 
@@ -142,6 +143,10 @@ bool MeasureOptions::IsValid(std::string* why) const {
     w = "must be in [0, 2000]";
     return fail("min_eye_width_px");
   }
+  if (!(min_fissure_px >= 0 && min_fissure_px < 1000)) {
+    w = "must be in [0, 1000)";
+    return fail("min_fissure_px");
+  }
   if (!(max_upsample >= 1 && max_upsample <= 16)) {
     w = "must be in [1, 16]";
     return fail("max_upsample");
@@ -173,7 +178,8 @@ OrderedJson MeasureOptionsToJson(const MeasureOptions& o) {
           {"head_motion", {{"enabled", o.head.enabled}, {"max_shift_r", o.head.max_shift_r}}},
           {"tip_floor_px", o.tip_floor_px},
           {"min_eye_width_px", o.min_eye_width_px},
-          {"max_upsample", o.max_upsample}};
+          {"max_upsample", o.max_upsample},
+          {"min_fissure_px", o.min_fissure_px}};
 }
 
 const char* EyeName(EyeSide side) { return side == kRight ? "right" : "left"; }
@@ -232,6 +238,21 @@ void MeasureEye(const cv::Mat& grey, size_t e, const MeasureOptions& options, do
     m->band_px /= f;
   }
   for (cv::Point2d& p : lids.canthus_px) p = back(p);
+  if (lids.upper.found && lids.lower.found) {
+    const double fissure_px = lids.lower.pupil_line_px.y - lids.upper.pupil_line_px.y;
+    if (fissure_px < options.min_fissure_px) {
+      char why[128];
+      std::snprintf(why, sizeof why,
+                    "eye too small to measure: fissure %.1f px tall at the pupil line (under "
+                    "min_fissure_px %.0f)",
+                    fissure_px, options.min_fissure_px);
+      for (LidMargin* m : {&lids.upper, &lids.lower}) {
+        m->found = false;
+        m->confidence = 0;
+        m->reason = why;
+      }
+    }
+  }
   eye->iris = iris;
   eye->lids = lids;
   eye->found = true;

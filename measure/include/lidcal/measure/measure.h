@@ -58,6 +58,9 @@ struct MeasureOptions {
   // `max_upsample` times: tiny eyes gain nothing from more.
   int min_eye_width_px = 960;
   double max_upsample = 4;
+  // An eye whose fissure at the pupil line is shorter than this (photo px) is
+  // too small to measure: both lids are reported not found, with the height.
+  double min_fissure_px = 8;
   bool IsValid(std::string* why) const;  // the message names the field
 };
 OrderedJson MeasureOptionsToJson(const MeasureOptions& options);
