@@ -165,8 +165,12 @@ IrisResult FindIris(const cv::Mat& grey, const cv::Rect& eye_roi, const IrisOpti
     rays = 0;
     // Differences across ±h px, h growing with the iris like the blur.
     const double h = std::max(1.0, radius / 40);
+    // A ray every 2° on irises up to 60 px, closer on bigger ones (down to
+    // 0.5°): each ray's limbus point scatters with the iris texture, so more
+    // rays keep the centre's precision in pixels as the photo scale rises.
+    const double ray_step_deg = std::clamp(120.0 / radius, 0.5, 2.0);
     for (int side = 0; side < 2; ++side) {
-      for (double a = -options.side_arc_deg; a <= options.side_arc_deg; a += 2) {
+      for (double a = -options.side_arc_deg; a <= options.side_arc_deg; a += ray_step_deg) {
         const double t = (side == 0 ? 0.0 : 180.0 + 0.0) * kPi / 180 + a * kPi / 180;
         const cv::Point2d u(std::cos(t), std::sin(t));
         ++rays;
