@@ -325,6 +325,54 @@ TEST(CalibRealPhotos, KalibrGridIdsMapToTheirBoardPositions) {
   }
 }
 
+TEST(CalibRealPhotos, HiddenAprilGridTagsAreNotMadeUp) {
+  // EuRoC with tag 14 painted over (the paper's grey) and tag 21's inside
+  // replaced by a mirror image of tag 20's: the grid-guided recovery predicts
+  // both positions and must keep neither (one shows no pattern, the other not
+  // id 21's).
+  const std::filesystem::path dir =
+      std::filesystem::path(testing::Env("LIDCAL_SHARED_DATA")) / "board_aprilgrid";
+  if (!std::filesystem::exists(dir / "EuRoC.png")) {
+    GTEST_SKIP() << "real photos not present (" << dir.string()
+                 << "); see ../shared/data/SOURCES.md";
+  }
+  BoardSpec grid;
+  grid.type = BoardSpec::Type::kAprilTagGrid;
+  grid.apriltag_grid = {"tag36h11", 6, 6, 88, 26.4, 0};
+  cv::Mat grey = ToGrey(LoadImage(dir / "EuRoC.png"));
+  const BoardDetection all = DetectBoard(grey, grid);
+  ASSERT_EQ(all.tag_ids.size(), 36u * 4);
+  std::map<int, std::vector<cv::Point>> quad;
+  for (size_t i = 0; i < all.tag_ids.size(); ++i)
+    quad[all.tag_ids[i]].push_back(cv::Point(all.image_px[i]));
+  // Paper grey from the white gap next to tag 14.
+  const cv::Point gap = (quad[14][1] + quad[15][0]) / 2;
+  cv::fillConvexPoly(grey, quad[14], cv::Scalar(grey.at<uchar>(gap)));
+  // Tag 20's inside (all but a one-cell rim), mirrored, pasted over tag 21's.
+  std::vector<cv::Point2f> from, to;
+  for (size_t c = 0; c < 4; ++c) {
+    from.emplace_back(quad[20][c ^ 1]);  // corners 1, 0, 3, 2: left and right swapped
+    to.emplace_back(quad[21][c]);
+  }
+  cv::Mat warped;
+  cv::warpPerspective(grey, warped, cv::getPerspectiveTransform(from, to), grey.size());
+  std::vector<cv::Point> inner;
+  const cv::Point2f centre = 0.25f * (to[0] + to[1] + to[2] + to[3]);
+  for (const cv::Point2f& p : to) inner.emplace_back(centre + 0.8f * (p - centre));
+  cv::Mat mask = cv::Mat::zeros(grey.size(), CV_8U);
+  cv::fillConvexPoly(mask, inner, cv::Scalar(255));
+  warped.copyTo(grey, mask);
+  const BoardDetection d = DetectBoard(grey, grid);
+  ASSERT_TRUE(d.found) << d.reason;
+  EXPECT_EQ(std::count(d.tag_ids.begin(), d.tag_ids.end(), 14), 0);
+  EXPECT_EQ(std::count(d.tag_ids.begin(), d.tag_ids.end(), 21), 0);
+  std::string missing;
+  for (int id = 0; id < 36; ++id)
+    if (std::count(d.tag_ids.begin(), d.tag_ids.end(), id) == 0)
+      missing += " " + std::to_string(id);
+  EXPECT_EQ(d.tag_ids.size(), 34u * 4) << "missing:" << missing;
+}
+
 TEST(CalibRealPhotos, NasaTagsMatchTheUpstreamDetector) {
   const std::filesystem::path dir =
       std::filesystem::path(testing::Env("LIDCAL_SHARED_DATA")) / "board_apriltag_nasa";
