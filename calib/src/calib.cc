@@ -365,8 +365,9 @@ bool RefineGridJunctions(const cv::Mat& smooth, const AprilTagGridSpec& spec,
 // homography; the tag is accepted only when the correlation exceeds 0.7 and
 // the cells sampled inside the aligned quad match the id's drawing (border
 // and data cells) within `max_mismatch` cells. Repeats while tags are recovered, so a recovered tag
-// helps predict the next. Appends to `tags`; returns how many were recovered.
-int RecoverGridTags(const cv::Mat& grey, const AprilTagGridSpec& spec,
+// helps predict the next. `smooth` is `grey` blurred by 1 px (for
+// RefineGridJunctions). Appends to `tags`; returns how many were recovered.
+int RecoverGridTags(const cv::Mat& grey, const cv::Mat& smooth, const AprilTagGridSpec& spec,
                     const apriltag::Family& family, std::vector<apriltag::TagDetection>& tags,
                     int max_mismatch) {
   const int n = spec.cols * spec.rows;
@@ -378,8 +379,6 @@ int RecoverGridTags(const cv::Mat& grey, const AprilTagGridSpec& spec,
     const int k = t.id - spec.first_id;
     if (k >= 0 && k < n && count[t.id] == 1) found[k] = t.corners_px;
   }
-  cv::Mat smooth;
-  cv::GaussianBlur(grey, smooth, cv::Size(), 1.0);
   const int total = family.total_width(), at_border = family.width_at_border();
   const double b0 = 0.5 * (total - at_border);
   int recovered = 0;
@@ -594,13 +593,14 @@ BoardDetection DetectAprilGrid(const cv::Mat& grey, const AprilTagGridSpec& spec
       d.tag_layout = "kalibr";
     }
   }
-  if (d.tag_layout == "kalibr")
-    RecoverGridTags(grey, spec, *family, tags, options.apriltag_max_hamming + 1);
+  cv::Mat smooth;  // Kalibr grids: for the corner-square junctions
+  if (border_cells == 2) {
+    cv::GaussianBlur(grey, smooth, cv::Size(), 1.0);
+    RecoverGridTags(grey, smooth, spec, *family, tags, options.apriltag_max_hamming + 1);
+  }
   d.tags_seen = static_cast<int>(tags.size());
   std::map<int, int> count;
   for (const auto& t : tags) ++count[t.id];
-  cv::Mat smooth;
-  if (border_cells == 2) cv::GaussianBlur(grey, smooth, cv::Size(), 1.0);
   for (const auto& t : tags) {
     const int k = t.id - spec.first_id;
     if (k < 0 || k >= spec.cols * spec.rows || count[t.id] > 1) continue;  // not ours, or ambiguous
