@@ -216,9 +216,22 @@ TEST(CalibRealPhotos, OpenCvChessboardSetGivesTheReferenceIntrinsics) {
 namespace lidcal::calib {
 namespace {
 
+// The real AprilGrid photos (../shared/data, read in place).
+std::filesystem::path AprilGridDir() {
+  return std::filesystem::path(testing::Env("LIDCAL_SHARED_DATA")) / "board_aprilgrid";
+}
+
+// The 36-tag AprilGrid photos' board: 6 x 6 Kalibr tags (ids 0-35), 88 mm
+// tags with 26.4 mm gaps (Kalibr's tagSpacing 0.3).
+BoardSpec KalibrGrid6x6() {
+  BoardSpec grid;
+  grid.type = BoardSpec::Type::kAprilTagGrid;
+  grid.apriltag_grid = {"tag36h11", 6, 6, 88, 26.4, 0};
+  return grid;
+}
+
 TEST(CalibRealPhotos, KalibrAprilGridsAreFound) {
-  const std::filesystem::path dir =
-      std::filesystem::path(testing::Env("LIDCAL_SHARED_DATA")) / "board_aprilgrid";
+  const std::filesystem::path dir = AprilGridDir();
   if (!std::filesystem::exists(dir / "EuRoC.png")) {
     GTEST_SKIP() << "real photos not present (" << dir.string()
                  << "); see ../shared/data/SOURCES.md";
@@ -275,15 +288,12 @@ std::vector<double> LocalGridResidualsPx(const BoardDetection& d, const AprilTag
 }
 
 TEST(CalibRealPhotos, KalibrGridIdsMapToTheirBoardPositions) {
-  const std::filesystem::path dir =
-      std::filesystem::path(testing::Env("LIDCAL_SHARED_DATA")) / "board_aprilgrid";
+  const std::filesystem::path dir = AprilGridDir();
   if (!std::filesystem::exists(dir / "EuRoC.png")) {
     GTEST_SKIP() << "real photos not present (" << dir.string()
                  << "); see ../shared/data/SOURCES.md";
   }
-  BoardSpec grid;
-  grid.type = BoardSpec::Type::kAprilTagGrid;
-  grid.apriltag_grid = {"tag36h11", 6, 6, 88, 26.4, 0};
+  const BoardSpec grid = KalibrGrid6x6();
   // Tags expected: the upstream tests' counts (top_right has none; all 36).
   for (const auto& [name, count] : {std::pair{"EuRoC", 36},
                                     {"TUM_VI", 36},
@@ -330,15 +340,12 @@ TEST(CalibRealPhotos, HiddenAprilGridTagsAreNotMadeUp) {
   // replaced by a mirror image of tag 20's: the grid-guided recovery predicts
   // both positions and must keep neither (one shows no pattern, the other not
   // id 21's).
-  const std::filesystem::path dir =
-      std::filesystem::path(testing::Env("LIDCAL_SHARED_DATA")) / "board_aprilgrid";
+  const std::filesystem::path dir = AprilGridDir();
   if (!std::filesystem::exists(dir / "EuRoC.png")) {
     GTEST_SKIP() << "real photos not present (" << dir.string()
                  << "); see ../shared/data/SOURCES.md";
   }
-  BoardSpec grid;
-  grid.type = BoardSpec::Type::kAprilTagGrid;
-  grid.apriltag_grid = {"tag36h11", 6, 6, 88, 26.4, 0};
+  const BoardSpec grid = KalibrGrid6x6();
   cv::Mat grey = ToGrey(LoadImage(dir / "EuRoC.png"));
   const BoardDetection all = DetectBoard(grey, grid);
   ASSERT_EQ(all.tag_ids.size(), 36u * 4);
