@@ -222,6 +222,26 @@ TEST(Measure, TooSmallAnEyeIsNotMeasurable) {
   }
 }
 
+TEST(Measure, LidsThatCannotBeOnTheEyeAreRejected) {
+  // With the true iris the lids are found. With an iris a third as big (as a
+  // tiny or blurred real eye can give), the fissure found is far more than
+  // 2.4 of that radius tall: no lid is reported, and the reason says why.
+  const Rendered& r = Session();
+  const OrderedJson& te = r.s.truth["images"][0]["eyes"]["right"];
+  IrisResult iris;
+  iris.found = true;
+  iris.center_px = cv::Point2d(te["pupil_px"][0].get<double>(), te["pupil_px"][1].get<double>());
+  iris.radius_px = te["iris_radius_px"].get<double>();
+  const EyeLids good = FindLids(r.photos[0].grey, iris);
+  EXPECT_TRUE(good.upper.found && good.lower.found) << good.upper.reason << good.lower.reason;
+  iris.radius_px /= 3;
+  const EyeLids bad = FindLids(r.photos[0].grey, iris);
+  for (const LidMargin* m : {&bad.upper, &bad.lower}) {
+    EXPECT_FALSE(m->found);
+    EXPECT_NE(m->reason.find("lids not found"), std::string::npos) << m->reason;
+  }
+}
+
 // The optional dlib locator on a real annotated face (../shared/data, research-
 // only terms, read in place): its eye ROIs hold the annotated eye corners'
 // midpoints. Without dlib built in, "dlib" says so.

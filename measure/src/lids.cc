@@ -145,6 +145,10 @@ bool LidOptions::IsValid(std::string* why) const {
   if (!(tip_window_r > 0.1 && tip_window_r < 2)) return fail("tip_window_r must be in (0.1, 2)");
   if (!(tip_reach_r >= 0.5 && tip_reach_r <= 6)) return fail("tip_reach_r must be in [0.5, 6]");
   if (!(min_fissure_r >= 0 && min_fissure_r < 2)) return fail("min_fissure_r must be in [0, 2)");
+  if (!(max_fissure_r > min_fissure_r && max_fissure_r <= 4))
+    return fail("max_fissure_r must be in (min_fissure_r, 4]");
+  if (!(max_upper_above_r >= 0.5 && max_upper_above_r <= 4))
+    return fail("max_upper_above_r must be in [0.5, 4]");
   if (!(lower_band_px < 1e4)) return fail("lower_band_px must be a number under 10000");
   return true;
 }
@@ -492,6 +496,14 @@ EyeLids FindLids(const cv::Mat& grey, const IrisResult& iris, const LidOptions& 
   };
   finish(Lid::kUpper, up, &out.upper);
   finish(Lid::kLower, lo, &out.lower);
+  if (out.upper.found && out.upper.pupil_line_px.y < c.y - options.max_upper_above_r * r) {
+    char buf[200];
+    std::snprintf(buf, sizeof buf,
+                  "lids not found: the upper lid found lies %.1f iris radii above the iris centre "
+                  "(over max_upper_above_r %.2f), so it or the iris found is wrong",
+                  (c.y - out.upper.pupil_line_px.y) / r, options.max_upper_above_r);
+    return not_found(buf);
+  }
   if (out.upper.found && out.lower.found) {
     const double fissure = out.lower.pupil_line_px.y - out.upper.pupil_line_px.y;
     if (fissure < options.min_fissure_r * r) {
@@ -500,6 +512,14 @@ EyeLids FindLids(const cv::Mat& grey, const IrisResult& iris, const LidOptions& 
                     "eye closed or nearly closed: fissure %.1f px at the pupil line (under %.2f "
                     "iris radii)",
                     fissure, options.min_fissure_r);
+      return not_found(buf);
+    }
+    if (fissure > options.max_fissure_r * r) {
+      char buf[200];
+      std::snprintf(buf, sizeof buf,
+                    "lids not found: the fissure found is %.1f iris radii tall at the pupil line "
+                    "(over max_fissure_r %.2f), so the lids or the iris found are wrong",
+                    fissure / r, options.max_fissure_r);
       return not_found(buf);
     }
     if (out.upper.pupil_line_px.y > c.y) {

@@ -28,8 +28,10 @@
 //     the iris centre's column, evaluated there.
 // A lid is not measured, with a reason, when its margin is not seen near the
 // tip (occluded), or when the fissure at the pupil line is shorter than
-// min_fissure_r·R (eye closed or nearly closed), or when the upper lid lies
-// below the pupil centre (half-closed).
+// min_fissure_r·R (eye closed or nearly closed), or taller than max_fissure_r·R
+// (no open eye is that tall: the lids or the iris found are wrong), or when the
+// upper lid lies more than max_upper_above_r·R above the iris centre (the
+// crease, not the margin), or below the pupil centre (half-closed).
 //
 // Pixel convention (DESIGN.md): origin at the centre of the top-left pixel.
 #pragma once
@@ -70,6 +72,13 @@ struct LidOptions {
   double tip_reach_r = 2.0;
   // Fissure height at the pupil line below which the eye is called closed.
   double min_fissure_r = 0.35;
+  // Fissure height at the pupil line above which the lids (or the iris) found
+  // cannot be right: an open adult fissure is 8-12 mm, 1.4-2.1 iris radii.
+  double max_fissure_r = 2.4;
+  // The upper lid covers the iris's top or leaves at most a little sclera
+  // above it; found higher above the iris centre than this, in iris radii, it
+  // is the crease or the brow (or the iris is wrong).
+  double max_upper_above_r = 1.2;
   // Width of the lower lid's bright band (wet line and rim), px, for photos in
   // which too few of its columns cross the iris to measure it (see FindLids);
   // negative: unknown, the band's lower side is taken as the margin.
