@@ -119,14 +119,15 @@ Errors Run(const Config& c, std::uint64_t seed) {
       const OrderedJson& te = t["eyes"][side];
       const cv::Point2d pupil(te["pupil_px"][0].get<double>(), te["pupil_px"][1].get<double>());
       ++e.auto_total;
-      if (a.photos[i].eyes[k].found && cv::norm(a.photos[i].eyes[k].iris.center_px - pupil) < 2)
+      if (a.photos[i].eyes[k].found &&
+          cv::norm(a.photos[i].eyes[k].iris.pupil_center_px - pupil) < 2)
         ++e.auto_found;
       const measure::EyeMeasurement& eye = p.eyes[k];
-      if (eye.found) e.pupil_px.push_back(cv::norm(eye.iris.center_px - pupil));
+      if (eye.found) e.pupil_px.push_back(cv::norm(eye.iris.pupil_center_px - pupil));
       if (eye.found && std::getenv("LIDCAL_BENCH_DETAIL"))
         std::fprintf(stderr, "seed %llu %s %s pupil error (%+.2f, %+.2f) px, radius %.1f px\n",
                      static_cast<unsigned long long>(seed), photos[i].file.c_str(), side,
-                     eye.iris.center_px.x - pupil.x, eye.iris.center_px.y - pupil.y,
+                     eye.iris.pupil_center_px.x - pupil.x, eye.iris.pupil_center_px.y - pupil.y,
                      eye.iris.radius_px);
       for (size_t l = 0; l < 2; ++l) {
         ++e.lids;

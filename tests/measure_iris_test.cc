@@ -5,12 +5,17 @@
 
 #include <algorithm>
 
+#include <opencv2/imgproc.hpp>
+
 #include "lidcal/core/image_io.h"
 #include "lidcal/render/render.h"
 
 namespace lidcal::measure {
 namespace {
 
+// The pupil's own outline (an ellipse: foreshortened in up and down gaze) gives
+// the centre; the limbus circle alone is off by up to a pixel where the lids
+// hide part of it.
 TEST(Iris, PupilCentreWithinHalfAPixelOfTruth) {
   render::SessionSpec spec;
   spec.seed = 41;
@@ -29,7 +34,8 @@ TEST(Iris, PupilCentreWithinHalfAPixelOfTruth) {
       ASSERT_TRUE(iris.found) << iris.reason;
       const cv::Point2d truth(t["eyes"][side]["pupil_px"][0].get<double>(),
                               t["eyes"][side]["pupil_px"][1].get<double>());
-      errors.push_back(cv::norm(iris.center_px - truth));
+      EXPECT_TRUE(iris.pupil_found) << t["file"] << " " << side;
+      errors.push_back(cv::norm(iris.pupil_center_px - truth));
       EXPECT_NEAR(iris.radius_px, t["eyes"][side]["iris_radius_px"].get<double>(), 1.5);
       EXPECT_GT(iris.confidence, 0.5);
     }
@@ -37,8 +43,36 @@ TEST(Iris, PupilCentreWithinHalfAPixelOfTruth) {
   std::sort(errors.begin(), errors.end());
   std::printf("pupil centre error over %zu eyes: median %.3f px, max %.3f px\n", errors.size(),
               errors[errors.size() / 2], errors.back());
-  EXPECT_LT(errors[errors.size() / 2], 0.5);
-  EXPECT_LT(errors.back(), 1.0);
+  EXPECT_LT(errors[errors.size() / 2], 0.2);
+  EXPECT_LT(errors.back(), 0.5);
+}
+
+TEST(Iris, AHiddenPupilIsTakenConcentricWithTheIris) {
+  // The iris's contrast cut to a tenth (as a dark brown iris hides its pupil):
+  // no pupil outline is made up, the pupil is the iris centre.
+  render::SessionSpec spec;
+  spec.seed = 41;
+  const render::RenderedSession s = render::RenderSession(spec);
+  const OrderedJson& t = s.truth["images"][0];
+  cv::Mat grey;
+  for (const auto& f : s.images) {
+    if (f.name == t["file"].get<std::string>()) grey = ToGrey(DecodeImage(f.bytes, f.name));
+  }
+  const auto& r = s.manifest["eyes"]["right"]["roi"];
+  const cv::Rect roi(r[0].get<int>(), r[1].get<int>(), r[2].get<int>(), r[3].get<int>());
+  const IrisResult seen = FindIris(grey, roi);
+  ASSERT_TRUE(seen.found && seen.pupil_found) << seen.reason;
+  cv::Mat disc = cv::Mat::zeros(grey.size(), CV_8UC1);
+  cv::circle(disc, seen.center_px, static_cast<int>(0.9 * seen.radius_px), 255, -1);
+  const double mean = cv::mean(grey, disc)[0];
+  cv::Mat flat;
+  grey.convertTo(flat, CV_8U, 0.1, 0.9 * mean);
+  flat.copyTo(grey, disc);
+  const IrisResult hidden = FindIris(grey, roi);
+  ASSERT_TRUE(hidden.found) << hidden.reason;
+  EXPECT_FALSE(hidden.pupil_found);
+  EXPECT_EQ(hidden.pupil_center_px, hidden.center_px);
+  EXPECT_EQ(hidden.pupil_radius_px, 0);
 }
 
 TEST(Iris, Outcomes) {

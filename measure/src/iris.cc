@@ -59,6 +59,151 @@ bool FitCircle(const std::vector<cv::Point2d>& pts, cv::Point2d* c, double* r) {
   return *r > 0;
 }
 
+// A robust circle: RANSAC over triples (the circle most points lie within
+// `tolerance` of, radius in [r_lo, r_hi]), then least squares on its points.
+bool RansacCircle(const std::vector<cv::Point2d>& pts, double tolerance, double r_lo, double r_hi,
+                  std::vector<cv::Point2d>* kept, cv::Point2d* c, double* r) {
+  kept->clear();
+  if (pts.size() < 8) return false;
+  unsigned seed = 12345;
+  const auto next = [&seed]() {
+    seed = seed * 1103515245u + 12345u;
+    return (seed >> 8) & 0xffffffu;
+  };
+  for (int trial = 0; trial < 300; ++trial) {
+    const size_t i = next() % pts.size(), j = next() % pts.size(), k = next() % pts.size();
+    if (i == j || j == k || i == k) continue;
+    cv::Point2d c3;
+    double r3;
+    if (!FitCircle({pts[i], pts[j], pts[k], pts[i], pts[j]}, &c3, &r3)) continue;
+    if (r3 < r_lo || r3 > r_hi) continue;
+    std::vector<cv::Point2d> in;
+    for (const cv::Point2d& p : pts) {
+      if (std::abs(cv::norm(p - c3) - r3) < tolerance) in.push_back(p);
+    }
+    if (in.size() > kept->size()) *kept = in;
+  }
+  return FitCircle(*kept, c, r);
+}
+
+// The pupil: on rays all round the iris centre, the first clear dark-inside
+// edge between min_pupil_r and max_pupil_r iris radii (sub-pixel by a parabola),
+// then a robust circle. The lids rarely cover the pupil, so its whole outline
+// is seen and its centre does not shift with the iris's foreshortening in up
+// or down gaze, or with how much of the limbus the lids hide. Kept when most
+// rays agree on a clear edge; otherwise the pupil stays concentric with the
+// iris (a dark iris hides its pupil).
+void FindPupil(const cv::Mat& patch, const cv::Point2d& origin, const IrisOptions& options,
+               IrisResult* result) {
+  const double radius = result->radius_px;
+  const cv::Point2d center = result->center_px;
+  const double h = std::max(1.0, radius / 40);
+  const double lo = options.min_pupil_r * radius, hi = options.max_pupil_r * radius;
+  if (lo < 3) return;  // too few pixels for a pupil outline
+  const int n_rays = 180;
+  std::vector<cv::Point2d> pts;
+  std::vector<double> strength;
+  for (int k = 0; k < n_rays; ++k) {
+    const double t = 2 * kPi * k / n_rays;
+    const cv::Point2d u(std::cos(t), std::sin(t));
+    const auto grad_at = [&](double s) {
+      const cv::Point2d q = center - origin + s * u;
+      return Bilinear(patch, q.x + h * u.x, q.y + h * u.y) -
+             Bilinear(patch, q.x - h * u.x, q.y - h * u.y);
+    };
+    // The first clear dark-inside edge outward: the pupil's. Farther out,
+    // the lids' edges over the iris (the lower lid's bright wet line) can be
+    // stronger; a catchlight's inner side comes first and is an outlier.
+    const double step = 0.25;
+    std::vector<float> g;
+    for (double s = lo - step; s <= hi + step; s += step) {
+      const float v = grad_at(s);
+      if (std::isnan(v)) break;
+      g.push_back(v);
+    }
+    if (g.size() < 3) continue;
+    const float clear = 8.0f;  // grey levels across ±h
+    // The peak of the first run of samples over `clear` (not its first local
+    // maximum: the smoothed edge's top is flat, and noise bumps it).
+    size_t first = 1;
+    while (first + 1 < g.size() && g[first] < clear) ++first;
+    if (first + 1 >= g.size()) continue;
+    size_t best = first;
+    for (size_t i = first; i + 1 < g.size() && g[i] >= 0.5f * clear; ++i)
+      if (g[i] > g[best]) best = i;
+    const double den = g[best - 1] - 2 * g[best] + g[best + 1];
+    const double s0 = lo - step + step * static_cast<double>(best) +
+                      (den < 0 ? 0.5 * step * (g[best - 1] - g[best + 1]) / den : 0.0);
+    pts.push_back(center + s0 * u);
+    strength.push_back(g[best]);
+  }
+  // An ellipse, not a circle: in up or down gaze the pupil is foreshortened
+  // (by cos 15 deg = 0.966 at 15 deg), and a circle through its sides and top
+  // would put the centre off by a pixel or more on a big pupil.
+  if (pts.size() < 12) return;
+  const double tolerance = std::max(0.5, 0.005 * radius);
+  const auto distance = [](const cv::RotatedRect& e, const cv::Point2d& p) {
+    // Radial distance to the ellipse, scaled to its mean radius (close to
+    // the geometric distance for the near-circles a pupil makes).
+    const double t = e.angle * kPi / 180, ct = std::cos(t), st = std::sin(t);
+    const double dx = p.x - e.center.x, dy = p.y - e.center.y;
+    const double u = (dx * ct + dy * st) / (0.5 * e.size.width),
+                 v = (-dx * st + dy * ct) / (0.5 * e.size.height);
+    return (std::sqrt(u * u + v * v) - 1) * 0.25 * (e.size.width + e.size.height);
+  };
+  const auto plausible = [&](const cv::RotatedRect& e) {
+    const double a = 0.5 * std::max(e.size.width, e.size.height),
+                 b = 0.5 * std::min(e.size.width, e.size.height);
+    return b >= lo && a <= hi && b >= 0.7 * a && std::isfinite(e.center.x) &&
+           std::isfinite(e.center.y);
+  };
+  std::vector<cv::Point2f> sample(6);
+  std::vector<size_t> kept;
+  cv::RotatedRect best;
+  unsigned seed = 54321;
+  const auto next = [&seed]() {
+    seed = seed * 1103515245u + 12345u;
+    return (seed >> 8) & 0xffffffu;
+  };
+  for (int trial = 0; trial < 200; ++trial) {
+    for (cv::Point2f& q : sample) q = pts[next() % pts.size()];
+    const cv::RotatedRect e = cv::fitEllipseDirect(sample);
+    if (!plausible(e)) continue;
+    std::vector<size_t> in;
+    for (size_t i = 0; i < pts.size(); ++i)
+      if (std::abs(distance(e, pts[i])) < tolerance) in.push_back(i);
+    if (in.size() > kept.size()) {
+      kept = in;
+      best = e;
+    }
+  }
+  for (int round = 0; round < 2 && kept.size() >= 12; ++round) {
+    std::vector<cv::Point2f> in;
+    for (size_t i : kept) in.emplace_back(pts[i]);
+    const cv::RotatedRect e = cv::fitEllipseDirect(in);
+    if (!plausible(e)) return;
+    best = e;
+    kept.clear();
+    for (size_t i = 0; i < pts.size(); ++i)
+      if (std::abs(distance(best, pts[i])) < tolerance) kept.push_back(i);
+  }
+  std::vector<double> kept_strength;
+  for (size_t i : kept) kept_strength.push_back(strength[i]);
+  if (kept_strength.size() < 12) return;
+  std::nth_element(kept_strength.begin(),
+                   kept_strength.begin() + static_cast<long>(kept_strength.size() / 2),
+                   kept_strength.end());
+  const cv::Point2d c(best.center.x, best.center.y);
+  const double share = static_cast<double>(kept.size()) / n_rays;
+  if (share < options.min_pupil_share || kept_strength[kept_strength.size() / 2] < 8 ||
+      cv::norm(c - center) > 0.2 * radius)
+    return;
+  const double r = 0.25 * (best.size.width + best.size.height);
+  result->pupil_found = true;
+  result->pupil_center_px = c;
+  result->pupil_radius_px = r;
+}
+
 }  // namespace
 
 bool IrisOptions::IsValid(std::string* why) const {
@@ -72,6 +217,14 @@ bool IrisOptions::IsValid(std::string* why) const {
   }
   if (!(side_arc_deg > 10 && side_arc_deg <= 90)) {
     if (why) *why = "side_arc_deg must be in (10, 90]";
+    return false;
+  }
+  if (!(min_pupil_r > 0 && min_pupil_r < max_pupil_r && max_pupil_r < 1)) {
+    if (why) *why = "need 0 < min_pupil_r < max_pupil_r < 1";
+    return false;
+  }
+  if (!(min_pupil_share > 0 && min_pupil_share <= 1)) {
+    if (why) *why = "min_pupil_share must be in (0, 1]";
     return false;
   }
   return true;
@@ -213,30 +366,11 @@ IrisResult FindIris(const cv::Mat& grey, const cv::Rect& eye_roi, const IrisOpti
     // (to max(0.7 px, 1 % of the radius): the limbus is a blurred, textured
     // edge whose points scatter with its size); a lid crossing some rays gives
     // points on another curve.
-    if (pts.size() < 8) break;
     std::vector<cv::Point2d> kept;
-    const double tolerance = std::max(0.7, 0.01 * radius);
-    unsigned seed = 12345;
-    const auto next = [&seed]() {
-      seed = seed * 1103515245u + 12345u;
-      return (seed >> 8) & 0xffffffu;
-    };
-    for (int trial = 0; trial < 300; ++trial) {
-      const size_t i = next() % pts.size(), j = next() % pts.size(), k = next() % pts.size();
-      if (i == j || j == k || i == k) continue;
-      cv::Point2d c3;
-      double r3;
-      if (!FitCircle({pts[i], pts[j], pts[k], pts[i], pts[j]}, &c3, &r3)) continue;
-      if (r3 < 0.5 * radius || r3 > 1.5 * radius) continue;
-      std::vector<cv::Point2d> in;
-      for (const cv::Point2d& p : pts) {
-        if (std::abs(cv::norm(p - c3) - r3) < tolerance) in.push_back(p);
-      }
-      if (in.size() > kept.size()) kept = in;
-    }
     cv::Point2d c;
     double r;
-    if (!FitCircle(kept, &c, &r)) break;
+    if (!RansacCircle(pts, std::max(0.7, 0.01 * radius), 0.5 * radius, 1.5 * radius, &kept, &c, &r))
+      break;
     center = c;
     radius = r;
     result.limbus_px = kept;
@@ -258,8 +392,8 @@ IrisResult FindIris(const cv::Mat& grey, const cv::Rect& eye_roi, const IrisOpti
     return result;
   }
   result.found = true;
-  result.radius_px = radius;
-  result.confidence = static_cast<double>(result.limbus_px.size()) / rays;
+  result.pupil_center_px = center;
+  FindPupil(patch, origin, options, &result);
   return result;
 }
 

@@ -474,12 +474,13 @@ EyeLids FindLids(const cv::Mat& grey, const IrisResult& iris, const LidOptions& 
     m->tip_sigma_px =
         cv::Point2d(std::min(window, std::sqrt(std::max(0.0, (grad_x.t() * q.cov * grad_x)[0]))),
                     std::sqrt(std::max(0.0, (grad_y.t() * q.cov * grad_y)[0])));
-    const Quadratic p = FitQuadratic(t.samples, c.x, window);
+    const double pupil_x = iris.pupil_found ? iris.pupil_center_px.x : c.x;
+    const Quadratic p = FitQuadratic(t.samples, pupil_x, window);
     if (!p.ok) {
       m->reason = "margin not seen on the pupil's vertical line";
       return;
     }
-    m->pupil_line_px = cv::Point2d(c.x, p.c);
+    m->pupil_line_px = cv::Point2d(pupil_x, p.c);
     // Confidence: share of the tip window's columns that carry a margin point,
     // times the edge strength there, times how well the quadratic fits.
     int cols_in = 0;

@@ -231,6 +231,8 @@ void MeasureEye(const cv::Mat& grey, size_t e, const MeasureOptions& options, do
   // Back to photo pixels.
   iris.center_px = back(iris.center_px);
   iris.radius_px /= f;
+  iris.pupil_center_px = back(iris.pupil_center_px);
+  iris.pupil_radius_px /= f;
   for (cv::Point2d& p : iris.limbus_px) p = back(p);
   for (LidMargin* m : {&lids.upper, &lids.lower}) {
     for (cv::Point2d& p : m->contour_px) p = back(p);
@@ -514,7 +516,7 @@ OrderedJson MeasurementsToJson(const SessionMeasurement& m) {
         for (const char* lid : {"upper", "lower"})
           j[lid] = {{"tip_px", nullptr}, {"pupil_line_px", nullptr}, {"reason", eye.reason}};
       } else {
-        j["pupil_px"] = Pt(eye.iris.center_px);
+        j["pupil_px"] = Pt(eye.iris.pupil_center_px);
         j["iris_radius_px"] = Round(eye.iris.radius_px, 1e-3);
         j["iris_confidence"] = Round(eye.iris.confidence, 1e-3);
         j["upper"] = LidToJson(eye.lids.upper);
@@ -578,7 +580,11 @@ cv::Mat DrawMeasurement(const cv::Mat& bgr, const PhotoMeasurement& m) {
     }
     cv::circle(out, P(eye.iris.center_px), static_cast<int>(eye.iris.radius_px * 16), {255, 128, 0},
                t, cv::LINE_AA, sh);
-    cv::drawMarker(out, cv::Point(eye.iris.center_px), {255, 128, 0}, cv::MARKER_CROSS, 6 * t, t);
+    if (eye.iris.pupil_found)
+      cv::circle(out, P(eye.iris.pupil_center_px), static_cast<int>(eye.iris.pupil_radius_px * 16),
+                 {255, 128, 0}, t, cv::LINE_AA, sh);
+    cv::drawMarker(out, cv::Point(eye.iris.pupil_center_px), {255, 128, 0}, cv::MARKER_CROSS, 6 * t,
+                   t);
     int row = 0;
     for (const LidMargin* lm : {&eye.lids.upper, &eye.lids.lower}) {
       const cv::Scalar colour =

@@ -8,7 +8,10 @@
 // and often its bottom, and the catchlight lies inside the searched annulus):
 // RANSAC picks the circle most points agree with (a lid crossing some rays puts
 // their points on another curve), least squares refines it on those points.
-// The pupil is taken concentric with the iris.
+// The pupil: the strongest dark-inside edge on rays all round the iris centre,
+// and a robust circle through it; its centre is the reported pupil. Where the
+// pupil is not clear (a dark iris, a tiny eye), it is taken concentric with the
+// iris.
 //
 // Pixel convention (DESIGN.md): origin at the centre of the top-left pixel.
 #pragma once
@@ -29,14 +32,22 @@ struct IrisOptions {
   // Share of the limbus rays that must carry a point on the fitted circle; a
   // lower share is "no iris" (noise, a closed eye).
   double min_confidence = 0.3;
+  // Pupil radius search range, in iris radii (pupils are 2-8 mm across, the
+  // iris about 11.7 mm), and the share of the 180 pupil rays that must agree
+  // on its outline for it to count as seen.
+  double min_pupil_r = 0.12, max_pupil_r = 0.75;
+  double min_pupil_share = 0.5;
   bool IsValid(std::string* why) const;
 };
 
 struct IrisResult {
   bool found = false;
   std::string reason;                  // why not (when !found)
-  cv::Point2d center_px;               // iris centre = pupil centre, photo pixels
+  cv::Point2d center_px;               // iris (limbus) centre, photo pixels
   double radius_px = 0;                // iris radius (horizontal)
+  bool pupil_found = false;            // the pupil's own outline was seen
+  cv::Point2d pupil_center_px;         // pupil centre (the iris centre when !pupil_found)
+  double pupil_radius_px = 0;          // when pupil_found
   double confidence = 0;               // share of rays with a limbus point that fits the circle
   std::vector<cv::Point2d> limbus_px;  // the fitted limbus points
 };
