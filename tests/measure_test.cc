@@ -99,8 +99,8 @@ TEST(Measure, TipsDisplacementsAndHeadShiftAgainstTruth) {
   // Upper tips: within 0.05 mm (0.7 px here) every one; lower tips, whose wet
   // line blurs the globe's edge, within 0.15 mm.
   EXPECT_LT(upper.back(), 0.05);
-  EXPECT_LT(lower[lower.size() / 2], 0.1);
-  EXPECT_LT(lower.back(), 0.2);
+  EXPECT_LT(lower[lower.size() / 2], 0.05);
+  EXPECT_LT(lower.back(), 0.15);
 
   ASSERT_EQ(m.displacements.size(), 4u);
   std::vector<double> errs;
@@ -121,6 +121,46 @@ TEST(Measure, TipsDisplacementsAndHeadShiftAgainstTruth) {
   }
   std::sort(errs.begin(), errs.end());
   EXPECT_LT(errs[errs.size() / 2], 0.05);
+}
+
+TEST(Measure, LowerLidOverTheScleraOnABlurredEye) {
+  // 14 px/mm with 1.5 px of blur (seeded): in up gaze the lower lid crosses no
+  // iris, and its margin is the band's lower side moved up by the offset fitted
+  // in the 0 deg photo. Taking the band's width over the iris for that offset
+  // put these tips up to 0.19 mm too high; the bar is 0.15 mm.
+  render::SessionSpec spec;
+  spec.seed = 500;
+  spec.effects.blur_sigma_px = 1.5;
+  spec.supersamples = 21;
+  const render::RenderedSession s = render::RenderSession(spec);
+  std::vector<SessionPhoto> photos;
+  for (const auto& im : s.manifest["images"]) {
+    const std::string f = im["file"].get<std::string>();
+    for (const auto& file : s.images)
+      if (file.name == f)
+        photos.push_back(
+            {f, im["gaze_deg"].get<double>(), "fit", ToGrey(DecodeImage(file.bytes, f))});
+  }
+  std::array<std::optional<cv::Rect>, 2> rois;
+  for (size_t k = 0; k < 2; ++k) {
+    const auto& q = s.manifest["eyes"][k == 0 ? "right" : "left"]["roi"];
+    rois[k] = cv::Rect(q[0].get<int>(), q[1].get<int>(), q[2].get<int>(), q[3].get<int>());
+  }
+  const SessionMeasurement m = MeasureSession(photos, rois, nullptr);
+  const double mm_per_px = s.truth["board"]["mm_per_px"].get<double>();
+  double worst = 0;
+  for (size_t i = 0; i < photos.size(); ++i) {
+    for (size_t k = 0; k < 2; ++k) {
+      const LidMargin& lm = m.photos[i].eyes[k].lids.lower;
+      ASSERT_TRUE(m.photos[i].eyes[k].found && lm.found) << photos[i].file << " " << lm.reason;
+      const double ty =
+          s.truth["images"][i]["eyes"][k == 0 ? "right" : "left"]["lower"]["tip_px"][1]
+              .get<double>();
+      worst = std::max(worst, std::abs(lm.tip_px.y - ty) * mm_per_px);
+    }
+  }
+  std::printf("blurred eye, lower tip error max %.3f mm\n", worst);
+  EXPECT_LT(worst, 0.15);
 }
 
 TEST(Measure, FindsTheEyesWithoutRoisAndTracksThem) {

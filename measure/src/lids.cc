@@ -119,6 +119,77 @@ Quadratic FitQuadratic(const std::vector<Sample>& s, double x0, double half_widt
   return q;
 }
 
+// The lower lid over the sclera: how far its band's lower side (the edge the
+// trace follows) lies below the margin, px. The lid is one smooth curve: the
+// margin seen over the iris (`top`, where the band's upper side is the margin)
+// and the lower side over the sclera just beyond the iris, moved up by that
+// offset, fit one quadratic y = a + b·u + c·u² (u = x − x0, in radii) jointly
+// with it. The columns within 0.05 R inside and 0.15 R outside of where the
+// margin leaves the iris are left out (the limbus blurs both sides there), and
+// the sclera columns go at most 0.5 R beyond (the quadratic stays local). The
+// band's width over the iris is no substitute: blur spreads the thin bright wet
+// line between the dark iris and the rim, so that width exceeds the offset over
+// the sclera by up to a pixel on a blurred or small eye. NAN when fewer than 5
+// columns are on either side.
+double ScleraOffset(const std::vector<Sample>& lower, const std::vector<double>& top, double x0,
+                    double r) {
+  double xl = 1e30, xr = -1e30;
+  for (size_t j = 0; j < lower.size(); ++j) {
+    if (std::isnan(top[j])) continue;
+    xl = std::min(xl, lower[j].x);
+    xr = std::max(xr, lower[j].x);
+  }
+  struct Row {
+    double u, y, sclera;
+  };
+  std::vector<Row> rows;
+  int n_iris = 0, n_sclera = 0;
+  for (size_t j = 0; j < lower.size(); ++j) {
+    const Sample& q = lower[j];
+    if (!q.kept) continue;
+    if (!std::isnan(top[j])) {
+      if (q.x >= xl + 0.05 * r && q.x <= xr - 0.05 * r) {
+        rows.push_back({(q.x - x0) / r, top[j], 0});
+        ++n_iris;
+      }
+    } else if ((q.x < xl - 0.15 * r && q.x > xl - 0.5 * r) ||
+               (q.x > xr + 0.15 * r && q.x < xr + 0.5 * r)) {
+      rows.push_back({(q.x - x0) / r, q.y, 1});
+      ++n_sclera;
+    }
+  }
+  if (n_iris < 5 || n_sclera < 5) return NAN;
+  // Least squares, twice more without the points over max(0.3 px, 3 rms).
+  std::vector<bool> use(rows.size(), true);
+  double offset = NAN;
+  for (int round = 0; round < 3; ++round) {
+    cv::Matx44d ata = cv::Matx44d::zeros();
+    cv::Vec4d atb(0, 0, 0, 0);
+    int n = 0;
+    for (size_t i = 0; i < rows.size(); ++i) {
+      if (!use[i]) continue;
+      const cv::Vec4d a(1, rows[i].u, rows[i].u * rows[i].u, rows[i].sclera);
+      ata += a * a.t();
+      atb += a * rows[i].y;
+      ++n;
+    }
+    if (n < 10) return NAN;
+    cv::Vec4d x;
+    if (!cv::solve(ata, atb, x, cv::DECOMP_SVD)) return NAN;
+    offset = x[3];
+    std::vector<double> res(rows.size());
+    double ss = 0;
+    for (size_t i = 0; i < rows.size(); ++i) {
+      const Row& q = rows[i];
+      res[i] = q.y - (x[0] + x[1] * q.u + x[2] * q.u * q.u + x[3] * q.sclera);
+      if (use[i]) ss += res[i] * res[i];
+    }
+    const double tol = std::max(0.3, 3 * std::sqrt(ss / n));
+    for (size_t i = 0; i < rows.size(); ++i) use[i] = std::abs(res[i]) < tol;
+  }
+  return offset;
+}
+
 // The margin of one lid along the sampled columns.
 struct Trace {
   std::vector<Sample> samples;
@@ -350,10 +421,10 @@ EyeLids FindLids(const cv::Mat& grey, const IrisResult& iris, const LidOptions& 
   // The lower lid's bright band: the wet line, and often the rim, are as bright
   // as the sclera, so the bright-above edge found is the band's lower side. Where
   // the iris lies above the lid, the band's upper side (dark iris above, bright
-  // band below) is the margin itself, and its distance to the lower side gives
-  // the band's width; elsewhere the margin is the lower side moved up by that
-  // width (the median over this photo's iris columns, or the caller's
-  // `lower_band_px` when too few columns cross the iris).
+  // band below) is the margin itself; elsewhere the margin is the lower side
+  // moved up by the offset ScleraOffset fits where the lid leaves the iris (or,
+  // when too few columns allow that fit, the band's median width over the
+  // iris; with too few iris columns, the caller's `lower_band_px`).
   {
     const int reach = static_cast<int>(std::ceil(std::max(0.12 * r, 2.5 * sigma + 2)));
     std::vector<double> widths;
@@ -382,9 +453,11 @@ EyeLids FindLids(const cv::Mat& grey, const IrisResult& iris, const LidOptions& 
       widths.push_back(s.y - y0);
     }
     double band = NAN;
-    if (widths.size() >= 5)
+    if (widths.size() >= 5) {
       band = Median(widths);
-    else if (options.lower_band_px >= 0)
+      const double joint = ScleraOffset(lo.samples, top, c.x, r);
+      if (std::isfinite(joint) && joint > 0 && joint < band + 1) band = joint;
+    } else if (options.lower_band_px >= 0)
       band = options.lower_band_px;
     out.lower.band_px = widths.size() >= 5 ? band : NAN;
     if (!std::isnan(band)) {

@@ -19,6 +19,12 @@
 //     lid's shadow on the sclera) cannot pull a smooth path away for long.
 //  3. Sub-pixel: in every column the gradient peak nearest the path, refined by
 //     a parabola through the three samples around it.
+//     On the lower lid the bright-above edge found is the lower side of the
+//     bright band (wet line, rim) under the globe. Over the iris the band's
+//     upper side is the margin; over the sclera the margin is the lower side
+//     moved up by an offset fitted where the margin leaves the iris (one
+//     quadratic through the margin over the iris and the shifted lower side
+//     beside it), carried to photos whose lower lid crosses no iris.
 //  4. Outliers: a point far from the running median of its neighbours (a lash
 //     crossing the margin) is dropped. The fissure ends (the canthi) where the
 //     edge fades or the two lids meet.
@@ -79,9 +85,10 @@ struct LidOptions {
   // above it; found higher above the iris centre than this, in iris radii, it
   // is the crease or the brow (or the iris is wrong).
   double max_upper_above_r = 1.2;
-  // Width of the lower lid's bright band (wet line and rim), px, for photos in
-  // which too few of its columns cross the iris to measure it (see FindLids);
-  // negative: unknown, the band's lower side is taken as the margin.
+  // How far the lower lid's bright band (wet line and rim) reaches below the
+  // margin over the sclera, px (another photo's LidMargin::band_px), for photos
+  // in which too few of its columns cross the iris to measure it (see
+  // FindLids); negative: unknown, the band's lower side is taken as the margin.
   double lower_band_px = -1;
   bool IsValid(std::string* why) const;
 };
@@ -94,7 +101,7 @@ struct LidMargin {
   cv::Point2d pupil_line_px;            // margin at the iris centre's column
   cv::Point2d tip_sigma_px;             // 1σ of tip_px (x, y) from the fit's residuals
   double confidence = 0;                // 0..1: edge support and fit quality near the tip
-  double band_px = NAN;                 // lower lid: bright band width measured here, px
+  double band_px = NAN;  // lower lid: its band's lower side lies this far below the margin, px
 };
 
 struct EyeLids {
