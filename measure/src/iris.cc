@@ -223,6 +223,10 @@ bool IrisOptions::IsValid(std::string* why) const {
     if (why) *why = "need 0 < min_pupil_r < max_pupil_r < 1";
     return false;
   }
+  if (!(alternate_min_confidence >= min_confidence && alternate_min_confidence <= 1)) {
+    if (why) *why = "alternate_min_confidence must be in [min_confidence, 1]";
+    return false;
+  }
   if (!(min_pupil_share > 0 && min_pupil_share <= 1)) {
     if (why) *why = "min_pupil_share must be in (0, 1]";
     return false;
@@ -273,128 +277,160 @@ IrisResult FindIris(const cv::Mat& grey, const cv::Rect& eye_roi, const IrisOpti
     }
   }
   cv::GaussianBlur(votes, votes, cv::Size(0, 0), 1.5);
-  cv::Point best;
-  double best_votes = 0;
-  cv::minMaxLoc(votes, nullptr, &best_votes, nullptr, &best);
-  if (best_votes <= 0) {
+  // The vote's highest peaks, best first: the strongest dark disc is not
+  // always the iris (a dark outer canthus or brow in a loosely placed region),
+  // so up to three are refined, and the first that gives a clear limbus wins
+  // (a clearer one than min_confidence for the second and third: in a dark,
+  // blurred photo some dark blob always fits a few rays).
+  double top_votes = 0;
+  cv::minMaxLoc(votes, nullptr, &top_votes);
+  if (top_votes <= 0) {
     result.reason = "no iris edge in the eye region (eye closed, or the region misses the eye)";
     return result;
   }
-  cv::Point2d center((best.x + 0.5) / scale - 0.5 + roi.x, (best.y + 0.5) / scale - 0.5 + roi.y);
-  // Coarse radius: the radial distance most strong outward edges share.
-  std::vector<double> hist(static_cast<size_t>(rmax) + 2, 0.0);
-  for (int y = 0; y < small.rows; ++y) {
-    for (int x = 0; x < small.cols; ++x) {
-      const float m = mag.at<float>(y, x);
-      if (m < strong) continue;
-      const double dx = x - best.x, dy = y - best.y, d = std::hypot(dx, dy);
-      if (d < rmin || d > rmax) continue;
-      if ((gx.at<float>(y, x) * dx + gy.at<float>(y, x) * dy) / (m * d) < 0.9) continue;
-      if (std::abs(dy) > std::abs(dx)) continue;  // sides only: the lids cover top and bottom
-      hist[static_cast<size_t>(std::lround(d))] += m;
+  cv::Mat dil;
+  const int sep = std::max(1, static_cast<int>(std::lround(2 * rmin)));
+  cv::dilate(votes, dil,
+             cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * sep + 1, 2 * sep + 1)));
+  std::vector<std::pair<float, cv::Point>> peaks;
+  for (int y = 0; y < votes.rows; ++y)
+    for (int x = 0; x < votes.cols; ++x) {
+      const float v = votes.at<float>(y, x);
+      if (v >= 0.3f * static_cast<float>(top_votes) && v >= dil.at<float>(y, x))
+        peaks.emplace_back(v, cv::Point(x, y));
     }
-  }
-  const auto peak = std::max_element(hist.begin(), hist.end());
-  if (*peak <= 0) {
-    result.reason = "no limbus found around the darkest region (eye closed?)";
-    return result;
-  }
-  double radius = static_cast<double>(peak - hist.begin()) / scale;
-
-  // 2. Full resolution: limbus points on rays through the sides, then a robust
-  //    circle; twice, re-centred.
-  const int margin = static_cast<int>(std::ceil(radius * 1.5)) + 4;
-  const cv::Rect big = cv::Rect(static_cast<int>(center.x) - margin,
-                                static_cast<int>(center.y) - margin, 2 * margin, 2 * margin) &
-                       cv::Rect(0, 0, grey.cols, grey.rows);
-  cv::Mat patch;
-  grey(big).convertTo(patch, CV_32F);
-  cv::GaussianBlur(patch, patch, cv::Size(0, 0), std::max(1.0, radius / 40));
-  const cv::Point2d origin(big.x, big.y);
-  int rays = 0;
-  for (int round = 0; round < 3; ++round) {
-    std::vector<cv::Point2d> pts;
-    std::vector<double> strength;
-    rays = 0;
-    // Differences across ±h px, h growing with the iris like the blur.
-    const double h = std::max(1.0, radius / 40);
-    // A ray every 2° on irises up to 60 px, closer on bigger ones (down to
-    // 0.5°): each ray's limbus point scatters with the iris texture, so more
-    // rays keep the centre's precision in pixels as the photo scale rises.
-    const double ray_step_deg = std::clamp(120.0 / radius, 0.5, 2.0);
-    for (int side = 0; side < 2; ++side) {
-      for (double a = -options.side_arc_deg; a <= options.side_arc_deg; a += ray_step_deg) {
-        const double t = (side == 0 ? 0.0 : 180.0 + 0.0) * kPi / 180 + a * kPi / 180;
-        const cv::Point2d u(std::cos(t), std::sin(t));
-        ++rays;
-        const auto grad_at = [&](double s) {
-          const cv::Point2d q = center - origin + s * u;
-          return Bilinear(patch, q.x + h * u.x, q.y + h * u.y) -
-                 Bilinear(patch, q.x - h * u.x, q.y - h * u.y);
-        };
-        double best_g = 0, best_s = -1;
-        const double step = 0.25;
-        for (double s = 0.75 * radius; s <= 1.25 * radius; s += step) {
-          const float g = grad_at(s);
-          if (std::isnan(g)) break;
-          if (g > best_g) {
-            best_g = g;
-            best_s = s;
-          }
-        }
-        if (best_s < 0 || best_g < 2) continue;
-        const double gm = grad_at(best_s - step), gp = grad_at(best_s + step);
-        const double den = gm - 2 * best_g + gp;
-        const double s0 = best_s + (den < 0 ? 0.5 * step * (gm - gp) / den : 0.0);
-        pts.push_back(center + s0 * u);
-        strength.push_back(best_g);
+  std::sort(peaks.begin(), peaks.end(), [](const auto& p, const auto& q) {
+    return p.first != q.first
+               ? p.first > q.first
+               : (p.second.y != q.second.y ? p.second.y < q.second.y : p.second.x < q.second.x);
+  });
+  if (peaks.size() > 3) peaks.resize(3);
+  const auto attempt = [&](const cv::Point& best) {
+    IrisResult out;
+    cv::Point2d center((best.x + 0.5) / scale - 0.5 + roi.x, (best.y + 0.5) / scale - 0.5 + roi.y);
+    // Coarse radius: the radial distance most strong outward edges share.
+    std::vector<double> hist(static_cast<size_t>(rmax) + 2, 0.0);
+    for (int y = 0; y < small.rows; ++y) {
+      for (int x = 0; x < small.cols; ++x) {
+        const float m = mag.at<float>(y, x);
+        if (m < strong) continue;
+        const double dx = x - best.x, dy = y - best.y, d = std::hypot(dx, dy);
+        if (d < rmin || d > rmax) continue;
+        if ((gx.at<float>(y, x) * dx + gy.at<float>(y, x) * dy) / (m * d) < 0.9) continue;
+        if (std::abs(dy) > std::abs(dx)) continue;  // sides only: the lids cover top and bottom
+        hist[static_cast<size_t>(std::lround(d))] += m;
       }
     }
-    // Weak rays (under 30 % of the median, or under 8 grey levels where the
-    // edge is sharp) are lid, lash or noise, not limbus.
-    if (!strength.empty()) {
-      std::vector<double> by_strength = strength;
-      const auto mid = by_strength.begin() + static_cast<long>(by_strength.size() / 2);
-      std::nth_element(by_strength.begin(), mid, by_strength.end());
-      const double floor = std::max(std::min(8.0, 4.0 * h), 0.3 * *mid);
-      std::vector<cv::Point2d> kept_rays;
-      for (size_t i = 0; i < pts.size(); ++i)
-        if (strength[i] >= floor) kept_rays.push_back(pts[i]);
-      pts.swap(kept_rays);
+    const auto peak = std::max_element(hist.begin(), hist.end());
+    if (*peak <= 0) {
+      out.reason = "no limbus found around the darkest region (eye closed?)";
+      return out;
     }
-    // RANSAC: the circle through three points that the most points agree with
-    // (to max(0.7 px, 1 % of the radius): the limbus is a blurred, textured
-    // edge whose points scatter with its size); a lid crossing some rays gives
-    // points on another curve.
-    std::vector<cv::Point2d> kept;
-    cv::Point2d c;
-    double r;
-    if (!RansacCircle(pts, std::max(0.7, 0.01 * radius), 0.5 * radius, 1.5 * radius, &kept, &c, &r))
-      break;
-    center = c;
-    radius = r;
-    result.limbus_px = kept;
+    double radius = static_cast<double>(peak - hist.begin()) / scale;
+
+    // 2. Full resolution: limbus points on rays through the sides, then a robust
+    //    circle; twice, re-centred.
+    const int margin = static_cast<int>(std::ceil(radius * 1.5)) + 4;
+    const cv::Rect big = cv::Rect(static_cast<int>(center.x) - margin,
+                                  static_cast<int>(center.y) - margin, 2 * margin, 2 * margin) &
+                         cv::Rect(0, 0, grey.cols, grey.rows);
+    cv::Mat patch;
+    grey(big).convertTo(patch, CV_32F);
+    cv::GaussianBlur(patch, patch, cv::Size(0, 0), std::max(1.0, radius / 40));
+    const cv::Point2d origin(big.x, big.y);
+    int rays = 0;
+    for (int round = 0; round < 3; ++round) {
+      std::vector<cv::Point2d> pts;
+      std::vector<double> strength;
+      rays = 0;
+      // Differences across ±h px, h growing with the iris like the blur.
+      const double h = std::max(1.0, radius / 40);
+      // A ray every 2° on irises up to 60 px, closer on bigger ones (down to
+      // 0.5°): each ray's limbus point scatters with the iris texture, so more
+      // rays keep the centre's precision in pixels as the photo scale rises.
+      const double ray_step_deg = std::clamp(120.0 / radius, 0.5, 2.0);
+      for (int side = 0; side < 2; ++side) {
+        for (double a = -options.side_arc_deg; a <= options.side_arc_deg; a += ray_step_deg) {
+          const double t = (side == 0 ? 0.0 : 180.0 + 0.0) * kPi / 180 + a * kPi / 180;
+          const cv::Point2d u(std::cos(t), std::sin(t));
+          ++rays;
+          const auto grad_at = [&](double s) {
+            const cv::Point2d q = center - origin + s * u;
+            return Bilinear(patch, q.x + h * u.x, q.y + h * u.y) -
+                   Bilinear(patch, q.x - h * u.x, q.y - h * u.y);
+          };
+          double best_g = 0, best_s = -1;
+          const double step = 0.25;
+          for (double s = 0.75 * radius; s <= 1.25 * radius; s += step) {
+            const float g = grad_at(s);
+            if (std::isnan(g)) break;
+            if (g > best_g) {
+              best_g = g;
+              best_s = s;
+            }
+          }
+          if (best_s < 0 || best_g < 2) continue;
+          const double gm = grad_at(best_s - step), gp = grad_at(best_s + step);
+          const double den = gm - 2 * best_g + gp;
+          const double s0 = best_s + (den < 0 ? 0.5 * step * (gm - gp) / den : 0.0);
+          pts.push_back(center + s0 * u);
+          strength.push_back(best_g);
+        }
+      }
+      // Weak rays (under 30 % of the median, or under 8 grey levels where the
+      // edge is sharp) are lid, lash or noise, not limbus.
+      if (!strength.empty()) {
+        std::vector<double> by_strength = strength;
+        const auto mid = by_strength.begin() + static_cast<long>(by_strength.size() / 2);
+        std::nth_element(by_strength.begin(), mid, by_strength.end());
+        const double floor = std::max(std::min(8.0, 4.0 * h), 0.3 * *mid);
+        std::vector<cv::Point2d> kept_rays;
+        for (size_t i = 0; i < pts.size(); ++i)
+          if (strength[i] >= floor) kept_rays.push_back(pts[i]);
+        pts.swap(kept_rays);
+      }
+      // RANSAC: the circle through three points that the most points agree with
+      // (to max(0.7 px, 1 % of the radius): the limbus is a blurred, textured
+      // edge whose points scatter with its size); a lid crossing some rays gives
+      // points on another curve.
+      std::vector<cv::Point2d> kept;
+      cv::Point2d c;
+      double r;
+      if (!RansacCircle(pts, std::max(0.7, 0.01 * radius), 0.5 * radius, 1.5 * radius, &kept, &c,
+                        &r))
+        break;
+      center = c;
+      radius = r;
+      out.limbus_px = kept;
+    }
+    if (out.limbus_px.size() < 8) {
+      out.reason =
+          "too few limbus points (" + std::to_string(out.limbus_px.size()) + ") for a circle";
+      return out;
+    }
+    out.center_px = center;
+    out.radius_px = radius;
+    out.confidence = static_cast<double>(out.limbus_px.size()) / rays;
+    if (out.confidence < options.min_confidence) {
+      char buf[120];
+      std::snprintf(buf, sizeof buf,
+                    "no clear limbus: %.0f%% of the rays fit a circle (under %.0f%%)",
+                    100 * out.confidence, 100 * options.min_confidence);
+      out.reason = buf;
+      return out;
+    }
+    out.found = true;
+    out.pupil_center_px = center;
+    FindPupil(patch, origin, options, &out);
+    return out;
+  };
+  IrisResult first;
+  for (size_t k = 0; k < peaks.size(); ++k) {
+    IrisResult r = attempt(peaks[k].second);
+    if (r.found && (k == 0 || r.confidence >= options.alternate_min_confidence)) return r;
+    if (k == 0) first = r;
   }
-  if (result.limbus_px.size() < 8) {
-    result.reason =
-        "too few limbus points (" + std::to_string(result.limbus_px.size()) + ") for a circle";
-    return result;
-  }
-  result.center_px = center;
-  result.radius_px = radius;
-  result.confidence = static_cast<double>(result.limbus_px.size()) / rays;
-  if (result.confidence < options.min_confidence) {
-    char buf[120];
-    std::snprintf(buf, sizeof buf,
-                  "no clear limbus: %.0f%% of the rays fit a circle (under %.0f%%)",
-                  100 * result.confidence, 100 * options.min_confidence);
-    result.reason = buf;
-    return result;
-  }
-  result.found = true;
-  result.pupil_center_px = center;
-  FindPupil(patch, origin, options, &result);
-  return result;
+  return first;
 }
 
 }  // namespace lidcal::measure

@@ -2,7 +2,8 @@
 // builds the lid margins on it).
 //
 // FindIris locates the iris in an eye region as the centre that the image's
-// dark-inside edges agree on (radial-symmetry voting on a reduced copy), then
+// dark-inside edges agree on (radial-symmetry voting on a reduced copy; the
+// next two peaks too, when the strongest gives no clear limbus), then
 // refines centre and radius on the full photo from sub-pixel limbus points on
 // rays through the iris's left and right sides (the lids usually cover its top
 // and often its bottom, and the catchlight lies inside the searched annulus):
@@ -32,6 +33,9 @@ struct IrisOptions {
   // Share of the limbus rays that must carry a point on the fitted circle; a
   // lower share is "no iris" (noise, a closed eye).
   double min_confidence = 0.3;
+  // The same share for the coarse vote's second and third peaks, tried when
+  // the strongest dark disc in the region gives no clear limbus.
+  double alternate_min_confidence = 0.45;
   // Pupil radius search range, in iris radii (pupils are 2-8 mm across, the
   // iris about 11.7 mm), and the share of the 180 pupil rays that must agree
   // on its outline for it to count as seen.
