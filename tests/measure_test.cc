@@ -278,7 +278,17 @@ TEST(Measure, LidsThatCannotBeOnTheEyeAreRejected) {
   const EyeLids bad = FindLids(r.photos[0].grey, iris);
   for (const LidMargin* m : {&bad.upper, &bad.lower}) {
     EXPECT_FALSE(m->found);
-    EXPECT_NE(m->reason.find("lids not found"), std::string::npos) << m->reason;
+    EXPECT_NE(m->reason.find("lids not found: the upper lid found lies"), std::string::npos)
+        << m->reason;
+  }
+  // With that rule out of the way, the fissure's height rejects them.
+  LidOptions lenient;
+  lenient.max_upper_above_r = 4;
+  const EyeLids tall = FindLids(r.photos[0].grey, iris, lenient);
+  for (const LidMargin* m : {&tall.upper, &tall.lower}) {
+    EXPECT_FALSE(m->found);
+    EXPECT_NE(m->reason.find("lids not found: the fissure found is"), std::string::npos)
+        << m->reason;
   }
 }
 
@@ -368,6 +378,22 @@ TEST(Measure, OptionsAreValidated) {
   o.finder.locator = "magic";
   EXPECT_FALSE(o.IsValid(&why));
   EXPECT_NE(why.find("finder: locator"), std::string::npos) << why;
+  o = MeasureOptions{};
+  o.lids.max_fissure_r = o.lids.min_fissure_r;
+  EXPECT_FALSE(o.IsValid(&why));
+  EXPECT_NE(why.find("max_fissure_r"), std::string::npos) << why;
+  o = MeasureOptions{};
+  o.lids.max_upper_above_r = 0.2;
+  EXPECT_FALSE(o.IsValid(&why));
+  EXPECT_NE(why.find("max_upper_above_r"), std::string::npos) << why;
+  o = MeasureOptions{};
+  o.iris.alternate_min_confidence = 0.1;  // under min_confidence
+  EXPECT_FALSE(o.IsValid(&why));
+  EXPECT_NE(why.find("alternate_min_confidence"), std::string::npos) << why;
+  o = MeasureOptions{};
+  o.iris.min_pupil_r = 0.8;  // over max_pupil_r
+  EXPECT_FALSE(o.IsValid(&why));
+  EXPECT_NE(why.find("min_pupil_r"), std::string::npos) << why;
 }
 
 }  // namespace

@@ -88,7 +88,7 @@ bool RansacCircle(const std::vector<cv::Point2d>& pts, double tolerance, double 
 
 // The pupil: on rays all round the iris centre, the first clear dark-inside
 // edge between min_pupil_r and max_pupil_r iris radii (sub-pixel by a parabola),
-// then a robust circle. The lids rarely cover the pupil, so its whole outline
+// then a RANSAC ellipse. The lids rarely cover the pupil, so its whole outline
 // is seen and its centre does not shift with the iris's foreshortening in up
 // or down gaze, or with how much of the limbus the lids hide. Kept when most
 // rays agree on a clear edge; otherwise the pupil stays concentric with the
@@ -304,7 +304,15 @@ IrisResult FindIris(const cv::Mat& grey, const cv::Rect& eye_roi, const IrisOpti
                ? p.first > q.first
                : (p.second.y != q.second.y ? p.second.y < q.second.y : p.second.x < q.second.x);
   });
-  if (peaks.size() > 3) peaks.resize(3);
+  // A flat top leaves several equal cells: keep peaks `sep` apart.
+  std::vector<std::pair<float, cv::Point>> apart;
+  for (const auto& p : peaks) {
+    bool near = false;
+    for (const auto& q : apart) near = near || cv::norm(p.second - q.second) <= sep;
+    if (!near) apart.push_back(p);
+    if (apart.size() == 3) break;
+  }
+  peaks.swap(apart);
   const auto attempt = [&](const cv::Point& best) {
     IrisResult out;
     cv::Point2d center((best.x + 0.5) / scale - 0.5 + roi.x, (best.y + 0.5) / scale - 0.5 + roi.y);

@@ -165,15 +165,16 @@ double ScleraOffset(const std::vector<Sample>& lower, const std::vector<double>&
   for (int round = 0; round < 3; ++round) {
     cv::Matx44d ata = cv::Matx44d::zeros();
     cv::Vec4d atb(0, 0, 0, 0);
-    int n = 0;
+    int n = 0, on_sclera = 0;
     for (size_t i = 0; i < rows.size(); ++i) {
       if (!use[i]) continue;
       const cv::Vec4d a(1, rows[i].u, rows[i].u * rows[i].u, rows[i].sclera);
       ata += a * a.t();
       atb += a * rows[i].y;
       ++n;
+      on_sclera += rows[i].sclera > 0 ? 1 : 0;
     }
-    if (n < 10) return NAN;
+    if (on_sclera < 5 || n - on_sclera < 5) return NAN;
     cv::Vec4d x;
     if (!cv::solve(ata, atb, x, cv::DECOMP_SVD)) return NAN;
     offset = x[3];
@@ -597,7 +598,7 @@ EyeLids FindLids(const cv::Mat& grey, const IrisResult& iris, const LidOptions& 
       return not_found(buf);
     }
     if (out.upper.pupil_line_px.y > c.y) {
-      return not_found("half-closed: the upper lid lies below the pupil centre");
+      return not_found("half-closed: the upper lid lies below the iris centre");
     }
     for (int e = 0; e < 2; ++e) {
       const cv::Point2d a = e == 0 ? out.upper.contour_px.front() : out.upper.contour_px.back();

@@ -156,13 +156,18 @@ bool MeasureOptions::IsValid(std::string* why) const {
 
 OrderedJson MeasureOptionsToJson(const MeasureOptions& o) {
   return {{"finder",
-           {{"cascade_dir", o.finder.cascade_dir}, {"work_width_px", o.finder.work_width_px}}},
+           {{"locator", o.finder.locator},
+            {"cascade_dir", o.finder.cascade_dir},
+            {"work_width_px", o.finder.work_width_px}}},
           {"iris",
            {{"min_radius_frac", o.iris.min_radius_frac},
             {"max_radius_frac", o.iris.max_radius_frac},
             {"side_arc_deg", o.iris.side_arc_deg},
             {"min_confidence", o.iris.min_confidence},
-            {"alternate_min_confidence", o.iris.alternate_min_confidence}}},
+            {"alternate_min_confidence", o.iris.alternate_min_confidence},
+            {"min_pupil_r", o.iris.min_pupil_r},
+            {"max_pupil_r", o.iris.max_pupil_r},
+            {"min_pupil_share", o.iris.min_pupil_share}}},
           {"lids",
            {{"half_width_r", o.lids.half_width_r},
             {"upper_from_r", o.lids.upper_from_r},
@@ -339,7 +344,7 @@ SessionMeasurement MeasureSession(const std::vector<SessionPhoto>& photos,
   }
 
   // 2. The 0° photo, then the others with their head shift and the 0° lower-lid
-  //    band widths as hints.
+  //    band offsets as hints.
   const auto measure_at = [&](size_t i, const std::array<cv::Rect, 2>& r,
                               const std::array<double, 2>& hints) {
     PhotoMeasurement pm = MeasurePhoto(photos[i].grey, r, options, hints);
@@ -381,7 +386,7 @@ SessionMeasurement MeasureSession(const std::vector<SessionPhoto>& photos,
     out.photos[i].head_shift_px = s.px;
     out.photos[i].head_shift_score = s.score;
   }
-  // When the 0° photo could not measure a band width, take the median of the
+  // When the 0° photo could not measure a band offset, take the median of the
   // others' and measure again the photos that had none.
   for (size_t e = 0; e < 2; ++e) {
     if (hints[e] >= 0) continue;

@@ -9,8 +9,9 @@
 // and often its bottom, and the catchlight lies inside the searched annulus):
 // RANSAC picks the circle most points agree with (a lid crossing some rays puts
 // their points on another curve), least squares refines it on those points.
-// The pupil: the strongest dark-inside edge on rays all round the iris centre,
-// and a robust circle through it; its centre is the reported pupil. Where the
+// The pupil: the first clear dark-inside edge on rays all round the iris
+// centre, and a RANSAC ellipse through it (in up or down gaze the pupil is
+// foreshortened); its centre is the reported pupil. Where the
 // pupil is not clear (a dark iris, a tiny eye), it is taken concentric with the
 // iris.
 //

@@ -31,13 +31,14 @@
 //  5. Tip = extreme point of the margin in the image's vertical direction
 //     (DESIGN.md): a robust quadratic fit to the points around the extreme
 //     column, its vertex; the pupil-line point is the same kind of fit around
-//     the iris centre's column, evaluated there.
+//     the pupil centre's column (the iris centre's when no pupil was seen),
+//     evaluated there.
 // A lid is not measured, with a reason, when its margin is not seen near the
 // tip (occluded), or when the fissure at the pupil line is shorter than
 // min_fissure_r·R (eye closed or nearly closed), or taller than max_fissure_r·R
 // (no open eye is that tall: the lids or the iris found are wrong), or when the
 // upper lid lies more than max_upper_above_r·R above the iris centre (the
-// crease, not the margin), or below the pupil centre (half-closed).
+// crease, not the margin), or below the iris centre (half-closed).
 //
 // Pixel convention (DESIGN.md): origin at the centre of the top-left pixel.
 #pragma once
@@ -98,7 +99,7 @@ struct LidMargin {
   std::string reason;                   // why not (when !found)
   std::vector<cv::Point2d> contour_px;  // image left to right, canthus to canthus
   cv::Point2d tip_px;                   // extreme point (highest upper, lowest lower)
-  cv::Point2d pupil_line_px;            // margin at the iris centre's column
+  cv::Point2d pupil_line_px;            // margin at the pupil centre's column
   cv::Point2d tip_sigma_px;             // 1σ of tip_px (x, y) from the fit's residuals
   double confidence = 0;                // 0..1: edge support and fit quality near the tip
   double band_px = NAN;  // lower lid: its band's lower side lies this far below the margin, px

@@ -89,7 +89,8 @@ struct PhotoMeasurement {
 };
 
 // One photo; `rois[e]` empty (area 0) means "find it" (LocateEyes on this photo).
-// `band_hint_px` passes each eye's lower-lid band width (LidOptions::lower_band_px).
+// `band_hint_px` passes each eye's lower-lid band offset over the sclera
+// (LidMargin::band_px of another photo; LidOptions::lower_band_px).
 PhotoMeasurement MeasurePhoto(const cv::Mat& grey, const std::array<cv::Rect, 2>& rois,
                               const MeasureOptions& options,
                               const std::array<double, 2>& band_hint_px = {-1, -1});
