@@ -26,6 +26,27 @@ struct Rendered {
   cv::Mat board;
 };
 
+// A rendered session with its gaze photos decoded and its manifest ROIs.
+Rendered Render(const render::SessionSpec& spec) {
+  Rendered out;
+  out.s = render::RenderSession(spec);
+  const auto grey = [&](const std::string& name) {
+    for (const auto& f : out.s.images)
+      if (f.name == name) return ToGrey(DecodeImage(f.bytes, f.name));
+    return cv::Mat();
+  };
+  for (const auto& im : out.s.manifest["images"]) {
+    const std::string f = im["file"].get<std::string>();
+    out.photos.push_back({f, im["gaze_deg"].get<double>(), im.value("role", "fit"), grey(f)});
+  }
+  for (size_t k = 0; k < 2; ++k) {
+    const auto& q = out.s.manifest["eyes"][k == 0 ? "right" : "left"]["roi"];
+    out.rois[k] = cv::Rect(q[0].get<int>(), q[1].get<int>(), q[2].get<int>(), q[3].get<int>());
+  }
+  out.board = grey(out.s.manifest["board"]["image"].get<std::string>());
+  return out;
+}
+
 // A session at 14 px/mm with 0.4 mm head motion (seeded, so the numbers below
 // are stable); 5 gaze photos.
 const Rendered& Session() {
@@ -34,25 +55,26 @@ const Rendered& Session() {
     spec.seed = 77;
     spec.head_motion_mm = 0.4;
     spec.supersamples = 34;
-    Rendered out;
-    out.s = render::RenderSession(spec);
-    const auto grey = [&](const std::string& name) {
-      for (const auto& f : out.s.images)
-        if (f.name == name) return ToGrey(DecodeImage(f.bytes, f.name));
-      return cv::Mat();
-    };
-    for (const auto& im : out.s.manifest["images"]) {
-      const std::string f = im["file"].get<std::string>();
-      out.photos.push_back({f, im["gaze_deg"].get<double>(), im.value("role", "fit"), grey(f)});
-    }
-    for (size_t k = 0; k < 2; ++k) {
-      const auto& q = out.s.manifest["eyes"][k == 0 ? "right" : "left"]["roi"];
-      out.rois[k] = cv::Rect(q[0].get<int>(), q[1].get<int>(), q[2].get<int>(), q[3].get<int>());
-    }
-    out.board = grey(out.s.manifest["board"]["image"].get<std::string>());
-    return out;
+    return Render(spec);
   }();
   return r;
+}
+
+// The real annotated faces' folder (../shared/data, research-only terms, read
+// in place), and an iBUG .pts file's 68 points, 0-based (the files are 1-based).
+std::filesystem::path LfpwDir() {
+  return std::filesystem::path(testing::Env("LIDCAL_SHARED_DATA")) / "faces_lfpw_ibug68";
+}
+
+std::vector<cv::Point2d> ReadIbugPts(const std::filesystem::path& path) {
+  std::ifstream in(path);
+  std::string line;
+  std::vector<cv::Point2d> p;
+  while (std::getline(in, line)) {
+    double x, y;
+    if (std::sscanf(line.c_str(), "%lf %lf", &x, &y) == 2) p.emplace_back(x - 1, y - 1);
+  }
+  return p;
 }
 
 // The plane from the renderer's own exact board homography, so that the test
@@ -132,21 +154,10 @@ TEST(Measure, LowerLidOverTheScleraOnABlurredEye) {
   spec.seed = 500;
   spec.effects.blur_sigma_px = 1.5;
   spec.supersamples = 21;
-  const render::RenderedSession s = render::RenderSession(spec);
-  std::vector<SessionPhoto> photos;
-  for (const auto& im : s.manifest["images"]) {
-    const std::string f = im["file"].get<std::string>();
-    for (const auto& file : s.images)
-      if (file.name == f)
-        photos.push_back(
-            {f, im["gaze_deg"].get<double>(), "fit", ToGrey(DecodeImage(file.bytes, f))});
-  }
-  std::array<std::optional<cv::Rect>, 2> rois;
-  for (size_t k = 0; k < 2; ++k) {
-    const auto& q = s.manifest["eyes"][k == 0 ? "right" : "left"]["roi"];
-    rois[k] = cv::Rect(q[0].get<int>(), q[1].get<int>(), q[2].get<int>(), q[3].get<int>());
-  }
-  const SessionMeasurement m = MeasureSession(photos, rois, nullptr);
+  const Rendered r = Render(spec);
+  const render::RenderedSession& s = r.s;
+  const std::vector<SessionPhoto>& photos = r.photos;
+  const SessionMeasurement m = MeasureSession(photos, r.rois, nullptr);
   const double mm_per_px = s.truth["board"]["mm_per_px"].get<double>();
   double worst = 0;
   for (size_t i = 0; i < photos.size(); ++i) {
@@ -296,8 +307,7 @@ TEST(Measure, LidsThatCannotBeOnTheEyeAreRejected) {
 // only terms, read in place): its eye ROIs hold the annotated eye corners'
 // midpoints. Without dlib built in, "dlib" says so.
 TEST(Measure, DlibLocatorOnARealFace) {
-  const std::filesystem::path dir =
-      std::filesystem::path(testing::Env("LIDCAL_SHARED_DATA")) / "faces_lfpw_ibug68";
+  const std::filesystem::path dir = LfpwDir();
   if (!std::filesystem::exists(dir / "image_0004.png"))
     GTEST_SKIP() << dir << " not found: the real-photo check needs ../shared/data";
   const cv::Mat grey = ToGrey(LoadImage(dir / "image_0004.png"));
@@ -311,14 +321,8 @@ TEST(Measure, DlibLocatorOnARealFace) {
   }
   ASSERT_TRUE(loc.found) << loc.reason;
   EXPECT_EQ(loc.method, "dlib landmarks");
-  // iBUG .pts, 1-based: eye corners 36/39 (image left) and 42/45.
-  std::ifstream in(dir / "image_0004.pts");
-  std::string line;
-  std::vector<cv::Point2d> p;
-  while (std::getline(in, line)) {
-    double x, y;
-    if (std::sscanf(line.c_str(), "%lf %lf", &x, &y) == 2) p.emplace_back(x - 1, y - 1);
-  }
+  // Eye corners 36/39 (image left) and 42/45.
+  const std::vector<cv::Point2d> p = ReadIbugPts(dir / "image_0004.pts");
   ASSERT_EQ(p.size(), 68u);
   EXPECT_TRUE(loc.roi[0].contains(cv::Point(0.5 * (p[36] + p[39]))));
   EXPECT_TRUE(loc.roi[1].contains(cv::Point(0.5 * (p[42] + p[45]))));
@@ -329,18 +333,11 @@ TEST(Measure, DlibLocatorOnARealFace) {
 // peak finds it. Both irises are the ones found in regions centred on the
 // annotated eye corners.
 TEST(Measure, OwnLocatorFindsBothIrisesOnARealFace) {
-  const std::filesystem::path dir =
-      std::filesystem::path(testing::Env("LIDCAL_SHARED_DATA")) / "faces_lfpw_ibug68";
+  const std::filesystem::path dir = LfpwDir();
   if (!std::filesystem::exists(dir / "image_0004.png"))
     GTEST_SKIP() << dir << " not found: the real-photo check needs ../shared/data";
   const cv::Mat grey = ToGrey(LoadImage(dir / "image_0004.png"));
-  std::ifstream in(dir / "image_0004.pts");
-  std::string line;
-  std::vector<cv::Point2d> p;
-  while (std::getline(in, line)) {
-    double x, y;
-    if (std::sscanf(line.c_str(), "%lf %lf", &x, &y) == 2) p.emplace_back(x - 1, y - 1);
-  }
+  const std::vector<cv::Point2d> p = ReadIbugPts(dir / "image_0004.pts");
   ASSERT_EQ(p.size(), 68u);
   const cv::Point2d c0 = 0.5 * (p[36] + p[39]), c1 = 0.5 * (p[42] + p[45]);
   const double d = cv::norm(c1 - c0);

@@ -21,6 +21,17 @@ float Bilinear(const cv::Mat& img, double x, double y) {
          (r1[x0] * (1 - fx) + r1[x0 + 1] * fx) * fy;
 }
 
+// A fixed-seed linear congruential generator: RANSAC's samples, and so its
+// results, are the same on every run and machine.
+struct Lcg {
+  unsigned seed;
+  explicit Lcg(unsigned s) : seed(s) {}
+  unsigned operator()() {
+    seed = seed * 1103515245u + 12345u;
+    return (seed >> 8) & 0xffffffu;
+  }
+};
+
 // Least-squares circle through points (algebraic fit, Kasa), then Gauss-Newton
 // on the geometric distances. Returns false for fewer than 5 points.
 bool FitCircle(const std::vector<cv::Point2d>& pts, cv::Point2d* c, double* r) {
@@ -65,11 +76,7 @@ bool RansacCircle(const std::vector<cv::Point2d>& pts, double tolerance, double 
                   std::vector<cv::Point2d>* kept, cv::Point2d* c, double* r) {
   kept->clear();
   if (pts.size() < 8) return false;
-  unsigned seed = 12345;
-  const auto next = [&seed]() {
-    seed = seed * 1103515245u + 12345u;
-    return (seed >> 8) & 0xffffffu;
-  };
+  Lcg next(12345);
   for (int trial = 0; trial < 300; ++trial) {
     const size_t i = next() % pts.size(), j = next() % pts.size(), k = next() % pts.size();
     if (i == j || j == k || i == k) continue;
@@ -160,11 +167,7 @@ void FindPupil(const cv::Mat& patch, const cv::Point2d& origin, const IrisOption
   std::vector<cv::Point2f> sample(6);
   std::vector<size_t> kept;
   cv::RotatedRect best;
-  unsigned seed = 54321;
-  const auto next = [&seed]() {
-    seed = seed * 1103515245u + 12345u;
-    return (seed >> 8) & 0xffffffu;
-  };
+  Lcg next(54321);
   for (int trial = 0; trial < 200; ++trial) {
     for (cv::Point2f& q : sample) q = pts[next() % pts.size()];
     const cv::RotatedRect e = cv::fitEllipseDirect(sample);
