@@ -294,15 +294,6 @@ int main(int argc, char** argv) {
       PointResult rec{p.lid, f.outer_canthus_px, contour(with_roi), contour(automatic), {}};
       for (auto* y : {&rec.roi, &rec.automatic})
         if (*y) **y -= p.p.y;
-      if (std::getenv("LIDCAL_BENCH_POINTS")) {
-        const measure::EyeMeasurement& eye = with_roi.eyes[p.eye];
-        std::fprintf(stderr,
-                     "%s eye %zu lid %zu at (%.1f, %.1f): lidcal %+.2f (lid confidence %.2f, "
-                     "iris R %.1f px, lower band %.2f px)\n",
-                     f.name.c_str(), p.eye, p.lid, p.p.x, p.p.y, rec.roi ? *rec.roi : NAN,
-                     (p.lid == 0 ? eye.lids.upper : eye.lids.lower).confidence, eye.iris.radius_px,
-                     eye.lids.lower.band_px);
-      }
       if (measure::DlibAvailable()) {
         std::optional<double> y;
         if (df) {
@@ -315,6 +306,16 @@ int main(int argc, char** argv) {
         }
         dlib_t.Add(y, p, f.outer_canthus_px);
         if (y) rec.dlib = *y - p.p.y;
+      }
+      if (std::getenv("LIDCAL_BENCH_POINTS")) {
+        const measure::EyeMeasurement& eye = with_roi.eyes[p.eye];
+        std::fprintf(
+            stderr,
+            "%s eye %zu lid %zu at (%.1f, %.1f): lidcal %+.2f, dlib %+.2f (lid confidence %.2f, "
+            "iris R %.1f px, lower band %.2f px)\n",
+            f.name.c_str(), p.eye, p.lid, p.p.x, p.p.y, rec.roi ? *rec.roi : NAN,
+            rec.dlib ? *rec.dlib : NAN, (p.lid == 0 ? eye.lids.upper : eye.lids.lower).confidence,
+            eye.iris.radius_px, eye.lids.lower.band_px);
       }
       records.push_back(rec);
     }

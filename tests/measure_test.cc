@@ -273,6 +273,29 @@ TEST(Measure, TooSmallAnEyeIsNotMeasurable) {
   }
 }
 
+TEST(Measure, TwoIrisesOfVeryDifferentSizeDropTheImplausibleOne) {
+  // The left eye's region shrunk to half in place: its iris is half the right
+  // one's, and the eyes' distance is about 21 of its radii (10.8 for a face).
+  const Rendered& r = Session();
+  cv::Mat grey = r.photos[0].grey.clone();
+  const cv::Rect q = *r.rois[1];
+  cv::Mat half;
+  cv::resize(grey(q), half, cv::Size(), 0.5, 0.5, cv::INTER_AREA);
+  grey(q).setTo(cv::mean(grey(q)));
+  half.copyTo(grey(cv::Rect(q.x + q.width / 4, q.y + q.height / 4, half.cols, half.rows)));
+  const PhotoMeasurement p = MeasurePhoto(grey, {*r.rois[0], q}, {});
+  EXPECT_TRUE(p.eyes[0].found && p.eyes[0].lids.upper.found) << p.eyes[0].reason;
+  EXPECT_FALSE(p.eyes[1].found);
+  EXPECT_NE(p.eyes[1].reason.find("iris not plausible: radius"), std::string::npos)
+      << p.eyes[1].reason;
+  EXPECT_FALSE(p.eyes[1].lids.upper.found || p.eyes[1].lids.lower.found);
+  // A ratio allowed up to 3 keeps both.
+  MeasureOptions loose;
+  loose.max_iris_ratio = 3;
+  const PhotoMeasurement k = MeasurePhoto(grey, {*r.rois[0], q}, loose);
+  EXPECT_TRUE(k.eyes[1].found) << k.eyes[1].reason;
+}
+
 TEST(Measure, LidsThatCannotBeOnTheEyeAreRejected) {
   // With the true iris the lids are found. With an iris a third as big (as a
   // tiny or blurred real eye can give), the fissure found is far more than
@@ -391,6 +414,14 @@ TEST(Measure, OptionsAreValidated) {
   o.iris.min_pupil_r = 0.8;  // over max_pupil_r
   EXPECT_FALSE(o.IsValid(&why));
   EXPECT_NE(why.find("min_pupil_r"), std::string::npos) << why;
+  o = MeasureOptions{};
+  o.max_iris_ratio = 0.9;
+  EXPECT_FALSE(o.IsValid(&why));
+  EXPECT_NE(why.find("max_iris_ratio"), std::string::npos) << why;
+  o = MeasureOptions{};
+  o.min_eye_distance_r = 20;  // over max_eye_distance_r
+  EXPECT_FALSE(o.IsValid(&why));
+  EXPECT_NE(why.find("min_eye_distance_r"), std::string::npos) << why;
 }
 
 }  // namespace

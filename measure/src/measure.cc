@@ -147,6 +147,15 @@ bool MeasureOptions::IsValid(std::string* why) const {
     w = "must be in [0, 1000)";
     return fail("min_fissure_px");
   }
+  if (!(max_iris_ratio >= 1 && max_iris_ratio <= 100)) {
+    w = "must be in [1, 100]";
+    return fail("max_iris_ratio");
+  }
+  if (!(min_eye_distance_r >= 0 && min_eye_distance_r < max_eye_distance_r &&
+        max_eye_distance_r <= 1000)) {
+    w = "must satisfy 0 <= min_eye_distance_r < max_eye_distance_r <= 1000";
+    return fail("min_eye_distance_r");
+  }
   if (!(max_upsample >= 1 && max_upsample <= 16)) {
     w = "must be in [1, 16]";
     return fail("max_upsample");
@@ -187,7 +196,10 @@ OrderedJson MeasureOptionsToJson(const MeasureOptions& o) {
           {"tip_floor_px", o.tip_floor_px},
           {"min_eye_width_px", o.min_eye_width_px},
           {"max_upsample", o.max_upsample},
-          {"min_fissure_px", o.min_fissure_px}};
+          {"min_fissure_px", o.min_fissure_px},
+          {"max_iris_ratio", o.max_iris_ratio},
+          {"min_eye_distance_r", o.min_eye_distance_r},
+          {"max_eye_distance_r", o.max_eye_distance_r}};
 }
 
 const char* EyeName(EyeSide side) { return side == kRight ? "right" : "left"; }
@@ -274,6 +286,39 @@ void MeasureEye(const cv::Mat& grey, size_t e, const MeasureOptions& options, do
   }
 }
 
+// Both irises found but of very different sizes: at least one is wrong (a
+// dark canthus, a brow, a nostril taken for an iris). The one whose distance to
+// the other eye is implausible for its own radius is dropped; both when that
+// does not tell them apart.
+void CheckIrisPair(const MeasureOptions& options, std::array<EyeMeasurement, 2>* eyes) {
+  EyeMeasurement& a = (*eyes)[0];
+  EyeMeasurement& b = (*eyes)[1];
+  if (!a.found || !b.found) return;
+  const double ra = a.iris.radius_px, rb = b.iris.radius_px;
+  const double ratio = std::max(ra, rb) / std::min(ra, rb);
+  if (!(ratio > options.max_iris_ratio)) return;
+  const double d = cv::norm(a.iris.center_px - b.iris.center_px);
+  std::array<bool, 2> bad;
+  for (size_t e = 0; e < 2; ++e) {
+    const double q = d / (*eyes)[e].iris.radius_px;
+    bad[e] = q < options.min_eye_distance_r || q > options.max_eye_distance_r;
+  }
+  if (bad[0] == bad[1]) bad = {true, true};
+  for (size_t e = 0; e < 2; ++e) {
+    if (!bad[e]) continue;
+    EyeMeasurement& eye = (*eyes)[e];
+    char why[256];
+    std::snprintf(why, sizeof why,
+                  "iris not plausible: radius %.1f px against the other eye's %.1f px (ratio over "
+                  "max_iris_ratio %.2f), the eyes %.1f px apart",
+                  eye.iris.radius_px, (*eyes)[1 - e].iris.radius_px, options.max_iris_ratio, d);
+    eye.found = false;
+    eye.reason = why;
+    eye.lids = EyeLids{};
+    eye.medial_canthus_px = eye.lateral_canthus_px = cv::Point2d();
+  }
+}
+
 }  // namespace
 
 PhotoMeasurement MeasurePhoto(const cv::Mat& grey, const std::array<cv::Rect, 2>& rois,
@@ -309,6 +354,7 @@ PhotoMeasurement MeasurePhoto(const cv::Mat& grey, const std::array<cv::Rect, 2>
         }
       },
       2);
+  CheckIrisPair(options, &m.eyes);
   return m;
 }
 

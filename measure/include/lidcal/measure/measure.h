@@ -61,6 +61,14 @@ struct MeasureOptions {
   // An eye whose fissure at the pupil line is shorter than this (photo px) is
   // too small to measure: both lids are reported not found, with the height.
   double min_fissure_px = 8;
+  // The two irises of one photo belong to one face: their radii differ by
+  // little (perspective, a few per cent) and the pupils lie about 10.8 iris
+  // radii apart (63 mm / 5.85 mm; less when the head is turned). When the
+  // larger radius exceeds the smaller by more than `max_iris_ratio`, the eye
+  // whose centre distance lies outside [min_eye_distance_r, max_eye_distance_r]
+  // of its own radius is reported not found (both when neither or both do).
+  double max_iris_ratio = 1.4;
+  double min_eye_distance_r = 6, max_eye_distance_r = 16;
   bool IsValid(std::string* why) const;  // the message names the field
 };
 OrderedJson MeasureOptionsToJson(const MeasureOptions& options);
