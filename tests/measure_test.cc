@@ -273,6 +273,35 @@ TEST(Measure, TooSmallAnEyeIsNotMeasurable) {
   }
 }
 
+TEST(Measure, OuterLowerMarginIsTheBandsLowerSide) {
+  // lower_margin "outer" moves only the lower lid, down by the band's offset
+  // (the wet line's width, which the default takes off); the upper lid and the
+  // iris do not change.
+  const Rendered& r = Session();
+  const std::array<cv::Rect, 2> rois = {*r.rois[0], *r.rois[1]};
+  MeasureOptions outer;
+  outer.lids.lower_margin = "outer";
+  const PhotoMeasurement g = MeasurePhoto(r.photos[0].grey, rois, {});
+  const PhotoMeasurement o = MeasurePhoto(r.photos[0].grey, rois, outer);
+  for (size_t e = 0; e < 2; ++e) {
+    const EyeLids& lg = g.eyes[e].lids;
+    const EyeLids& lo = o.eyes[e].lids;
+    ASSERT_TRUE(lg.lower.found && lo.lower.found) << lg.lower.reason << lo.lower.reason;
+    ASSERT_TRUE(std::isfinite(lg.lower.band_px));
+    EXPECT_EQ(lg.upper.tip_px, lo.upper.tip_px);
+    EXPECT_EQ(lg.lower.band_px, lo.lower.band_px);
+    const double down = lo.lower.tip_px.y - lg.lower.tip_px.y;
+    std::printf("eye %zu: outer lower tip %.2f px below, band %.2f px\n", e, down,
+                lg.lower.band_px);
+    EXPECT_GT(down, 0.5 * lg.lower.band_px);
+    EXPECT_LT(down, 1.5 * lg.lower.band_px);
+  }
+  outer.lids.lower_margin = "lashes";
+  std::string why;
+  EXPECT_FALSE(outer.IsValid(&why));
+  EXPECT_NE(why.find("lower_margin"), std::string::npos) << why;
+}
+
 TEST(Measure, TwoIrisesOfVeryDifferentSizeDropTheImplausibleOne) {
   // The left eye's region shrunk to half in place: its iris is half the right
   // one's, and the eyes' distance is about 21 of its radii (10.8 for a face).

@@ -222,6 +222,8 @@ bool LidOptions::IsValid(std::string* why) const {
   if (!(max_upper_above_r >= 0.5 && max_upper_above_r <= 4))
     return fail("max_upper_above_r must be in [0.5, 4]");
   if (!(lower_band_px < 1e4)) return fail("lower_band_px must be a number under 10000");
+  if (lower_margin != "globe" && lower_margin != "outer")
+    return fail("lower_margin must be \"globe\" or \"outer\"");
   return true;
 }
 
@@ -425,7 +427,8 @@ EyeLids FindLids(const cv::Mat& grey, const IrisResult& iris, const LidOptions& 
   // band below) is the margin itself; elsewhere the margin is the lower side
   // moved up by the offset ScleraOffset fits where the lid leaves the iris (or,
   // when too few columns allow that fit, the band's median width over the
-  // iris; with too few iris columns, the caller's `lower_band_px`).
+  // iris; with too few iris columns, the caller's `lower_band_px`). With
+  // lower_margin "outer" the band's lower side stays the margin everywhere.
   {
     const int reach = static_cast<int>(std::ceil(std::max(0.12 * r, 2.5 * sigma + 2)));
     std::vector<double> widths;
@@ -461,7 +464,7 @@ EyeLids FindLids(const cv::Mat& grey, const IrisResult& iris, const LidOptions& 
     } else if (options.lower_band_px >= 0)
       band = options.lower_band_px;
     out.lower.band_px = widths.size() >= 5 ? band : NAN;
-    if (!std::isnan(band)) {
+    if (!std::isnan(band) && options.lower_margin == "globe") {
       for (size_t j = 0; j < cols.size(); ++j) {
         Sample& s = lo.samples[j];
         s.y = std::isnan(top[j]) ? s.y - band : top[j];

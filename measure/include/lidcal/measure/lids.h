@@ -91,6 +91,12 @@ struct LidOptions {
   // in which too few of its columns cross the iris to measure it (see
   // FindLids); negative: unknown, the band's lower side is taken as the margin.
   double lower_band_px = -1;
+  // Which edge is the lower margin. "globe" (MODEL.md): the lid's edge against
+  // the globe, the top of the bright wet-line band (step 3 above). "outer": the
+  // band's lower side, where the lid's darker rim and lashes begin; that is
+  // where iBUG-style face annotations put the lower lid (bench/measure_real).
+  // The band offset (band_px) is measured and reported either way.
+  std::string lower_margin = "globe";
   bool IsValid(std::string* why) const;
 };
 
