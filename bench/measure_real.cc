@@ -14,6 +14,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <random>
 #include <sstream>
 
 #include <nlohmann/json.hpp>
@@ -137,9 +138,11 @@ std::optional<double> YAt(const std::vector<cv::Point2d>& line, double x) {
 // One annotated point: signed vertical error (detected − annotated, px, y
 // down) of each method, when it measured the point.
 struct PointResult {
-  size_t lid;
+  size_t photo, lid;
   double scale_px;  // outer-canthus distance
-  std::optional<double> roi, automatic, dlib;
+  // lidcal with the annotation's ROIs (default options, and with the lower
+  // margin on the band's outer side), lidcal finding the eyes, dlib.
+  std::optional<double> roi, outer, automatic, dlib;
 };
 
 // Median |error| px (per canthus distance), signed median px and points of
@@ -211,7 +214,10 @@ int main(int argc, char** argv) {
   std::vector<PointResult> records;
   measure::MeasureOptions own;
   own.finder.locator = "own";
-  for (const Face& f : faces) {
+  measure::MeasureOptions own_outer = own;
+  own_outer.lids.lower_margin = "outer";
+  for (size_t photo_index = 0; photo_index < faces.size(); ++photo_index) {
+    const Face& f = faces[photo_index];
     if (f.points.empty()) continue;
     const cv::Mat grey = ToGrey(LoadImage(f.image));
     // ROIs sized as the locator sizes them, around the annotated eye corners.
@@ -226,6 +232,7 @@ int main(int argc, char** argv) {
                 cv::Rect(0, 0, grey.cols, grey.rows);
     }
     const measure::PhotoMeasurement with_roi = measure::MeasurePhoto(grey, rois, own);
+    const measure::PhotoMeasurement with_outer = measure::MeasurePhoto(grey, rois, own_outer);
     const measure::PhotoMeasurement automatic = measure::MeasurePhoto(grey, {}, own);
     const measure::FaceLandmarksResult dl =
         measure::DlibAvailable() ? measure::DetectFaceLandmarks(grey, own.finder.dlib_model)
@@ -291,8 +298,10 @@ int main(int argc, char** argv) {
       };
       roi_t.Add(contour(with_roi), p, f.outer_canthus_px);
       auto_t.Add(contour(automatic), p, f.outer_canthus_px);
-      PointResult rec{p.lid, f.outer_canthus_px, contour(with_roi), contour(automatic), {}};
-      for (auto* y : {&rec.roi, &rec.automatic})
+      PointResult rec{
+          photo_index,        p.lid, f.outer_canthus_px, contour(with_roi), contour(with_outer),
+          contour(automatic), {}};
+      for (auto* y : {&rec.roi, &rec.outer, &rec.automatic})
         if (*y) **y -= p.p.y;
       if (measure::DlibAvailable()) {
         std::optional<double> y;
@@ -337,9 +346,11 @@ int main(int argc, char** argv) {
   // By lid, over all points each method measured and over the points both
   // lidcal (ROI) and dlib measured. Signed = detected − annotated, y down.
   std::printf(
-      "\n| points | lid | lidcal, ROI from annotation | lidcal, automatic | dlib 68 |\n"
-      "|---|---|---|---|---|\n");
+      "\n| points | lid | lidcal, ROI from annotation | lidcal, ROI, lower margin \"outer\" | "
+      "lidcal, automatic | dlib 68 |\n"
+      "|---|---|---|---|---|---|\n");
   const auto roi = [](const PointResult& r) { return r.roi; };
+  const auto out = [](const PointResult& r) { return r.outer; };
   const auto aut = [](const PointResult& r) { return r.automatic; };
   const auto dlb = [](const PointResult& r) { return r.dlib; };
   for (const bool common : {false, true}) {
@@ -348,14 +359,53 @@ int main(int argc, char** argv) {
         return (lid < 0 || r.lid == static_cast<size_t>(lid)) &&
                (!common || (r.roi.has_value() && r.dlib.has_value()));
       };
-      std::printf("| %s | %s | %s | %s | %s |\n",
+      std::printf("| %s | %s | %s | %s | %s | %s |\n",
                   common ? "measured by lidcal and dlib" : "each method's own",
                   lid == 0   ? "upper"
                   : lid == 1 ? "lower"
                              : "both",
-                  Summary(records, roi, use).c_str(), Summary(records, aut, use).c_str(),
-                  Summary(records, dlb, use).c_str());
+                  Summary(records, roi, use).c_str(), Summary(records, out, use).c_str(),
+                  Summary(records, aut, use).c_str(), Summary(records, dlb, use).c_str());
     }
+  }
+  // How sure the comparison is: the difference of the two medians over the
+  // points both measured, with a 95 % interval from resampling whole photos
+  // (a photo's points share its blur and scale, so they are not independent).
+  std::printf(
+      "\n| points measured by both | median lidcal - median dlib, px | 95 %% interval "
+      "(photos resampled, 2000x) |\n|---|---|---|\n");
+  for (const auto& [name, get] :
+       {std::pair{"lidcal (ROI)", +[](const PointResult& r) { return r.roi; }},
+        std::pair{"lidcal (ROI, lower margin \"outer\")",
+                  +[](const PointResult& r) { return r.outer; }}}) {
+    std::vector<size_t> photos;
+    for (const PointResult& r : records)
+      if (get(r) && r.dlib && (photos.empty() || photos.back() != r.photo))
+        photos.push_back(r.photo);
+    const auto diff = [&](const std::vector<size_t>& pick) {
+      std::vector<double> a, b;
+      for (size_t ph : pick)
+        for (const PointResult& r : records)
+          if (r.photo == ph && get(r) && r.dlib) {
+            a.push_back(std::abs(*get(r)));
+            b.push_back(std::abs(*r.dlib));
+          }
+      const auto med = [](std::vector<double> v) {
+        std::sort(v.begin(), v.end());
+        return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
+      };
+      return med(a) - med(b);
+    };
+    std::mt19937 rng(2009);
+    std::uniform_int_distribution<size_t> any(0, photos.size() - 1);
+    std::vector<double> d;
+    for (int k = 0; k < 2000; ++k) {
+      std::vector<size_t> pick(photos.size());
+      for (size_t& ph : pick) ph = photos[any(rng)];
+      d.push_back(diff(pick));
+    }
+    std::sort(d.begin(), d.end());
+    std::printf("| %s | %+.2f | %+.2f to %+.2f |\n", name, diff(photos), d[50], d[1949]);
   }
   return 0;
 }
