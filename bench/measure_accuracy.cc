@@ -41,13 +41,16 @@ double Q(std::vector<double> v, double f) {
 
 struct Errors {
   std::vector<double> upper_mm, lower_mm, disp_mm, pupil_px, shift_px;
+  std::vector<double> upper_signed_mm, lower_signed_mm;  // measured − true, y down
   int lids = 0, missing = 0, auto_found = 0, auto_total = 0;
   void Add(const Errors& o) {
     for (auto [a, b] : {std::pair{&upper_mm, &o.upper_mm},
                         {&lower_mm, &o.lower_mm},
                         {&disp_mm, &o.disp_mm},
                         {&pupil_px, &o.pupil_px},
-                        {&shift_px, &o.shift_px}})
+                        {&shift_px, &o.shift_px},
+                        {&upper_signed_mm, &o.upper_signed_mm},
+                        {&lower_signed_mm, &o.lower_signed_mm}})
       a->insert(a->end(), b->begin(), b->end());
     lids += o.lids;
     missing += o.missing;
@@ -58,12 +61,13 @@ struct Errors {
 
 void Print(const char* name, const Errors& e) {
   std::printf(
-      "| %s | %.3f / %.3f | %.3f / %.3f | %.3f / %.3f | %.3f | %.2f / %.2f | %.3f | %d/%d | %d/%d "
-      "|\n",
+      "| %s | %.3f / %.3f | %.3f / %.3f | %+.3f / %+.3f | %.3f / %.3f | %.3f | %.2f / %.2f | %.3f "
+      "| "
+      "%d/%d | %d/%d |\n",
       name, Q(e.upper_mm, 0.5), Q(e.upper_mm, 0.95), Q(e.lower_mm, 0.5), Q(e.lower_mm, 0.95),
-      Q(e.disp_mm, 0.5), Q(e.disp_mm, 0.95), e.disp_mm.empty() ? NAN : Q(e.disp_mm, 1.0),
-      Q(e.pupil_px, 0.5), Q(e.pupil_px, 1.0), Q(e.shift_px, 0.95), e.missing, e.lids, e.auto_found,
-      e.auto_total);
+      Q(e.upper_signed_mm, 0.5), Q(e.lower_signed_mm, 0.5), Q(e.disp_mm, 0.5), Q(e.disp_mm, 0.95),
+      e.disp_mm.empty() ? NAN : Q(e.disp_mm, 1.0), Q(e.pupil_px, 0.5), Q(e.pupil_px, 1.0),
+      Q(e.shift_px, 0.95), e.missing, e.lids, e.auto_found, e.auto_total);
   std::fflush(stdout);
 }
 
@@ -139,6 +143,7 @@ Errors Run(const Config& c, std::uint64_t seed) {
         const double err_px =
             lm.tip_px.y - te[l == 0 ? "upper" : "lower"]["tip_px"][1].get<double>();
         (l == 0 ? e.upper_mm : e.lower_mm).push_back(std::abs(err_px) * cal.mm_per_px);
+        (l == 0 ? e.upper_signed_mm : e.lower_signed_mm).push_back(err_px * cal.mm_per_px);
         if (std::getenv("LIDCAL_BENCH_DETAIL"))
           std::fprintf(stderr,
                        "seed %llu %s gaze %+.1f %s %s: tip error %+.3f mm (x %.1f px from pupil), "
@@ -211,18 +216,23 @@ int main(int argc, char** argv) {
   c = Config{"scale 8"};
   c.px_per_mm = 8;
   configs.push_back(c);
-  c = Config{"scale 6"};
-  c.px_per_mm = 6;
-  configs.push_back(c);
+  // Below the toolkit's range, toward the real annotated faces (0.5-2.4 px/mm):
+  // where the error grows and where detection fails.
+  for (double s : {6.0, 4.0, 3.0, 2.0}) {
+    c = Config{"low scale"};
+    c.px_per_mm = s;
+    configs.push_back(c);
+  }
   if (!std::getenv("LIDCAL_BENCH_QUICK")) {
     c = Config{"scale 40"};
     c.px_per_mm = 40;
     configs.push_back(c);
   }
   std::printf(
-      "| config | upper tip err median / 95th mm | lower tip err median / 95th mm | displacement "
+      "| config | upper tip err median / 95th mm | lower tip err median / 95th mm | tip bias upper "
+      "/ lower mm (median, y down) | displacement "
       "err median / 95th mm | max mm | pupil err median / max px | head shift err 95th px | lids "
-      "not measured | eyes found automatically |\n|---|---|---|---|---|---|---|---|---|\n");
+      "not measured | eyes found automatically |\n|---|---|---|---|---|---|---|---|---|---|\n");
   Errors all;
   const char* only = std::getenv("LIDCAL_BENCH_ONLY");  // run only configs whose name contains it
   for (const Config& cfg : configs) {
