@@ -384,30 +384,37 @@ TEST(Measure, DlibLocatorOnARealFace) {
 // centre, where a dark outer canthus outvotes the iris: the iris finder's next
 // peak finds it. Both irises are the ones found in regions centred on the
 // annotated eye corners.
-TEST(Measure, OwnLocatorFindsBothIrisesOnARealFace) {
+TEST(Measure, OwnLocatorFindsBothIrisesOnRealFaces) {
+  // image_0004: the strongest dark disc by one eye is its outer canthus;
+  // image_0005: a fringe of dark hair over the brows makes a better-voted pair
+  // than the eyes; image_0002: the brows do. Each pair is checked to be two
+  // irises of one face before it is taken.
   const std::filesystem::path dir = LfpwDir();
   if (!std::filesystem::exists(dir / "image_0004.png"))
     GTEST_SKIP() << dir << " not found: the real-photo check needs ../shared/data";
-  const cv::Mat grey = ToGrey(LoadImage(dir / "image_0004.png"));
-  const std::vector<cv::Point2d> p = ReadIbugPts(dir / "image_0004.pts");
-  ASSERT_EQ(p.size(), 68u);
-  const cv::Point2d c0 = 0.5 * (p[36] + p[39]), c1 = 0.5 * (p[42] + p[45]);
-  const double d = cv::norm(c1 - c0);
-  std::array<cv::Rect, 2> rois;
-  for (size_t e = 0; e < 2; ++e) {
-    const cv::Point2d c = e == 0 ? c0 : c1;
-    rois[e] = cv::Rect(static_cast<int>(c.x - 0.35 * d), static_cast<int>(c.y - 0.24 * d),
-                       static_cast<int>(0.7 * d), static_cast<int>(0.48 * d));
-  }
-  MeasureOptions o;
-  o.finder.locator = "own";
-  const PhotoMeasurement with_rois = MeasurePhoto(grey, rois, o);
-  const PhotoMeasurement automatic = MeasurePhoto(grey, {}, o);
-  for (size_t e = 0; e < 2; ++e) {
-    ASSERT_TRUE(with_rois.eyes[e].found) << with_rois.eyes[e].reason;
-    ASSERT_TRUE(automatic.eyes[e].found) << automatic.eyes[e].reason;
-    EXPECT_LT(cv::norm(automatic.eyes[e].iris.center_px - with_rois.eyes[e].iris.center_px), 1.0)
-        << e;
+  for (const char* name : {"image_0002", "image_0004", "image_0005"}) {
+    SCOPED_TRACE(name);
+    const cv::Mat grey = ToGrey(LoadImage(dir / (std::string(name) + ".png")));
+    const std::vector<cv::Point2d> p = ReadIbugPts(dir / (std::string(name) + ".pts"));
+    ASSERT_EQ(p.size(), 68u);
+    const cv::Point2d c0 = 0.5 * (p[36] + p[39]), c1 = 0.5 * (p[42] + p[45]);
+    const double d = cv::norm(c1 - c0);
+    std::array<cv::Rect, 2> rois;
+    for (size_t e = 0; e < 2; ++e) {
+      const cv::Point2d c = e == 0 ? c0 : c1;
+      rois[e] = cv::Rect(static_cast<int>(c.x - 0.35 * d), static_cast<int>(c.y - 0.24 * d),
+                         static_cast<int>(0.7 * d), static_cast<int>(0.48 * d));
+    }
+    MeasureOptions o;
+    o.finder.locator = "own";
+    const PhotoMeasurement with_rois = MeasurePhoto(grey, rois, o);
+    const PhotoMeasurement automatic = MeasurePhoto(grey, {}, o);
+    for (size_t e = 0; e < 2; ++e) {
+      ASSERT_TRUE(with_rois.eyes[e].found) << with_rois.eyes[e].reason;
+      ASSERT_TRUE(automatic.eyes[e].found) << automatic.eyes[e].reason;
+      EXPECT_LT(cv::norm(automatic.eyes[e].iris.center_px - with_rois.eyes[e].iris.center_px), 1.0)
+          << e;
+    }
   }
 }
 

@@ -9,6 +9,8 @@
 #include <opencv2/imgproc.hpp>
 #include <opencv2/objdetect.hpp>
 
+#include "lidcal/measure/iris.h"
+
 namespace lidcal::measure {
 namespace {
 
@@ -54,6 +56,35 @@ cv::Mat DarkDiscVotes(const cv::Mat& small, const cv::Rect& area, double rmin, d
   }
   cv::GaussianBlur(votes, votes, cv::Size(0, 0), std::max(1.0, rmin / 3));
   return votes;
+}
+
+// FindIris in an eye ROI resampled to kVerifyWidthPx wide: whether a candidate
+// pair's discs are irises, at one cost whatever the photo's size. The ROI is
+// cut from the working copy when that still has half those pixels across (a
+// large photo), else from the photo. `roi` and the result are in photo pixels.
+constexpr double kVerifyWidthPx = 240;
+IrisResult IrisIn(const cv::Mat& grey, const cv::Mat& small, double scale, cv::Rect roi) {
+  roi &= cv::Rect(0, 0, grey.cols, grey.rows);
+  if (roi.width < 16 || roi.height < 8) return {};
+  const bool from_small = scale < 1 && roi.width * scale >= kVerifyWidthPx / 2;
+  const double s = from_small ? scale : 1.0;  // source px per photo px
+  const cv::Rect src = from_small ? cv::Rect(static_cast<int>(std::lround(roi.x * s)),
+                                             static_cast<int>(std::lround(roi.y * s)),
+                                             static_cast<int>(std::lround(roi.width * s)),
+                                             static_cast<int>(std::lround(roi.height * s))) &
+                                        cv::Rect(0, 0, small.cols, small.rows)
+                                  : roi;
+  const double f = kVerifyWidthPx / src.width;
+  cv::Mat patch;
+  cv::resize((from_small ? small : grey)(src), patch, cv::Size(), f, f,
+             f < 1 ? cv::INTER_AREA : cv::INTER_CUBIC);
+  IrisResult r = FindIris(patch, cv::Rect(0, 0, patch.cols, patch.rows));
+  if (!r.found) return r;
+  const cv::Point2d in_src =
+      (r.center_px + cv::Point2d(0.5, 0.5)) / f - cv::Point2d(0.5, 0.5) + cv::Point2d(src.tl());
+  r.center_px = (in_src + cv::Point2d(0.5, 0.5)) / s - cv::Point2d(0.5, 0.5);
+  r.radius_px /= f * s;
+  return r;
 }
 
 std::vector<Candidate> Peaks(const cv::Mat& votes, double min_dist, size_t max_count) {
@@ -191,8 +222,13 @@ EyeLocation LocateOwn(const cv::Mat& grey, const EyeFinderOptions& options) {
   const double rmin = std::max(2.0, rmin_frac * ref_width), rmax = rmax_frac * ref_width;
   const cv::Mat votes = DarkDiscVotes(small, area, rmin, rmax);
   const std::vector<Candidate> cand = Peaks(votes, 2 * rmin, 12);
-  double best = 0;
-  size_t bi = 0, bj = 0;
+  // The pairs side by side at a plausible distance, best first (votes, and
+  // how level they are).
+  struct Pair {
+    double score;
+    size_t i, j;
+  };
+  std::vector<Pair> pairs;
   for (size_t i = 0; i < cand.size(); ++i) {
     for (size_t j = 0; j < cand.size(); ++j) {
       const cv::Point2d a = cand[i].p, b = cand[j].p;
@@ -200,34 +236,61 @@ EyeLocation LocateOwn(const cv::Mat& grey, const EyeFinderOptions& options) {
       const double d = cv::norm(b - a);
       if (d < dmin_frac * ref_width || d > dmax_frac * ref_width) continue;
       if (std::abs(b.y - a.y) > 0.25 * d) continue;
-      const double s = std::sqrt(cand[i].votes * cand[j].votes) * (1.0 - std::abs(b.y - a.y) / d);
-      if (s > best) {
-        best = s;
-        bi = i;
-        bj = j;
-      }
+      pairs.push_back(
+          {std::sqrt(cand[i].votes * cand[j].votes) * (1.0 - std::abs(b.y - a.y) / d), i, j});
     }
   }
-  if (best <= 0) {
+  if (pairs.empty()) {
     loc.reason = "no pair of eyes found (" + std::to_string(cand.size()) +
                  " iris-like dark discs, none side by side at a plausible distance)";
     return loc;
   }
-  const cv::Point2d right_eye =
-      (cand[bi].p + cv::Point2d(0.5, 0.5)) / scale - cv::Point2d(0.5, 0.5);
-  const cv::Point2d left_eye = (cand[bj].p + cv::Point2d(0.5, 0.5)) / scale - cv::Point2d(0.5, 0.5);
-  const double d = cv::norm(left_eye - right_eye);
+  std::stable_sort(pairs.begin(), pairs.end(),
+                   [](const Pair& a, const Pair& b) { return a.score > b.score; });
+  // 4. The first of the best pairs whose two discs are irises of one face: an
+  //    iris found near each, of nearly one size (radii within 1.4 times), the
+  //    two about 10.8 radii apart (6 to 16 allowed: a turned head brings them
+  //    closer), as MeasureOptions checks again. Dark blobs in hair, brows or
+  //    nostrils make pairs too; they rarely hold a limbus.
   const cv::Rect photo(0, 0, grey.cols, grey.rows);
-  for (size_t e = 0; e < 2; ++e) {
-    const cv::Point2d c = e == 0 ? right_eye : left_eye;
+  const auto roi_at = [&](cv::Point2d c, double d) {
     const int w = static_cast<int>(std::lround(0.7 * d)),
               h = static_cast<int>(std::lround(0.48 * d));
-    loc.roi[e] = cv::Rect(static_cast<int>(std::lround(c.x - w / 2.0)),
-                          static_cast<int>(std::lround(c.y - h / 2.0)), w, h) &
-                 photo;
-    loc.center_px[e] = c;
+    return cv::Rect(static_cast<int>(std::lround(c.x - w / 2.0)),
+                    static_cast<int>(std::lround(c.y - h / 2.0)), w, h) &
+           photo;
+  };
+  constexpr size_t kPairsTried = 6;
+  size_t tried = 0;
+  for (const Pair& pair : pairs) {
+    if (tried++ == kPairsTried) break;
+    std::array<cv::Point2d, 2> eye;
+    eye[0] = (cand[pair.i].p + cv::Point2d(0.5, 0.5)) / scale - cv::Point2d(0.5, 0.5);
+    eye[1] = (cand[pair.j].p + cv::Point2d(0.5, 0.5)) / scale - cv::Point2d(0.5, 0.5);
+    const double d0 = cv::norm(eye[1] - eye[0]);
+    std::array<IrisResult, 2> iris;
+    bool ok = true;
+    for (size_t e = 0; e < 2 && ok; ++e) {
+      iris[e] = IrisIn(grey, small, scale, roi_at(eye[e], d0));
+      ok = iris[e].found;
+    }
+    if (!ok) continue;
+    const double d = cv::norm(iris[1].center_px - iris[0].center_px);
+    const double r_lo = std::min(iris[0].radius_px, iris[1].radius_px),
+                 r_hi = std::max(iris[0].radius_px, iris[1].radius_px);
+    if (r_hi > 1.4 * r_lo || d < 6 * r_hi || d > 16 * r_lo) continue;
+    // ... and of the size and distance the face (or the photo) gives them.
+    if (r_lo < 0.8 * rmin / scale || r_hi > 1.25 * rmax / scale) continue;
+    if (d < dmin_frac * ref_width / scale || d > dmax_frac * ref_width / scale) continue;
+    for (size_t e = 0; e < 2; ++e) {
+      loc.center_px[e] = iris[e].center_px;
+      loc.roi[e] = roi_at(iris[e].center_px, d);
+    }
+    loc.found = true;
+    return loc;
   }
-  loc.found = true;
+  loc.reason = "no pair of eyes found (" + std::to_string(std::min(tried, kPairsTried)) +
+               " pairs of dark discs tried, none two irises of one face)";
   return loc;
 }
 

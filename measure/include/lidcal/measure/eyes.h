@@ -10,11 +10,16 @@
 //     their gradient into their dark side at every plausible iris radius (the
 //     same radial-symmetry vote FindIris uses); the vote map's peaks are the
 //     candidates.
-//  3. The pair: two candidates side by side (nearly level, at a distance that
-//     fits the iris size) with the most votes between them. The ROIs are sized
-//     from that distance (an eye's fissure is about 0.45 interpupillary
-//     distances wide).
-// FindIris then refines each eye inside its ROI.
+//  3. The pairs: two candidates side by side (nearly level, at a distance that
+//     fits the iris size), ranked by their votes.
+//  4. The first of the six best pairs whose discs are two irises of one face:
+//     FindIris finds an iris around each (on a copy of the region 240 px
+//     wide), the radii agree within 1.4 times, the irises lie 6-16 radii apart
+//     and their size and distance fit the face (or the photo). Hair, brows and
+//     canthi make well-voted pairs too; they rarely hold a limbus. The ROIs are
+//     centred on those irises and sized from their distance (an eye's fissure
+//     is about 0.45 interpupillary distances wide).
+// FindIris then measures each eye inside its ROI.
 //
 // Optionally (LIDCAL_WITH_DLIB, on by default when dlib is installed), dlib's
 // HOG face detector and 68-point shape predictor locate the eyes instead:
