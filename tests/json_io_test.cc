@@ -95,5 +95,12 @@ TEST(DumpJson, DeterministicAndRejectsNonFinite) {
   EXPECT_THROW(DumpJson(j), std::logic_error);
 }
 
+TEST(RoundTo, PrintsAsShortAsTheDecimal) {
+  // 353287 × 0.001 is 353.28700000000003; the rounded value must print as 353.287.
+  OrderedJson j = {RoundTo(353.28712, 1e-3), RoundTo(-0.00049, 1e-3), RoundTo(0.123456, 1e-4),
+                   RoundTo(17.3, 0.5), RoundTo(1234, 10)};
+  EXPECT_EQ(j.dump(), "[353.287,0.0,0.1235,17.5,1230.0]");
+}
+
 }  // namespace
 }  // namespace lidcal

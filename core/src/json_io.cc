@@ -199,6 +199,16 @@ Json ParseJsonDocument(std::string_view bytes, const std::string& file,
   return doc;
 }
 
+double RoundTo(double v, double unit) {
+  double r = std::round(v / unit) * unit;
+  if (unit < 1) {
+    // k / 10^n is correctly rounded; k × 10^-n is not (10^-n is inexact).
+    const double inverse = std::round(1 / unit);
+    if (std::abs(inverse * unit - 1) < 1e-12) r = std::round(v * inverse) / inverse;
+  }
+  return r == 0 ? 0.0 : r;  // no "-0.0" in the output
+}
+
 std::string DumpJson(const OrderedJson& document) {
   // Walk once to reject non-finite numbers: nlohmann would print them as null.
   std::vector<const OrderedJson*> stack = {&document};

@@ -20,9 +20,8 @@ double Median(std::vector<double> v) {
   return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
-double Round(double v, double unit) { return std::round(v / unit) * unit; }
 OrderedJson Pt(const cv::Point2d& p, double unit = 1e-3) {
-  return OrderedJson::array({Round(p.x, unit), Round(p.y, unit)});
+  return OrderedJson::array({RoundTo(p.x, unit), RoundTo(p.y, unit)});
 }
 
 // The part of the face that moves with the gaze, per found eye: lids, lashes
@@ -109,9 +108,9 @@ OrderedJson LidToJson(const LidMargin& m) {
     for (const cv::Point2d& p : m.contour_px) contour.push_back(Pt(p, 1e-2));
   }
   j["contour_px"] = contour;
-  j["confidence"] = Round(m.confidence, 1e-3);
+  j["confidence"] = RoundTo(m.confidence, 1e-3);
   if (m.found) j["tip_sigma_px"] = Pt(m.tip_sigma_px);
-  if (!std::isnan(m.band_px)) j["band_px"] = Round(m.band_px, 1e-3);
+  if (!std::isnan(m.band_px)) j["band_px"] = RoundTo(m.band_px, 1e-3);
   return j;
 }
 
@@ -556,7 +555,7 @@ OrderedJson MeasurementsToJson(const SessionMeasurement& m) {
     im["gaze_deg"] = p.gaze_deg;
     im["role"] = p.role;
     im["head_shift_px"] = Pt(p.head_shift_px);
-    im["head_shift_score"] = Round(p.head_shift_score, 1e-4);
+    im["head_shift_score"] = RoundTo(p.head_shift_score, 1e-4);
     OrderedJson eyes;
     for (size_t e = 0; e < 2; ++e) {
       const EyeMeasurement& eye = p.eyes[e];
@@ -570,8 +569,8 @@ OrderedJson MeasurementsToJson(const SessionMeasurement& m) {
           j[lid] = {{"tip_px", nullptr}, {"pupil_line_px", nullptr}, {"reason", eye.reason}};
       } else {
         j["pupil_px"] = Pt(eye.iris.pupil_center_px);
-        j["iris_radius_px"] = Round(eye.iris.radius_px, 1e-3);
-        j["iris_confidence"] = Round(eye.iris.confidence, 1e-3);
+        j["iris_radius_px"] = RoundTo(eye.iris.radius_px, 1e-3);
+        j["iris_confidence"] = RoundTo(eye.iris.confidence, 1e-3);
         j["upper"] = LidToJson(eye.lids.upper);
         j["lower"] = LidToJson(eye.lids.lower);
         if (eye.lids.upper.found && eye.lids.lower.found) {

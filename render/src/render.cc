@@ -20,10 +20,8 @@ constexpr double kPi = 3.14159265358979323846;
 constexpr const char* kEyeNames[2] = {"right", "left"};
 constexpr const char* kLidNames[2] = {"upper", "lower"};
 
-double Round(double v, double step) { return std::round(v / step) * step; }
-
 OrderedJson Point(const cv::Vec2d& p, double step = 1e-6) {
-  return OrderedJson::array({Round(p[0], step), Round(p[1], step)});
+  return OrderedJson::array({RoundTo(p[0], step), RoundTo(p[1], step)});
 }
 
 OrderedJson Matrix(const cv::Matx33d& m) {

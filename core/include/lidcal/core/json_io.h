@@ -92,6 +92,12 @@ Json ParseJsonDocument(std::string_view bytes, const std::string& file,
 // Parses JSON text (for tests and stdin); `file` names it in errors.
 Json ParseJson(std::string_view text, const std::string& file);
 
+// `v` rounded to a multiple of `unit` (1e-3, 0.5, 10 ...). For a unit under 1
+// the result is the double nearest the decimal (353.287, not
+// 353.28700000000003), so that JSON prints it as short as it reads; zero is
+// never negative.
+double RoundTo(double v, double unit);
+
 // Deterministic text: 2-space indent, trailing newline. Throws std::logic_error
 // if the document holds a NaN or infinity (a bug in the writer, not user input).
 std::string DumpJson(const OrderedJson& document);
