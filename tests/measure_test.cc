@@ -273,6 +273,28 @@ TEST(Measure, TooSmallAnEyeIsNotMeasurable) {
   }
 }
 
+TEST(Measure, AnIrisTooSmallForAnOpenFissureGivesNoLid) {
+  // COFW 001805's left eye: an iris of about 3 px radius, its upper margin
+  // lost in blur, its lower one found. Without both lids the fissure cannot be
+  // measured, and even a wide-open one (2.1 radii) would be under
+  // min_fissure_px: no lid is reported, with the radius as the reason.
+  const std::filesystem::path photo = std::filesystem::path(testing::Env("LIDCAL_SHARED_DATA")) /
+                                      "faces_mmpose_samples/cofw/001805.jpg";
+  if (!std::filesystem::exists(photo))
+    GTEST_SKIP() << photo << " not found: the real-photo check needs ../shared/data";
+  MeasureOptions o;
+  o.finder.locator = "own";
+  const PhotoMeasurement p = MeasurePhoto(ToGrey(LoadImage(photo)), {}, o);
+  const EyeMeasurement& eye = p.eyes[kLeft];
+  ASSERT_TRUE(eye.found) << eye.reason;
+  EXPECT_LT(eye.iris.radius_px, o.min_fissure_px / 2.1);
+  for (const LidMargin* m : {&eye.lids.upper, &eye.lids.lower}) {
+    EXPECT_FALSE(m->found);
+    EXPECT_NE(m->reason.find("eye too small to measure"), std::string::npos) << m->reason;
+  }
+  EXPECT_NE(eye.lids.lower.reason.find("iris radius"), std::string::npos) << eye.lids.lower.reason;
+}
+
 TEST(Measure, OuterLowerMarginIsTheBandsLowerSide) {
   // lower_margin "outer" moves only the lower lid, down by the band's offset
   // (the wet line's width, which the default takes off); the upper lid and the

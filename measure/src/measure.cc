@@ -260,19 +260,29 @@ void MeasureEye(const cv::Mat& grey, size_t e, const MeasureOptions& options, do
     m->band_px /= f;
   }
   for (cv::Point2d& p : lids.canthus_px) p = back(p);
+  // Too small an eye: its fissure measured under min_fissure_px, or (when a lid
+  // is missing) an iris so small that even a wide-open fissure, about 2.1 iris
+  // radii (12 mm), would be.
+  constexpr double kWidestFissureR = 2.1;
+  char too_small[160] = "";
   if (lids.upper.found && lids.lower.found) {
     const double fissure_px = lids.lower.pupil_line_px.y - lids.upper.pupil_line_px.y;
-    if (fissure_px < options.min_fissure_px) {
-      char why[128];
-      std::snprintf(why, sizeof why,
+    if (fissure_px < options.min_fissure_px)
+      std::snprintf(too_small, sizeof too_small,
                     "eye too small to measure: fissure %.1f px tall at the pupil line (under "
                     "min_fissure_px %.0f)",
                     fissure_px, options.min_fissure_px);
-      for (LidMargin* m : {&lids.upper, &lids.lower}) {
-        m->found = false;
-        m->confidence = 0;
-        m->reason = why;
-      }
+  } else if (kWidestFissureR * iris.radius_px < options.min_fissure_px) {
+    std::snprintf(too_small, sizeof too_small,
+                  "eye too small to measure: iris radius %.1f px, so its fissure is under "
+                  "min_fissure_px %.0f",
+                  iris.radius_px, options.min_fissure_px);
+  }
+  if (too_small[0]) {
+    for (LidMargin* m : {&lids.upper, &lids.lower}) {
+      m->found = false;
+      m->confidence = 0;
+      m->reason = too_small;
     }
   }
   eye->iris = iris;
