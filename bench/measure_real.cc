@@ -324,7 +324,7 @@ int main(int argc, char** argv) {
             "iris R %.1f px, lower band %.2f px)\n",
             f.name.c_str(), p.eye, p.lid, p.p.x, p.p.y, rec.roi ? *rec.roi : NAN,
             rec.dlib ? *rec.dlib : NAN, (p.lid == 0 ? eye.lids.upper : eye.lids.lower).confidence,
-            eye.iris.radius_px, eye.lids.lower.band_px);
+            eye.iris.found ? eye.iris.radius_px : NAN, eye.lids.lower.band_px);
       }
       records.push_back(rec);
     }
