@@ -382,6 +382,10 @@ int main(int argc, char** argv) {
     for (const PointResult& r : records)
       if (get(r) && r.dlib && (photos.empty() || photos.back() != r.photo))
         photos.push_back(r.photo);
+    if (photos.empty()) {  // dlib not built, or no point measured by both
+      std::printf("| %s | - | - |\n", name);
+      continue;
+    }
     const auto diff = [&](const std::vector<size_t>& pick) {
       std::vector<double> a, b;
       for (size_t ph : pick)

@@ -216,10 +216,9 @@ TEST(Measure, NothingToMeasureGivesReasonsNotPoints) {
   EXPECT_TRUE(j["images"][0]["eyes"]["right"]["upper"].contains("reason"));
 }
 
-TEST(Measure, ClosedEyeIsNotMeasured) {
-  // The 0° photo with the right eye's fissure painted over by the lid's skin
-  // colour: the iris is gone, so is the eye.
-  const Rendered& r = Session();
+// The 0° photo with the right eye's fissure painted over by the lid's skin
+// colour: a closed eye.
+cv::Mat RightEyeShut(const Rendered& r) {
   cv::Mat grey = r.photos[0].grey.clone();
   const OrderedJson& te = r.s.truth["images"][0]["eyes"]["right"];
   std::vector<cv::Point> poly;
@@ -235,9 +234,28 @@ TEST(Measure, ClosedEyeIsNotMeasured) {
                         static_cast<int>(te["upper"]["tip_px"][1].get<double>()) - 120);
   cv::fillPoly(grey, std::vector<std::vector<cv::Point>>{poly},
                cv::Scalar(grey.at<unsigned char>(above)));
+  return grey;
+}
+
+TEST(Measure, ClosedEyeIsNotMeasured) {
+  // The iris is gone, so is the eye; the other eye is measured.
+  const Rendered& r = Session();
+  const cv::Mat grey = RightEyeShut(r);
   const PhotoMeasurement p = MeasurePhoto(grey, {*r.rois[0], *r.rois[1]}, {});
   EXPECT_FALSE(p.eyes[0].found && p.eyes[0].lids.upper.found && p.eyes[0].lids.lower.found);
   EXPECT_TRUE(p.eyes[1].found && p.eyes[1].lids.upper.found);
+  // Without ROIs, the own locator finds no pair of irises; it takes the best
+  // pair with one, so the open eye is still measured.
+  MeasureOptions own;
+  own.finder.locator = "own";
+  const EyeLocation loc = LocateEyes(grey, own.finder);
+  ASSERT_TRUE(loc.found) << loc.reason;
+  EXPECT_NE(loc.method.find("one iris confirmed"), std::string::npos) << loc.method;
+  const PhotoMeasurement a = MeasurePhoto(grey, {}, own);
+  EXPECT_FALSE(a.eyes[0].found && a.eyes[0].lids.upper.found && a.eyes[0].lids.lower.found);
+  ASSERT_TRUE(a.eyes[1].found) << a.eyes[1].reason;
+  EXPECT_TRUE(a.eyes[1].lids.upper.found && a.eyes[1].lids.lower.found);
+  EXPECT_LT(cv::norm(a.eyes[1].iris.center_px - p.eyes[1].iris.center_px), 1.0);
 }
 
 TEST(Measure, TooSmallAnEyeIsNotMeasurable) {
@@ -288,11 +306,12 @@ TEST(Measure, AnIrisTooSmallForAnOpenFissureGivesNoLid) {
   const EyeMeasurement& eye = p.eyes[kLeft];
   ASSERT_TRUE(eye.found) << eye.reason;
   EXPECT_LT(eye.iris.radius_px, o.min_fissure_px / 2.1);
-  for (const LidMargin* m : {&eye.lids.upper, &eye.lids.lower}) {
-    EXPECT_FALSE(m->found);
-    EXPECT_NE(m->reason.find("eye too small to measure"), std::string::npos) << m->reason;
-  }
-  EXPECT_NE(eye.lids.lower.reason.find("iris radius"), std::string::npos) << eye.lids.lower.reason;
+  EXPECT_FALSE(eye.lids.upper.found);
+  EXPECT_FALSE(eye.lids.lower.found);
+  EXPECT_EQ(eye.lids.upper.reason, "margin not seen (occluded or out of focus)");
+  EXPECT_NE(eye.lids.lower.reason.find("eye too small to measure: iris radius"), std::string::npos)
+      << eye.lids.lower.reason;
+  EXPECT_TRUE(std::isnan(eye.lids.lower.band_px));
 }
 
 TEST(Measure, OuterLowerMarginIsTheBandsLowerSide) {
@@ -480,6 +499,10 @@ TEST(Measure, OptionsAreValidated) {
   o.min_eye_distance_r = 20;  // over max_eye_distance_r
   EXPECT_FALSE(o.IsValid(&why));
   EXPECT_NE(why.find("min_eye_distance_r"), std::string::npos) << why;
+  o = MeasureOptions{};
+  o.max_eye_distance_r = 0;
+  EXPECT_FALSE(o.IsValid(&why));
+  EXPECT_NE(why.find("max_eye_distance_r"), std::string::npos) << why;
 }
 
 }  // namespace

@@ -84,6 +84,10 @@ IrisResult IrisIn(const cv::Mat& grey, const cv::Mat& small, double scale, cv::R
       (r.center_px + cv::Point2d(0.5, 0.5)) / f - cv::Point2d(0.5, 0.5) + cv::Point2d(src.tl());
   r.center_px = (in_src + cv::Point2d(0.5, 0.5)) / s - cv::Point2d(0.5, 0.5);
   r.radius_px /= f * s;
+  r.pupil_center_px = r.center_px;  // only the iris is checked here
+  r.pupil_radius_px = 0;
+  r.pupil_found = false;
+  r.limbus_px.clear();
   return r;
 }
 
@@ -248,10 +252,13 @@ EyeLocation LocateOwn(const cv::Mat& grey, const EyeFinderOptions& options) {
   std::stable_sort(pairs.begin(), pairs.end(),
                    [](const Pair& a, const Pair& b) { return a.score > b.score; });
   // 4. The first of the best pairs whose two discs are irises of one face: an
-  //    iris found near each, of nearly one size (radii within 1.4 times), the
+  //    iris found at each, of nearly one size (radii within 1.4 times), the
   //    two about 10.8 radii apart (6 to 16 allowed: a turned head brings them
-  //    closer), as MeasureOptions checks again. Dark blobs in hair, brows or
-  //    nostrils make pairs too; they rarely hold a limbus.
+  //    closer), both of the size and at the distance the face gives them. The
+  //    numbers are MeasureOptions' defaults, fixed here. Dark blobs in hair,
+  //    brows or nostrils make pairs too; they rarely hold a limbus. When no
+  //    pair has two irises (one eye closed, say), the best pair with one
+  //    plausible iris is taken, so that the open eye is still measured.
   const cv::Rect photo(0, 0, grey.cols, grey.rows);
   const auto roi_at = [&](cv::Point2d c, double d) {
     const int w = static_cast<int>(std::lround(0.7 * d)),
@@ -260,28 +267,40 @@ EyeLocation LocateOwn(const cv::Mat& grey, const EyeFinderOptions& options) {
                     static_cast<int>(std::lround(c.y - h / 2.0)), w, h) &
            photo;
   };
+  const auto size_fits = [&](double r) {
+    return r >= 0.8 * rmin / scale && r <= 1.25 * rmax / scale;
+  };
+  const auto distance_fits = [&](double d) {
+    return d >= dmin_frac * ref_width / scale && d <= dmax_frac * ref_width / scale;
+  };
   constexpr size_t kPairsTried = 6;
-  size_t tried = 0;
-  for (const Pair& pair : pairs) {
-    if (tried++ == kPairsTried) break;
+  bool have_one = false;
+  std::array<cv::Point2d, 2> one_centre;
+  double one_d = 0;
+  const size_t tried = std::min(kPairsTried, pairs.size());
+  for (size_t k = 0; k < tried; ++k) {
     std::array<cv::Point2d, 2> eye;
-    eye[0] = (cand[pair.i].p + cv::Point2d(0.5, 0.5)) / scale - cv::Point2d(0.5, 0.5);
-    eye[1] = (cand[pair.j].p + cv::Point2d(0.5, 0.5)) / scale - cv::Point2d(0.5, 0.5);
+    eye[0] = (cand[pairs[k].i].p + cv::Point2d(0.5, 0.5)) / scale - cv::Point2d(0.5, 0.5);
+    eye[1] = (cand[pairs[k].j].p + cv::Point2d(0.5, 0.5)) / scale - cv::Point2d(0.5, 0.5);
     const double d0 = cv::norm(eye[1] - eye[0]);
     std::array<IrisResult, 2> iris;
-    bool ok = true;
-    for (size_t e = 0; e < 2 && ok; ++e) {
-      iris[e] = IrisIn(grey, small, scale, roi_at(eye[e], d0));
-      ok = iris[e].found;
+    for (size_t e = 0; e < 2; ++e) iris[e] = IrisIn(grey, small, scale, roi_at(eye[e], d0));
+    if (!iris[0].found || !iris[1].found) {
+      for (size_t e = 0; e < 2 && !have_one; ++e) {
+        const double r = iris[e].radius_px;
+        if (!iris[e].found || !size_fits(r) || d0 < 6 * r || d0 > 16 * r) continue;
+        have_one = true;
+        one_centre = eye;
+        one_centre[e] = iris[e].center_px;
+        one_d = d0;
+      }
+      continue;
     }
-    if (!ok) continue;
     const double d = cv::norm(iris[1].center_px - iris[0].center_px);
     const double r_lo = std::min(iris[0].radius_px, iris[1].radius_px),
                  r_hi = std::max(iris[0].radius_px, iris[1].radius_px);
     if (r_hi > 1.4 * r_lo || d < 6 * r_hi || d > 16 * r_lo) continue;
-    // ... and of the size and distance the face (or the photo) gives them.
-    if (r_lo < 0.8 * rmin / scale || r_hi > 1.25 * rmax / scale) continue;
-    if (d < dmin_frac * ref_width / scale || d > dmax_frac * ref_width / scale) continue;
+    if (!size_fits(r_lo) || !size_fits(r_hi) || !distance_fits(d)) continue;
     for (size_t e = 0; e < 2; ++e) {
       loc.center_px[e] = iris[e].center_px;
       loc.roi[e] = roi_at(iris[e].center_px, d);
@@ -289,8 +308,17 @@ EyeLocation LocateOwn(const cv::Mat& grey, const EyeFinderOptions& options) {
     loc.found = true;
     return loc;
   }
-  loc.reason = "no pair of eyes found (" + std::to_string(std::min(tried, kPairsTried)) +
-               " pairs of dark discs tried, none two irises of one face)";
+  if (have_one) {
+    for (size_t e = 0; e < 2; ++e) {
+      loc.center_px[e] = one_centre[e];
+      loc.roi[e] = roi_at(one_centre[e], one_d);
+    }
+    loc.method += " (one iris confirmed)";
+    loc.found = true;
+    return loc;
+  }
+  loc.reason = "no pair of eyes found (" + std::to_string(tried) +
+               " pairs of dark discs tried, none with an iris of the face's size)";
   return loc;
 }
 

@@ -150,9 +150,12 @@ bool MeasureOptions::IsValid(std::string* why) const {
     w = "must be in [1, 100]";
     return fail("max_iris_ratio");
   }
-  if (!(min_eye_distance_r >= 0 && min_eye_distance_r < max_eye_distance_r &&
-        max_eye_distance_r <= 1000)) {
-    w = "must satisfy 0 <= min_eye_distance_r < max_eye_distance_r <= 1000";
+  if (!(max_eye_distance_r > 0 && max_eye_distance_r <= 1000)) {
+    w = "must be in (0, 1000]";
+    return fail("max_eye_distance_r");
+  }
+  if (!(min_eye_distance_r >= 0 && min_eye_distance_r < max_eye_distance_r)) {
+    w = "must be in [0, max_eye_distance_r)";
     return fail("min_eye_distance_r");
   }
   if (!(max_upsample >= 1 && max_upsample <= 16)) {
@@ -280,10 +283,11 @@ void MeasureEye(const cv::Mat& grey, size_t e, const MeasureOptions& options, do
   }
   if (too_small[0]) {
     for (LidMargin* m : {&lids.upper, &lids.lower}) {
+      if (m->found) m->reason = too_small;  // a lid not found keeps its own reason
       m->found = false;
       m->confidence = 0;
-      m->reason = too_small;
     }
+    lids.lower.band_px = NAN;  // no hint for the other photos either
   }
   eye->iris = iris;
   eye->lids = lids;

@@ -108,7 +108,9 @@ struct LidMargin {
   cv::Point2d pupil_line_px;            // margin at the pupil centre's column
   cv::Point2d tip_sigma_px;             // 1σ of tip_px (x, y) from the fit's residuals
   double confidence = 0;                // 0..1: edge support and fit quality near the tip
-  double band_px = NAN;  // lower lid: its band's lower side lies this far below the margin, px
+  // Lower lid: how far the band's lower side lies below the globe edge (the
+  // "globe" margin), px, measured whichever lower_margin is reported.
+  double band_px = NAN;
 };
 
 struct EyeLids {
