@@ -460,49 +460,31 @@ TEST(Measure, OwnLocatorFindsBothIrisesOnRealFaces) {
 }
 
 TEST(Measure, OptionsAreValidated) {
-  MeasureOptions o;
   std::string why;
-  EXPECT_TRUE(o.IsValid(&why));
-  o.lids.max_slope = 0;
-  EXPECT_FALSE(o.IsValid(&why));
-  EXPECT_NE(why.find("lids: max_slope"), std::string::npos) << why;
-  o = MeasureOptions{};
-  o.head.max_shift_r = -1;
-  EXPECT_FALSE(o.IsValid(&why));
-  EXPECT_NE(why.find("head_motion"), std::string::npos);
-  EXPECT_THROW(MeasurePhoto(cv::Mat(100, 100, CV_8UC1), {}, o), std::invalid_argument);
-  o = MeasureOptions{};
-  o.finder.locator = "magic";
-  EXPECT_FALSE(o.IsValid(&why));
-  EXPECT_NE(why.find("finder: locator"), std::string::npos) << why;
-  o = MeasureOptions{};
-  o.lids.max_fissure_r = o.lids.min_fissure_r;
-  EXPECT_FALSE(o.IsValid(&why));
-  EXPECT_NE(why.find("max_fissure_r"), std::string::npos) << why;
-  o = MeasureOptions{};
-  o.lids.max_upper_above_r = 0.2;
-  EXPECT_FALSE(o.IsValid(&why));
-  EXPECT_NE(why.find("max_upper_above_r"), std::string::npos) << why;
-  o = MeasureOptions{};
-  o.iris.alternate_min_confidence = 0.1;  // under min_confidence
-  EXPECT_FALSE(o.IsValid(&why));
-  EXPECT_NE(why.find("alternate_min_confidence"), std::string::npos) << why;
-  o = MeasureOptions{};
-  o.iris.min_pupil_r = 0.8;  // over max_pupil_r
-  EXPECT_FALSE(o.IsValid(&why));
-  EXPECT_NE(why.find("min_pupil_r"), std::string::npos) << why;
-  o = MeasureOptions{};
-  o.max_iris_ratio = 0.9;
-  EXPECT_FALSE(o.IsValid(&why));
-  EXPECT_NE(why.find("max_iris_ratio"), std::string::npos) << why;
-  o = MeasureOptions{};
-  o.min_eye_distance_r = 20;  // over max_eye_distance_r
-  EXPECT_FALSE(o.IsValid(&why));
-  EXPECT_NE(why.find("min_eye_distance_r"), std::string::npos) << why;
-  o = MeasureOptions{};
-  o.max_eye_distance_r = 0;
-  EXPECT_FALSE(o.IsValid(&why));
-  EXPECT_NE(why.find("max_eye_distance_r"), std::string::npos) << why;
+  EXPECT_TRUE(MeasureOptions{}.IsValid(&why));
+  // Each bad value is refused, and the message names its field.
+  const auto refused = [&](void (*change)(MeasureOptions&), const char* field) {
+    MeasureOptions o;
+    change(o);
+    EXPECT_FALSE(o.IsValid(&why)) << field;
+    EXPECT_NE(why.find(field), std::string::npos) << why;
+  };
+  refused([](MeasureOptions& o) { o.lids.max_slope = 0; }, "lids: max_slope");
+  refused([](MeasureOptions& o) { o.head.max_shift_r = -1; }, "head_motion");
+  refused([](MeasureOptions& o) { o.finder.locator = "magic"; }, "finder: locator");
+  refused([](MeasureOptions& o) { o.lids.max_fissure_r = o.lids.min_fissure_r; }, "max_fissure_r");
+  refused([](MeasureOptions& o) { o.lids.max_upper_above_r = 0.2; }, "max_upper_above_r");
+  refused([](MeasureOptions& o) { o.iris.alternate_min_confidence = 0.1; },  // < min_confidence
+          "alternate_min_confidence");
+  refused([](MeasureOptions& o) { o.iris.min_pupil_r = 0.8; }, "min_pupil_r");  // > max_pupil_r
+  refused([](MeasureOptions& o) { o.max_iris_ratio = 0.9; }, "max_iris_ratio");
+  refused([](MeasureOptions& o) { o.min_eye_distance_r = 20; },  // over max_eye_distance_r
+          "min_eye_distance_r");
+  refused([](MeasureOptions& o) { o.max_eye_distance_r = 0; }, "max_eye_distance_r");
+  refused([](MeasureOptions& o) { o.lids.lower_margin = "lashes"; }, "lower_margin");
+  MeasureOptions bad;
+  bad.head.max_shift_r = -1;
+  EXPECT_THROW(MeasurePhoto(cv::Mat(100, 100, CV_8UC1), {}, bad), std::invalid_argument);
 }
 
 }  // namespace
