@@ -58,6 +58,12 @@ cv::Mat DarkDiscVotes(const cv::Mat& small, const cv::Rect& area, double rmin, d
   return votes;
 }
 
+// A pixel position in an image resampled by `f`, back in the original (pixel
+// centres at integers).
+cv::Point2d Unscale(const cv::Point2d& p, double f) {
+  return (p + cv::Point2d(0.5, 0.5)) / f - cv::Point2d(0.5, 0.5);
+}
+
 // FindIris in an eye ROI resampled to kVerifyWidthPx wide: whether a candidate
 // pair's discs are irises, at one cost whatever the photo's size. The ROI is
 // cut from the working copy when that still has half those pixels across (a
@@ -80,9 +86,7 @@ IrisResult IrisIn(const cv::Mat& grey, const cv::Mat& small, double scale, cv::R
              f < 1 ? cv::INTER_AREA : cv::INTER_CUBIC);
   IrisResult r = FindIris(patch, cv::Rect(0, 0, patch.cols, patch.rows));
   if (!r.found) return r;
-  const cv::Point2d in_src =
-      (r.center_px + cv::Point2d(0.5, 0.5)) / f - cv::Point2d(0.5, 0.5) + cv::Point2d(src.tl());
-  r.center_px = (in_src + cv::Point2d(0.5, 0.5)) / s - cv::Point2d(0.5, 0.5);
+  r.center_px = Unscale(Unscale(r.center_px, f) + cv::Point2d(src.tl()), s);
   r.radius_px /= f * s;
   r.pupil_center_px = r.center_px;  // only the iris is checked here
   r.pupil_radius_px = 0;
@@ -252,10 +256,9 @@ EyeLocation LocateOwn(const cv::Mat& grey, const EyeFinderOptions& options) {
   std::stable_sort(pairs.begin(), pairs.end(),
                    [](const Pair& a, const Pair& b) { return a.score > b.score; });
   // 4. The first of the best pairs whose two discs are irises of one face: an
-  //    iris found at each, of nearly one size (radii within 1.4 times), the
-  //    two about 10.8 radii apart (6 to 16 allowed: a turned head brings them
-  //    closer), both of the size and at the distance the face gives them. The
-  //    numbers are MeasureOptions' defaults, fixed here. Dark blobs in hair,
+  //    iris found at each, of nearly one size and about 10.8 radii apart
+  //    (kMaxIrisRatio, kMinEyeDistanceR, kMaxEyeDistanceR), both of the size
+  //    and at the distance the face gives them. Dark blobs in hair,
   //    brows or nostrils make pairs too; they rarely hold a limbus. When no
   //    pair has two irises (one eye closed, say), the best pair with one
   //    plausible iris is taken, so that the open eye is still measured.
@@ -270,6 +273,9 @@ EyeLocation LocateOwn(const cv::Mat& grey, const EyeFinderOptions& options) {
   const auto size_fits = [&](double r) {
     return r >= 0.8 * rmin / scale && r <= 1.25 * rmax / scale;
   };
+  const auto apart_fits = [](double d, double r) {
+    return d >= kMinEyeDistanceR * r && d <= kMaxEyeDistanceR * r;
+  };
   const auto distance_fits = [&](double d) {
     return d >= dmin_frac * ref_width / scale && d <= dmax_frac * ref_width / scale;
   };
@@ -279,16 +285,15 @@ EyeLocation LocateOwn(const cv::Mat& grey, const EyeFinderOptions& options) {
   double one_d = 0;
   const size_t tried = std::min(kPairsTried, pairs.size());
   for (size_t k = 0; k < tried; ++k) {
-    std::array<cv::Point2d, 2> eye;
-    eye[0] = (cand[pairs[k].i].p + cv::Point2d(0.5, 0.5)) / scale - cv::Point2d(0.5, 0.5);
-    eye[1] = (cand[pairs[k].j].p + cv::Point2d(0.5, 0.5)) / scale - cv::Point2d(0.5, 0.5);
+    const std::array<cv::Point2d, 2> eye = {Unscale(cand[pairs[k].i].p, scale),
+                                            Unscale(cand[pairs[k].j].p, scale)};
     const double d0 = cv::norm(eye[1] - eye[0]);
     std::array<IrisResult, 2> iris;
     for (size_t e = 0; e < 2; ++e) iris[e] = IrisIn(grey, small, scale, roi_at(eye[e], d0));
     if (!iris[0].found || !iris[1].found) {
       for (size_t e = 0; e < 2 && !have_one; ++e) {
         const double r = iris[e].radius_px;
-        if (!iris[e].found || !size_fits(r) || d0 < 6 * r || d0 > 16 * r) continue;
+        if (!iris[e].found || !size_fits(r) || !apart_fits(d0, r)) continue;
         have_one = true;
         one_centre = eye;
         one_centre[e] = iris[e].center_px;
@@ -299,7 +304,7 @@ EyeLocation LocateOwn(const cv::Mat& grey, const EyeFinderOptions& options) {
     const double d = cv::norm(iris[1].center_px - iris[0].center_px);
     const double r_lo = std::min(iris[0].radius_px, iris[1].radius_px),
                  r_hi = std::max(iris[0].radius_px, iris[1].radius_px);
-    if (r_hi > 1.4 * r_lo || d < 6 * r_hi || d > 16 * r_lo) continue;
+    if (r_hi > kMaxIrisRatio * r_lo || !apart_fits(d, r_hi) || !apart_fits(d, r_lo)) continue;
     if (!size_fits(r_lo) || !size_fits(r_hi) || !distance_fits(d)) continue;
     for (size_t e = 0; e < 2; ++e) {
       loc.center_px[e] = iris[e].center_px;

@@ -36,6 +36,13 @@
 
 namespace lidcal::measure {
 
+// A face's two irises: radii within kMaxIrisRatio times of each other, centres
+// kMinEyeDistanceR to kMaxEyeDistanceR radii apart (about 10.8: 63 / 5.85 mm;
+// fewer when the head is turned). LocateEyes checks its pairs with these;
+// they are MeasureOptions' defaults for the same check on measured eyes.
+inline constexpr double kMaxIrisRatio = 1.4;
+inline constexpr double kMinEyeDistanceR = 6, kMaxEyeDistanceR = 16;
+
 struct EyeFinderOptions {
   // Folder holding haarcascade_frontalface_default.xml; "" = the opencv-data
   // package's folder. A missing cascade file is not an error (no face box).

@@ -67,8 +67,8 @@ struct MeasureOptions {
   // larger radius exceeds the smaller by more than `max_iris_ratio`, the eye
   // whose centre distance lies outside [min_eye_distance_r, max_eye_distance_r]
   // of its own radius is reported not found (both when neither or both do).
-  double max_iris_ratio = 1.4;
-  double min_eye_distance_r = 6, max_eye_distance_r = 16;
+  double max_iris_ratio = kMaxIrisRatio;
+  double min_eye_distance_r = kMinEyeDistanceR, max_eye_distance_r = kMaxEyeDistanceR;
   bool IsValid(std::string* why) const;  // the message names the field
 };
 OrderedJson MeasureOptionsToJson(const MeasureOptions& options);
