@@ -145,6 +145,13 @@ struct PointResult {
   std::optional<double> roi, outer, automatic, dlib;
 };
 
+// The median (the mean of the middle two for an even count); NaN when empty.
+double MiddleMedian(std::vector<double> v) {
+  if (v.empty()) return NAN;
+  std::sort(v.begin(), v.end());
+  return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
+}
+
 // Median |error| px (per canthus distance), signed median px and points of
 // one method over the records `use` keeps.
 template <typename Get, typename Use>
@@ -156,15 +163,9 @@ std::string Summary(const std::vector<PointResult>& records, Get get, Use use) {
     px.push_back(std::abs(*get(r)));
     frac.push_back(std::abs(*get(r)) / r.scale_px);
   }
-  const auto med = [](std::vector<double> v) {
-    std::sort(v.begin(), v.end());
-    return v.empty()      ? NAN
-           : v.size() % 2 ? v[v.size() / 2]
-                          : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
-  };
   char b[96];
-  std::snprintf(b, sizeof b, "%.2f px (%.4f), signed %+.2f, n=%zu", med(px), med(frac), med(sgn),
-                px.size());
+  std::snprintf(b, sizeof b, "%.2f px (%.4f), signed %+.2f, n=%zu", MiddleMedian(px),
+                MiddleMedian(frac), MiddleMedian(sgn), px.size());
   return b;
 }
 
@@ -375,9 +376,7 @@ int main(int argc, char** argv) {
       "\n| points measured by both | median lidcal - median dlib, px | 95 %% interval "
       "(photos resampled, 2000x) |\n|---|---|---|\n");
   for (const auto& [name, get] :
-       {std::pair{"lidcal (ROI)", +[](const PointResult& r) { return r.roi; }},
-        std::pair{"lidcal (ROI, lower margin \"outer\")",
-                  +[](const PointResult& r) { return r.outer; }}}) {
+       {std::pair{"lidcal (ROI)", +roi}, std::pair{"lidcal (ROI, lower margin \"outer\")", +out}}) {
     std::vector<size_t> photos;
     for (const PointResult& r : records)
       if (get(r) && r.dlib && (photos.empty() || photos.back() != r.photo))
@@ -394,11 +393,7 @@ int main(int argc, char** argv) {
             a.push_back(std::abs(*get(r)));
             b.push_back(std::abs(*r.dlib));
           }
-      const auto med = [](std::vector<double> v) {
-        std::sort(v.begin(), v.end());
-        return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
-      };
-      return med(a) - med(b);
+      return MiddleMedian(a) - MiddleMedian(b);
     };
     std::mt19937 rng(2009);
     std::uniform_int_distribution<size_t> any(0, photos.size() - 1);
