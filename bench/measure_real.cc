@@ -23,9 +23,11 @@
 
 #include "lidcal/core/image_io.h"
 #include "lidcal/measure/measure.h"
+#include "polyline.h"
 
 using namespace lidcal;
 namespace fs = std::filesystem;
+using lidcal::bench::YAt;
 
 namespace {
 
@@ -125,16 +127,6 @@ std::vector<Face> LoadFaces(const fs::path& data) {
   return faces;
 }
 
-// y of a polyline at x (linear), if x is within it.
-std::optional<double> YAt(const std::vector<cv::Point2d>& line, double x) {
-  for (size_t i = 0; i + 1 < line.size(); ++i) {
-    cv::Point2d a = line[i], b = line[i + 1];
-    if (a.x > b.x) std::swap(a, b);
-    if (a.x <= x && x <= b.x) return b.x > a.x ? a.y + (b.y - a.y) * (x - a.x) / (b.x - a.x) : a.y;
-  }
-  return std::nullopt;
-}
-
 // One annotated point: signed vertical error (detected − annotated, px, y
 // down) of each method, when it measured the point.
 struct PointResult {
@@ -216,7 +208,7 @@ int main(int argc, char** argv) {
   measure::MeasureOptions own;
   own.finder.locator = "own";
   measure::MeasureOptions own_outer = own;
-  own_outer.lids.lower_margin = "outer";
+  own_outer.lids.margin = "lash";
   for (size_t photo_index = 0; photo_index < faces.size(); ++photo_index) {
     const Face& f = faces[photo_index];
     if (f.points.empty()) continue;

@@ -71,6 +71,38 @@ TEST_F(MeasureCli, OnePhotoInPixels) {
   EXPECT_TRUE(m["images"][0]["eyes"]["left"]["lower"]["tip_px"].is_array());
 }
 
+TEST_F(MeasureCli, MarginAndSideOptions) {
+  const std::string bin = testing::Env("LIDCAL_BIN");
+  RunResult r = RunBinary(
+      bin, {"measure", "--image", P("s/gaze_000.jpg"), "--margin", "lash", "-o", P("lash.json")});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  r = RunBinary(bin, {"measure", "--image", P("s/gaze_000.jpg"), "-o", P("globe.json")});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto lash = nlohmann::json::parse(testing::ReadFile(P("lash.json")));
+  const auto globe = nlohmann::json::parse(testing::ReadFile(P("globe.json")));
+  EXPECT_EQ(lash["provenance"]["options"]["lids"]["margin"], "lash");
+  EXPECT_EQ(globe["provenance"]["options"]["lids"]["margin"], "globe");
+  // The lash line lies above the globe edge, the wet line's lower side below it.
+  for (const char* eye : {"right", "left"}) {
+    const auto& l = lash["images"][0]["eyes"][eye];
+    const auto& g = globe["images"][0]["eyes"][eye];
+    EXPECT_LT(l["upper"]["tip_px"][1].get<double>(), g["upper"]["tip_px"][1].get<double>()) << eye;
+    EXPECT_GT(l["lower"]["tip_px"][1].get<double>(), g["lower"]["tip_px"][1].get<double>()) << eye;
+  }
+  // Bad values and --side without --image are command-line errors.
+  for (const std::vector<std::string>& args :
+       {std::vector<std::string>{"measure", "--image", P("s/gaze_000.jpg"), "--margin", "skin",
+                                 "-o", P("x.json")},
+        std::vector<std::string>{"measure", "--image", P("s/gaze_000.jpg"), "--side", "middle",
+                                 "-o", P("x.json")},
+        std::vector<std::string>{"measure", P("s/session.json"), "--side", "left", "-o",
+                                 P("x.json")}}) {
+    r = RunBinary(bin, args);
+    EXPECT_EQ(r.exit_code, 2) << args[3] << " " << r.err;
+    EXPECT_FALSE(std::filesystem::exists(P("x.json")));
+  }
+}
+
 TEST_F(MeasureCli, FailuresWriteNothing) {
   const std::string bin = testing::Env("LIDCAL_BIN");
   testing::WriteFile(*dir_ / "bad_cal.json",
@@ -86,7 +118,8 @@ TEST_F(MeasureCli, FailuresWriteNothing) {
   const std::vector<Case> cases = {
       {{"measure", "--image", P("flat.pgm"), "-o", P("x.json"), "--overlay", P("ov_x")},
        5,
-       {"flat.pgm", "no lid tip measurable", "eye not found"}},
+       {"flat.pgm", "no lid tip measurable", "right eye: eye not found",
+        "left eye: eye not found"}},
       {{"measure", P("s/session.json"), "--calibration", P("nope.json"), "-o", P("x.json")},
        3,
        {"nope.json", "file not found"}},

@@ -314,14 +314,14 @@ TEST(Measure, AnIrisTooSmallForAnOpenFissureGivesNoLid) {
   EXPECT_TRUE(std::isnan(eye.lids.lower.band_px));
 }
 
-TEST(Measure, OuterLowerMarginIsTheBandsLowerSide) {
-  // lower_margin "outer" moves only the lower lid, down by the band's offset
-  // (the wet line's width, which the default takes off); the upper lid and the
-  // iris do not change.
+TEST(Measure, LashMarginIsTheLashLineAndTheBandsLowerSide) {
+  // margin "lash" moves the lower lid down by the band's offset (the wet
+  // line's width, which the default takes off) and the upper lid up into the
+  // lash line's dark band, by less than 0.3 mm.
   const Rendered& r = Session();
   const std::array<cv::Rect, 2> rois = {*r.rois[0], *r.rois[1]};
   MeasureOptions outer;
-  outer.lids.lower_margin = "outer";
+  outer.lids.margin = "lash";
   const PhotoMeasurement g = MeasurePhoto(r.photos[0].grey, rois, {});
   const PhotoMeasurement o = MeasurePhoto(r.photos[0].grey, rois, outer);
   for (size_t e = 0; e < 2; ++e) {
@@ -329,18 +329,59 @@ TEST(Measure, OuterLowerMarginIsTheBandsLowerSide) {
     const EyeLids& lo = o.eyes[e].lids;
     ASSERT_TRUE(lg.lower.found && lo.lower.found) << lg.lower.reason << lo.lower.reason;
     ASSERT_TRUE(std::isfinite(lg.lower.band_px));
-    EXPECT_EQ(lg.upper.tip_px, lo.upper.tip_px);
+    const double up = lg.upper.tip_px.y - lo.upper.tip_px.y;
+    EXPECT_GT(up, 0.5) << "eye " << e;
+    EXPECT_LT(up, 0.3 * 14) << "eye " << e;
     EXPECT_EQ(lg.lower.band_px, lo.lower.band_px);
     const double down = lo.lower.tip_px.y - lg.lower.tip_px.y;
-    std::printf("eye %zu: outer lower tip %.2f px below, band %.2f px\n", e, down,
-                lg.lower.band_px);
+    std::printf("eye %zu: lash lower tip %.2f px below, band %.2f px; upper %.2f px above\n", e,
+                down, lg.lower.band_px, up);
     EXPECT_GT(down, 0.5 * lg.lower.band_px);
     EXPECT_LT(down, 1.5 * lg.lower.band_px);
   }
-  outer.lids.lower_margin = "lashes";
+  outer.lids.margin = "lashes";
   std::string why;
   EXPECT_FALSE(outer.IsValid(&why));
-  EXPECT_NE(why.find("lower_margin"), std::string::npos) << why;
+  EXPECT_NE(why.find("margin"), std::string::npos) << why;
+}
+
+TEST(Measure, OneEyeCloseUpIsFoundAndNamedAsTold) {
+  // Each eye cut out of a rendered 0° photo (7 x 5 iris radii around it, as a
+  // close-up frames it): found without a hint, named as --side says, the
+  // other eye "not in the photo", and its tips where the truth is.
+  const Rendered& r = Session();
+  for (size_t e = 0; e < 2; ++e) {
+    const OrderedJson& te = r.s.truth["images"][0]["eyes"][e == 0 ? "right" : "left"];
+    const cv::Point2d c(te["pupil_px"][0].get<double>(), te["pupil_px"][1].get<double>());
+    const double rad = te["iris_radius_px"].get<double>();
+    const cv::Rect box =
+        cv::Rect(static_cast<int>(c.x - 3.5 * rad), static_cast<int>(c.y - 2.5 * rad),
+                 static_cast<int>(7 * rad), static_cast<int>(5 * rad)) &
+        cv::Rect(0, 0, r.photos[0].grey.cols, r.photos[0].grey.rows);
+    const cv::Mat crop = r.photos[0].grey(box).clone();
+    MeasureOptions named;
+    named.finder.side = e == 0 ? "right" : "left";
+    const PhotoMeasurement p = MeasurePhoto(crop, {}, named);
+    EXPECT_EQ(p.side_source, "--side") << e;
+    const EyeMeasurement& eye = p.eyes[e];
+    ASSERT_TRUE(eye.found) << e << " " << p.eyes[0].reason << " / " << p.eyes[1].reason;
+    EXPECT_FALSE(p.eyes[1 - e].found);
+    EXPECT_EQ(p.eyes[1 - e].reason, "not in the photo");
+    for (size_t l = 0; l < 2; ++l) {
+      const LidMargin& m = l == 0 ? eye.lids.upper : eye.lids.lower;
+      ASSERT_TRUE(m.found) << m.reason;
+      const auto& tip = te[l == 0 ? "upper" : "lower"]["tip_px"];
+      // 14 px/mm: 0.15 mm is 2.1 px.
+      EXPECT_NEAR(m.tip_px.y + box.y, tip[1].get<double>(), 2.1) << e << " " << l;
+    }
+    // The medial canthus is toward the nose: image right for the right eye.
+    EXPECT_EQ(eye.medial_canthus_px.x > eye.lateral_canthus_px.x, e == 0);
+    // Without --side it is reported as the right eye, and said to be unknown.
+    const PhotoMeasurement g = MeasurePhoto(crop, {}, {});
+    EXPECT_EQ(g.side_source, kSideUnknown);
+    EXPECT_TRUE(g.eyes[0].found);
+    EXPECT_EQ(g.eyes[1].reason, "not in the photo");
+  }
 }
 
 TEST(Measure, TwoIrisesOfVeryDifferentSizeDropTheImplausibleOne) {
@@ -388,6 +429,7 @@ TEST(Measure, LidsThatCannotBeOnTheEyeAreRejected) {
   // With that rule out of the way, the fissure's height rejects them.
   LidOptions lenient;
   lenient.max_upper_above_r = 4;
+  lenient.hypotheses = 1;  // the strongest path: the rule alone is tested
   const EyeLids tall = FindLids(r.photos[0].grey, iris, lenient);
   for (const LidMargin* m : {&tall.upper, &tall.lower}) {
     EXPECT_FALSE(m->found);
@@ -481,7 +523,7 @@ TEST(Measure, OptionsAreValidated) {
   refused([](MeasureOptions& o) { o.min_eye_distance_r = 20; },  // over max_eye_distance_r
           "min_eye_distance_r");
   refused([](MeasureOptions& o) { o.max_eye_distance_r = 0; }, "max_eye_distance_r");
-  refused([](MeasureOptions& o) { o.lids.lower_margin = "lashes"; }, "lower_margin");
+  refused([](MeasureOptions& o) { o.lids.margin = "lashes"; }, "margin");
   MeasureOptions bad;
   bad.head.max_shift_r = -1;
   EXPECT_THROW(MeasurePhoto(cv::Mat(100, 100, CV_8UC1), {}, bad), std::invalid_argument);

@@ -70,6 +70,17 @@ int main(int argc, char** argv) {
                           "the opencv-data package's)");
   measure_app->add_flag("!--no-head-motion", measure.options.head.enabled,
                         "Do not register the photos on the skin (assume a perfectly fixed head)");
+  measure_app
+      ->add_option("--margin", measure.options.lids.margin,
+                   "Which edge is the lid margin: globe (default; where the lid meets the "
+                   "globe) or lash (the lash line and the wet line's lower side, as "
+                   "landmark annotations such as iBUG-68 put it)")
+      ->check(CLI::IsMember({"globe", "lash"}));
+  measure_app
+      ->add_option("--side", measure.options.finder.side,
+                   "With --image, a photo showing one eye: which eye it is, right or left "
+                   "(default: from the side its medial canthus is on)")
+      ->check(CLI::IsMember({"right", "left"}));
 
   lidcal::cli::ExportCommand export_cmd;
   CLI::App* export_app = app.add_subcommand(
@@ -112,6 +123,10 @@ int main(int argc, char** argv) {
                     "Write no overlay PNGs (the report then has no pictures)");
   run_app->add_option("--max-pixels", run.max_pixels,
                       "Largest accepted image in pixels (default 100000000)");
+  run_app
+      ->add_option("--margin", run.measure.lids.margin,
+                   "Which edge is the lid margin: globe (default) or lash (see measure --help)")
+      ->check(CLI::IsMember({"globe", "lash"}));
 
   lidcal::cli::FitCommand fit;
   CLI::App* fit_app = app.add_subcommand(
@@ -202,6 +217,10 @@ int main(int argc, char** argv) {
   if (measure_app->parsed()) {
     if (measure.session.empty() == measure.image.empty()) {
       std::cerr << "lidcal measure: give SESSION.json or --image FILE, not both\n";
+      return static_cast<int>(ExitCode::kUsage);
+    }
+    if (!measure.options.finder.side.empty() && measure.image.empty()) {
+      std::cerr << "lidcal measure: --side is for --image (a session names each eye by its ROI)\n";
       return static_cast<int>(ExitCode::kUsage);
     }
     return lidcal::cli::RunGuarded("measure", std::cerr, [&] {

@@ -28,16 +28,32 @@ int TipsFound(const measure::PhotoMeasurement& p) {
   return n;
 }
 
-// The first reason a photo gives for a tip it could not measure.
-std::string FirstReason(const measure::PhotoMeasurement& p) {
+// Why the lids of one eye were not measured ("" when both were).
+std::string EyeReason(const measure::EyeMeasurement& e) {
+  if (!e.found) return e.reason;
+  const measure::LidMargin& u = e.lids.upper;
+  const measure::LidMargin& l = e.lids.lower;
+  if (u.found && l.found) return "";
+  if (!u.found && !l.found && u.reason == l.reason) return u.reason;
+  std::string out;
+  if (!u.found) out = "upper: " + u.reason;
+  if (!l.found) out += (out.empty() ? "" : "; ") + std::string("lower: ") + l.reason;
+  return out;
+}
+
+// Each eye's reason for the tips a photo could not measure: "right eye: ...;
+// left eye: ...". With `all` false, the missing eye of a one-eye close-up
+// ("not in the photo") is left out.
+std::string Reasons(const measure::PhotoMeasurement& p, bool all) {
+  std::string out;
   for (size_t k = 0; k < 2; ++k) {
     const measure::EyeMeasurement& e = p.eyes[k];
-    const std::string side = measure::EyeName(static_cast<measure::EyeSide>(k));
-    if (!e.found) return "eyes." + side + ": " + e.reason;
-    if (!e.lids.upper.found) return "eyes." + side + ".upper: " + e.lids.upper.reason;
-    if (!e.lids.lower.found) return "eyes." + side + ".lower: " + e.lids.lower.reason;
+    const std::string eye_why = EyeReason(e);
+    if (eye_why.empty() || (!all && !p.side_source.empty() && !e.found)) continue;
+    out += (out.empty() ? "" : "; ") +
+           std::string(measure::EyeName(static_cast<measure::EyeSide>(k))) + " eye: " + eye_why;
   }
-  return "";
+  return out;
 }
 
 }  // namespace
@@ -110,12 +126,15 @@ ExitCode RunMeasure(const MeasureCommand& command, std::ostream& out, std::ostre
   while (ref < photos.size() && photos[ref].gaze_deg != 0) ++ref;
   if (TipsFound(m.photos[ref]) == 0) {
     err << "lidcal measure: " << paths[ref].string()
-        << ": no lid tip measurable: " << OneLine(FirstReason(m.photos[ref])) << "\n";
+        << ": no lid tip measurable: " << OneLine(Reasons(m.photos[ref], true)) << "\n";
     return ExitCode::kNotMeasurable;
   }
   for (const std::string& w : m.warnings) err << "warning: " << w << "\n";
   for (const measure::PhotoMeasurement& p : m.photos) {
-    if (TipsFound(p) < 4) err << "warning: " << p.file << ": " << OneLine(FirstReason(p)) << "\n";
+    const std::string tips_why = Reasons(p, false);
+    if (!tips_why.empty()) err << "warning: " << p.file << ": " << OneLine(tips_why) << "\n";
+    if (p.side_source == measure::kSideUnknown)
+      err << "warning: " << p.file << ": one eye in the photo; " << measure::kSideUnknown << "\n";
   }
 
   OrderedJson doc = measure::MeasurementsToJson(m);

@@ -13,6 +13,7 @@
 #include "lidcal/core/error.h"
 #include "lidcal/core/file_io.h"
 #include "lidcal/core/json_io.h"
+#include "lidcal/measure/measure.h"
 
 namespace lidcal::cli {
 namespace fs = std::filesystem;
@@ -218,7 +219,7 @@ std::string RenderReport(const fs::path& out_dir, const std::string& subject) {
         } else {
           const double c = m.Get("confidence").Number();
           h << "; " << lid << " confidence " << Num(c, 2);
-          if (c < 0.3)
+          if (c < measure::kLowConfidence)
             warnings.push_back(file + ": " + side + " " + lid + " lid: low confidence " +
                                Num(c, 2));
         }

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <optional>
 #include <stdexcept>
 #include <vector>
 
@@ -114,11 +115,38 @@ std::vector<Candidate> Peaks(const cv::Mat& votes, double min_dist, size_t max_c
   return out;
 }
 
+// A photo of one eye: the best of the dark discs with an iris radius 4-25 %
+// of the photo's width whose limbus FindIris confirms (in a region 0.8 photo
+// widths across around it), or nothing.
+std::optional<IrisResult> SingleIris(const cv::Mat& grey, const cv::Mat& small, double scale) {
+  const double rmin = 0.04 * small.cols, rmax = 0.25 * small.cols;
+  const cv::Rect all(0, 0, small.cols, small.rows);
+  const cv::Mat votes = DarkDiscVotes(small, all, rmin, rmax);
+  const cv::Rect photo(0, 0, grey.cols, grey.rows);
+  const double w = 0.8 * grey.cols, h = std::min(0.6 * w, 1.0 * grey.rows);
+  for (const Candidate& c : Peaks(votes, 2 * rmin, 4)) {
+    const cv::Point2d p = Unscale(c.p, scale);
+    const cv::Rect roi(static_cast<int>(std::lround(p.x - w / 2)),
+                       static_cast<int>(std::lround(p.y - h / 2)), static_cast<int>(w),
+                       static_cast<int>(h));
+    const IrisResult iris = IrisIn(grey, small, scale, roi & photo);
+    if (!iris.found) continue;
+    const double r = iris.radius_px / grey.cols;
+    if (r < 0.04 || r > 0.25 || cv::norm(iris.center_px - p) > iris.radius_px) continue;
+    return iris;
+  }
+  return std::nullopt;
+}
+
 }  // namespace
 
 bool EyeFinderOptions::IsValid(std::string* why) const {
   if (work_width_px < 120 || work_width_px > 4000) {
     if (why) *why = "work_width_px must be in [120, 4000]";
+    return false;
+  }
+  if (!side.empty() && side != "right" && side != "left") {
+    if (why) *why = "side must be right, left or empty, not \"" + side + "\"";
     return false;
   }
   if (locator != "auto" && locator != "own" && locator != "dlib") {
@@ -248,11 +276,6 @@ EyeLocation LocateOwn(const cv::Mat& grey, const EyeFinderOptions& options) {
           {std::sqrt(cand[i].votes * cand[j].votes) * (1.0 - std::abs(b.y - a.y) / d), i, j});
     }
   }
-  if (pairs.empty()) {
-    loc.reason = "no pair of eyes found (" + std::to_string(cand.size()) +
-                 " iris-like dark discs, none side by side at a plausible distance)";
-    return loc;
-  }
   std::stable_sort(pairs.begin(), pairs.end(),
                    [](const Pair& a, const Pair& b) { return a.score > b.score; });
   // 4. The first of the best pairs whose two discs are irises of one face: an
@@ -313,6 +336,23 @@ EyeLocation LocateOwn(const cv::Mat& grey, const EyeFinderOptions& options) {
     loc.found = true;
     return loc;
   }
+  // 5. A close-up of one eye: its iris is far larger than an eye-region
+  //    photo's (radius 4-25 % of the photo's width against 2.5-7.5 %). One
+  //    bigger than any iris of a pair wins over a pair with one iris confirmed.
+  const std::optional<IrisResult> one = SingleIris(grey, small, scale);
+  if (one && (!have_one || one->radius_px > 1.25 * rmax / scale)) {
+    const double r = one->radius_px;
+    loc.center_px = {one->center_px, one->center_px};
+    const cv::Rect box(static_cast<int>(std::lround(one->center_px.x - 3.6 * r)),
+                       static_cast<int>(std::lround(one->center_px.y - 2.6 * r)),
+                       static_cast<int>(std::lround(7.2 * r)),
+                       static_cast<int>(std::lround(5.2 * r)));
+    loc.roi = {box & photo, cv::Rect()};
+    loc.one_eye = true;
+    loc.method = "one-eye close-up (iris)";
+    loc.found = true;
+    return loc;
+  }
   if (have_one) {
     for (size_t e = 0; e < 2; ++e) {
       loc.center_px[e] = one_centre[e];
@@ -322,8 +362,12 @@ EyeLocation LocateOwn(const cv::Mat& grey, const EyeFinderOptions& options) {
     loc.found = true;
     return loc;
   }
-  loc.reason = "no pair of eyes found (" + std::to_string(tried) +
-               " pairs of dark discs tried, none with an iris of the face's size)";
+  loc.reason = pairs.empty() ? "no eye found (" + std::to_string(cand.size()) +
+                                   " iris-like dark discs, none side by side at a plausible "
+                                   "distance, and no iris of a one-eye close-up)"
+                             : "no eye found (" + std::to_string(tried) +
+                                   " pairs of dark discs tried, none with an iris of the face's "
+                                   "size, and no iris of a one-eye close-up)";
   return loc;
 }
 

@@ -191,6 +191,14 @@ double ScleraOffset(const std::vector<Sample>& lower, const std::vector<double>&
   return offset;
 }
 
+// Whether a dark-above edge (positive y-gradient) of at least 0.2 `strength`
+// lies within `reach` rows below row y in column x of `gy`.
+bool DarkBandBelow(const cv::Mat& gy, int x, int y, float strength, int reach) {
+  for (int k = y + 1; k <= std::min(gy.rows - 1, y + reach); ++k)
+    if (gy.at<float>(k, x) >= 0.2f * strength) return true;
+  return false;
+}
+
 // The margin of one lid along the sampled columns.
 struct Trace {
   std::vector<Sample> samples;
@@ -219,11 +227,21 @@ bool LidOptions::IsValid(std::string* why) const {
   if (!(min_fissure_r >= 0 && min_fissure_r < 2)) return fail("min_fissure_r must be in [0, 2)");
   if (!(max_fissure_r > min_fissure_r && max_fissure_r <= 4))
     return fail("max_fissure_r must be in (min_fissure_r, 4]");
+  if (hypotheses < 1 || hypotheses > 8) return fail("hypotheses must be in [1, 8]");
+  if (!(upper_typical_r > -2 && upper_typical_r < 1))
+    return fail("upper_typical_r must be in (-2, 1)");
+  if (!(upper_spread_r > 0.05 && upper_spread_r < 5))
+    return fail("upper_spread_r must be in (0.05, 5)");
+  if (!(lower_typical_r > -1 && lower_typical_r < 2))
+    return fail("lower_typical_r must be in (-1, 2)");
+  if (!(lower_spread_r > 0.05 && lower_spread_r < 5))
+    return fail("lower_spread_r must be in (0.05, 5)");
+  if (!(inner_support_share > 0 && inner_support_share <= 1))
+    return fail("inner_support_share must be in (0, 1]");
   if (!(max_upper_above_r >= 0.5 && max_upper_above_r <= 4))
     return fail("max_upper_above_r must be in [0.5, 4]");
   if (!(lower_band_px < 1e4)) return fail("lower_band_px must be a number under 10000");
-  if (lower_margin != "globe" && lower_margin != "outer")
-    return fail("lower_margin must be \"globe\" or \"outer\"");
+  if (margin != "globe" && margin != "lash") return fail("margin must be \"globe\" or \"lash\"");
   return true;
 }
 
@@ -278,10 +296,19 @@ EyeLids FindLids(const cv::Mat& grey, const IrisResult& iris, const LidOptions& 
                       win.height - 1 - pad);
   };
   const int max_jump = std::max(1, static_cast<int>(std::ceil(options.max_slope * step)));
-  const double pupil_r = 0.5 * r, limbus_band = 3 * sigma + 2;
+  // The pupil (and the catchlight in it) has edges of both polarities: its
+  // own outline when seen, else half the iris radius.
+  const double pupil_r =
+      iris.pupil_found ? std::min(0.5 * r, 1.1 * iris.pupil_radius_px + sigma) : 0.5 * r;
+  const double limbus_band = 3 * sigma + 2;
 
   // Signed evidence for one lid at the sampled columns (one matrix column per
   // sample): positive where the edge has the lid's polarity.
+  // A dark band's top (the lash line's upper side) is a bright-above edge
+  // with a dark-above one of at least a fifth of its strength within band_reach
+  // rows below; over the iris only a bright-above edge without one can be the
+  // upper margin (lid skin brighter than the iris, no lash line).
+  const int band_reach = static_cast<int>(std::ceil(std::max(0.15 * r, 2.5 * sigma + 2)));
   const auto evidence = [&](Lid lid) {
     cv::Mat s(gy.rows, static_cast<int>(cols.size()), CV_32F);
     for (int y = 0; y < gy.rows; ++y) {
@@ -298,8 +325,17 @@ EyeLids FindLids(const cv::Mat& grey, const IrisResult& iris, const LidOptions& 
           // The iris's lower limbus is a dark-above edge too, and so are the
           // pupil's and the iris pattern's lower sides: not a lid. (An upper lid
           // that low makes the eye half-closed; the test for that comes later.)
+          // Over the iris's upper part the lid may be darker (lash line) or
+          // brighter (lid skin without lashes over a dark iris) than the iris:
+          // either sign counts there, but not on the limbus itself.
           const bool iris_below = dy > 0.2 * r && d < r + limbus_band;
-          v = iris_below || (dy > 0 && std::abs(d - r) < limbus_band) ? 0.0f : std::max(0.0f, g[x]);
+          const bool on_limbus = std::abs(d - r) < limbus_band;
+          if (iris_below || (dy > 0 && on_limbus))
+            v = 0;
+          else if (dy < 0 && d < r - limbus_band)
+            v = g[x] >= 0 || !DarkBandBelow(gy, x, y, -g[x], band_reach) ? std::abs(g[x]) : 0.0f;
+          else
+            v = std::max(0.0f, g[x]);
         } else {
           // The bright globe (or the wet line under it) above the darker rim;
           // not in the iris's upper part (the lower lid never lies that high in
@@ -336,11 +372,75 @@ EyeLids FindLids(const cv::Mat& grey, const IrisResult& iris, const LidOptions& 
       return t;
     }
     cv::Mat unit = score / norm;
-    const std::vector<int> path = BestPath(unit, cols, lo, hi, max_jump, options.slope_penalty);
-    if (path.empty()) {
+    // Hypotheses: the best path, then the best with the evidence near each
+    // path found so far taken out; a path's support is its mean evidence. The
+    // lower margin is the innermost of them (the nearest the globe's centre
+    // over the iris) whose support is at least inner_support_share of the
+    // best-supported one's: the lid's outer skin edge and the lash line are
+    // often stronger than the margin, but they lie below it. The upper margin
+    // is the one whose support, weighted by how typical its height over the
+    // iris centre is, is the highest: the crease and the lash tips lie above
+    // it, and the lower lid, the iris's lower edge and the pupil below it.
+    const int suppress = std::max(3, static_cast<int>(std::lround(0.1 * r)));
+    cv::Mat masked = unit.clone();
+    std::vector<std::vector<int>> paths;
+    std::vector<double> support, depth;
+    for (int h = 0; h < options.hypotheses; ++h) {
+      const std::vector<int> p = BestPath(masked, cols, lo, hi, max_jump, options.slope_penalty);
+      if (p.empty()) break;
+      double along = 0;
+      std::vector<double> rows_c;
+      for (size_t j = 0; j < cols.size(); ++j) {
+        const int jc = static_cast<int>(j);
+        float v = 0;
+        for (int y = std::max(0, p[j] - 1); y <= std::min(unit.rows - 1, p[j] + 1); ++y)
+          v = std::max(v, unit.at<float>(y, jc));
+        along += v;
+        if (std::abs(cols[j] + origin.x - c.x) <= 0.5 * r) rows_c.push_back(p[j]);
+        for (int y = std::max(0, p[j] - suppress); y <= std::min(unit.rows - 1, p[j] + suppress);
+             ++y)
+          masked.at<float>(y, jc) = 0;
+      }
+      paths.push_back(p);
+      support.push_back(along / static_cast<double>(cols.size()));
+      depth.push_back(lid == Lid::kUpper ? Median(rows_c) : -Median(rows_c));
+    }
+    if (paths.empty()) {
       t.reason = "no room for the lid between the search limits";
       return t;
     }
+    size_t pick = 0;
+    if (lid == Lid::kUpper) {
+      // The upper lid: support weighted by how typical the path's height over
+      // the iris centre is (upper_typical_r, upper_spread_r).
+      double best = -1;
+      for (size_t h = 0; h < paths.size(); ++h) {
+        const double z =
+            ((depth[h] + origin.y - c.y) / r - options.upper_typical_r) / options.upper_spread_r;
+        const double weighted = support[h] * std::exp(-0.5 * z * z);
+        if (weighted > best) {
+          best = weighted;
+          pick = h;
+        }
+      }
+    } else {
+      // The lower lid: the innermost of the paths whose support, weighted by
+      // how typical its depth below the iris centre is, reaches
+      // inner_support_share of the best weighted support.
+      std::vector<double> weighted(paths.size());
+      for (size_t h = 0; h < paths.size(); ++h) {
+        const double z =
+            ((origin.y - depth[h] - c.y) / r - options.lower_typical_r) / options.lower_spread_r;
+        weighted[h] = support[h] * std::exp(-0.5 * z * z);
+      }
+      const double best = *std::max_element(weighted.begin(), weighted.end());
+      for (size_t h = 0; h < paths.size(); ++h) {
+        if (weighted[h] >= options.inner_support_share * best &&
+            (weighted[pick] < options.inner_support_share * best || depth[h] > depth[pick]))
+          pick = h;
+      }
+    }
+    const std::vector<int>& path = paths[pick];
     // Sub-pixel refinement: the evidence peak nearest the path.
     t.samples.resize(cols.size());
     for (size_t j = 0; j < cols.size(); ++j) {
@@ -428,7 +528,7 @@ EyeLids FindLids(const cv::Mat& grey, const IrisResult& iris, const LidOptions& 
   // moved up by the offset ScleraOffset fits where the lid leaves the iris (or,
   // when too few columns allow that fit, the band's median width over the
   // iris; with too few iris columns, the caller's `lower_band_px`). With
-  // lower_margin "outer" the band's lower side stays the margin everywhere.
+  // margin "lash" the band's lower side stays the margin everywhere.
   {
     const int reach = static_cast<int>(std::ceil(std::max(0.12 * r, 2.5 * sigma + 2)));
     std::vector<double> widths;
@@ -464,11 +564,36 @@ EyeLids FindLids(const cv::Mat& grey, const IrisResult& iris, const LidOptions& 
     } else if (options.lower_band_px >= 0)
       band = options.lower_band_px;
     out.lower.band_px = widths.size() >= 5 ? band : NAN;
-    if (!std::isnan(band) && options.lower_margin == "globe") {
+    if (!std::isnan(band) && options.margin == "globe") {
       for (size_t j = 0; j < cols.size(); ++j) {
         Sample& s = lo.samples[j];
         s.y = std::isnan(top[j]) ? s.y - band : top[j];
       }
+    }
+  }
+
+  // margin "lash": the upper margin on the lash line's dark band, its darkest
+  // row just above the globe edge (a parabola through the three samples around
+  // the minimum of the smoothed photo).
+  if (options.margin == "lash") {
+    const int reach = static_cast<int>(std::ceil(std::max(0.15 * r, 2.5 * sigma + 2)));
+    for (size_t j = 0; j < cols.size(); ++j) {
+      Sample& s = up.samples[j];
+      if (!s.kept) continue;
+      const int y1 = static_cast<int>(std::lround(s.y - origin.y));
+      int best = -1;
+      float best_v = 1e30f;
+      for (int y = std::max(1, y1 - reach); y <= std::min(patch.rows - 2, y1); ++y) {
+        const float v = patch.at<float>(y, cols[j]);
+        if (v < best_v) {
+          best_v = v;
+          best = y;
+        }
+      }
+      if (best <= std::max(1, y1 - reach) || best >= y1) continue;  // no dark band above the edge
+      const double gm = patch.at<float>(best - 1, cols[j]), gp = patch.at<float>(best + 1, cols[j]);
+      const double den = gm - 2 * best_v + gp;
+      s.y = best + (den > 0 ? std::clamp(0.5 * (gm - gp) / den, -0.5, 0.5) : 0.0) + origin.y;
     }
   }
 

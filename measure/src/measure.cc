@@ -169,7 +169,8 @@ OrderedJson MeasureOptionsToJson(const MeasureOptions& o) {
   return {{"finder",
            {{"locator", o.finder.locator},
             {"cascade_dir", o.finder.cascade_dir},
-            {"work_width_px", o.finder.work_width_px}}},
+            {"work_width_px", o.finder.work_width_px},
+            {"side", o.finder.side}}},
           {"iris",
            {{"min_radius_frac", o.iris.min_radius_frac},
             {"max_radius_frac", o.iris.max_radius_frac},
@@ -189,12 +190,18 @@ OrderedJson MeasureOptionsToJson(const MeasureOptions& o) {
             {"max_slope", o.lids.max_slope},
             {"slope_penalty", o.lids.slope_penalty},
             {"min_edge_share", o.lids.min_edge_share},
+            {"hypotheses", o.lids.hypotheses},
+            {"inner_support_share", o.lids.inner_support_share},
+            {"upper_typical_r", o.lids.upper_typical_r},
+            {"upper_spread_r", o.lids.upper_spread_r},
+            {"lower_typical_r", o.lids.lower_typical_r},
+            {"lower_spread_r", o.lids.lower_spread_r},
             {"tip_window_r", o.lids.tip_window_r},
             {"tip_reach_r", o.lids.tip_reach_r},
             {"min_fissure_r", o.lids.min_fissure_r},
             {"max_fissure_r", o.lids.max_fissure_r},
             {"max_upper_above_r", o.lids.max_upper_above_r},
-            {"lower_margin", o.lids.lower_margin}}},
+            {"margin", o.lids.margin}}},
           {"head_motion", {{"enabled", o.head.enabled}, {"max_shift_r", o.head.max_shift_r}}},
           {"tip_floor_px", o.tip_floor_px},
           {"min_eye_width_px", o.min_eye_width_px},
@@ -333,6 +340,26 @@ void CheckIrisPair(const MeasureOptions& options, std::array<EyeMeasurement, 2>*
   }
 }
 
+// A close-up of one eye (LocateEyes' one_eye): measured in `roi`, named by
+// EyeFinderOptions::side, else reported as the right eye (kSideUnknown).
+void MeasureOneEye(const cv::Mat& grey, const cv::Rect& roi, const MeasureOptions& options,
+                   const std::array<double, 2>& band_hint_px, PhotoMeasurement* m) {
+  EyeMeasurement eye;
+  eye.roi = roi;
+  MeasureEye(grey, kRight, options, band_hint_px[0], &eye);  // named below
+  EyeSide side = kRight;
+  if (!options.finder.side.empty()) {
+    side = options.finder.side == "left" ? kLeft : kRight;
+    m->side_source = "--side";
+  } else {
+    m->side_source = kSideUnknown;
+  }
+  if (side == kLeft) std::swap(eye.medial_canthus_px, eye.lateral_canthus_px);
+  m->eyes[side] = eye;
+  m->eyes[1 - side] = EyeMeasurement{};
+  m->eyes[1 - side].reason = "not in the photo";
+}
+
 }  // namespace
 
 PhotoMeasurement MeasurePhoto(const cv::Mat& grey, const std::array<cv::Rect, 2>& rois,
@@ -347,6 +374,10 @@ PhotoMeasurement MeasurePhoto(const cv::Mat& grey, const std::array<cv::Rect, 2>
   std::string locate_reason;
   if (use[0].area() == 0 || use[1].area() == 0) {
     const EyeLocation loc = LocateEyes(grey, options.finder);
+    if (loc.found && loc.one_eye && use[0].area() == 0 && use[1].area() == 0) {
+      MeasureOneEye(grey, loc.roi[0], options, band_hint_px, &m);
+      return m;
+    }
     for (size_t e = 0; e < 2; ++e) {
       if (use[e].area() == 0 && loc.found) use[e] = loc.roi[e];
     }
@@ -570,6 +601,7 @@ OrderedJson MeasurementsToJson(const SessionMeasurement& m) {
     im["role"] = p.role;
     im["head_shift_px"] = Pt(p.head_shift_px);
     im["head_shift_score"] = RoundTo(p.head_shift_score, 1e-4);
+    if (!p.side_source.empty()) im["side_source"] = p.side_source;
     OrderedJson eyes;
     for (size_t e = 0; e < 2; ++e) {
       const EyeMeasurement& eye = p.eyes[e];

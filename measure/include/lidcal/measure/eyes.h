@@ -19,6 +19,10 @@
 //     canthi make well-voted pairs too; they rarely hold a limbus. The ROIs are
 //     centred on those irises and sized from their distance (an eye's fissure
 //     is about 0.45 interpupillary distances wide).
+//  5. No such pair: a close-up of one eye, whose iris radius is 4-25 % of the
+//     photo's width (the best of four dark discs that size whose limbus
+//     FindIris confirms), or the best pair with one iris confirmed (one eye
+//     closed); the close-up wins when its iris is larger than a pair's can be.
 // FindIris then measures each eye inside its ROI.
 //
 // Optionally (LIDCAL_WITH_DLIB, on by default when dlib is installed), dlib's
@@ -52,6 +56,9 @@ struct EyeFinderOptions {
   // "own" (cascade + iris pair), "dlib", or "auto" (own, then dlib if built).
   std::string locator = "auto";
   std::string dlib_model = "/usr/share/dlib/shape_predictor_68_face_landmarks.dat";
+  // A photo that shows one eye: "right" or "left" names it; "" (the default)
+  // tells it from the side its medial canthus is on (see LocateEyes).
+  std::string side;
   bool IsValid(std::string* why) const;
 };
 
@@ -60,6 +67,9 @@ struct EyeLocation {
   std::string reason;           // why not (when !found)
   std::string method;           // "face cascade + iris pair", "iris pair" or "dlib landmarks"
   std::array<cv::Rect, 2> roi;  // [0] the subject's right eye (image left), [1] the left
+  // A close-up of one eye: roi[0] holds it, its side not yet known (MeasurePhoto
+  // names it from its medial canthus, or EyeFinderOptions::side); roi[1] is empty.
+  bool one_eye = false;
   std::array<cv::Point2d, 2> center_px;
 };
 

@@ -9,14 +9,25 @@
 //     where the dark lash line gives way, downward, to the brighter globe
 //     (sclera or iris): only dark-above edges count. Below the globe the lower
 //     margin goes from bright sclera to the darker lid rim (only bright-above
-//     edges count there); over the iris, whose brightness is close to the rim's,
-//     either sign counts. The pupil (and a catchlight in it) is masked out, and
-//     the lower lid must lie below the upper.
+//     edges count there). Over the iris's upper part the upper lid may also be
+//     brighter than a dark iris (lid skin without a lash line): bright-above
+//     edges count there too, unless a dark-above edge follows within 0.15 R
+//     below (then it is only the top of the dark lash band). The pupil (and a
+//     catchlight in it) is masked out, and the lower lid must lie below the
+//     upper.
 //  2. A path, one row per column, through the evidence by dynamic programming
 //     (Viterbi): it maximises the summed edge strength minus a penalty on the
 //     vertical change between columns, with the slope bounded. Isolated strong
-//     edges (a lash hanging over the globe, a lash tip, the crease, the upper
-//     lid's shadow on the sclera) cannot pull a smooth path away for long.
+//     edges (a lash hanging over the globe, a lash tip, the upper lid's
+//     shadow on the sclera) cannot pull a smooth path away for long. Long
+//     competing edges can (the crease, the lash band's top, the lower lid's
+//     outer skin edge), so `hypotheses` paths are traced, each with the
+//     evidence near the earlier ones taken out, and one is chosen by context:
+//     the upper margin by its mean evidence weighted by a wide anatomical
+//     prior on its height over the iris centre (upper_typical_r ±
+//     upper_spread_r), the lower margin as the innermost path whose evidence,
+//     weighted likewise (lower_typical_r ± lower_spread_r), reaches
+//     inner_support_share of the best.
 //  3. Sub-pixel: in every column the gradient peak nearest the path, refined by
 //     a parabola through the three samples around it.
 //     On the lower lid the bright-above edge found is the lower side of the
@@ -71,6 +82,20 @@ struct LidOptions {
   // A column's edge counts toward the fissure while it is at least this share
   // of the median strength near the tip.
   double min_edge_share = 0.08;
+  // Lid-path hypotheses per lid (the best path, then the best away from those
+  // found), and the share of the best-supported one's edge support the
+  // innermost must have to be taken as the margin.
+  int hypotheses = 3;
+  double inner_support_share = 0.5;
+  // Where the upper margin typically lies at the pupil line, relative to the
+  // iris centre in iris radii (y down), and how widely it varies: anatomy, not
+  // a fit. The upper lid covers 1-2 mm of the iris's top (MRD1 about 4-4.5 mm,
+  // against an iris radius of 5.85 mm); from about 1.4 R above (wide open,
+  // sclera above the iris) to the pupil's top (ptosis).
+  double upper_typical_r = -0.75, upper_spread_r = 0.45;
+  // The same for the lower margin: it touches the iris's lower edge (MRD2
+  // about 5-5.5 mm), higher in down gaze, lower when sclera shows below.
+  double lower_typical_r = 0.95, lower_spread_r = 0.45;
   // Half-width of the tip and pupil-line fits, in iris radii.
   double tip_window_r = 0.6;
   // The extreme point is sought within this many iris radii of the iris
@@ -91,12 +116,15 @@ struct LidOptions {
   // in which too few of its columns cross the iris to measure it (see
   // FindLids); negative: unknown, the band's lower side is taken as the margin.
   double lower_band_px = -1;
-  // Which edge is the lower margin. "globe" (MODEL.md): the lid's edge against
-  // the globe, the top of the bright wet-line band (step 3 above). "outer": the
-  // band's lower side, where the lid's darker rim and lashes begin; that is
-  // where iBUG-style face annotations put the lower lid (bench/measure_real).
-  // The band offset (band_px) is measured and reported either way.
-  std::string lower_margin = "globe";
+  // Which edge is the margin (DESIGN.md "Which edge is the margin"), for both
+  // lids. "globe" (MODEL.md): the lid's edge against the globe; on the lower
+  // lid the top of the bright wet-line band (step 3 above). "lash": the
+  // convention of landmark annotations such as iBUG-68: the upper margin on the
+  // centre of the lash line's dark band just above the globe edge (its darkest
+  // row), the lower margin on the wet-line band's lower side, where the lid's
+  // darker rim and lashes begin. The band offset (band_px) is measured and
+  // reported either way.
+  std::string margin = "globe";
   bool IsValid(std::string* why) const;
 };
 
@@ -109,7 +137,7 @@ struct LidMargin {
   cv::Point2d tip_sigma_px;             // 1σ of tip_px (x, y) from the fit's residuals
   double confidence = 0;                // 0..1: edge support and fit quality near the tip
   // Lower lid: how far the band's lower side lies below the globe edge (the
-  // "globe" margin), px, measured whichever lower_margin is reported.
+  // "globe" margin), px, measured whichever margin is reported.
   double band_px = NAN;
 };
 

@@ -73,6 +73,15 @@ struct MeasureOptions {
 };
 OrderedJson MeasureOptionsToJson(const MeasureOptions& options);
 
+// A lid whose confidence (LidMargin::confidence) is under this is reported
+// with a low-confidence warning (bench/measure_clinical prints how often that
+// fires on lids within 3 px of the truth and on lids off by more than 6 px).
+inline constexpr double kLowConfidence = 0.3;
+
+inline constexpr const char* kSideUnknown =
+    "unknown: lidcal does not yet tell which eye a close-up shows; reported as the right eye "
+    "(name it with --side)";
+
 enum EyeSide { kRight = 0, kLeft = 1 };  // the subject's (DESIGN.md)
 enum LidSide { kUpper = 0, kLower = 1 };
 const char* EyeName(EyeSide side);
@@ -94,6 +103,12 @@ struct PhotoMeasurement {
   cv::Point2d head_shift_px;           // this photo's skin minus the 0° photo's, px
   double head_shift_score = 1;         // ECC correlation (1 for the reference photo)
   std::array<EyeMeasurement, 2> eyes;  // [kRight], [kLeft]
+  // A close-up of one eye (DESIGN.md "Photos with one eye"): how its side was
+  // told: "--side" (EyeFinderOptions::side), or kSideUnknown (lidcal does not
+  // yet tell the medial canthus from the photo: the eye is reported as the
+  // right one). The other eye's reason is "not in the photo". Empty for a
+  // photo of both eyes.
+  std::string side_source;
 };
 
 // One photo; `rois[e]` empty (area 0) means "find it" (LocateEyes on this photo).
