@@ -37,3 +37,7 @@ add_executable(measure_real measure_real.cc)
 target_link_libraries(measure_real PRIVATE lidcal::measure nlohmann_json::nlohmann_json opencv_imgproc opencv_imgcodecs)
 target_compile_definitions(measure_real PRIVATE LIDCAL_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data")
 lidcal_warnings(measure_real)
+
+add_executable(measure_clinical measure_clinical.cc)
+target_link_libraries(measure_clinical PRIVATE lidcal::measure opencv_imgproc opencv_imgcodecs)
+lidcal_warnings(measure_clinical)

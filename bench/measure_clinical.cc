@@ -1,0 +1,258 @@
+// The lid margins on real clinical eye close-ups at the toolkit's scale (about
+// 22 px/mm, one eye per photo, greyscale). The photos are third-party patient
+// photos with no stated licence: they are never copied into the repository.
+// The folder is given as the first argument or in LIDCAL_CLINICAL_DIR; without
+// it the bench skips. It must hold the photos and a dlib imglab XML file whose
+// boxes carry 8 parts per eye: 1 and 5 near the fissure's ends, 2-4 on the
+// upper margin, 6-8 on the lower margin (integer clicks).
+//
+// For every annotated margin point (x, y): the vertical distance at x between
+// the point and the measured margin contour, px. A point is "measured" when its
+// lid was found and its contour spans x. Printed: the share of points measured,
+// the median and 90th percentile of |distance| per lid and over both, the
+// signed median, the reasons of the lids not measured with their counts, and
+// the confidence table (how often the low-confidence warning fires on lids
+// within 3 px of the annotation and on lids off by more than 6 px).
+// The photo is measured as `lidcal measure --image` does (MeasurePhoto, eyes
+// found automatically), and again with --margin lash.
+//
+// Environment: LIDCAL_BENCH_OVERLAY=DIR writes an overlay per photo;
+// LIDCAL_BENCH_POINTS prints every point's error on stderr; LIDCAL_BENCH_ONLY=N
+// measures only the first N photos.
+#include <algorithm>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <optional>
+#include <regex>
+#include <sstream>
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "lidcal/core/image_io.h"
+#include "lidcal/measure/measure.h"
+#include "polyline.h"
+
+using namespace lidcal;
+namespace fs = std::filesystem;
+using lidcal::bench::YAt;
+
+namespace {
+
+struct Annotated {
+  std::string file;
+  std::array<cv::Point2d, 9> part;  // [1..8]
+};
+
+std::vector<Annotated> ReadImglab(const fs::path& xml) {
+  std::ifstream in(xml);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  const std::string text = ss.str();
+  std::vector<Annotated> out;
+  const std::regex image_re("<image file='([^']+)'>([\\s\\S]*?)</image>");
+  const std::regex part_re("<part name='(\\d+)' x='(-?\\d+)' y='(-?\\d+)'/>");
+  for (auto it = std::sregex_iterator(text.begin(), text.end(), image_re);
+       it != std::sregex_iterator(); ++it) {
+    Annotated a;
+    a.file = (*it)[1];
+    const std::string body = (*it)[2];
+    int n = 0;
+    for (auto p = std::sregex_iterator(body.begin(), body.end(), part_re);
+         p != std::sregex_iterator(); ++p) {
+      const int k = std::stoi((*p)[1]);
+      if (k < 1 || k > 8) continue;
+      // imglab coordinates are pixel indices: centre of the top-left pixel at 0.
+      a.part[static_cast<size_t>(k)] = cv::Point2d(std::stod((*p)[2]), std::stod((*p)[3]));
+      ++n;
+    }
+    if (n == 8) out.push_back(a);
+  }
+  return out;
+}
+
+double Q(std::vector<double> v, double f) {
+  if (v.empty()) return NAN;
+  std::sort(v.begin(), v.end());
+  return v[std::min(v.size() - 1, static_cast<size_t>(f * static_cast<double>(v.size())))];
+}
+
+// The lid's reason, shortened to its kind (numbers dropped) for counting.
+std::string Kind(const std::string& reason) {
+  std::string k;
+  for (char ch : reason) {
+    if ((ch >= '0' && ch <= '9') || ch == '.') {
+      if (k.empty() || k.back() != '#') k += '#';
+    } else {
+      k += ch;
+    }
+  }
+  return k.substr(0, 110);
+}
+
+struct LidRecord {
+  size_t lid;
+  bool found;
+  double confidence;
+  std::vector<double> err;  // signed, px (measured − annotated, y down), points measured
+  int points = 3;
+};
+
+struct Run {
+  std::string name;
+  std::array<std::vector<double>, 2> abs_px, signed_px;
+  std::array<int, 2> points{0, 0}, measured{0, 0};
+  std::map<std::string, int> reasons;
+  std::vector<LidRecord> lids;
+  int photos = 0, photos_failed = 0;
+};
+
+void Print(const Run& r, double low_confidence) {
+  std::printf("\n### %s (%d photos, %d with no eye measured)\n\n", r.name.c_str(), r.photos,
+              r.photos_failed);
+  std::printf("| lid | points measured | median abs px | 90th px | signed median px |\n");
+  std::printf("|---|---|---|---|---|\n");
+  std::vector<double> all;
+  int pts = 0, meas = 0;
+  for (size_t l = 0; l < 2; ++l) {
+    std::printf("| %s | %d/%d (%.1f %%) | %.2f | %.2f | %+.2f |\n", l == 0 ? "upper" : "lower",
+                r.measured[l], r.points[l], 100.0 * r.measured[l] / std::max(1, r.points[l]),
+                Q(r.abs_px[l], 0.5), Q(r.abs_px[l], 0.9), Q(r.signed_px[l], 0.5));
+    all.insert(all.end(), r.abs_px[l].begin(), r.abs_px[l].end());
+    pts += r.points[l];
+    meas += r.measured[l];
+  }
+  std::printf("| both | %d/%d (%.1f %%) | %.2f | %.2f | |\n", meas, pts,
+              100.0 * meas / std::max(1, pts), Q(all, 0.5), Q(all, 0.9));
+  if (!r.reasons.empty()) {
+    std::printf("\n| lids not measured: reason | count |\n|---|---|\n");
+    std::vector<std::pair<int, std::string>> by;
+    for (const auto& [k, n] : r.reasons) by.emplace_back(-n, k);
+    std::sort(by.begin(), by.end());
+    for (const auto& [n, k] : by) std::printf("| %s | %d |\n", k.c_str(), -n);
+  }
+  // Confidence: a lid's error is the median |error| of its measured points.
+  int good = 0, good_flag = 0, bad = 0, bad_flag = 0;
+  for (const LidRecord& l : r.lids) {
+    if (!l.found || l.err.empty()) continue;
+    std::vector<double> a;
+    for (double e : l.err) a.push_back(std::abs(e));
+    const double m = Q(a, 0.5);
+    const bool flag = l.confidence < low_confidence;
+    if (m <= 3) {
+      ++good;
+      good_flag += flag;
+    } else if (m > 6) {
+      ++bad;
+      bad_flag += flag;
+    }
+  }
+  std::printf(
+      "\n| confidence < %.2f fires on | lids |\n|---|---|\n| within 3 px | %d of %d (%.0f %%) |\n"
+      "| off by more than 6 px | %d of %d (%.0f %%) |\n",
+      low_confidence, good_flag, good, 100.0 * good_flag / std::max(1, good), bad_flag, bad,
+      100.0 * bad_flag / std::max(1, bad));
+  std::fflush(stdout);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const char* env = std::getenv("LIDCAL_CLINICAL_DIR");
+  const fs::path dir = argc > 1 ? fs::path(argv[1]) : env ? fs::path(env) : fs::path();
+  fs::path xml;
+  if (!dir.empty() && fs::is_directory(dir)) {
+    for (const auto& e : fs::directory_iterator(dir)) {
+      if (e.path().extension() != ".xml") continue;
+      if (xml.empty() || fs::file_size(e.path()) > fs::file_size(xml)) xml = e.path();
+    }
+  }
+  if (xml.empty()) {
+    std::printf(
+        "skipped: no clinical eye photos (give their folder, with its imglab XML, as the first "
+        "argument or in LIDCAL_CLINICAL_DIR; they are not part of the repository)\n");
+    return 0;
+  }
+  std::vector<Annotated> photos = ReadImglab(xml);
+  if (const char* only = std::getenv("LIDCAL_BENCH_ONLY"))
+    photos.resize(std::min(photos.size(), static_cast<size_t>(std::atoi(only))));
+  std::printf("clinical eye photos: %zu annotated in %s\n", photos.size(),
+              xml.filename().string().c_str());
+  const char* overlay = std::getenv("LIDCAL_BENCH_OVERLAY");
+  const bool points = std::getenv("LIDCAL_BENCH_POINTS") != nullptr;
+
+  measure::MeasureOptions globe;
+  globe.finder.locator = "own";
+  measure::MeasureOptions lash = globe;
+  lash.lids.margin = "lash";
+  std::vector<Run> runs(2);
+  runs[0].name = "margin globe (default)";
+  runs[1].name = "margin lash";
+  for (const Annotated& a : photos) {
+    const fs::path path = dir / a.file;
+    if (!fs::exists(path)) continue;
+    const Image image = LoadImage(path);
+    const cv::Mat grey = ToGrey(image);
+    const cv::Point2d centre = 0.5 * (a.part[1] + a.part[5]);
+    for (size_t k = 0; k < runs.size(); ++k) {
+      Run& run = runs[k];
+      const measure::PhotoMeasurement m = measure::MeasurePhoto(grey, {}, k == 1 ? lash : globe);
+      ++run.photos;
+      // The eye measured nearest the annotated one.
+      const measure::EyeMeasurement* eye = nullptr;
+      for (size_t e = 0; e < 2; ++e) {
+        const measure::EyeMeasurement& c = m.eyes[e];
+        if (!c.found) continue;
+        if (!eye || cv::norm(c.iris.center_px - centre) < cv::norm(eye->iris.center_px - centre))
+          eye = &c;
+      }
+      if (!eye) ++run.photos_failed;
+      for (size_t l = 0; l < 2; ++l) {
+        LidRecord rec{l, false, 0, {}, 3};
+        const measure::LidMargin* lm =
+            eye ? (l == 0 ? &eye->lids.upper : &eye->lids.lower) : nullptr;
+        std::string reason;
+        if (!eye) {
+          reason = m.eyes[0].reason == m.eyes[1].reason
+                       ? m.eyes[0].reason
+                       : "right: " + m.eyes[0].reason + "; left: " + m.eyes[1].reason;
+        } else if (!lm->found) {
+          reason = lm->reason;
+        }
+        if (!reason.empty()) run.reasons[Kind(reason)]++;
+        rec.found = lm && lm->found;
+        rec.confidence = rec.found ? lm->confidence : 0;
+        for (size_t p = l == 0 ? 2 : 6; p < (l == 0 ? 5u : 9u); ++p) {
+          run.points[l]++;
+          std::optional<double> y;
+          if (rec.found) y = YAt(lm->contour_px, a.part[p].x);
+          if (!y) {
+            if (rec.found) run.reasons["point beyond the contour"]++;
+            continue;
+          }
+          const double err = *y - a.part[p].y;
+          run.measured[l]++;
+          run.abs_px[l].push_back(std::abs(err));
+          run.signed_px[l].push_back(err);
+          rec.err.push_back(err);
+          if (points)
+            std::fprintf(stderr, "%s %s %s point %zu: %+.1f px (confidence %.2f)\n", a.file.c_str(),
+                         run.name.c_str(), l == 0 ? "upper" : "lower", p, err, rec.confidence);
+        }
+        run.lids.push_back(rec);
+      }
+      if (overlay && k == 0) {
+        cv::Mat out = measure::DrawMeasurement(image.bgr, m);
+        for (size_t p = 1; p <= 8; ++p)
+          cv::circle(out, cv::Point(a.part[p]), 4, {255, 255, 255}, -1, cv::LINE_AA);
+        cv::imwrite((fs::path(overlay) / (fs::path(a.file).stem().string() + ".png")).string(),
+                    out);
+      }
+    }
+  }
+  for (const Run& r : runs) Print(r, measure::kLowConfidence);
+  return 0;
+}
