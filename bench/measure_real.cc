@@ -132,8 +132,8 @@ std::vector<Face> LoadFaces(const fs::path& data) {
 struct PointResult {
   size_t photo, lid;
   double scale_px;  // outer-canthus distance
-  // lidcal with the annotation's ROIs (default options, and with the lower
-  // margin on the band's outer side), lidcal finding the eyes, dlib.
+  // lidcal with the annotation's ROIs (default options, and with --margin
+  // lash, the annotators' edge), lidcal finding the eyes, dlib.
   std::optional<double> roi, outer, automatic, dlib;
 };
 
@@ -339,7 +339,7 @@ int main(int argc, char** argv) {
   // By lid, over all points each method measured and over the points both
   // lidcal (ROI) and dlib measured. Signed = detected − annotated, y down.
   std::printf(
-      "\n| points | lid | lidcal, ROI from annotation | lidcal, ROI, lower margin \"outer\" | "
+      "\n| points | lid | lidcal, ROI from annotation | lidcal, ROI, --margin lash | "
       "lidcal, automatic | dlib 68 |\n"
       "|---|---|---|---|---|---|\n");
   const auto roi = [](const PointResult& r) { return r.roi; };
@@ -368,7 +368,7 @@ int main(int argc, char** argv) {
       "\n| points measured by both | median lidcal - median dlib, px | 95 %% interval "
       "(photos resampled, 2000x) |\n|---|---|---|\n");
   for (const auto& [name, get] :
-       {std::pair{"lidcal (ROI)", +roi}, std::pair{"lidcal (ROI, lower margin \"outer\")", +out}}) {
+       {std::pair{"lidcal (ROI)", +roi}, std::pair{"lidcal (ROI, --margin lash)", +out}}) {
     std::vector<size_t> photos;
     for (const PointResult& r : records)
       if (get(r) && r.dlib && (photos.empty() || photos.back() != r.photo))

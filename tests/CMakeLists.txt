@@ -15,7 +15,7 @@ target_include_directories(test_fit_muscle_fit_deform PRIVATE ${PROJECT_SOURCE_D
 lidcal_add_test(NAME cli/fit SOURCES cli_fit_test.cc LIBS nlohmann_json::nlohmann_json)
 lidcal_add_test(NAME measure/iris SOURCES measure_iris_test.cc LIBS lidcal::measure lidcal::render)
 lidcal_add_test(NAME measure/session SOURCES measure_test.cc LIBS lidcal::measure lidcal::render opencv_imgproc)
-lidcal_add_test(NAME cli/measure SOURCES cli_measure_test.cc LIBS nlohmann_json::nlohmann_json)
+lidcal_add_test(NAME cli/measure SOURCES cli_measure_test.cc LIBS nlohmann_json::nlohmann_json opencv_imgcodecs)
 lidcal_add_test(NAME cli/run SOURCES cli_run_test.cc LIBS nlohmann_json::nlohmann_json)
 lidcal_add_test(NAME cli/init SOURCES cli_init_test.cc LIBS nlohmann_json::nlohmann_json)
 lidcal_add_test(NAME cli/export SOURCES cli_export_test.cc LIBS nlohmann_json::nlohmann_json opencv_core TinyGLTF::TinyGLTF)

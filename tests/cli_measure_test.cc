@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
 
 #include "test_util.h"
 
@@ -101,6 +102,41 @@ TEST_F(MeasureCli, MarginAndSideOptions) {
     EXPECT_EQ(r.exit_code, 2) << args[3] << " " << r.err;
     EXPECT_FALSE(std::filesystem::exists(P("x.json")));
   }
+}
+
+TEST_F(MeasureCli, OneEyeCloseUp) {
+  // The right eye cut out of the 0° photo (7 x 5 iris radii): measured on its
+  // own, named as --side says, the other eye "not in the photo".
+  const auto truth = nlohmann::json::parse(testing::ReadFile(P("s/truth.json")));
+  const auto& te = truth["images"][0]["eyes"]["right"];
+  const double r = te["iris_radius_px"].get<double>();
+  const cv::Mat photo = cv::imread(P("s/gaze_000.jpg"));
+  const cv::Rect box = cv::Rect(static_cast<int>(te["pupil_px"][0].get<double>() - 3.5 * r),
+                                static_cast<int>(te["pupil_px"][1].get<double>() - 2.5 * r),
+                                static_cast<int>(7 * r), static_cast<int>(5 * r)) &
+                       cv::Rect(0, 0, photo.cols, photo.rows);
+  ASSERT_TRUE(cv::imwrite(P("close_up.png"), photo(box)));
+  const RunResult r1 = RunBinary(
+      testing::Env("LIDCAL_BIN"),
+      {"measure", "--image", P("close_up.png"), "--side", "left", "-o", P("close_up.json")});
+  ASSERT_EQ(r1.exit_code, 0) << r1.err;
+  EXPECT_NE(r1.out.find("2 of 2 lid tips measured"), std::string::npos) << r1.out;
+  const auto m = nlohmann::json::parse(testing::ReadFile(P("close_up.json")));
+  const auto& im = m["images"][0];
+  EXPECT_EQ(im["side_source"], "--side");
+  EXPECT_EQ(im["eyes"]["right"]["reason"], "not in the photo");
+  EXPECT_TRUE(im["eyes"]["right"]["upper"]["tip_px"].is_null());
+  ASSERT_TRUE(im["eyes"]["left"]["upper"]["tip_px"].is_array()) << im.dump();
+  // 12 px/mm: 0.15 mm is 1.8 px.
+  EXPECT_NEAR(im["eyes"]["left"]["upper"]["tip_px"][1].get<double>() + box.y,
+              te["upper"]["tip_px"][1].get<double>(), 1.8);
+  // Without --side: reported as the right eye, with a warning that says so.
+  const RunResult r2 = RunBinary(testing::Env("LIDCAL_BIN"),
+                                 {"measure", "--image", P("close_up.png"), "-o", P("c2.json")});
+  ASSERT_EQ(r2.exit_code, 0) << r2.err;
+  EXPECT_NE(r2.err.find("--side"), std::string::npos) << r2.err;
+  const auto m2 = nlohmann::json::parse(testing::ReadFile(P("c2.json")));
+  EXPECT_TRUE(m2["images"][0]["eyes"]["right"]["lower"]["tip_px"].is_array());
 }
 
 TEST_F(MeasureCli, FailuresWriteNothing) {

@@ -154,11 +154,14 @@ ExitCode RunMeasure(const MeasureCommand& command, std::ostream& out, std::ostre
   }
   batch.Add(command.output, DumpJson(doc));
   batch.Commit();
-  int tips = 0;
-  for (const measure::PhotoMeasurement& p : m.photos) tips += TipsFound(p);
-  out << command.output << ": " << photos.size() << " photo(s), " << tips << " of "
-      << 4 * photos.size() << " lid tips measured, " << m.displacements.size()
-      << " displacement set(s); eyes from " << m.eye_source << "\n";
+  int tips = 0, in_photos = 0;  // a one-eye close-up shows 2 tips
+  for (const measure::PhotoMeasurement& p : m.photos) {
+    tips += TipsFound(p);
+    in_photos += p.side_source.empty() ? 4 : 2;
+  }
+  out << command.output << ": " << photos.size() << " photo(s), " << tips << " of " << in_photos
+      << " lid tips measured, " << m.displacements.size() << " displacement set(s); eyes from "
+      << m.eye_source << "\n";
   return ExitCode::kOk;
 }
 

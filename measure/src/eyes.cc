@@ -340,14 +340,18 @@ EyeLocation LocateOwn(const cv::Mat& grey, const EyeFinderOptions& options) {
   //    photo's (radius 4-25 % of the photo's width against 2.5-7.5 %). One
   //    bigger than any iris of a pair wins over a pair with one iris confirmed.
   const std::optional<IrisResult> one = SingleIris(grey, small, scale);
-  if (one && (!have_one || one->radius_px > 1.25 * rmax / scale)) {
+  cv::Rect close_up;
+  if (one) {
     const double r = one->radius_px;
+    close_up =
+        cv::Rect(static_cast<int>(std::lround(one->center_px.x - 3.6 * r)),
+                 static_cast<int>(std::lround(one->center_px.y - 2.6 * r)),
+                 static_cast<int>(std::lround(7.2 * r)), static_cast<int>(std::lround(5.2 * r))) &
+        photo;
+  }
+  if (one && (!have_one || one->radius_px > 1.25 * rmax / scale)) {
     loc.center_px = {one->center_px, one->center_px};
-    const cv::Rect box(static_cast<int>(std::lround(one->center_px.x - 3.6 * r)),
-                       static_cast<int>(std::lround(one->center_px.y - 2.6 * r)),
-                       static_cast<int>(std::lround(7.2 * r)),
-                       static_cast<int>(std::lround(5.2 * r)));
-    loc.roi = {box & photo, cv::Rect()};
+    loc.roi = {close_up, cv::Rect()};
     loc.one_eye = true;
     loc.method = "one-eye close-up (iris)";
     loc.found = true;
@@ -359,6 +363,7 @@ EyeLocation LocateOwn(const cv::Mat& grey, const EyeFinderOptions& options) {
       loc.roi[e] = roi_at(one_centre[e], one_d);
     }
     loc.method += " (one iris confirmed)";
+    loc.close_up_roi = close_up;
     loc.found = true;
     return loc;
   }

@@ -146,6 +146,10 @@ bool MeasureOptions::IsValid(std::string* why) const {
     w = "must be in [0, 1000)";
     return fail("min_fissure_px");
   }
+  if (!(min_hypotheses_iris_px >= 0 && min_hypotheses_iris_px < 1e4)) {
+    w = "must be in [0, 10000)";
+    return fail("min_hypotheses_iris_px");
+  }
   if (!(max_iris_ratio >= 1 && max_iris_ratio <= 100)) {
     w = "must be in [1, 100]";
     return fail("max_iris_ratio");
@@ -207,6 +211,7 @@ OrderedJson MeasureOptionsToJson(const MeasureOptions& o) {
           {"min_eye_width_px", o.min_eye_width_px},
           {"max_upsample", o.max_upsample},
           {"min_fissure_px", o.min_fissure_px},
+          {"min_hypotheses_iris_px", o.min_hypotheses_iris_px},
           {"max_iris_ratio", o.max_iris_ratio},
           {"min_eye_distance_r", o.min_eye_distance_r},
           {"max_eye_distance_r", o.max_eye_distance_r}};
@@ -216,6 +221,10 @@ const char* EyeName(EyeSide side) { return side == kRight ? "right" : "left"; }
 const char* LidName(LidSide lid) { return lid == kUpper ? "upper" : "lower"; }
 
 namespace {
+
+// Width of the reduced copy FindIris is tried on again when the full-resolution
+// limbus gives no circle, px.
+constexpr double kCoarseIrisWidthPx = 240;
 
 // Iris and lids of one eye in its ROI. An eye whose ROI is narrower than
 // options.min_eye_width_px is measured on an upsampled (bicubic) copy of the
@@ -248,6 +257,28 @@ void MeasureEye(const cv::Mat& grey, size_t e, const MeasureOptions& options, do
   eye->reason.clear();
   eye->lids = EyeLids{};
   IrisResult iris = FindIris(work, work_roi, options.iris);
+  if (!iris.found && work_roi.width > 2 * kCoarseIrisWidthPx) {
+    // A soft limbus, lashes over it, skin texture: at full resolution too few
+    // rays may agree on one circle where a reduced copy (the ROI 240 px wide)
+    // still shows it. That coarse iris places the lids' search; the pupil is
+    // then taken concentric with it.
+    const double g = kCoarseIrisWidthPx / work_roi.width;
+    cv::Mat small;
+    cv::resize(work(work_roi), small, cv::Size(), g, g, cv::INTER_AREA);
+    IrisResult coarse = FindIris(small, cv::Rect(0, 0, small.cols, small.rows), options.iris);
+    if (coarse.found) {
+      const auto up = [&](const cv::Point2d& p) {
+        return (p + cv::Point2d(0.5, 0.5)) / g - cv::Point2d(0.5, 0.5) + cv::Point2d(work_roi.tl());
+      };
+      coarse.center_px = up(coarse.center_px);
+      coarse.radius_px /= g;
+      coarse.pupil_found = false;
+      coarse.pupil_center_px = coarse.center_px;
+      coarse.pupil_radius_px = 0;
+      for (cv::Point2d& p : coarse.limbus_px) p = up(p);
+      iris = coarse;
+    }
+  }
   if (!iris.found) {
     eye->iris = iris;
     eye->reason = "iris not found: " + iris.reason;
@@ -255,6 +286,9 @@ void MeasureEye(const cv::Mat& grey, size_t e, const MeasureOptions& options, do
   }
   LidOptions lid_options = options.lids;
   lid_options.lower_band_px = band_hint_px >= 0 ? band_hint_px * f : -1;
+  // Too few photo pixels for the lid's structures (lash band, skin edge) to be
+  // apart: one path, the strongest.
+  if (iris.radius_px / f < options.min_hypotheses_iris_px) lid_options.hypotheses = 1;
   EyeLids lids = FindLids(work, iris, lid_options);
   // Back to photo pixels.
   iris.center_px = back(iris.center_px);
@@ -372,8 +406,9 @@ PhotoMeasurement MeasurePhoto(const cv::Mat& grey, const std::array<cv::Rect, 2>
   PhotoMeasurement m;
   std::array<cv::Rect, 2> use = rois;
   std::string locate_reason;
+  EyeLocation loc;
   if (use[0].area() == 0 || use[1].area() == 0) {
-    const EyeLocation loc = LocateEyes(grey, options.finder);
+    loc = LocateEyes(grey, options.finder);
     if (loc.found && loc.one_eye && use[0].area() == 0 && use[1].area() == 0) {
       MeasureOneEye(grey, loc.roi[0], options, band_hint_px, &m);
       return m;
@@ -400,6 +435,20 @@ PhotoMeasurement MeasurePhoto(const cv::Mat& grey, const std::array<cv::Rect, 2>
       },
       2);
   CheckIrisPair(options, &m.eyes);
+  // A pair with one iris confirmed may as well be a close-up of that one eye
+  // (LocateEyes' close_up_roi): the reading that measures more lids wins (the
+  // pair's on a tie).
+  if (loc.close_up_roi.area() > 0 && use[0] == loc.roi[0] && use[1] == loc.roi[1]) {
+    const auto lids = [](const PhotoMeasurement& p) {
+      int n = 0;
+      for (const EyeMeasurement& e : p.eyes)
+        n += e.found * (e.lids.upper.found + e.lids.lower.found);
+      return n;
+    };
+    PhotoMeasurement one;
+    MeasureOneEye(grey, loc.close_up_roi, options, band_hint_px, &one);
+    if (lids(one) > lids(m)) return one;
+  }
   return m;
 }
 

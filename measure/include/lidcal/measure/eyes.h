@@ -70,6 +70,9 @@ struct EyeLocation {
   // A close-up of one eye: roi[0] holds it, its side not yet known (MeasurePhoto
   // names it from its medial canthus, or EyeFinderOptions::side); roi[1] is empty.
   bool one_eye = false;
+  // A pair with one iris confirmed whose iris could also be that of a close-up
+  // of one eye: the close-up's ROI (MeasurePhoto measures both readings).
+  cv::Rect close_up_roi;
   std::array<cv::Point2d, 2> center_px;
 };
 

@@ -61,6 +61,12 @@ struct MeasureOptions {
   // An eye whose fissure at the pupil line is shorter than this (photo px) is
   // too small to measure: both lids are reported not found, with the height.
   double min_fissure_px = 8;
+  // Lid-path hypotheses (LidOptions::hypotheses) only for irises at least this
+  // big in the photo, px: below, the lash band (about 1 mm, 0.17 iris radii)
+  // is under about 3 px, no wider than the blur, and the edges the hypotheses
+  // tell apart (lash band, crease, the lower lid's skin edge) merge; the
+  // strongest path is taken.
+  double min_hypotheses_iris_px = 20;
   // The two irises of one photo belong to one face: their radii differ by
   // little (perspective, a few per cent) and the pupils lie about 10.8 iris
   // radii apart (63 mm / 5.85 mm; less when the head is turned). When the
