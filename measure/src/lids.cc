@@ -484,7 +484,9 @@ EyeLids FindLids(const cv::Mat& grey, const IrisResult& iris, const LidOptions& 
     for (size_t j = 0; j < cols.size(); ++j) {
       if (std::abs(t.samples[j].x - c.x) < std::abs(t.samples[mid].x - c.x)) mid = j;
     }
-    const int max_gap = std::max(3, static_cast<int>(std::lround(0.12 * r / step)));
+    // A gap of up to 0.3 R (lashes across the margin, a glint, outliers the
+    // running median dropped) does not end the fissure.
+    const int max_gap = std::max(3, static_cast<int>(std::lround(0.3 * r / step)));
     const auto valid = [&](size_t j) {
       const Sample& s = t.samples[j];
       return s.kept && s.strength >= options.min_edge_share;
