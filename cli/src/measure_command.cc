@@ -20,14 +20,6 @@ const char* RoleName(ImageRole role) {
   return role == ImageRole::kValidation ? "validation" : "fit";
 }
 
-// Number of lid tips measured in one photo.
-int TipsFound(const measure::PhotoMeasurement& p) {
-  int n = 0;
-  for (const measure::EyeMeasurement& e : p.eyes)
-    n += (e.found && e.lids.upper.found) + (e.found && e.lids.lower.found);
-  return n;
-}
-
 // Why the lids of one eye were not measured ("" when both were).
 std::string EyeReason(const measure::EyeMeasurement& e) {
   if (!e.found) return e.reason;
@@ -124,7 +116,7 @@ ExitCode RunMeasure(const MeasureCommand& command, std::ostream& out, std::ostre
       measure::MeasureSession(photos, rois, plane ? &*plane : nullptr, command.options);
   size_t ref = 0;
   while (ref < photos.size() && photos[ref].gaze_deg != 0) ++ref;
-  if (TipsFound(m.photos[ref]) == 0) {
+  if (measure::TipsFound(m.photos[ref]) == 0) {
     err << "lidcal measure: " << paths[ref].string()
         << ": no lid tip measurable: " << OneLine(Reasons(m.photos[ref], true)) << "\n";
     return ExitCode::kNotMeasurable;
@@ -156,7 +148,7 @@ ExitCode RunMeasure(const MeasureCommand& command, std::ostream& out, std::ostre
   batch.Commit();
   int tips = 0, in_photos = 0;  // a one-eye close-up shows 2 tips
   for (const measure::PhotoMeasurement& p : m.photos) {
-    tips += TipsFound(p);
+    tips += measure::TipsFound(p);
     in_photos += p.side_source.empty() ? 4 : 2;
   }
   out << command.output << ": " << photos.size() << " photo(s), " << tips << " of " << in_photos

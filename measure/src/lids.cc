@@ -302,13 +302,15 @@ EyeLids FindLids(const cv::Mat& grey, const IrisResult& iris, const LidOptions& 
       iris.pupil_found ? std::min(0.5 * r, 1.1 * iris.pupil_radius_px + sigma) : 0.5 * r;
   const double limbus_band = 3 * sigma + 2;
 
-  // Signed evidence for one lid at the sampled columns (one matrix column per
-  // sample): positive where the edge has the lid's polarity.
-  // A dark band's top (the lash line's upper side) is a bright-above edge
-  // with a dark-above one of at least a fifth of its strength within band_reach
-  // rows below; over the iris only a bright-above edge without one can be the
-  // upper margin (lid skin brighter than the iris, no lash line).
+  // How far below a bright-above edge a dark-above one makes it the top of a
+  // dark band (the lash line's upper side, not a margin); also how far above
+  // the globe edge the lash band's centre is sought (margin "lash").
   const int band_reach = static_cast<int>(std::ceil(std::max(0.15 * r, 2.5 * sigma + 2)));
+  // Signed evidence for one lid at the sampled columns (one matrix column per
+  // sample): positive where the edge has the lid's polarity. Over the iris
+  // only a bright-above edge with no dark-above one of a fifth of its strength
+  // within band_reach below can be the upper margin (lid skin brighter than the
+  // iris, no lash line).
   const auto evidence = [&](Lid lid) {
     cv::Mat s(gy.rows, static_cast<int>(cols.size()), CV_32F);
     for (int y = 0; y < gy.rows; ++y) {
@@ -409,35 +411,27 @@ EyeLids FindLids(const cv::Mat& grey, const IrisResult& iris, const LidOptions& 
       t.reason = "no room for the lid between the search limits";
       return t;
     }
+    // Each path's support weighted by how typical its height relative to the
+    // iris centre is (upper_typical_r ± upper_spread_r, lower likewise).
+    const double typical = lid == Lid::kUpper ? options.upper_typical_r : options.lower_typical_r;
+    const double spread = lid == Lid::kUpper ? options.upper_spread_r : options.lower_spread_r;
+    std::vector<double> weighted(paths.size());
+    for (size_t h = 0; h < paths.size(); ++h) {
+      const double row = lid == Lid::kUpper ? depth[h] : -depth[h];
+      const double z = ((row + origin.y - c.y) / r - typical) / spread;
+      weighted[h] = support[h] * std::exp(-0.5 * z * z);
+    }
+    const double top_weighted = *std::max_element(weighted.begin(), weighted.end());
     size_t pick = 0;
-    if (lid == Lid::kUpper) {
-      // The upper lid: support weighted by how typical the path's height over
-      // the iris centre is (upper_typical_r, upper_spread_r).
-      double best = -1;
-      for (size_t h = 0; h < paths.size(); ++h) {
-        const double z =
-            ((depth[h] + origin.y - c.y) / r - options.upper_typical_r) / options.upper_spread_r;
-        const double weighted = support[h] * std::exp(-0.5 * z * z);
-        if (weighted > best) {
-          best = weighted;
-          pick = h;
-        }
-      }
-    } else {
-      // The lower lid: the innermost of the paths whose support, weighted by
-      // how typical its depth below the iris centre is, reaches
-      // inner_support_share of the best weighted support.
-      std::vector<double> weighted(paths.size());
-      for (size_t h = 0; h < paths.size(); ++h) {
-        const double z =
-            ((origin.y - depth[h] - c.y) / r - options.lower_typical_r) / options.lower_spread_r;
-        weighted[h] = support[h] * std::exp(-0.5 * z * z);
-      }
-      const double best = *std::max_element(weighted.begin(), weighted.end());
-      for (size_t h = 0; h < paths.size(); ++h) {
-        if (weighted[h] >= options.inner_support_share * best &&
-            (weighted[pick] < options.inner_support_share * best || depth[h] > depth[pick]))
-          pick = h;
+    for (size_t h = 0; h < paths.size(); ++h) {
+      if (lid == Lid::kUpper) {
+        // The upper lid: the best weighted support (first on a tie).
+        if (weighted[h] > weighted[pick]) pick = h;
+      } else if (weighted[h] >= options.inner_support_share * top_weighted &&
+                 (weighted[pick] < options.inner_support_share * top_weighted ||
+                  depth[h] > depth[pick])) {
+        // The lower lid: the innermost reaching inner_support_share of the best.
+        pick = h;
       }
     }
     const std::vector<int>& path = paths[pick];
@@ -578,7 +572,7 @@ EyeLids FindLids(const cv::Mat& grey, const IrisResult& iris, const LidOptions& 
   // row just above the globe edge (a parabola through the three samples around
   // the minimum of the smoothed photo).
   if (options.margin == "lash") {
-    const int reach = static_cast<int>(std::ceil(std::max(0.15 * r, 2.5 * sigma + 2)));
+    const int reach = band_reach;
     for (size_t j = 0; j < cols.size(); ++j) {
       Sample& s = up.samples[j];
       if (!s.kept) continue;

@@ -217,6 +217,13 @@ OrderedJson MeasureOptionsToJson(const MeasureOptions& o) {
           {"max_eye_distance_r", o.max_eye_distance_r}};
 }
 
+int TipsFound(const PhotoMeasurement& p) {
+  int n = 0;
+  for (const EyeMeasurement& e : p.eyes)
+    n += (e.found && e.lids.upper.found) + (e.found && e.lids.lower.found);
+  return n;
+}
+
 const char* EyeName(EyeSide side) { return side == kRight ? "right" : "left"; }
 const char* LidName(LidSide lid) { return lid == kUpper ? "upper" : "lower"; }
 
@@ -439,15 +446,9 @@ PhotoMeasurement MeasurePhoto(const cv::Mat& grey, const std::array<cv::Rect, 2>
   // (LocateEyes' close_up_roi): the reading that measures more lids wins (the
   // pair's on a tie).
   if (loc.close_up_roi.area() > 0 && use[0] == loc.roi[0] && use[1] == loc.roi[1]) {
-    const auto lids = [](const PhotoMeasurement& p) {
-      int n = 0;
-      for (const EyeMeasurement& e : p.eyes)
-        n += e.found * (e.lids.upper.found + e.lids.lower.found);
-      return n;
-    };
     PhotoMeasurement one;
     MeasureOneEye(grey, loc.close_up_roi, options, band_hint_px, &one);
-    if (lids(one) > lids(m)) return one;
+    if (TipsFound(one) > TipsFound(m)) return one;
   }
   return m;
 }

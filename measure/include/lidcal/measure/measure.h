@@ -117,6 +117,9 @@ struct PhotoMeasurement {
   std::string side_source;
 };
 
+// Lid tips measured in one photo (0 to 4; 2 at most for a one-eye close-up).
+int TipsFound(const PhotoMeasurement& p);
+
 // One photo; `rois[e]` empty (area 0) means "find it" (LocateEyes on this photo).
 // `band_hint_px` passes each eye's lower-lid band offset over the sclera
 // (LidMargin::band_px of another photo; LidOptions::lower_band_px).
