@@ -20,3 +20,5 @@ lidcal_add_test(NAME cli/run SOURCES cli_run_test.cc LIBS nlohmann_json::nlohman
 lidcal_add_test(NAME cli/init SOURCES cli_init_test.cc LIBS nlohmann_json::nlohmann_json)
 lidcal_add_test(NAME cli/export SOURCES cli_export_test.cc LIBS nlohmann_json::nlohmann_json opencv_core TinyGLTF::TinyGLTF)
 lidcal_add_test(NAME cli/bad_inputs SOURCES cli_bad_inputs_test.cc LIBS nlohmann_json::nlohmann_json opencv_imgcodecs opencv_imgproc)
+lidcal_add_test(NAME measure/fissure SOURCES fissure_test.cc LIBS lidcal::measure opencv_imgproc)
+target_include_directories(test_measure_fissure PRIVATE ${PROJECT_SOURCE_DIR}/measure/src)

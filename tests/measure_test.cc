@@ -308,7 +308,7 @@ TEST(Measure, AnIrisTooSmallForAnOpenFissureGivesNoLid) {
   EXPECT_LT(eye.iris.radius_px, o.min_fissure_px / 2.1);
   EXPECT_FALSE(eye.lids.upper.found);
   EXPECT_FALSE(eye.lids.lower.found);
-  EXPECT_EQ(eye.lids.upper.reason, "margin not seen (occluded or out of focus)");
+  EXPECT_EQ(eye.lids.upper.reason.rfind("margin not seen", 0), 0u) << eye.lids.upper.reason;
   EXPECT_NE(eye.lids.lower.reason.find("eye too small to measure: iris radius"), std::string::npos)
       << eye.lids.lower.reason;
   EXPECT_TRUE(std::isnan(eye.lids.lower.band_px));

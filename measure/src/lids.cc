@@ -2,9 +2,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <stdexcept>
 
 #include <opencv2/imgproc.hpp>
+
+#include "fissure.h"
+#include "limbus.h"
 
 namespace lidcal::measure {
 namespace {
@@ -240,6 +244,10 @@ bool LidOptions::IsValid(std::string* why) const {
     return fail("inner_support_share must be in (0, 1]");
   if (!(max_upper_above_r >= 0.5 && max_upper_above_r <= 4))
     return fail("max_upper_above_r must be in [0.5, 4]");
+  if (!(template_band_r > 0.01 && template_band_r < 1))
+    return fail("template_band_r must be in (0.01, 1)");
+  if (!(fissure_edge_cost >= 0 && fissure_edge_cost < 5))
+    return fail("fissure_edge_cost must be in [0, 5)");
   if (!(lower_band_px < 1e4)) return fail("lower_band_px must be a number under 10000");
   if (margin != "globe" && margin != "lash") return fail("margin must be \"globe\" or \"lash\"");
   return true;
@@ -296,6 +304,43 @@ EyeLids FindLids(const cv::Mat& grey, const IrisResult& iris, const LidOptions& 
                       win.height - 1 - pad);
   };
   const int max_jump = std::max(1, static_cast<int>(std::ceil(options.max_slope * step)));
+  // Where the lids cut the limbus (limbus.h): each lid's path passes within
+  // max(2 px, 0.04 R) of these points. On the lower lid the path follows the
+  // wet-line band's lower side (see below), so it may lie up to 0.12 R lower.
+  struct Anchor {
+    size_t j;
+    int lo, hi;
+  };
+  std::vector<Anchor> up_anchors, lo_anchors;
+  {
+    const detail::LimbusCrossings x = detail::FindLimbusCrossings(patch, c - origin, r);
+    const int near = std::max(2, static_cast<int>(std::lround(0.04 * r)));
+    const int band = static_cast<int>(std::ceil(0.12 * r));
+    for (size_t k = 0; k < 4; ++k) {
+      if (!x.found[k]) continue;
+      size_t best = 0;
+      for (size_t j = 0; j < cols.size(); ++j)
+        if (std::abs(cols[j] - x.px[k].x) < std::abs(cols[best] - x.px[k].x)) best = j;
+      if (std::abs(cols[best] - x.px[k].x) > step) continue;
+      const int y = static_cast<int>(std::lround(x.px[k].y));
+      if (k < 2)
+        up_anchors.push_back({best, y - near, y + near});
+      else
+        lo_anchors.push_back({best, y - near, y + near + band});
+    }
+  }
+  const auto pin = [](const std::vector<Anchor>& anchors, size_t offset, std::vector<int>* lo,
+                      std::vector<int>* hi) {
+    for (const Anchor& a : anchors) {
+      if (a.j < offset || a.j - offset >= lo->size()) continue;
+      const size_t i = a.j - offset;
+      const int l = std::max((*lo)[i], a.lo), h = std::min((*hi)[i], a.hi);
+      if (l <= h) {
+        (*lo)[i] = l;
+        (*hi)[i] = h;
+      }
+    }
+  };
   // The pupil (and the catchlight in it) has edges of both polarities: its
   // own outline when seen, else half the iris radius.
   const double pupil_r =
@@ -351,40 +396,54 @@ EyeLids FindLids(const cv::Mat& grey, const IrisResult& iris, const LidOptions& 
     return s;
   };
 
-  const auto trace = [&](Lid lid, const cv::Mat& score, const std::vector<int>* above) {
-    Trace t;
-    std::vector<int> lo(cols.size()), hi(cols.size());
+  // Each lid's evidence in units of its typical margin edge (the median column
+  // maximum within an iris radius of the iris centre's column), with its rows.
+  struct LidEvidence {
+    cv::Mat unit;
+    std::vector<int> lo, hi;
+    std::string reason;  // when the evidence is no use
+  };
+  const auto prepare = [&](Lid lid, const cv::Mat& score) {
+    LidEvidence e;
+    e.lo.resize(cols.size());
+    e.hi.resize(cols.size());
     for (size_t j = 0; j < cols.size(); ++j) {
-      lo[j] = row_of(lid == Lid::kUpper ? options.upper_from_r : options.lower_from_r);
-      hi[j] = row_of(lid == Lid::kUpper ? options.upper_to_r : options.lower_to_r);
-      if (above) lo[j] = std::max(lo[j], (*above)[j] + 2);
+      e.lo[j] = row_of(lid == Lid::kUpper ? options.upper_from_r : options.lower_from_r);
+      e.hi[j] = row_of(lid == Lid::kUpper ? options.upper_to_r : options.lower_to_r);
     }
-    // Typical margin strength: median column maximum near the iris.
     std::vector<double> central;
     for (size_t j = 0; j < cols.size(); ++j) {
       if (std::abs(cols[j] + origin.x - c.x) > r) continue;
       double m = 0;
-      for (int y = lo[j]; y <= hi[j]; ++y)
+      for (int y = e.lo[j]; y <= e.hi[j]; ++y)
         m = std::max(m, static_cast<double>(score.at<float>(y, static_cast<int>(j))));
       central.push_back(m);
     }
     const double norm = Median(central);
     if (!(norm > 1e-3)) {
-      t.reason = "no lid edge above the noise near the iris";
-      return t;
+      e.reason = "no lid edge above the noise near the iris";
+      return e;
     }
-    cv::Mat unit = score / norm;
-    // Hypotheses: the best path, then the best with the evidence near each
-    // path found so far taken out; a path's support is its mean evidence. The
-    // lower margin is the innermost of them (the nearest the globe's centre
-    // over the iris) whose support is at least inner_support_share of the
-    // best-supported one's: the lid's outer skin edge and the lash line are
-    // often stronger than the margin, but they lie below it. The upper margin
-    // is the one whose support, weighted by how typical its height over the
-    // iris centre is, is the highest: the crease and the lash tips lie above
-    // it, and the lower lid, the iris's lower edge and the pupil below it.
-    const int suppress = std::max(3, static_cast<int>(std::lround(0.1 * r)));
-    cv::Mat masked = unit.clone();
+    e.unit = score / norm;
+    return e;
+  };
+  // The lid's path, chosen among hypotheses: the best path, then the best with
+  // the evidence near each path found so far taken out; a path's support is its
+  // mean evidence. The lower margin is the innermost of them (the nearest the
+  // globe's centre over the iris) whose support is at least
+  // inner_support_share of the best-supported one's: the lid's outer skin edge
+  // and the lash line are often stronger than the margin, but they lie below
+  // it. The upper margin is the one whose support, weighted by how typical its
+  // height over the iris centre is, is the highest: the crease and the lash
+  // tips lie above it, and the lower lid, the iris's lower edge and the pupil
+  // below it. Empty when no path fits between the limits.
+  const int suppress = std::max(3, static_cast<int>(std::lround(0.1 * r)));
+  const auto choose_path = [&](Lid lid, const LidEvidence& e, const std::vector<int>* above) {
+    std::vector<int> lo = e.lo, hi = e.hi;
+    if (above)
+      for (size_t j = 0; j < cols.size(); ++j) lo[j] = std::max(lo[j], (*above)[j] + 2);
+    pin(lid == Lid::kUpper ? up_anchors : lo_anchors, 0, &lo, &hi);
+    cv::Mat masked = e.unit.clone();
     std::vector<std::vector<int>> paths;
     std::vector<double> support, depth;
     for (int h = 0; h < options.hypotheses; ++h) {
@@ -395,11 +454,11 @@ EyeLids FindLids(const cv::Mat& grey, const IrisResult& iris, const LidOptions& 
       for (size_t j = 0; j < cols.size(); ++j) {
         const int jc = static_cast<int>(j);
         float v = 0;
-        for (int y = std::max(0, p[j] - 1); y <= std::min(unit.rows - 1, p[j] + 1); ++y)
-          v = std::max(v, unit.at<float>(y, jc));
+        for (int y = std::max(0, p[j] - 1); y <= std::min(e.unit.rows - 1, p[j] + 1); ++y)
+          v = std::max(v, e.unit.at<float>(y, jc));
         along += v;
         if (std::abs(cols[j] + origin.x - c.x) <= 0.5 * r) rows_c.push_back(p[j]);
-        for (int y = std::max(0, p[j] - suppress); y <= std::min(unit.rows - 1, p[j] + suppress);
+        for (int y = std::max(0, p[j] - suppress); y <= std::min(masked.rows - 1, p[j] + suppress);
              ++y)
           masked.at<float>(y, jc) = 0;
       }
@@ -407,12 +466,7 @@ EyeLids FindLids(const cv::Mat& grey, const IrisResult& iris, const LidOptions& 
       support.push_back(along / static_cast<double>(cols.size()));
       depth.push_back(lid == Lid::kUpper ? Median(rows_c) : -Median(rows_c));
     }
-    if (paths.empty()) {
-      t.reason = "no room for the lid between the search limits";
-      return t;
-    }
-    // Each path's support weighted by how typical its height relative to the
-    // iris centre is (upper_typical_r ± upper_spread_r, lower likewise).
+    if (paths.empty()) return std::vector<int>{};
     const double typical = lid == Lid::kUpper ? options.upper_typical_r : options.lower_typical_r;
     const double spread = lid == Lid::kUpper ? options.upper_spread_r : options.lower_spread_r;
     std::vector<double> weighted(paths.size());
@@ -425,26 +479,59 @@ EyeLids FindLids(const cv::Mat& grey, const IrisResult& iris, const LidOptions& 
     size_t pick = 0;
     for (size_t h = 0; h < paths.size(); ++h) {
       if (lid == Lid::kUpper) {
-        // The upper lid: the best weighted support (first on a tie).
-        if (weighted[h] > weighted[pick]) pick = h;
+        if (weighted[h] > weighted[pick]) pick = h;  // first on a tie
       } else if (weighted[h] >= options.inner_support_share * top_weighted &&
                  (weighted[pick] < options.inner_support_share * top_weighted ||
                   depth[h] > depth[pick])) {
-        // The lower lid: the innermost reaching inner_support_share of the best.
         pick = h;
       }
     }
-    const std::vector<int>& path = paths[pick];
-    // Sub-pixel refinement: the evidence peak nearest the path.
+    return paths[pick];
+  };
+  // The margin of one lid within the template's band: a path, refined to the
+  // sub-pixel peak of the evidence nearest it in every column, less outliers.
+  const auto trace = [&](const LidEvidence& e, const std::vector<double>& guide, size_t first,
+                         size_t last, const std::vector<int>* above,
+                         const std::vector<Anchor>& anchors) {
+    Trace t;
     t.samples.resize(cols.size());
-    for (size_t j = 0; j < cols.size(); ++j) {
+    for (size_t j = 0; j < cols.size(); ++j) t.samples[j].x = cols[j] + origin.x;
+    if (last < first + 7) {
+      t.reason = "fissure too short";
+      return t;
+    }
+    const int band = std::max(3, static_cast<int>(std::lround(options.template_band_r * r)));
+    std::vector<int> sub_cols(cols.begin() + static_cast<long>(first),
+                              cols.begin() + static_cast<long>(last) + 1);
+    std::vector<int> lo(sub_cols.size()), hi(sub_cols.size());
+    for (size_t i = 0; i < sub_cols.size(); ++i) {
+      const size_t j = first + i;
+      const int g = static_cast<int>(std::lround(guide[j]));
+      lo[i] = std::max(e.lo[j], g - band);
+      hi[i] = std::min(e.hi[j], g + band);
+      if (above) lo[i] = std::max(lo[i], (*above)[j] + 2);
+      if (lo[i] > hi[i]) {  // the band lies outside the search rows: follow its edge
+        lo[i] = std::clamp(g, e.lo[j], e.hi[j]);
+        if (above) lo[i] = std::max(lo[i], std::min(e.hi[j], (*above)[j] + 2));
+        hi[i] = lo[i];
+      }
+    }
+    pin(anchors, first, &lo, &hi);
+    cv::Mat sub = e.unit.colRange(static_cast<int>(first), static_cast<int>(last) + 1);
+    const std::vector<int> path = BestPath(sub, sub_cols, lo, hi, max_jump, options.slope_penalty);
+    if (path.empty()) {
+      t.reason = "no room for the lid between the search limits";
+      return t;
+    }
+    const cv::Mat& unit = e.unit;
+    for (size_t i = 0; i < sub_cols.size(); ++i) {
+      const size_t j = first + i;
       Sample& s = t.samples[j];
       const int jc = static_cast<int>(j);
-      s.x = cols[j] + origin.x;
-      s.y = path[j] + origin.y;
+      s.y = path[i] + origin.y;
       int best = -1;
       float best_v = 0;
-      for (int y = std::max(1, path[j] - 2); y <= std::min(unit.rows - 2, path[j] + 2); ++y) {
+      for (int y = std::max(1, path[i] - 2); y <= std::min(unit.rows - 2, path[i] + 2); ++y) {
         const float v = unit.at<float>(y, jc);
         if (v > best_v && v >= unit.at<float>(y - 1, jc) && v >= unit.at<float>(y + 1, jc)) {
           best_v = v;
@@ -458,7 +545,7 @@ EyeLids FindLids(const cv::Mat& grey, const IrisResult& iris, const LidOptions& 
       const double off = den < 0 ? std::clamp(0.5 * (gm - gp) / den, -0.5, 0.5) : 0.0;
       s.y = best + off + origin.y;
       s.strength = g0;
-      s.kept = true;
+      s.kept = g0 >= options.min_edge_share;
     }
     // Outliers: far from the running median of the neighbours.
     const int k = std::max(3, static_cast<int>(std::lround(0.1 * r / step)));
@@ -473,49 +560,90 @@ EyeLids FindLids(const cv::Mat& grey, const IrisResult& iris, const LidOptions& 
       }
       if (std::abs(raw[j].y - Median(near)) > tol) t.samples[j].kept = false;
     }
-    // Fissure extent: outward from the iris centre until the edge fades.
-    size_t mid = 0;
-    for (size_t j = 0; j < cols.size(); ++j) {
-      if (std::abs(t.samples[j].x - c.x) < std::abs(t.samples[mid].x - c.x)) mid = j;
-    }
-    // A gap of up to 0.3 R (lashes across the margin, a glint, outliers the
-    // running median dropped) does not end the fissure.
-    const int max_gap = std::max(3, static_cast<int>(std::lround(0.3 * r / step)));
-    const auto valid = [&](size_t j) {
-      const Sample& s = t.samples[j];
-      return s.kept && s.strength >= options.min_edge_share;
-    };
-    t.first = t.last = mid;
-    for (long j = static_cast<long>(mid), gap = 0; j >= 0 && gap <= max_gap; --j) {
-      if (valid(static_cast<size_t>(j))) {
-        t.first = static_cast<size_t>(j);
-        gap = 0;
-      } else {
-        ++gap;
-      }
-    }
-    for (size_t j = mid, gap = 0; j < cols.size() && gap <= static_cast<size_t>(max_gap); ++j) {
-      if (valid(j)) {
-        t.last = j;
-        gap = 0;
-      } else {
-        ++gap;
-      }
-    }
-    for (size_t j = 0; j < cols.size(); ++j) {
-      if (j < t.first || j > t.last || !valid(j)) t.samples[j].kept = false;
-    }
+    t.first = first;
+    t.last = last;
     t.ok = true;
     return t;
   };
 
-  const cv::Mat upper_score = evidence(Lid::kUpper);
-  Trace up = trace(Lid::kUpper, upper_score, nullptr);
+  const LidEvidence up_e = prepare(Lid::kUpper, evidence(Lid::kUpper));
+  if (!up_e.reason.empty()) return not_found("upper lid: " + up_e.reason);
+  const LidEvidence lo_e = prepare(Lid::kLower, evidence(Lid::kLower));
+  // The fissure template (fissure.h), seeded by every pair of path hypotheses.
+  detail::FissureEvidence fe;
+  fe.upper = up_e.unit.clone();
+  fe.lower = lo_e.unit.clone();
+  for (int x : cols) fe.x.push_back(x);
+  fe.center = c - origin;
+  fe.radius = r;
+  fe.upper_typical_r = options.upper_typical_r;
+  fe.upper_spread_r = options.upper_spread_r;
+  fe.lower_typical_r = options.lower_typical_r;
+  fe.lower_spread_r = options.lower_spread_r;
+  fe.upper_row_min = up_e.lo.front();
+  fe.upper_row_max = up_e.hi.front();
+  fe.lower_row_min = lo_e.lo.front();
+  fe.lower_row_max = lo_e.hi.front();
+  fe.edge_cost = options.fissure_edge_cost;
+  fe.pin_px = std::max(1.5, 0.03 * r);
+  for (const Anchor& a : up_anchors)
+    fe.upper_pins.push_back({double(cols[a.j]), double(a.lo), double(a.hi)});
+  for (const Anchor& a : lo_anchors)
+    fe.lower_pins.push_back({double(cols[a.j]), double(a.lo), double(a.hi)});
+  size_t centre_j = 0;
+  for (size_t j = 0; j < cols.size(); ++j) {
+    if (std::abs(cols[j] + origin.x - c.x) < std::abs(cols[centre_j] + origin.x - c.x))
+      centre_j = j;
+  }
+  // Seeded by the chosen paths: only the evidence within 0.25 R of each counts
+  // for the template, which decides where the lids meet and smooths them.
+  const std::vector<int> up_path = choose_path(Lid::kUpper, up_e, nullptr);
+  if (up_path.empty()) return not_found("upper lid: no room for the lid between the search limits");
+  const std::vector<int> lo_path = choose_path(Lid::kLower, lo_e, &up_path);
+  if (lo_path.empty()) return not_found("lower lid: no room for the lid between the search limits");
+  const int seed_band = std::max(3, static_cast<int>(std::lround(0.25 * r)));
+  for (size_t j = 0; j < cols.size(); ++j) {
+    const int jc = static_cast<int>(j);
+    for (int y = 0; y < fe.upper.rows; ++y) {
+      if (std::abs(y - up_path[j]) > seed_band) fe.upper.at<float>(y, jc) = 0;
+      if (std::abs(y - lo_path[j]) > seed_band) fe.lower.at<float>(y, jc) = 0;
+    }
+  }
+  std::vector<detail::FissureShape> starts;
+  {
+    const double yu = up_path[centre_j], yl = lo_path[centre_j];
+    for (double half : {1.8, 2.5}) {
+      detail::FissureShape s;
+      s.x_left = std::max(fe.x.front(), fe.center.x - half * r);
+      s.x_right = std::min(fe.x.back(), fe.center.x + half * r);
+      s.y_left = s.y_right = 0.5 * (yu + yl);
+      s.upper_h = std::max(0.05 * r, s.y_left - yu);
+      s.lower_h = std::max(0.05 * r, yl - s.y_left);
+      starts.push_back(s);
+    }
+  }
+  const detail::FissureShape shape = detail::FitFissure(fe, starts);
+  if (shape.score <= -1e29) return not_found("lids not found: no fissure fits the lids' edges");
+  size_t first = cols.size(), last = 0;
+  std::vector<double> guide_up(cols.size()), guide_lo(cols.size());
+  for (size_t j = 0; j < cols.size(); ++j) {
+    guide_up[j] = shape.UpperAt(cols[j]);
+    guide_lo[j] = shape.LowerAt(cols[j]);
+    // The template's canthi may fall short of the true ones (fissure.h), so
+    // the margins are traced 0.3 R beyond them (the arcs' ends held there);
+    // where the lids meet, or their edges fade, still ends them below.
+    if (cols[j] > shape.x_left - 0.3 * r && cols[j] < shape.x_right + 0.3 * r) {
+      first = std::min(first, j);
+      last = std::max(last, j);
+    }
+  }
+  if (first > last) return not_found("lids not found: no fissure fits the lids' edges");
+  Trace up = trace(up_e, guide_up, first, last, nullptr, up_anchors);
   if (!up.ok) return not_found("upper lid: " + up.reason);
   std::vector<int> up_rows(cols.size());
   for (size_t j = 0; j < cols.size(); ++j)
     up_rows[j] = static_cast<int>(std::lround(up.samples[j].y - origin.y));
-  Trace lo = trace(Lid::kLower, evidence(Lid::kLower), &up_rows);
+  Trace lo = trace(lo_e, guide_lo, first, last, &up_rows, lo_anchors);
   if (!lo.ok) return not_found("lower lid: " + lo.reason);
   // The lower lid's bright band: the wet line, and often the rim, are as bright
   // as the sclera, so the bright-above edge found is the band's lower side. Where
@@ -529,28 +657,98 @@ EyeLids FindLids(const cv::Mat& grey, const IrisResult& iris, const LidOptions& 
     const int reach = static_cast<int>(std::ceil(std::max(0.12 * r, 2.5 * sigma + 2)));
     std::vector<double> widths;
     std::vector<double> top(cols.size(), NAN);
+    // The band's top over the iris: a smooth path (Viterbi, as for the lids)
+    // through the dark-above edges within `reach` above the lower side, so that
+    // the pupil's or the iris pattern's lower edges cannot pull single columns.
+    std::vector<size_t> over;
     for (size_t j = 0; j < cols.size(); ++j) {
-      Sample& s = lo.samples[j];
-      if (!s.kept) continue;
-      const int y1 = static_cast<int>(std::lround(s.y - origin.y));
-      const float neg = -gy.at<float>(y1, cols[j]);
-      int best = -1;
-      float best_v = 0;
-      for (int y = std::max(1, y1 - reach); y <= y1 - 1; ++y) {
-        const float v = gy.at<float>(y, cols[j]);
-        if (v > best_v && v >= gy.at<float>(y - 1, cols[j]) && v >= gy.at<float>(y + 1, cols[j])) {
-          best_v = v;
-          best = y;
+      const Sample& s = lo.samples[j];
+      if (s.kept && std::abs(s.x - c.x) < r) over.push_back(j);
+    }
+    std::vector<int> top_path;
+    if (over.size() >= 5) {
+      cv::Mat score(gy.rows, static_cast<int>(over.size()), CV_32F, cv::Scalar(0));
+      std::vector<int> tlo(over.size()), thi(over.size()), tcols(over.size());
+      std::vector<double> peak;
+      for (size_t i = 0; i < over.size(); ++i) {
+        const size_t j = over[i];
+        const int y1 = static_cast<int>(std::lround(lo.samples[j].y - origin.y));
+        tcols[i] = cols[j];
+        tlo[i] = std::max(1, y1 - reach);
+        thi[i] = std::max(tlo[i], y1 - 1);
+        float m = 0;
+        for (int y = tlo[i]; y <= thi[i]; ++y) {
+          const double dx = cols[j] + origin.x - c.x, dy = y + origin.y - c.y;
+          if (std::hypot(dx, dy) < pupil_r) continue;
+          const float v = std::max(0.0f, gy.at<float>(y, cols[j]));
+          score.at<float>(y, static_cast<int>(i)) = v;
+          m = std::max(m, v);
+        }
+        peak.push_back(m);
+      }
+      const double norm = Median(peak);
+      if (norm > 1e-3) {
+        // Hypotheses as for the lids; the top is the nearest the lower side
+        // (the deepest) whose support reaches inner_support_share of the best:
+        // the pupil's lower edge can be stronger, but it lies higher.
+        score /= norm;
+        cv::Mat masked = score.clone();
+        std::vector<std::vector<int>> paths;
+        std::vector<double> support, depth;
+        for (int h = 0; h < std::max(1, options.hypotheses); ++h) {
+          std::vector<int> p = BestPath(masked, tcols, tlo, thi, max_jump, options.slope_penalty);
+          if (p.empty()) break;
+          double along = 0, deep = 0;
+          for (size_t i = 0; i < p.size(); ++i) {
+            float v = 0;
+            for (int y = std::max(0, p[i] - 1); y <= std::min(score.rows - 1, p[i] + 1); ++y)
+              v = std::max(v, score.at<float>(y, static_cast<int>(i)));
+            along += v;
+            deep += p[i] - thi[i];
+            for (int y = std::max(0, p[i] - suppress);
+                 y <= std::min(score.rows - 1, p[i] + suppress); ++y)
+              masked.at<float>(y, static_cast<int>(i)) = 0;
+          }
+          support.push_back(along / static_cast<double>(p.size()));
+          depth.push_back(deep / static_cast<double>(p.size()));
+          paths.push_back(std::move(p));
+        }
+        if (!paths.empty()) {
+          const double top_support = *std::max_element(support.begin(), support.end());
+          size_t pick = 0;
+          for (size_t h = 0; h < paths.size(); ++h) {
+            if (support[h] >= options.inner_support_share * top_support &&
+                (support[pick] < options.inner_support_share * top_support ||
+                 depth[h] > depth[pick]))
+              pick = h;
+          }
+          top_path = paths[pick];
         }
       }
-      if (best < 0 || best_v < 0.3f * neg) continue;
-      const double gm = gy.at<float>(best - 1, cols[j]), gp = gy.at<float>(best + 1, cols[j]);
-      const double den = gm - 2 * best_v + gp;
-      const double y0 =
-          best + (den < 0 ? std::clamp(0.5 * (gm - gp) / den, -0.5, 0.5) : 0.0) + origin.y;
-      if (std::hypot(s.x - c.x, y0 - c.y) > r - 2 * sigma - 1) continue;  // not over the iris
-      top[j] = y0;
-      widths.push_back(s.y - y0);
+      for (size_t i = 0; i < top_path.size(); ++i) {
+        const size_t j = over[i];
+        const Sample& s = lo.samples[j];
+        const int y1 = static_cast<int>(std::lround(s.y - origin.y));
+        const float neg = -gy.at<float>(y1, cols[j]);
+        int best = -1;
+        float best_v = 0;
+        for (int y = std::max(1, top_path[i] - 2); y <= std::min(y1 - 1, top_path[i] + 2); ++y) {
+          const float v = gy.at<float>(y, cols[j]);
+          if (v > best_v && v >= gy.at<float>(y - 1, cols[j]) &&
+              v >= gy.at<float>(y + 1, cols[j])) {
+            best_v = v;
+            best = y;
+          }
+        }
+        if (best < 0 || best_v < 0.3f * neg) continue;
+        const double gm = gy.at<float>(best - 1, cols[j]), gp = gy.at<float>(best + 1, cols[j]);
+        const double den = gm - 2 * best_v + gp;
+        const double y0 =
+            best + (den < 0 ? std::clamp(0.5 * (gm - gp) / den, -0.5, 0.5) : 0.0) + origin.y;
+        if (std::hypot(s.x - c.x, y0 - c.y) > r - 2 * sigma - 1) continue;  // not over the iris
+        top[j] = y0;
+        widths.push_back(s.y - y0);
+      }
     }
     double band = NAN;
     if (widths.size() >= 5) {

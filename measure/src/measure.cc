@@ -196,6 +196,8 @@ OrderedJson MeasureOptionsToJson(const MeasureOptions& o) {
             {"min_edge_share", o.lids.min_edge_share},
             {"hypotheses", o.lids.hypotheses},
             {"inner_support_share", o.lids.inner_support_share},
+            {"fissure_edge_cost", o.lids.fissure_edge_cost},
+            {"template_band_r", o.lids.template_band_r},
             {"upper_typical_r", o.lids.upper_typical_r},
             {"upper_spread_r", o.lids.upper_spread_r},
             {"lower_typical_r", o.lids.lower_typical_r},

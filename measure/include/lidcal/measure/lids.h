@@ -15,7 +15,15 @@
 //     below (then it is only the top of the dark lash band). The pupil (and a
 //     catchlight in it) is masked out, and the lower lid must lie below the
 //     upper.
-//  2. A path, one row per column, through the evidence by dynamic programming
+//  2. Where the lids cut the limbus. Around the iris circle, the contrast
+//     across it (outside minus inside) is compared with its value at 3 and
+//     9 o'clock, where sclera shows; walking up (down) from each side, the
+//     first angle where it falls to half and stays there for 10° is where the
+//     upper (lower) lid crosses the limbus: the points clinical graders mark.
+//     Each lid's path must pass within max(2 px, 0.04 R) of its crossings
+//     (the lower one up to 0.12 R below: its path follows the band's lower
+//     side, see 5). A lid that clears the iris has none.
+//  3. A path, one row per column, through the evidence by dynamic programming
 //     (Viterbi): it maximises the summed edge strength minus a penalty on the
 //     vertical change between columns, with the slope bounded. Isolated strong
 //     edges (a lash hanging over the globe, a lash tip, the upper lid's
@@ -28,18 +36,31 @@
 //     upper_spread_r), the lower margin as the innermost path whose evidence,
 //     weighted likewise (lower_typical_r ± lower_spread_r), reaches
 //     inner_support_share of the best.
-//  3. Sub-pixel: in every column the gradient peak nearest the path, refined by
+//  4. One fissure for both lids: a deformable template, two smooth arcs
+//     meeting at the canthi (after Yuille, Hallinan and Cohen, IJCV 1992;
+//     each arc may be skewed, fuller or more pointed), is fitted by pattern
+//     search to the evidence within 0.25 R of the two chosen paths, each
+//     sampled column costing fissure_edge_cost (so the fissure ends where
+//     both margins' edges fade, not where a crease or the lower lid's skin
+//     edge runs on past a canthus), with the anatomical prior and the limbus
+//     crossings as soft terms. Each margin is then traced again (as in 3)
+//     within template_band_r·R of its arc, between the template's canthi.
+//  5. Sub-pixel: in every column the gradient peak nearest the path, refined by
 //     a parabola through the three samples around it.
 //     On the lower lid the bright-above edge found is the lower side of the
 //     bright band (wet line, rim) under the globe. Over the iris the band's
-//     upper side is the margin; over the sclera the margin is the lower side
-//     moved up by an offset fitted where the margin leaves the iris (one
-//     quadratic through the margin over the iris and the shifted lower side
-//     beside it), carried to photos whose lower lid crosses no iris.
-//  4. Outliers: a point far from the running median of its neighbours (a lash
-//     crossing the margin) is dropped. The fissure ends (the canthi) where the
-//     edge fades or the two lids meet.
-//  5. Tip = extreme point of the margin in the image's vertical direction
+//     upper side is the margin (a smooth path through the dark-above edges
+//     within 0.12 R above the lower side: the deepest of the hypotheses
+//     reaching inner_support_share of the best, so that the pupil's lower edge
+//     cannot take it); over the sclera the margin is the lower side moved up
+//     by an offset fitted where the margin leaves the iris (one quadratic
+//     through the margin over the iris and the shifted lower side beside it),
+//     carried to photos whose lower lid crosses no iris.
+//  6. Outliers: a point far from the running median of its neighbours (a lash
+//     crossing the margin), or under min_edge_share of a typical edge, is
+//     dropped. Both margins end at the template's canthi, or sooner where the
+//     two lids meet.
+//  7. Tip = extreme point of the margin in the image's vertical direction
 //     (DESIGN.md): a robust quadratic fit to the points around the extreme
 //     column, its vertex; the pupil-line point is the same kind of fit around
 //     the pupil centre's column (the iris centre's when no pupil was seen),
@@ -79,8 +100,9 @@ struct LidOptions {
   // Path penalty per pixel of vertical change, in units of a typical margin
   // edge's strength.
   double slope_penalty = 0.08;
-  // A column's edge counts toward the fissure while it is at least this share
-  // of the median strength near the tip.
+  // A margin point is kept when its edge is at least this share of a typical
+  // margin edge (the median column maximum within an iris radius of the iris
+  // centre's column).
   double min_edge_share = 0.08;
   // Lid-path hypotheses per lid (the best path, then the best away from those
   // found), and the share of the best-supported one's edge support the
@@ -96,6 +118,12 @@ struct LidOptions {
   // The same for the lower margin: it touches the iris's lower edge (MRD2
   // about 5-5.5 mm), higher in down gaze, lower when sclera shows below.
   double lower_typical_r = 0.95, lower_spread_r = 0.45;
+  // The fissure template (both margins as two arcs meeting at the canthi):
+  // the evidence a sampled column must bring to extend the fissure, in units of
+  // a typical margin edge, and how far from the template, in iris radii, each
+  // margin's path may stray.
+  double fissure_edge_cost = 0.15;
+  double template_band_r = 0.15;
   // Half-width of the tip and pupil-line fits, in iris radii.
   double tip_window_r = 0.6;
   // The extreme point is sought within this many iris radii of the iris

@@ -1,0 +1,76 @@
+// Private to lidcal::measure: a deformable template of the palpebral fissure
+// (both lid margins of one eye at once), fitted to the lids' edge evidence.
+//
+// The two margins are two smooth arcs that meet at the canthi (Yuille, Hallinan
+// and Cohen, "Feature extraction from faces using deformable templates", IJCV
+// 1992, who fit parabolas; here each arc may be skewed and fuller or flatter).
+// Between the canthi, with t = (x − x_left) / (x_right − x_left) and the canthal
+// line b(t) = y_left + t·(y_right − y_left):
+//   upper(x) = b(t) − upper_h · bump(t; upper_skew, upper_full)
+//   lower(x) = b(t) + lower_h · bump(t; lower_skew, lower_full)
+//   bump(t; g, f) = (1 + g·(2t − 1)) · (B + f·B·(1 − B)),  B = 4t(1 − t)
+// so bump is 0 at both canthi and 1 at t = 1/2; skew g ∈ [−0.8, 0.8] moves the
+// apex toward one canthus, fullness f ∈ [−0.8, 1] flattens the arc's top and
+// steepens its ends (f > 0) or makes it more pointed (f < 0).
+//
+// The fit maximises the margins' summed edge evidence (each lid's evidence in
+// units of its typical margin edge, less `edge_cost` per sampled column, so a
+// margin extends only as far as its edge is seen) minus a weak anatomical
+// prior on each margin's height at the iris centre's column. One template per
+// eye makes the lids meet: a contour that runs on past a canthus along a crease
+// or the lower lid's skin edge cannot be one of its arcs.
+//
+// Coordinates are those of the evidence patch (x = sample column's patch x,
+// y = patch row). Deterministic: from each start a grid over the canthi, then
+// a pattern search (compass moves with Hooke-Jeeves extrapolation), the best
+// result kept. Known limitation: the search can stall short of the canthi
+// (on drawn arcs, 0.27 R inside each from a start 1.2 R inside), since moving
+// a canthus reshapes both arcs; the margins' tips, near the iris, are not
+// affected, but the contour's ends are.
+#pragma once
+
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+namespace lidcal::measure::detail {
+
+struct FissureShape {
+  double x_left = 0, y_left = 0, x_right = 0, y_right = 0;  // the canthi
+  double upper_h = 0, upper_skew = 0, upper_full = 0;
+  double lower_h = 0, lower_skew = 0, lower_full = 0;
+  double score = -1e30;  // the fit's objective (set by FitFissure)
+
+  bool Covers(double x) const { return x > x_left && x < x_right; }
+  double UpperAt(double x) const;
+  double LowerAt(double x) const;
+};
+
+struct FissureEvidence {
+  // Per-lid evidence, one matrix column per sample column (CV_32F, rows =
+  // patch rows), in units of a typical margin edge; upper and lower.
+  cv::Mat upper, lower;
+  std::vector<double> x;  // patch x of each sample column
+  cv::Point2d center;     // iris centre, patch coordinates
+  double radius = 0;      // iris radius, px
+  // Prior on each margin's height at the iris centre's column, relative to the
+  // iris centre, in iris radii (y down): typical ± spread.
+  double upper_typical_r = -0.75, upper_spread_r = 0.45;
+  double lower_typical_r = 0.95, lower_spread_r = 0.45;
+  // Rows each margin may take (patch rows, inclusive).
+  int upper_row_min = 0, upper_row_max = 0, lower_row_min = 0, lower_row_max = 0;
+  double edge_cost = 0.15;  // evidence a sampled column must bring to be in the fissure
+  // Rows a margin must pass through at a column (where it cuts the limbus):
+  // outside [lo, hi] each costs like a 1σ height deviation per `pin_px` of miss.
+  struct Pin {
+    double x, lo, hi;
+  };
+  std::vector<Pin> upper_pins, lower_pins;
+  double pin_px = 2;
+};
+
+// The best template reached from `starts` (each refined by pattern search).
+// Returns a shape with score −1e30 when `starts` is empty.
+FissureShape FitFissure(const FissureEvidence& evidence, const std::vector<FissureShape>& starts);
+
+}  // namespace lidcal::measure::detail

@@ -1,0 +1,91 @@
+#include "limbus.h"
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+namespace lidcal::measure::detail {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+// Mean of the patch over radii [r0, r1] along angle θ (y up), NAN off the patch.
+double RadialMean(const cv::Mat& img, cv::Point2d c, double theta, double r0, double r1) {
+  double sum = 0;
+  int n = 0;
+  for (double rho = r0; rho <= r1 + 1e-9; rho += 0.5) {
+    const int x = static_cast<int>(std::lround(c.x + rho * std::cos(theta)));
+    const int y = static_cast<int>(std::lround(c.y - rho * std::sin(theta)));
+    if (x < 0 || y < 0 || x >= img.cols || y >= img.rows) return NAN;
+    sum += img.at<float>(y, x);
+    ++n;
+  }
+  return n > 0 ? sum / n : NAN;
+}
+
+}  // namespace
+
+LimbusCrossings FindLimbusCrossings(const cv::Mat& smoothed, cv::Point2d center, double radius) {
+  LimbusCrossings out;
+  const double d = std::max(2.0, 0.05 * radius);
+  // Contrast across the circle at each degree, outside minus inside, smoothed
+  // over ±3°.
+  std::vector<double> raw(360), contrast(360);
+  for (int a = 0; a < 360; ++a) {
+    const double t = a * kPi / 180;
+    raw[static_cast<size_t>(a)] =
+        RadialMean(smoothed, center, t, radius + 0.5 * d, radius + 2 * d) -
+        RadialMean(smoothed, center, t, radius - 2 * d, radius - 0.5 * d);
+  }
+  for (int a = 0; a < 360; ++a) {
+    double s = 0;
+    int n = 0;
+    for (int k = -3; k <= 3; ++k) {
+      const double v = raw[static_cast<size_t>((a + k + 360) % 360)];
+      if (std::isnan(v)) continue;
+      s += v;
+      ++n;
+    }
+    contrast[static_cast<size_t>(a)] = n == 7 ? s / n : NAN;
+  }
+  const auto at = [&](int a) { return contrast[static_cast<size_t>((a % 360 + 360) % 360)]; };
+  // Walk from `side` (0 right, 180 left) by `dir` degrees per step for 90°.
+  const auto walk = [&](int side, int dir, size_t index) {
+    std::vector<double> ref;
+    for (int k = -15; k <= 15; ++k) ref.push_back(at(side + k));
+    if (std::any_of(ref.begin(), ref.end(), [](double v) { return std::isnan(v); })) return;
+    std::nth_element(ref.begin(), ref.begin() + 15, ref.end());
+    const double level = 0.5 * ref[15];
+    if (!(level > 1.0)) return;  // under a grey level's contrast: no sclera to compare with
+    for (int k = 0; k <= 90; ++k) {
+      const int a = side + dir * k;
+      const double v = at(a);
+      if (std::isnan(v)) return;
+      if (v >= level) continue;
+      bool stays = true;
+      for (int m = 1; m <= 10 && k + m <= 100; ++m) {
+        const double w = at(side + dir * (k + m));
+        if (std::isnan(w) || w >= level) {
+          stays = false;
+          break;
+        }
+      }
+      if (!stays) continue;
+      // Interpolated to the half-contrast angle between the last seen degree and this one.
+      const double prev = at(a - dir);
+      const double f = prev > v ? std::clamp((prev - level) / (prev - v), 0.0, 1.0) : 1.0;
+      const double deg = (a - dir) + dir * f;
+      const double t = deg * kPi / 180;
+      out.found[index] = true;
+      out.px[index] = cv::Point2d(center.x + radius * std::cos(t), center.y - radius * std::sin(t));
+      return;
+    }
+  };
+  walk(180, -1, 0);  // upper, image left: from 9 o'clock up (angles 180 → 90)
+  walk(0, 1, 1);     // upper, image right: 0 → 90
+  walk(180, 1, 2);   // lower, image left: 180 → 270
+  walk(0, -1, 3);    // lower, image right: 0 → −90
+  return out;
+}
+
+}  // namespace lidcal::measure::detail

@@ -1,0 +1,113 @@
+// The measure stage's private fissure pieces: the limbus crossings and the
+// fissure template, on drawn eyes and evidence whose geometry is exact.
+#include <cmath>
+
+#include <gtest/gtest.h>
+#include <opencv2/imgproc.hpp>
+
+#include "fissure.h"
+#include "limbus.h"
+
+namespace lidcal::measure::detail {
+namespace {
+
+// A drawn eye: skin 120, sclera 200 between the lids, iris 60 (radius 40 px
+// at (200, 150)); the upper lid is the straight row y_upper, the lower y_lower.
+cv::Mat DrawnEye(double y_upper, double y_lower) {
+  cv::Mat img(300, 400, CV_32F, cv::Scalar(120));
+  img.rowRange(static_cast<int>(y_upper), static_cast<int>(y_lower)).setTo(200);
+  cv::Mat iris(img.size(), CV_8U, cv::Scalar(0));
+  cv::circle(iris, {200, 150}, 40, 255, -1, cv::LINE_8);
+  cv::Mat between(img.size(), CV_8U, cv::Scalar(0));
+  between.rowRange(static_cast<int>(y_upper), static_cast<int>(y_lower)).setTo(255);
+  img.setTo(60, iris & between);
+  cv::GaussianBlur(img, img, cv::Size(0, 0), 1.0);
+  return img;
+}
+
+TEST(LimbusCrossings, TheUpperLidCutsTheIrisWhereItCoversIt) {
+  // The upper lid 28 px above the centre (0.7 R): it cuts the circle at
+  // x = 200 ± sqrt(40² − 28²) = 200 ± 28.6. The lower lid clears the iris.
+  const LimbusCrossings x = FindLimbusCrossings(DrawnEye(122, 200), {200, 150}, 40);
+  ASSERT_TRUE(x.found[0]);
+  ASSERT_TRUE(x.found[1]);
+  // Within 2.5 px (the ±3° smoothing and the 1 px blur spread the drop).
+  EXPECT_NEAR(x.px[0].x, 200 - 28.6, 2.5);
+  EXPECT_NEAR(x.px[0].y, 122, 2.5);
+  EXPECT_NEAR(x.px[1].x, 200 + 28.6, 2.5);
+  EXPECT_NEAR(x.px[1].y, 122, 2.5);
+  EXPECT_FALSE(x.found[2]);
+  EXPECT_FALSE(x.found[3]);
+}
+
+TEST(LimbusCrossings, NoneWhenNoSclerShowsBesideTheIris) {
+  // Uniform skin-coloured "sclera": nothing to compare the outline with.
+  cv::Mat img(300, 400, CV_32F, cv::Scalar(120));
+  cv::circle(img, {200, 150}, 40, 120, -1);
+  const LimbusCrossings x = FindLimbusCrossings(img, {200, 150}, 40);
+  for (bool f : x.found) EXPECT_FALSE(f);
+}
+
+// Evidence peaking at 1 along two parabolic arcs meeting at (60, 100) and (340, 100),
+// and a distractor edge that runs on from the upper arc's right end to the
+// patch's edge (a crease past the canthus).
+FissureEvidence ArcEvidence() {
+  FissureEvidence e;
+  const int rows = 200, n = 181;
+  e.upper = cv::Mat(rows, n, CV_32F, cv::Scalar(0));
+  e.lower = cv::Mat(rows, n, CV_32F, cv::Scalar(0));
+  for (int j = 0; j < n; ++j) {
+    const double x = 20 + 2.0 * j;
+    e.x.push_back(x);
+    if (x > 60 && x < 340) {
+      const double t = (x - 60) / 280, b = 4 * t * (1 - t);
+      e.upper.at<float>(static_cast<int>(std::lround(100 - 45 * b)), j) = 1;
+      e.lower.at<float>(static_cast<int>(std::lround(100 + 30 * b)), j) = 1;
+    } else if (x >= 340) {
+      e.upper.at<float>(100, j) = 1;
+    }
+  }
+  // Spread as a real edge is (smoothing and the Sobel kernel): 1.5 px.
+  for (cv::Mat* m : {&e.upper, &e.lower}) {
+    cv::GaussianBlur(*m, *m, cv::Size(1, 11), 1e-3, 1.5);
+    *m /= 1 / (std::sqrt(2 * 3.14159265358979) * 1.5);
+  }
+  e.center = {200, 100};
+  e.radius = 40;
+  e.upper_typical_r = -1.1;
+  e.lower_typical_r = 0.75;
+  e.upper_row_min = 20;
+  e.upper_row_max = 140;
+  e.lower_row_min = 80;
+  e.lower_row_max = 190;
+  return e;
+}
+
+TEST(FissureTemplate, RecoversTheCanthiWhereBothArcsEnd) {
+  const FissureEvidence e = ArcEvidence();
+  // Seeded as FindLids seeds it: the arcs' rows at the iris centre's column
+  // from the lids' paths (here 2 px off), the canthi far inside (by 50 px)
+  // and 10 px low.
+  FissureShape start;
+  start.x_left = 110;
+  start.x_right = 290;
+  start.y_left = start.y_right = 110;
+  start.upper_h = 110 - 57;
+  start.lower_h = 128 - 110;
+  const FissureShape s = FitFissure(e, {start});
+  ASSERT_GT(s.score, 0);
+  // The canthi within 0.3 R (12 px). The search stops short of them: from
+  // this start it reaches about 11 px inside each, where the score is 99
+  // against the truth's 118 (a local optimum of the pattern search; see
+  // fissure.h). The upper edge that runs on to the right is not followed.
+  EXPECT_NEAR(s.x_left, 60, 12);
+  EXPECT_NEAR(s.x_right, 340, 12);
+  EXPECT_LT(s.x_right, 350);
+  EXPECT_NEAR(s.UpperAt(200), 55, 2);
+  EXPECT_NEAR(s.LowerAt(200), 130, 2);
+}
+
+TEST(FissureTemplate, NoStartsNoShape) { EXPECT_LE(FitFissure(ArcEvidence(), {}).score, -1e29); }
+
+}  // namespace
+}  // namespace lidcal::measure::detail
