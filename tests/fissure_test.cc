@@ -6,6 +6,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "fissure.h"
+#include "lidcal/measure/lids.h"
 #include "limbus.h"
 
 namespace lidcal::measure::detail {
@@ -108,6 +109,19 @@ TEST(FissureTemplate, RecoversTheCanthiWhereBothArcsEnd) {
 }
 
 TEST(FissureTemplate, NoStartsNoShape) { EXPECT_LE(FitFissure(ArcEvidence(), {}).score, -1e29); }
+
+TEST(FindLids, NoLowerLidEdgeIsAReasonNotACrash) {
+  // Dark above row 130, bright below: an upper-lid edge and no lower one.
+  cv::Mat grey(300, 400, CV_8U, cv::Scalar(200));
+  grey.rowRange(0, 130).setTo(40);
+  IrisResult iris;
+  iris.found = true;
+  iris.center_px = {200, 150};
+  iris.radius_px = 40;
+  const EyeLids lids = FindLids(grey, iris);
+  EXPECT_FALSE(lids.lower.found);
+  EXPECT_EQ(lids.lower.reason, "lower lid: no lid edge above the noise near the iris");
+}
 
 }  // namespace
 }  // namespace lidcal::measure::detail

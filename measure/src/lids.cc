@@ -569,7 +569,8 @@ EyeLids FindLids(const cv::Mat& grey, const IrisResult& iris, const LidOptions& 
   const LidEvidence up_e = prepare(Lid::kUpper, evidence(Lid::kUpper));
   if (!up_e.reason.empty()) return not_found("upper lid: " + up_e.reason);
   const LidEvidence lo_e = prepare(Lid::kLower, evidence(Lid::kLower));
-  // The fissure template (fissure.h), seeded by every pair of path hypotheses.
+  if (!lo_e.reason.empty()) return not_found("lower lid: " + lo_e.reason);
+  // The fissure template (fissure.h), seeded by the two chosen paths.
   detail::FissureEvidence fe;
   fe.upper = up_e.unit.clone();
   fe.lower = lo_e.unit.clone();
