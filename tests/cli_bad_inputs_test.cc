@@ -95,6 +95,9 @@ TEST(BadInputs, EverySubcommandAnswersWithOneLineAndWritesNothing) {
   m["images"][0]["colour"] = "blue";
   const std::string unknown = write_manifest("unknown.json", m);
   m = manifest;
+  m["images"][1]["rol"] = "validation";  // a typo that would make it a fit photo
+  const std::string typo = write_manifest("typo.json", m);
+  m = manifest;
   m["eyes"]["right"]["roi"] = {-5, 0, 50, 50};
   const std::string roi = write_manifest("roi.json", m);
   m = manifest;
@@ -202,7 +205,18 @@ TEST(BadInputs, EverySubcommandAnswersWithOneLineAndWritesNothing) {
       {"non-numeric angle",
        {"check", nonnum},
        3,
-       {"nonnum.json", "images[1].gaze_deg", "expected a number"},
+       {"nonnum.json", "images[1].gaze_deg", "expected a number, got a string \"up\""},
+       ""},
+      {"mistyped field (within edit distance 2 of a known one)",
+       {"check", typo},
+       3,
+       {"typo.json: images[1].rol: unknown field; did you mean role?"},
+       ""},
+      {"a photo given as the manifest",
+       {"check", P("s/gaze_000.jpg")},
+       3,
+       {"gaze_000.jpg: is a JPEG image, not a session manifest: give the session folder or its "
+        "session.json"},
        ""},
       {"unknown format", {"check", fmt}, 3, {"format9.json", "format"}, ""},
       {"unknown field (warning, accepted)",
@@ -335,8 +349,19 @@ TEST(BadInputs, EverySubcommandAnswersWithOneLineAndWritesNothing) {
       {"run: session folder missing",
        {"run", P("nowhere"), "-o", P("run_x")},
        3,
-       {"nowhere"},
+       {"nowhere: no such file or folder"},
        P("run_x/calibration.json")},
+      {"run: a photo given as the session",
+       {"run", P("s/gaze_000.jpg"), "-o", P("run_j")},
+       3,
+       {"gaze_000.jpg: is a JPEG image, not a session manifest"},
+       P("run_j/calibration.json")},
+      {"measure --image with --calibration (a bad command line)",
+       {"measure", "--image", P("s/gaze_000.jpg"), "--calibration", P("cal.json"), "-o",
+        P("mi.json")},
+       2,
+       {"--calibration is for a session"},
+       P("mi.json")},
       {"run: board half visible",
        {"run", halfboard, "-o", P("run_h")},
        5,
@@ -370,6 +395,15 @@ TEST(BadInputs, EverySubcommandAnswersWithOneLineAndWritesNothing) {
     }
   }
   EXPECT_GE(n, 40);
+
+  // A warning is printed once per run, though calib and measure both read the
+  // manifest.
+  const RunResult warned = RunBinary(bin, {"run", unknown, "-o", P("run_w")});
+  EXPECT_EQ(warned.exit_code, 0) << warned.err;
+  size_t times = 0;
+  for (const std::string& l : warned.ErrLines())
+    times += l.find("images[0].colour: unknown field") != std::string::npos;
+  EXPECT_EQ(times, 1u) << warned.err;
 
   // An eye closed in one photo: measure still writes, that lid is null with a
   // reason, and a warning line names the photo.

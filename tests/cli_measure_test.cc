@@ -171,7 +171,7 @@ TEST_F(MeasureCli, FailuresWriteNothing) {
        {"not both"}},
       {{"measure", "--image", P("s/gaze_000.jpg"), "--calibration", P("cal.json"), "-o",
         P("x.json")},
-       3,
+       2,
        {"--calibration"}},
   };
   for (const Case& c : cases) {

@@ -316,7 +316,7 @@ TEST(RigDefinition, ClearErrors) {
   EXPECT_EQ(with("[[1,0,0],[0,1,0],[0,0,1]]", "[[1,0,0],[0,2,0],[0,0,1]]"),
             "rig_def.json: muscles[0].axes: rows must be orthonormal unit vectors");
   EXPECT_EQ(with("\"center\": [0,0,0]", "\"center\": [0,\"x\",0]"),
-            "rig_def.json: muscles[0].center[1]: expected a number, got a string");
+            "rig_def.json: muscles[0].center[1]: expected a number, got a string \"x\"");
   EXPECT_NE(with("\"center\": [0,0,0]", "\"center\": [0,1e999,0]").find("malformed JSON"),
             std::string::npos);
   const std::string waters =

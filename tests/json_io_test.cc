@@ -25,7 +25,7 @@ TEST(JsonView, NamesFileAndFieldPath) {
       R"({"images": [{"gaze_deg": 0}, {"gaze_deg": 15}, {"gaze_deg": "up"}]})", "session.json");
   const JsonView root(doc, "session.json");
   EXPECT_EQ(ErrorOf([&] { root.Get("images").At(2).Get("gaze_deg").Number(); }),
-            "session.json: images[2].gaze_deg: expected a number, got a string");
+            "session.json: images[2].gaze_deg: expected a number, got a string \"up\"");
   EXPECT_EQ(ErrorOf([&] { root.Get("images").At(1).Get("file"); }),
             "session.json: images[1].file: missing field");
   EXPECT_EQ(ErrorOf([&] { root.Get("board"); }), "session.json: board: missing field");

@@ -72,6 +72,21 @@ TEST_F(SessionTest, ValidSessionLoads) {
   EXPECT_NE(s.warnings[0].find("images[0].gaze: unknown field (ignored)"), std::string::npos);
 }
 
+TEST_F(SessionTest, AMistypedFieldIsAnErrorNamingTheKnownOne) {
+  manifest_["images"][3].erase("role");
+  manifest_["images"][3]["rol"] = "validation";
+  EXPECT_EQ(Error(), "images[3].rol: unknown field; did you mean role?");
+  manifest_["images"][3].erase("rol");
+  manifest_["images"][3]["gaze_dge"] = 1;  // two letters swapped: distance 1
+  EXPECT_EQ(Error(), "images[3].gaze_dge: unknown field; did you mean gaze_deg?");
+  manifest_["images"][3].erase("gaze_dge");
+  manifest_["bord"] = manifest_["board"];
+  EXPECT_EQ(Error(), "bord: unknown field; did you mean board?");
+  manifest_.erase("bord");
+  manifest_["images"][3]["notes"] = "far from every known name";  // stays a warning
+  EXPECT_EQ(Error(), "(no error)");
+}
+
 TEST_F(SessionTest, ExactlyOneNeutralImage) {
   manifest_["images"][0]["gaze_deg"] = 5;
   EXPECT_EQ(Error(), "images: no image has gaze_deg 0; exactly one is required");
@@ -92,7 +107,7 @@ TEST_F(SessionTest, NoDuplicateAngleWithinARole) {
 
 TEST_F(SessionTest, AngleTypeAndRange) {
   manifest_["images"][1]["gaze_deg"] = "15";
-  EXPECT_EQ(Error(), "images[1].gaze_deg: expected a number, got a string");
+  EXPECT_EQ(Error(), "images[1].gaze_deg: expected a number, got a string \"15\"");
   manifest_["images"][1]["gaze_deg"] = 75;
   EXPECT_EQ(Error(), "images[1].gaze_deg: value 75 is out of range [-60, 60]");
   manifest_["images"][1].erase("gaze_deg");

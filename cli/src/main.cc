@@ -219,6 +219,11 @@ int main(int argc, char** argv) {
       std::cerr << "lidcal measure: give SESSION.json or --image FILE, not both\n";
       return static_cast<int>(ExitCode::kUsage);
     }
+    if (!measure.image.empty() && !measure.calibration.empty()) {
+      std::cerr << "lidcal measure: --image works in pixels only; --calibration is for a "
+                   "session\n";
+      return static_cast<int>(ExitCode::kUsage);
+    }
     if (!measure.options.finder.side.empty() && measure.image.empty()) {
       std::cerr << "lidcal measure: --side is for --image (a session names each eye by its ROI)\n";
       return static_cast<int>(ExitCode::kUsage);

@@ -9,6 +9,7 @@
 
 #include <unistd.h>
 #include <ostream>
+#include <set>
 #include <sstream>
 
 #include "lidcal/cli/commands.h"
@@ -38,11 +39,15 @@ ExitCode RunSession(const RunCommand& command, fs::path manifest, const fs::path
   // Each stage's messages are held back: on success they pass on as they are;
   // a failing stage's reason becomes the run's one line. (An input error a
   // stage throws names its file and field and ends the run as it is.)
+  // A warning that several stages give (each reads the manifest) is printed once.
+  std::set<std::string> warned;
   const auto stage = [&](const char* name, const auto& body) {
     std::ostringstream held;
     const ExitCode rc = body(held);
     if (rc == ExitCode::kOk) {
-      err << held.str();
+      std::istringstream lines(held.str());
+      for (std::string l; std::getline(lines, l);)
+        if (l.rfind("warning:", 0) != 0 || warned.insert(l).second) err << l << "\n";
       return rc;
     }
     std::string reason;
@@ -215,6 +220,8 @@ ExitCode RunRun(const RunCommand& command, std::ostream& out, std::ostream& err)
   std::vector<fs::path> sessions;
   std::error_code ec;
   if (command.sessions.size() == 1) {
+    if (!fs::exists(command.sessions[0], ec))
+      throw InputError(command.sessions[0], "", "no such file or folder");
     if (!fs::is_directory(command.sessions[0], ec))
       throw InputError(command.sessions[0], "",
                        "not a session folder, manifest or folder of sessions");

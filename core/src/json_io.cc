@@ -32,13 +32,26 @@ std::string JsonTypeName(const Json& value) {
   }
 }
 
+namespace {
+
+// A value's type and, so that the user sees what was read, its text (cut at
+// 40 characters): `a string "+15°"`, `an object {"x":1}`.
+std::string Describe(const Json& value) {
+  if (value.is_null()) return "null";
+  std::string text = value.dump(-1, ' ', false, Json::error_handler_t::replace);
+  if (text.size() > 40) text = text.substr(0, 37) + "...";
+  return JsonTypeName(value) + " " + text;
+}
+
+}  // namespace
+
 JsonView::JsonView(const Json& value, std::string file, std::string path)
     : value_(&value), file_(std::move(file)), path_(std::move(path)) {}
 
 void JsonView::Fail(const std::string& message) const { throw InputError(file_, path_, message); }
 
 void JsonView::ExpectObject() const {
-  if (!value_->is_object()) Fail("expected an object, got " + JsonTypeName(*value_));
+  if (!value_->is_object()) Fail("expected an object, got " + Describe(*value_));
 }
 
 std::string JsonView::ChildPath(std::string_view key) const {
@@ -64,7 +77,7 @@ std::optional<JsonView> JsonView::Find(std::string_view key) const {
 }
 
 size_t JsonView::Size() const {
-  if (!value_->is_array()) Fail("expected an array, got " + JsonTypeName(*value_));
+  if (!value_->is_array()) Fail("expected an array, got " + Describe(*value_));
   return value_->size();
 }
 
@@ -82,7 +95,7 @@ std::vector<JsonView> JsonView::Elements() const {
 }
 
 double JsonView::Number() const {
-  if (!value_->is_number()) Fail("expected a number, got " + JsonTypeName(*value_));
+  if (!value_->is_number()) Fail("expected a number, got " + Describe(*value_));
   const double v = value_->get<double>();
   if (!std::isfinite(v)) Fail("expected a finite number");
   return v;
@@ -129,12 +142,12 @@ int JsonView::IntInRange(int lo, int hi) const {
 }
 
 std::string JsonView::String() const {
-  if (!value_->is_string()) Fail("expected a string, got " + JsonTypeName(*value_));
+  if (!value_->is_string()) Fail("expected a string, got " + Describe(*value_));
   return value_->get<std::string>();
 }
 
 bool JsonView::Bool() const {
-  if (!value_->is_boolean()) Fail("expected true or false, got " + JsonTypeName(*value_));
+  if (!value_->is_boolean()) Fail("expected true or false, got " + Describe(*value_));
   return value_->get<bool>();
 }
 
@@ -180,8 +193,34 @@ Json ReadJsonDocument(const std::filesystem::path& path, std::string_view format
                            supported_major);
 }
 
+namespace {
+
+// The kind of image `bytes` start like ("JPEG", "PNG", ...), or empty: a photo
+// given where a JSON file belongs is named as such, not as malformed JSON.
+std::string ImageKind(std::string_view bytes) {
+  const auto starts = [&](std::string_view magic) {
+    return bytes.substr(0, magic.size()) == magic;
+  };
+  if (starts("\xFF\xD8\xFF")) return "JPEG";
+  if (starts("\x89PNG\r\n\x1A\n")) return "PNG";
+  if (starts("II*") || starts("MM\0*")) return "TIFF";
+  if (starts("BM")) return "BMP";
+  if (starts("P5") || starts("P6")) return "PNM";
+  return "";
+}
+
+}  // namespace
+
 Json ParseJsonDocument(std::string_view bytes, const std::string& file,
                        std::string_view format_name, int supported_major) {
+  if (const std::string kind = ImageKind(bytes); !kind.empty()) {
+    throw InputError(file, "",
+                     "is a " + kind + " image, not " +
+                         (format_name == "lidcal.session"
+                              ? std::string("a session manifest: give the session folder or its "
+                                            "session.json")
+                              : "a " + std::string(format_name) + " JSON file"));
+  }
   Json doc = ParseJson(bytes, file);
   const JsonView root(doc, file);
   if (!root.IsObject()) root.Fail("expected a JSON object, got " + JsonTypeName(doc));

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <map>
 #include <sstream>
+#include <string_view>
+#include <vector>
 
 #include "lidcal/core/error.h"
 
@@ -12,11 +14,44 @@ namespace fs = std::filesystem;
 
 namespace {
 
+// Optimal string alignment distance (Levenshtein with adjacent swaps): "rol"
+// is 1 from "role", "gaze_dge" 1 from "gaze_deg".
+size_t EditDistance(std::string_view a, std::string_view b) {
+  std::vector<std::vector<size_t>> d(a.size() + 1, std::vector<size_t>(b.size() + 1));
+  for (size_t i = 0; i <= a.size(); ++i) d[i][0] = i;
+  for (size_t j = 0; j <= b.size(); ++j) d[0][j] = j;
+  for (size_t i = 1; i <= a.size(); ++i) {
+    for (size_t j = 1; j <= b.size(); ++j) {
+      const size_t cost = a[i - 1] == b[j - 1] ? 0 : 1;
+      d[i][j] = std::min({d[i - 1][j] + 1, d[i][j - 1] + 1, d[i - 1][j - 1] + cost});
+      if (i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1])
+        d[i][j] = std::min(d[i][j], d[i - 2][j - 2] + 1);
+    }
+  }
+  return d[a.size()][b.size()];
+}
+
+// An unknown field within edit distance 2 of a known one is a typo that would
+// silently change the session (a mistyped "role" makes a validation photo a
+// fit photo): an error that names both. Other unknown fields (notes, a
+// newer version's fields) are warnings. A key of one or two characters is too
+// short to tell a typo from a different name.
 void AddUnknown(const JsonView& v, std::initializer_list<std::string_view> known,
                 std::vector<std::string>* warnings) {
-  if (!warnings) return;
-  for (const std::string& field : v.UnknownMembers(known)) {
-    warnings->push_back(v.file() + ": " + field + ": unknown field (ignored)");
+  for (const std::string& path : v.UnknownMembers(known)) {
+    const std::string_view key = std::string_view(path).substr(path.rfind('.') + 1);
+    std::string_view nearest;
+    size_t best = 3;
+    for (std::string_view k : known) {
+      const size_t d = EditDistance(key, k);
+      if (d < best) {
+        best = d;
+        nearest = k;
+      }
+    }
+    if (!nearest.empty() && key.size() > 2)
+      throw InputError(v.file(), path, "unknown field; did you mean " + std::string(nearest) + "?");
+    if (warnings) warnings->push_back(v.file() + ": " + path + ": unknown field (ignored)");
   }
 }
 
