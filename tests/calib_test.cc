@@ -380,6 +380,49 @@ TEST(CalibRealPhotos, HiddenAprilGridTagsAreNotMadeUp) {
   EXPECT_EQ(d.tag_ids.size(), 34u * 4) << "missing:" << missing;
 }
 
+// A 6x4 grid declared otherwise decodes every tag, but the tags' places give
+// it away: calib says what the photo shows instead of a sheared board frame.
+TEST(Calib, AprilTagGridThatDoesNotMatchItsDeclarationIsRejected) {
+  render::SessionSpec spec = AprilSpec();
+  spec.seed = 24;
+  RenderedBoard b = Render(spec);
+  const std::pair<std::pair<int, int>, const char*> wrong[] = {
+      {{7, 5}, "tags 0-23 seen in 6 columns and 4 rows; declared cols 7, rows 5"},
+      {{4, 6}, "tags 0-23 seen in 6 columns and 4 rows; declared cols 4, rows 6"},
+      {{5, 4}, "outside the declared grid's ids 0-19"},
+      {{12, 2}, "tags 0-23 seen in 6 columns and 4 rows; declared cols 12, rows 2"}};
+  for (const auto& [grid, message] : wrong) {
+    BoardSpec declared = spec.board;
+    declared.apriltag_grid.cols = grid.first;
+    declared.apriltag_grid.rows = grid.second;
+    const BoardDetection d = DetectBoard(b.grey, declared);
+    EXPECT_FALSE(d.found) << grid.first << "x" << grid.second;
+    EXPECT_NE(d.reason.find(message), std::string::npos) << d.reason;
+  }
+  // The right declaration, with a third of the board hidden, still passes.
+  const double cx = b.truth["pattern_center_px"][0].get<double>();
+  cv::rectangle(b.grey, cv::Point(static_cast<int>(cx) + 20, 0),
+                cv::Point(b.grey.cols, b.grey.rows), cv::Scalar(128), cv::FILLED);
+  const BoardDetection d = DetectBoard(b.grey, spec.board);
+  EXPECT_TRUE(d.found) << d.reason;
+}
+
+TEST(Calib, CheckerboardHintNamesTheWholeGridSeen) {
+  render::SessionSpec spec;  // a 9x6 board
+  spec.seed = 25;
+  const RenderedBoard b = Render(spec);
+  // (Declared 6x9, it is found: a checkerboard turned by 90°.)
+  for (const auto& [cols, rows] : {std::pair{8, 5}, {10, 7}}) {
+    BoardSpec declared = spec.board;
+    declared.checkerboard.cols = cols;
+    declared.checkerboard.rows = rows;
+    const BoardDetection d = DetectBoard(b.grey, declared);
+    ASSERT_FALSE(d.found);
+    const std::string seen = cols < rows ? "a 6x9 grid" : "a 9x6 grid";
+    EXPECT_NE(d.reason.find(seen + " of inner corners is visible"), std::string::npos) << d.reason;
+  }
+}
+
 TEST(CalibRealPhotos, NasaTagsMatchTheUpstreamDetector) {
   const std::filesystem::path dir =
       std::filesystem::path(testing::Env("LIDCAL_SHARED_DATA")) / "board_apriltag_nasa";

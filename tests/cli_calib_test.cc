@@ -62,6 +62,42 @@ TEST_F(CalibCli, ByteIdenticalWhateverTheThreadCount) {
   EXPECT_EQ(a.substr(0, a.find("\"provenance\"")), b.substr(0, b.find("\"provenance\"")));
 }
 
+// A board that does not match its declaration is an outcome (exit 5) that
+// says what the photo shows; nothing is written. The right declaration passes.
+TEST_F(CalibCli, BoardNotMatchingItsDeclarationIsRejected) {
+  const std::string bin = testing::Env("LIDCAL_BIN");
+  RunResult r = RunBinary(testing::Env("LIDCAL_RENDER_BIN"),
+                          {"-o", P("tags"), "--board", "apriltag", "--px-per-mm", "8", "--seed",
+                           "5", "--supersamples", "13"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto board = [&](const std::string& name, int cols, int rows) {
+    testing::WriteFile(*dir_ / name, R"({"type": "apriltag_grid", "family": "tag36h11", "cols": )" +
+                                         std::to_string(cols) + R"(, "rows": )" +
+                                         std::to_string(rows) +
+                                         R"(, "tag_mm": 5, "gap_mm": 1.5, "first_id": 0})");
+    return P(name);
+  };
+  const std::pair<std::string, std::string> wrong[] = {
+      {board("b75.json", 7, 5), "tags 0-23 seen in 6 columns and 4 rows; declared cols 7, rows 5"},
+      {board("b46.json", 4, 6), "tags 0-23 seen in 6 columns and 4 rows; declared cols 4, rows 6"}};
+  for (const auto& [file, message] : wrong) {
+    r = RunBinary(bin, {"calib", "--board", file, P("tags/board.jpg"), "-o", P("w.json")});
+    EXPECT_EQ(r.exit_code, 5) << r.err;
+    EXPECT_EQ(r.ErrLines().size(), 1u) << r.err;
+    EXPECT_NE(r.err.find(message), std::string::npos) << r.err;
+    EXPECT_FALSE(std::filesystem::exists(P("w.json")));
+  }
+  r = RunBinary(
+      bin, {"calib", "--board", board("b64.json", 6, 4), P("tags/board.jpg"), "-o", P("w.json")});
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  // A 9x6 checkerboard declared 8x5: the hint names the grid really visible.
+  testing::WriteFile(*dir_ / "b85.json",
+                     R"({"type": "checkerboard", "inner_corners": [8, 5], "square_mm": 4})");
+  r = RunBinary(bin, {"calib", "--board", P("b85.json"), P("s/board.jpg"), "-o", P("w2.json")});
+  EXPECT_EQ(r.exit_code, 5) << r.err;
+  EXPECT_NE(r.err.find("a 9x6 grid of inner corners is visible"), std::string::npos) << r.err;
+}
+
 TEST_F(CalibCli, BoardFileMode) {
   testing::WriteFile(*dir_ / "board.json",
                      R"({"type": "checkerboard", "inner_corners": [9, 6], "square_mm": 4})");

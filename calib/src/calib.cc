@@ -11,6 +11,7 @@
 #include <opencv2/video/tracking.hpp>
 
 #include "apriltag_adapter.h"
+#include "tag_layout.h"
 
 namespace lidcal::calib {
 namespace {
@@ -129,8 +130,9 @@ BoardDetection DetectCheckerboard(const cv::Mat& grey, const CheckerboardSpec& s
     }
   }
   if (!found) {
-    // Say what is there: the largest smaller corner grid SB finds (fast mode,
-    // on the reduced copy) points to a hidden part or a wrong inner_corners.
+    // Say what is there: the whole corner grid SB sees (CALIB_CB_LARGER from
+    // a 3x3 start, on the reduced copy) points to a hidden part or a wrong
+    // inner_corners. It is named in the declaration's orientation.
     cv::Mat small = grey;
     if (long_side > options.detect_max_side_px) {
       const double s = static_cast<double>(options.detect_max_side_px) / long_side;
@@ -138,17 +140,14 @@ BoardDetection DetectCheckerboard(const cv::Mat& grey, const CheckerboardSpec& s
     }
     std::string seen = "no checkerboard corner grid (3x3 or larger) was seen";
     std::vector<cv::Point2f> partial;
-    const std::pair<int, int> tries[] = {
-        {spec.cols - 1, spec.rows},     {spec.cols, spec.rows - 1},
-        {spec.cols - 1, spec.rows - 1}, {spec.cols - 2, spec.rows - 2},
-        {spec.cols / 2, spec.rows / 2}, {3, 3}};
-    for (const auto& [c, r] : tries) {
-      if (c < 3 || r < 3) continue;
-      if (cv::findChessboardCornersSB(small, cv::Size(c, r), partial, 0)) {
-        seen = "a " + std::to_string(c) + "x" + std::to_string(r) +
-               " grid of inner corners is visible";
-        break;
-      }
+    cv::Mat meta;
+    if (cv::findChessboardCornersSB(small, cv::Size(3, 3), partial, cv::CALIB_CB_LARGER, meta) ||
+        cv::findChessboardCornersSB(small, cv::Size(3, 3), partial,
+                                    cv::CALIB_CB_LARGER | cv::CALIB_CB_EXHAUSTIVE, meta)) {
+      int c = std::max(meta.cols, meta.rows), r = std::min(meta.cols, meta.rows);
+      if (spec.cols < spec.rows) std::swap(c, r);
+      seen =
+          "a " + std::to_string(c) + "x" + std::to_string(r) + " grid of inner corners is visible";
     }
     d.reason = "no " + std::to_string(spec.cols) + "x" + std::to_string(spec.rows) +
                " checkerboard (inner corners) found; " + seen +
@@ -599,6 +598,21 @@ BoardDetection DetectAprilGrid(const cv::Mat& grey, const AprilTagGridSpec& spec
     RecoverGridTags(grey, smooth, spec, *family, tags, options.apriltag_max_hamming + 1);
   }
   d.tags_seen = static_cast<int>(tags.size());
+  {
+    std::vector<detail::TagSeen> seen;
+    for (const auto& t : tags) {
+      double side = 0;
+      for (size_t c = 0; c < 4; ++c) side += cv::norm(t.corners_px[c] - t.corners_px[(c + 1) % 4]);
+      seen.push_back(
+          {t.id, 0.25 * (t.corners_px[0] + t.corners_px[1] + t.corners_px[2] + t.corners_px[3]),
+           side / 4});
+    }
+    const std::string layout = detail::CheckTagLayout(seen, spec);
+    if (!layout.empty()) {
+      d.reason = "the tags do not fit the declared grid: " + layout;
+      return d;
+    }
+  }
   std::map<int, int> count;
   for (const auto& t : tags) ++count[t.id];
   for (const auto& t : tags) {
@@ -938,6 +952,24 @@ Calibration Calibrate(const std::vector<BoardDetection>& detections, const Board
                    std::to_string(d.image_px.size()) + " found (need " +
                    std::to_string(options.min_points) + ")";
       return cal;
+    }
+    // Points that one homography cannot place are a board that does not
+    // match its declaration (or is not flat): under half of them is an error,
+    // under 80 % a warning (lens distortion without intrinsics also moves
+    // the outer corners off the plane's homography).
+    const int found_points = static_cast<int>(d.image_px.size());
+    if (2 * fit.inliers < found_points) {
+      cal.reason = "only " + std::to_string(fit.inliers) + " of the " +
+                   std::to_string(found_points) +
+                   " board points found fit one plane: the board does not match its declaration "
+                   "(board.type and its grid), or it is not flat";
+      return cal;
+    }
+    if (5 * fit.inliers < 4 * found_points) {
+      cal.warnings.push_back("only " + std::to_string(fit.inliers) + " of the " +
+                             std::to_string(found_points) +
+                             " board points found fit one plane: check the board declaration, its "
+                             "flatness and the lens distortion");
     }
     std::vector<cv::Point2d> inlier_mm;
     for (size_t k = 0; k < d.board_mm.size(); ++k) {

@@ -1,0 +1,37 @@
+// Private to lidcal::calib: does a set of decoded AprilTags fit the grid the
+// board declaration describes?
+//
+// A grid declared with the wrong number of columns, or with rows and columns
+// swapped, still decodes every tag: only the tags' places betray it. Each tag
+// id k (from first_id) sits at column k mod C and row k div C of a grid with C
+// columns, so for the right C one homography maps those grid cells onto the
+// tags' centres in the photo, and for a wrong C it cannot (ids that are
+// neighbours on the board land rows apart). CheckTagLayout fits that homography
+// (RANSAC, to 0.3 of the median tag size) for the declared column count and
+// for every other one the ids allow, and says what the photo shows when another
+// count explains the tags and the declared one does not, or when ids outside
+// the declared grid are seen. A correct board partly hidden is fine: the tags
+// seen still sit where their ids say.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "lidcal/core/session.h"
+
+namespace lidcal::calib::detail {
+
+struct TagSeen {
+  int id = 0;
+  cv::Point2d center_px;
+  double size_px = 0;  // mean side length
+};
+
+// Empty when the tags fit `spec` (or are too few to tell); otherwise the
+// one-line reason, e.g. "tags 0-23 seen in 6 columns and 4 rows; declared
+// cols 7, rows 5 (board.cols, board.rows)".
+std::string CheckTagLayout(const std::vector<TagSeen>& tags, const AprilTagGridSpec& spec);
+
+}  // namespace lidcal::calib::detail
