@@ -5,7 +5,9 @@
 // screenshot must not be blank and the page must log no console error.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <csignal>
+#include <cstdio>
 #include <cstdlib>
 
 #include <fcntl.h>
@@ -54,6 +56,32 @@ TEST_F(RunCli, SessionToRigWithReport) {
        {"<!DOCTYPE html>", "Scale (board)", "Gaze photos", "Displacements", "Table 4.2", "k(θ)",
         "<svg", "Validation", "Warnings", "data:image/jpeg;base64,"})
     EXPECT_NE(html.find(needle), std::string::npos) << needle;
+  // The validation headline is the table's: dy and dx apart, each the RMS of
+  // the comparisons validation.json holds.
+  const auto val = nlohmann::json::parse(testing::ReadFile(P("out/validation.json")));
+  double ss_dy = 0, ss_dx = 0;
+  int n = 0, n_dx = 0;
+  for (const auto& c : val["comparisons"]) {
+    const double pdy = c["predicted_mm"][1].get<double>() - c["measured_mm"][1].get<double>();
+    ss_dy += pdy * pdy;
+    ++n;
+    if (c["measured_mm"][0].is_null()) continue;
+    const double pdx = c["predicted_mm"][0].get<double>() - c["measured_mm"][0].get<double>();
+    ss_dx += pdx * pdx;
+    ++n_dx;
+  }
+  ASSERT_GT(n, 0);
+  char headline[200];
+  std::snprintf(headline, sizeof headline, "over the %d comparisons below: vertical <b>%.3f mm</b>",
+                n, std::sqrt(ss_dy / n));
+  EXPECT_NE(html.find(headline), std::string::npos) << headline;
+  if (n_dx > 0) {
+    std::snprintf(headline, sizeof headline, "horizontal %.3f mm", std::sqrt(ss_dx / n_dx));
+    EXPECT_NE(html.find(headline), std::string::npos) << headline;
+  }
+  // The overlay legend names the colours drawn.
+  EXPECT_NE(html.find("yellow: lower margin"), std::string::npos);
+  EXPECT_NE(html.find("magenta □: canthi"), std::string::npos);
   // Self-contained: nothing fetched from anywhere.
   EXPECT_EQ(html.find("http:"), std::string::npos);
   EXPECT_EQ(html.find("https:"), std::string::npos);
@@ -135,7 +163,8 @@ TEST_F(RunCli, BatchRunsEverySessionAndReportsEach) {
   }
   EXPECT_NE(r.out.find("| c_broken | failed (exit 5) |"), std::string::npos) << r.out;
   EXPECT_TRUE(std::filesystem::exists(*dir_ / "batch_out" / "c_broken" / "run.log"));
-  EXPECT_NE(r.err.find("c_broken: FAILED: lidcal run: stopped at calib:"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("c_broken: FAILED: lidcal run: stopped at calib:"), std::string::npos)
+      << r.err;
 }
 
 // Killing `lidcal run` (SIGKILL, no chance to clean up) at several moments

@@ -185,8 +185,9 @@ std::string RenderReport(const fs::path& out_dir, const std::string& subject) {
 
   // Photos.
   h << "<h2>Gaze photos</h2>\n<p>Eyes: " << Escape(meas_v.Get("eye_source").String())
-    << ". Green: upper margin, cyan: lower margin, red ×: tips, yellow ◇: pupil-line points, "
-       "blue: iris. Click an eye to see it at full size.</p>\n";
+    << ". Green: upper margin, yellow: lower margin, red ×: tips, white ◇: pupil-line points, "
+       "magenta □: canthi, blue: iris and pupil, grey box: the eye's region. Click an eye to see "
+       "it at full size.</p>\n";
   for (const JsonView& im : meas_v.Get("images").Elements()) {
     const std::string file = im.Get("file").String();
     const cv::Mat overlay = cv::imread(
@@ -277,19 +278,41 @@ std::string RenderReport(const fs::path& out_dir, const std::string& subject) {
   if (has_val) {
     const Json val = Load(out_dir / "validation.json");
     const JsonView val_v(val, (out_dir / "validation.json").string());
-    h << "<h2>Validation (photos not used for fitting)</h2>\n<p>RMS error <b>"
-      << Num(val_v.Get("rms_error_mm").Number(), 3) << " mm</b>.</p>\n<table><tr><th>gaze</th>"
-      << "<th class=l>muscle</th><th>measured dy</th><th>predicted dy</th><th>error mm</th></tr>\n";
+    // The headline is computed from the table below it: vertical (dy, what
+    // the muscles drive) and horizontal (dx) apart.
+    std::ostringstream rows;
+    double ss_dy = 0, ss_dx = 0;
+    int n = 0, n_dx = 0;
     for (const JsonView& c : val_v.Get("comparisons").Elements()) {
-      const std::vector<double> me = c.Get("measured_mm").Numbers(2),
-                                pr = c.Get("predicted_mm").Numbers(2);
-      h << "<tr><td>" << Num(c.Get("gaze_deg").Number(), 1) << "°</td><td class=l>"
-        << Escape(c.Get("muscle").String()) << "</td><td>" << Num(me[1], 3) << "</td><td>"
-        << Num(pr[1], 3) << "</td><td>" << Num(pr[1] - me[1], 3) << "</td></tr>\n";
+      const JsonView me = c.Get("measured_mm");
+      const std::vector<double> pr = c.Get("predicted_mm").Numbers(2);
+      const double dy = me.At(1).Number();
+      ss_dy += (pr[1] - dy) * (pr[1] - dy);
+      ++n;
+      rows << "<tr><td>" << Num(c.Get("gaze_deg").Number(), 1) << "°</td><td class=l>"
+           << Escape(c.Get("muscle").String()) << "</td><td>" << Num(dy, 3) << "</td><td>"
+           << Num(pr[1], 3) << "</td><td>" << Num(pr[1] - dy, 3) << "</td>";
+      if (me.At(0).IsNull()) {  // no horizontal measurement for this lid
+        rows << "<td>-</td><td>" << Num(pr[0], 3) << "</td><td>-</td></tr>\n";
+      } else {
+        const double dx = me.At(0).Number();
+        ss_dx += (pr[0] - dx) * (pr[0] - dx);
+        ++n_dx;
+        rows << "<td>" << Num(dx, 3) << "</td><td>" << Num(pr[0], 3) << "</td><td>"
+             << Num(pr[0] - dx, 3) << "</td></tr>\n";
+      }
       if (c.Has("clamped") && c.Get("clamped").Bool())
         warnings.push_back("validation at " + Num(c.Get("gaze_deg").Number(), 1) + "° (" +
                            c.Get("muscle").String() + "): outside the fitted angles, k clamped");
     }
+    h << "<h2>Validation (photos not used for fitting)</h2>\n<p>RMS error over the " << n
+      << " comparisons below: vertical <b>" << Num(n ? std::sqrt(ss_dy / n) : 0.0, 3)
+      << " mm</b>, horizontal " << (n_dx ? Num(std::sqrt(ss_dx / n_dx), 3) + " mm" : "-")
+      << " (the two together, validation.json's rms_error_mm: "
+      << Num(val_v.Get("rms_error_mm").Number(), 3) << " mm).</p>\n<table><tr><th>gaze</th>"
+      << "<th class=l>muscle</th><th>measured dy</th><th>predicted dy</th><th>dy error mm</th>"
+      << "<th>measured dx</th><th>predicted dx</th><th>dx error mm</th></tr>\n"
+      << rows.str();
     h << "</table>\n";
   }
 

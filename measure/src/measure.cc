@@ -744,8 +744,8 @@ cv::Mat DrawMeasurement(const cv::Mat& bgr, const PhotoMeasurement& m) {
       if (poly.size() > 1) cv::polylines(out, poly, false, colour, t, cv::LINE_AA, sh);
       if (lm->found) {
         cv::drawMarker(out, cv::Point(lm->tip_px), {0, 0, 255}, cv::MARKER_TILTED_CROSS, 10 * t, t);
-        cv::drawMarker(out, cv::Point(lm->pupil_line_px), {0, 255, 255}, cv::MARKER_DIAMOND, 6 * t,
-                       t);
+        cv::drawMarker(out, cv::Point(lm->pupil_line_px), {255, 255, 255}, cv::MARKER_DIAMOND,
+                       6 * t, t);
       } else {
         cv::putText(out, lm->reason.substr(0, 60),
                     eye.roi.tl() + cv::Point(4, static_cast<int>(30 * font * (row + 1))),

@@ -162,7 +162,9 @@ SessionMeasurement MeasureSession(const std::vector<SessionPhoto>& photos,
 // measurements.json (lidcal.measurements/1) without provenance.
 OrderedJson MeasurementsToJson(const SessionMeasurement& m);
 
-// The overlay: pupil, iris, both margins, tips and canthi on a copy of `bgr`.
+// The overlay on a copy of `bgr`: iris and pupil (blue), upper margin (green),
+// lower margin (yellow), tips (red ×), pupil-line points (white ◇), canthi
+// (magenta □), the eye's region (grey box). The report's legend says the same.
 cv::Mat DrawMeasurement(const cv::Mat& bgr, const PhotoMeasurement& m);
 
 }  // namespace lidcal::measure
