@@ -41,21 +41,23 @@ class ExportCli : public ::testing::Test {
 };
 testing::TempDir* ExportCli::dir_ = nullptr;
 
-TEST_F(ExportCli, MorphTargetsWeightedByKAreTheDeformer) {
-  const std::string bin = testing::Env("LIDCAL_BIN");
-  RunResult r = RunBinary(bin, {"export", P("rig.json"), P("rig/face.obj"), "-o", P("ex")});
-  ASSERT_EQ(r.exit_code, 0) << r.err;
-  const auto curves = nlohmann::json::parse(testing::ReadFile(P("ex/driver_curves.json")));
-  ASSERT_EQ(curves["curves"].size(), 4u);
-  EXPECT_NE(testing::ReadFile(P("ex/driver_curves.csv")).find("gaze_deg,"), std::string::npos);
+// The glTF's morph targets weighted by the driver curves at a gaze between the
+// table's angles reproduce `lidcal deform` there, in both weight modes.
+void ExpectTargetsReproduceDeform(const std::string& bin, const std::string& dir,
+                                  const std::string& rig, const std::string& face, size_t targets,
+                                  bool weights_in_0_1) {
+  const auto curves = nlohmann::json::parse(testing::ReadFile(dir + "/driver_curves.json"));
+  ASSERT_EQ(curves["curves"].size(), targets);
+  EXPECT_NE(testing::ReadFile(dir + "/driver_curves.csv").find("gaze_deg,"), std::string::npos);
 
   tinygltf::Model model;
   tinygltf::TinyGLTF loader;
   std::string error, warning;
-  ASSERT_TRUE(loader.LoadBinaryFromFile(&model, &error, &warning, P("ex/rig_morphs.glb"))) << error;
+  ASSERT_TRUE(loader.LoadBinaryFromFile(&model, &error, &warning, dir + "/rig_morphs.glb"))
+      << error;
   ASSERT_EQ(model.meshes.size(), 1u);
   const tinygltf::Primitive& prim = model.meshes[0].primitives[0];
-  ASSERT_EQ(prim.targets.size(), 4u);
+  ASSERT_EQ(prim.targets.size(), targets);
   const auto floats = [&](int accessor) {
     const tinygltf::Accessor& a = model.accessors[static_cast<size_t>(accessor)];
     const tinygltf::BufferView& v = model.bufferViews[static_cast<size_t>(a.bufferView)];
@@ -66,23 +68,34 @@ TEST_F(ExportCli, MorphTargetsWeightedByKAreTheDeformer) {
   };
   std::vector<float> pos = floats(prim.attributes.at("POSITION"));
   const double gaze = 7.5;
-  for (size_t m = 0; m < 4; ++m) {
-    // k(7.5°) from the driver curve: linear between its keys.
+  double w_min = 0, w_max = 0;
+  for (size_t m = 0; m < targets; ++m) {
+    // The weight at 7.5° from the driver curve: linear between its keys.
     const auto& keys = curves["curves"][m]["keys"];
-    double k = 0;
+    double w = 0;
     for (size_t i = 0; i + 1 < keys.size(); ++i) {
       const double g0 = keys[i][0], g1 = keys[i + 1][0];
       if (g0 <= gaze && gaze <= g1)
-        k = keys[i][1].get<double>() +
+        w = keys[i][1].get<double>() +
             (keys[i + 1][1].get<double>() - keys[i][1].get<double>()) * (gaze - g0) / (g1 - g0);
     }
+    for (const auto& key : keys) {
+      w_min = std::min(w_min, key[1].get<double>());
+      w_max = std::max(w_max, key[1].get<double>());
+    }
     const std::vector<float> d = floats(prim.targets[m].at("POSITION"));
-    for (size_t i = 0; i < pos.size(); ++i) pos[i] += static_cast<float>(k) * d[i];
+    for (size_t i = 0; i < pos.size(); ++i) pos[i] += static_cast<float>(w) * d[i];
   }
-  r = RunBinary(
-      bin, {"deform", P("rig.json"), P("rig/face.obj"), "--gaze-deg", "7.5", "-o", P("d.obj")});
+  if (weights_in_0_1) {
+    EXPECT_GE(w_min, 0.0);
+    EXPECT_DOUBLE_EQ(w_max, 1.0);
+  } else {
+    EXPECT_LT(w_min, 0.0);  // k itself
+  }
+  const std::string out_obj = dir + "/d.obj";
+  const RunResult r = RunBinary(bin, {"deform", rig, face, "--gaze-deg", "7.5", "-o", out_obj});
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  std::istringstream obj(testing::ReadFile(P("d.obj")));
+  std::istringstream obj(testing::ReadFile(out_obj));
   size_t v = 0;
   double worst = 0;
   for (std::string line; std::getline(obj, line);) {
@@ -97,6 +110,25 @@ TEST_F(ExportCli, MorphTargetsWeightedByKAreTheDeformer) {
   }
   EXPECT_EQ(v, pos.size() / 3);
   EXPECT_LT(worst, 2e-7) << "metres";  // float and 7-digit OBJ rounding at ~100 mm
+}
+
+TEST_F(ExportCli, MorphTargetsWeightedByTheDriverCurvesAreTheDeformer) {
+  const std::string bin = testing::Env("LIDCAL_BIN");
+  // Default: two targets per muscle, named by how they move the lid, weights 0..1.
+  RunResult r = RunBinary(bin, {"export", P("rig.json"), P("rig/face.obj"), "-o", P("ex")});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  ExpectTargetsReproduceDeform(bin, P("ex"), P("rig.json"), P("rig/face.obj"), 8, true);
+  const auto curves = nlohmann::json::parse(testing::ReadFile(P("ex/driver_curves.json")));
+  EXPECT_EQ(curves["weights"], "normalized");
+  EXPECT_EQ(curves["curves"][0]["target"], "right_upper_raise");  // k > 0 at +15° lifts it
+  EXPECT_GT(curves["curves"][0]["k_at_weight_1"].get<double>(), 0);
+  // --weights k: one unit target per muscle, weighted by k, as before.
+  r = RunBinary(bin,
+                {"export", P("rig.json"), P("rig/face.obj"), "-o", P("ex_k"), "--weights", "k"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  ExpectTargetsReproduceDeform(bin, P("ex_k"), P("rig.json"), P("rig/face.obj"), 4, false);
+  r = RunBinary(bin, {"export", P("rig.json"), "-o", P("ex_x"), "--weights", "percent"});
+  EXPECT_EQ(r.exit_code, 2) << r.err;
 
   // Khronos' validator, when it is installed (test.sh installs it with npm).
   const std::string node_modules = testing::Env("LIDCAL_NODE_MODULES");
@@ -116,9 +148,9 @@ TEST_F(ExportCli, CameraYamlReadsBack) {
     "board_mm_from_px": [[0.07, 0, -50], [0, 0.07, -25], [0, 0, 1]], "board_center_px": [700, 350],
     "mm_per_px": 0.07, "camera": {"image_size": [1400, 700],
     "K": [[3000, 0, 699.5], [0, 3001, 349.5], [0, 0, 1]], "dist": [-0.1, 0.02, 0.001, -0.002, 0]}})");
-  const RunResult r =
-      RunBinary(testing::Env("LIDCAL_BIN"),
-                {"export", P("rig.json"), P("rig/face.obj"), "-o", P("ex2"), "--calibration", P("cal.json")});
+  const RunResult r = RunBinary(
+      testing::Env("LIDCAL_BIN"),
+      {"export", P("rig.json"), P("rig/face.obj"), "-o", P("ex2"), "--calibration", P("cal.json")});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   cv::FileStorage fs(P("ex2/camera.yml"), cv::FileStorage::READ);
   ASSERT_TRUE(fs.isOpened());

@@ -103,36 +103,86 @@ ExitCode RunExport(const ExportCommand& command, std::ostream& out, std::ostream
     throw OutputError(dir.string(), "cannot create the output folder");
   OutputBatch batch;
 
-  // Driver curves: k(θ) per muscle, JSON and CSV.
+  // The morph targets. With --weights normalized (the default) each muscle has
+  // two, one at the table's largest k and one at its smallest, so that every
+  // weight lies in 0..1 as engines and DCC tools expect (Unity clamps shape
+  // weights to 0-100 %); each is named by the way it moves the lid's feature
+  // point (y up): "<muscle>_raise" and "<muscle>_lower". With --weights k there
+  // is one target per muscle, its unit field, weighted by k itself.
+  if (command.weights != "normalized" && command.weights != "k")
+    throw InputError("--weights", "", "must be normalized or k, not \"" + command.weights + "\"");
+  const bool by_k = command.weights == "k";
+  struct Target {
+    std::string name;
+    size_t muscle;
+    double k_at_one;  // the muscle's k at weight 1
+  };
+  std::vector<Target> targets;
+  {
+    std::vector<float> features;
+    for (const fit::FittedMuscle& m : rig.muscles)
+      for (int a = 0; a < 3; ++a) features.push_back(static_cast<float>(m.def.feature_point[a]));
+    const fit::Deformer at_features(rig, features);
+    for (size_t i = 0; i < rig.muscles.size(); ++i) {
+      const fit::FittedMuscle& m = rig.muscles[i];
+      if (by_k) {
+        targets.push_back({m.def.name, i, 1.0});
+        continue;
+      }
+      double k_lo = 0, k_hi = 0;
+      for (const fit::TableRow& r : m.table) {
+        k_lo = std::min(k_lo, r.k);
+        k_hi = std::max(k_hi, r.k);
+      }
+      const bool up_for_positive_k = at_features.UnitField(i)[3 * i + 1] >= 0;
+      if (k_hi > 0)
+        targets.push_back({m.def.name + (up_for_positive_k ? "_raise" : "_lower"), i, k_hi});
+      if (k_lo < 0)
+        targets.push_back({m.def.name + (up_for_positive_k ? "_lower" : "_raise"), i, k_lo});
+    }
+  }
+  const auto weight = [&](const Target& t, double k) {
+    return by_k ? k : std::clamp(k / t.k_at_one, 0.0, 1.0) + 0.0;  // + 0.0: no "-0"
+  };
+
+  // Driver curves: each target's weight against the gaze, JSON and CSV.
   OrderedJson curves = OrderedJson::array();
   std::vector<double> angles;
-  for (const fit::FittedMuscle& m : rig.muscles) {
-    OrderedJson keys = OrderedJson::array();
-    for (const fit::TableRow& r : m.table) {
-      keys.push_back({r.gaze_deg, r.k});
-      angles.push_back(r.gaze_deg);
-    }
-    curves.push_back({{"target", m.def.name}, {"keys", keys}});
-  }
+  for (const fit::FittedMuscle& m : rig.muscles)
+    for (const fit::TableRow& r : m.table) angles.push_back(r.gaze_deg);
   std::sort(angles.begin(), angles.end());
   angles.erase(std::unique(angles.begin(), angles.end()), angles.end());
+  for (const Target& t : targets) {
+    OrderedJson keys = OrderedJson::array();
+    for (const fit::TableRow& r : rig.muscles[t.muscle].table)
+      keys.push_back({r.gaze_deg, weight(t, r.k)});
+    OrderedJson c = {{"target", t.name}, {"muscle", rig.muscles[t.muscle].def.name}};
+    if (!by_k) c["k_at_weight_1"] = t.k_at_one;
+    c["keys"] = keys;
+    curves.push_back(c);
+  }
   OrderedJson dc;
   dc["format"] = "lidcal.driver_curves/1";
   dc["driver"] = "eye pitch: gaze_deg, degrees, up positive (0 = neutral, all weights 0)";
-  dc["value"] = "morph target weight = muscle parameter k";
+  dc["weights"] = command.weights;
+  dc["value"] = by_k ? "morph target weight = muscle parameter k"
+                     : "morph target weight in 0..1 = k / k_at_weight_1 where k has that sign, "
+                       "else 0; the target is the muscle's field at k_at_weight_1";
   dc["interpolation"] = "linear";
   dc["extrapolation"] = "clamp";
   dc["curves"] = curves;
   const std::string rig_name = fs::path(command.rig).filename().string();
-  dc["provenance"] = Provenance({{rig_name, Sha256Hex(rig_bytes)}}, OrderedJson::object());
+  dc["provenance"] =
+      Provenance({{rig_name, Sha256Hex(rig_bytes)}}, OrderedJson{{"weights", command.weights}});
   batch.Add(dir / "driver_curves.json", DumpJson(dc));
   std::ostringstream csv;
   csv << "gaze_deg";
-  for (const fit::FittedMuscle& m : rig.muscles) csv << "," << m.def.name;
+  for (const Target& t : targets) csv << "," << t.name;
   csv << "\n";
   for (double g : angles) {
     csv << Number(g);
-    for (const fit::FittedMuscle& m : rig.muscles) csv << "," << Number(fit::Rig::K(m, g));
+    for (const Target& t : targets)
+      csv << "," << Number(weight(t, fit::Rig::K(rig.muscles[t.muscle], g)));
     csv << "\n";
   }
   batch.Add(dir / "driver_curves.csv", csv.str());
@@ -178,12 +228,12 @@ ExitCode RunExport(const ExportCommand& command, std::ostream& out, std::ostream
     tinygltf::Mesh gmesh;
     gmesh.name = "face";
     std::vector<tinygltf::Value> names;
-    for (size_t m = 0; m < rig.muscles.size(); ++m) {
-      std::vector<float> field = deformer.UnitField(m);
-      for (float& v : field) v *= kMetresPerMm;
+    for (const Target& t : targets) {
+      std::vector<float> field = deformer.UnitField(t.muscle);
+      for (float& v : field) v *= static_cast<float>(kMetresPerMm * t.k_at_one);
       prim.targets.push_back({{"POSITION", AddVec3Accessor(model, field)}});
       gmesh.weights.push_back(0.0);
-      names.emplace_back(rig.muscles[m].def.name);
+      names.emplace_back(t.name);
     }
     gmesh.primitives.push_back(prim);
     tinygltf::Value::Object extras;
@@ -234,7 +284,7 @@ ExitCode RunExport(const ExportCommand& command, std::ostream& out, std::ostream
   out << dir.string() << ": driver_curves.json, driver_curves.csv"
       << (mesh_path.empty()
               ? ""
-              : ", rig_morphs.glb (" + std::to_string(rig.muscles.size()) + " morph targets)")
+              : ", rig_morphs.glb (" + std::to_string(targets.size()) + " morph targets)")
       << "\n";
   return ExitCode::kOk;
 }

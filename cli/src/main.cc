@@ -90,6 +90,11 @@ int main(int argc, char** argv) {
   export_app->add_option("rig", export_cmd.rig, "rig.json")->required();
   export_app->add_option("mesh", export_cmd.mesh, "MESH.obj (default: the rig's mesh)");
   export_app->add_option("-o,--output", export_cmd.output_dir, "Output folder")->required();
+  export_app
+      ->add_option("--weights", export_cmd.weights,
+                   "normalized: two morph targets per muscle (raise, lower), weights 0..1 "
+                   "(default); k: one per muscle, weighted by k")
+      ->check(CLI::IsMember({"normalized", "k"}));
   export_app->add_option("--calibration", export_cmd.calibration,
                          "calibration.json: also write its camera block as camera.yml");
 

@@ -162,6 +162,9 @@ struct ExportCommand {
   std::string mesh;
   std::string output_dir;
   std::string calibration;
+  // "normalized": two targets per muscle (at the table's largest and smallest
+  // k), weights in 0..1; "k": one unit target per muscle, weighted by k.
+  std::string weights = "normalized";
 };
 ExitCode RunExport(const ExportCommand& command, std::ostream& out, std::ostream& err);
 
