@@ -62,6 +62,74 @@ TEST_F(MeasureCli, SessionWithCalibrationAgreesWithTruthAndIsDeterministic) {
   EXPECT_EQ(testing::ReadFile(P("m1.json")), testing::ReadFile(P("m2.json")));
 }
 
+// The gaze check: silent on a correctly labelled session, each eye's estimate
+// near its label; with +15° and -15° swapped, both photos are named, on the
+// console and in measurements.json's warnings.
+TEST_F(MeasureCli, GazeCheckFlagsSwappedLabelsAndStaysSilentOnTrueOnes) {
+  const std::string bin = testing::Env("LIDCAL_BIN");
+  RunResult r = RunBinary(
+      bin, {"measure", P("s/session.json"), "--calibration", P("cal.json"), "-o", P("g1.json")});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(r.err.find("gaze check"), std::string::npos) << r.err;
+  auto m = nlohmann::json::parse(testing::ReadFile(P("g1.json")));
+  const double radius = m["gaze_check"]["eye_rotation_radius_mm"].get<double>();
+  EXPECT_GT(radius, 11.5);  // the renderer turns its eyes about 12.5-13.5 mm
+  EXPECT_LT(radius, 14.5);
+  for (const auto& im : m["images"]) {
+    for (const char* eye : {"right", "left"}) {
+      const auto& e = im["eyes"][eye];
+      ASSERT_TRUE(e.contains("gaze_estimated_deg")) << im["file"];
+      EXPECT_NEAR(e["gaze_estimated_deg"].get<double>(), im["gaze_deg"].get<double>(), 1.0)
+          << im["file"] << " " << eye;
+      EXPECT_LT(e["gaze_estimated_sigma_deg"].get<double>(), 1.0);
+    }
+  }
+  auto manifest = nlohmann::json::parse(testing::ReadFile(P("s/session.json")));
+  for (auto& im : manifest["images"])
+    if (std::abs(im["gaze_deg"].get<double>()) == 15)
+      im["gaze_deg"] = -im["gaze_deg"].get<double>();
+  testing::WriteFile(*dir_ / "s" / "swapped.json", manifest.dump(1));
+  r = RunBinary(
+      bin, {"measure", P("s/swapped.json"), "--calibration", P("cal.json"), "-o", P("g2.json")});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  m = nlohmann::json::parse(testing::ReadFile(P("g2.json")));
+  for (const char* needle : {"gaze_up15.jpg: the irises moved up", "labelled -15.0°",
+                             "gaze_dn15.jpg: the irises moved down", "labelled +15.0°"}) {
+    EXPECT_NE(r.err.find(needle), std::string::npos) << needle << "\n" << r.err;
+    bool in_json = false;
+    for (const auto& w : m["warnings"])
+      in_json = in_json || w.get<std::string>().find(needle) != std::string::npos;
+    EXPECT_TRUE(in_json) << needle;
+  }
+  EXPECT_EQ(r.err.find("gaze_up07p5.jpg"), std::string::npos) << r.err;
+
+  // fit --gaze measured keys each muscle's table by its eye's estimates.
+  r = RunBinary(testing::Env("LIDCAL_RENDER_BIN"), {"--sample-rig", "-o", P("rig")});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  r = RunBinary(bin, {"fit", P("g1.json"), "--rig-def", P("rig/rig_def.json"), "-o",
+                      P("rig_m.json"), "--gaze", "measured"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto rig = nlohmann::json::parse(testing::ReadFile(P("rig_m.json")));
+  const auto g1 = nlohmann::json::parse(testing::ReadFile(P("g1.json")));
+  EXPECT_EQ(rig["provenance"]["options"]["gaze"], "measured");
+  double up15_right = 0;
+  for (const auto& im : g1["images"])
+    if (im["gaze_deg"] == 15) up15_right = im["eyes"]["right"]["gaze_estimated_deg"].get<double>();
+  bool keyed = false;
+  for (const auto& mus : rig["muscles"])
+    if (mus["name"] == "right_upper")
+      for (const auto& row : mus["table"])
+        keyed = keyed || std::abs(row["gaze_deg"].get<double>() - up15_right) < 1e-9;
+  EXPECT_TRUE(keyed) << rig.dump();
+  // Without the estimates (no calibration: no gaze check), a one-line error.
+  r = RunBinary(bin, {"measure", P("s/session.json"), "-o", P("g3.json")});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  r = RunBinary(bin, {"fit", P("g3.json"), "--rig-def", P("rig/rig_def.json"), "-o",
+                      P("rig_x.json"), "--gaze", "measured"});
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_FALSE(std::filesystem::exists(P("rig_x.json")));
+}
+
 TEST_F(MeasureCli, OnePhotoInPixels) {
   const RunResult r = RunBinary(testing::Env("LIDCAL_BIN"),
                                 {"measure", "--image", P("s/gaze_dn15.jpg"), "-o", P("one.json")});

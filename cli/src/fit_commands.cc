@@ -74,8 +74,8 @@ ExitCode RunFit(const FitCommand& command, std::ostream& out, std::ostream& err)
   }
   const fit::RigDefinition def =
       fit::ParseRigDefinition(def_root, needs_mesh ? &vertices : nullptr);
-  const std::vector<fit::Observation> obs =
-      fit::ReadObservations(JsonView(meas.doc, command.measurements));
+  const std::vector<fit::Observation> obs = fit::ReadObservations(
+      JsonView(meas.doc, command.measurements), false, command.gaze == "measured");
   const fit::FitResult result = fit::FitRig(def, obs, command.options);
   if (!result.ok) {
     err << "lidcal fit: " << command.measurements << ": " << OneLine(result.reason) << "\n";
@@ -83,7 +83,9 @@ ExitCode RunFit(const FitCommand& command, std::ostream& out, std::ostream& err)
   }
   for (const std::string& w : result.warnings) err << "warning: " << w << "\n";
   OrderedJson doc = fit::RigToJson(result, command.options);
-  doc["provenance"] = Provenance(hashes, command.options.ToJson());
+  OrderedJson options = command.options.ToJson();
+  options["gaze"] = command.gaze;
+  doc["provenance"] = Provenance(hashes, options);
   if (def_root.Has("mesh")) doc["mesh"] = def_root.Get("mesh").String();
   WriteJsonFile(command.output, doc);
   std::ostringstream s;
@@ -92,8 +94,8 @@ ExitCode RunFit(const FitCommand& command, std::ostream& out, std::ostream& err)
   for (const fit::FittedMuscle& m : result.rig.muscles) {
     s << "  " << std::left << std::setw(14) << m.def.name;
     for (const fit::TableRow& r : m.table) {
-      s << "  " << std::showpos << r.gaze_deg << std::noshowpos << " deg: k "
-        << std::setprecision(4) << r.k;
+      s << "  " << std::setprecision(4) << std::showpos << r.gaze_deg << std::noshowpos
+        << " deg: k " << r.k;
       if (r.k_sigma > 0) s << " ± " << std::setprecision(2) << r.k_sigma;
     }
     s << "\n";

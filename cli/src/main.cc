@@ -146,6 +146,11 @@ int main(int argc, char** argv) {
                    "rig_def.json: where the muscles sit on the mesh")
       ->required();
   fit_app->add_option("-o,--output", fit.output, "Output rig.json")->required();
+  fit_app
+      ->add_option("--gaze", fit.gaze,
+                   "label: the manifest's gaze angles (default); measured: the gaze check's "
+                   "estimates in measurements.json")
+      ->check(CLI::IsMember({"label", "measured"}));
   fit_app->add_flag("--tie-left-right", fit.options.tie_left_right,
                     "One k per lid and angle for both eyes");
   fit_app->add_option("--smooth-degree", fit.options.smooth_degree,

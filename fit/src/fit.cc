@@ -41,7 +41,36 @@ OrderedJson FitOptions::ToJson() const {
           {"use_x", use_x}};
 }
 
-std::vector<Observation> ReadObservations(const JsonView& root, bool validation) {
+namespace {
+
+// The mean gaze check estimate of `side`'s eye over the images labelled
+// `gaze` with `role` (see ReadObservations).
+double MeasuredGaze(const JsonView& root, double gaze, const std::string& role,
+                    const std::string& side, const JsonView& entry) {
+  double sum = 0;
+  int n = 0;
+  if (auto images = root.Find("images")) {
+    for (const JsonView& im : images->Elements()) {
+      if (im.Get("gaze_deg").Number() != gaze) continue;
+      if ((im.Find("role") ? im.Get("role").String() : "fit") != role) continue;
+      const JsonView eye = im.Get("eyes").Get(side);
+      const auto g = eye.Find("gaze_estimated_deg");
+      if (!g)
+        eye.Fail(
+            "no gaze_estimated_deg (measure with a calibration writes it); fit --gaze "
+            "measured needs it");
+      sum += g->NumberInRange(-90, 90);
+      ++n;
+    }
+  }
+  if (n == 0) entry.Fail("no image with this gaze_deg and role to take the measured gaze from");
+  return sum / n;
+}
+
+}  // namespace
+
+std::vector<Observation> ReadObservations(const JsonView& root, bool validation,
+                                          bool measured_gaze) {
   std::map<double, std::string> image_roles;
   if (auto images = root.Find("images")) {
     for (const JsonView& im : images->Elements()) {
@@ -74,6 +103,10 @@ std::vector<Observation> ReadObservations(const JsonView& root, bool validation)
       Observation o;
       o.muscle = key.substr(0, key.size() - 3);
       o.gaze_deg = gaze;
+      if (measured_gaze) {
+        const std::string side = o.muscle.substr(0, o.muscle.find('_'));
+        o.gaze_deg = MeasuredGaze(root, gaze, role, side, entry);
+      }
       o.source = entry.path();
       o.has_x = !v.At(0).IsNull();
       o.d_mm = Eigen::Vector2d(o.has_x ? v.At(0).Number() : 0.0, v.At(1).Number());

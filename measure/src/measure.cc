@@ -10,6 +10,8 @@
 #include <opencv2/imgproc.hpp>
 #include <opencv2/video/tracking.hpp>
 
+#include "gaze.h"
+
 namespace lidcal::measure {
 namespace {
 
@@ -138,6 +140,14 @@ bool MeasureOptions::IsValid(std::string* why) const {
     w = "must be in [0, 100)";
     return fail("tip_floor_px");
   }
+  if (!(gaze_pupil_sigma_px > 0 && gaze_pupil_sigma_px < 100)) {
+    w = "must be in (0, 100)";
+    return fail("gaze_pupil_sigma_px");
+  }
+  if (!(gaze_tolerance_deg > 0 && gaze_tolerance_deg < 90)) {
+    w = "must be in (0, 90)";
+    return fail("gaze_tolerance_deg");
+  }
   if (min_eye_width_px < 0 || min_eye_width_px > 2000) {
     w = "must be in [0, 2000]";
     return fail("min_eye_width_px");
@@ -216,7 +226,9 @@ OrderedJson MeasureOptionsToJson(const MeasureOptions& o) {
           {"min_hypotheses_iris_px", o.min_hypotheses_iris_px},
           {"max_iris_ratio", o.max_iris_ratio},
           {"min_eye_distance_r", o.min_eye_distance_r},
-          {"max_eye_distance_r", o.max_eye_distance_r}};
+          {"max_eye_distance_r", o.max_eye_distance_r},
+          {"gaze_pupil_sigma_px", o.gaze_pupil_sigma_px},
+          {"gaze_tolerance_deg", o.gaze_tolerance_deg}};
 }
 
 int TipsFound(const PhotoMeasurement& p) {
@@ -455,6 +467,96 @@ PhotoMeasurement MeasurePhoto(const cv::Mat& grey, const std::array<cv::Rect, 2>
   return m;
 }
 
+namespace {
+
+std::string Deg(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%+.1f°", v);
+  return b;
+}
+
+// The gaze check (gaze.h): each photo's vertical gaze from its pupils' rise
+// against the 0° photo `ref`, head motion removed; warnings for a photo whose
+// estimate is off its label, or whose two eyes disagree, by more than the
+// tolerance (and by more than twice the σ).
+void CheckGaze(const calib::PlaneMm& plane, size_t ref, const MeasureOptions& options,
+               SessionMeasurement* out) {
+  struct Source {
+    size_t photo, eye;
+  };
+  std::vector<detail::GazeObservation> obs;
+  std::vector<Source> from;
+  const auto pupil_mm = [&](const PhotoMeasurement& p, size_t e) {
+    return plane.FromPx(p.eyes[e].iris.pupil_center_px - p.head_shift_px);
+  };
+  for (size_t e = 0; e < 2; ++e) {
+    const EyeMeasurement& zero = out->photos[ref].eyes[e];
+    if (!zero.found) continue;
+    const cv::Point2d at0 = pupil_mm(out->photos[ref], e);
+    const double mm_per_px = cv::norm(plane.FromPx(zero.iris.pupil_center_px + cv::Point2d(0, 1)) -
+                                      plane.FromPx(zero.iris.pupil_center_px));
+    for (size_t i = 0; i < out->photos.size(); ++i) {
+      const PhotoMeasurement& p = out->photos[i];
+      if (i == ref || !p.eyes[e].found) continue;
+      obs.push_back({p.gaze_deg, pupil_mm(p, e).y - at0.y,
+                     std::sqrt(2.0) * options.gaze_pupil_sigma_px * mm_per_px});
+      from.push_back({i, e});
+    }
+    out->photos[ref].eyes[e].gaze_estimated_deg = 0;  // the reference, by definition
+    out->photos[ref].eyes[e].gaze_estimated_sigma_deg = 0;
+  }
+  if (obs.empty()) return;
+  const detail::GazeFit fit = detail::FitGaze(obs);
+  out->eye_rotation_radius_mm = fit.radius_mm;
+  out->eye_rotation_radius_sigma_mm = fit.radius_sigma_mm;
+  for (size_t k = 0; k < obs.size(); ++k) {
+    EyeMeasurement& eye = out->photos[from[k].photo].eyes[from[k].eye];
+    eye.gaze_estimated_deg = fit.estimate_deg[k];
+    eye.gaze_estimated_sigma_deg = fit.sigma_deg[k];
+  }
+  const double tol = options.gaze_tolerance_deg;
+  for (size_t i = 0; i < out->photos.size(); ++i) {
+    if (i == ref) continue;
+    const PhotoMeasurement& p = out->photos[i];
+    double dy = 0, est = 0, var = 0;
+    int n = 0;
+    for (size_t k = 0; k < obs.size(); ++k) {
+      if (from[k].photo != i) continue;
+      dy += obs[k].dy_mm;
+      est += fit.estimate_deg[k];
+      var += fit.sigma_deg[k] * fit.sigma_deg[k];
+      ++n;
+    }
+    if (n == 0) continue;
+    dy /= n;
+    est /= n;
+    const double sigma = std::sqrt(var) / n;
+    char moved[96];
+    std::snprintf(moved, sizeof moved, "%s %s %.1f mm",
+                  n == 2 ? "the irises moved" : "the iris moved", dy >= 0 ? "up" : "down",
+                  std::abs(dy));
+    if (std::abs(est - p.gaze_deg) > std::max(tol, 2 * sigma)) {
+      out->warnings.push_back(p.file + ": " + moved + ", as at about " + Deg(est) + "; labelled " +
+                              Deg(p.gaze_deg) + " (gaze check)");
+    }
+    const EyeMeasurement &r = p.eyes[0], &l = p.eyes[1];
+    if (n == 2) {
+      const double diff = std::abs(r.gaze_estimated_deg - l.gaze_estimated_deg);
+      if (diff >
+          std::max(tol, 2 * std::hypot(r.gaze_estimated_sigma_deg, l.gaze_estimated_sigma_deg))) {
+        char b[160];
+        std::snprintf(b, sizeof b,
+                      ": the right eye's gaze estimate (%+.1f°) and the left's (%+.1f°) differ "
+                      "by %.1f° (gaze check)",
+                      r.gaze_estimated_deg, l.gaze_estimated_deg, diff);
+        out->warnings.push_back(p.file + b);
+      }
+    }
+  }
+}
+
+}  // namespace
+
 SessionMeasurement MeasureSession(const std::vector<SessionPhoto>& photos,
                                   const std::array<std::optional<cv::Rect>, 2>& rois,
                                   const calib::PlaneMm* plane, const MeasureOptions& options) {
@@ -638,6 +740,7 @@ SessionMeasurement MeasureSession(const std::vector<SessionPhoto>& photos,
     }
     out.displacements.push_back(d);
   }
+  CheckGaze(*plane, ref, options, &out);
   return out;
 }
 
@@ -669,6 +772,10 @@ OrderedJson MeasurementsToJson(const SessionMeasurement& m) {
         j["pupil_px"] = Pt(eye.iris.pupil_center_px);
         j["iris_radius_px"] = RoundTo(eye.iris.radius_px, 1e-3);
         j["iris_confidence"] = RoundTo(eye.iris.confidence, 1e-3);
+        if (!std::isnan(eye.gaze_estimated_deg)) {
+          j["gaze_estimated_deg"] = RoundTo(eye.gaze_estimated_deg, 1e-2);
+          j["gaze_estimated_sigma_deg"] = RoundTo(eye.gaze_estimated_sigma_deg, 1e-2);
+        }
         j["upper"] = LidToJson(eye.lids.upper);
         j["lower"] = LidToJson(eye.lids.lower);
         if (eye.lids.upper.found && eye.lids.lower.found) {
@@ -706,6 +813,14 @@ OrderedJson MeasurementsToJson(const SessionMeasurement& m) {
       ds.push_back(j);
     }
     doc["displacements"] = ds;
+  }
+  if (!std::isnan(m.eye_rotation_radius_mm)) {
+    doc["gaze_check"] = {
+        {"eye_rotation_radius_mm", RoundTo(m.eye_rotation_radius_mm, 1e-3)},
+        {"eye_rotation_radius_sigma_mm", RoundTo(m.eye_rotation_radius_sigma_mm, 1e-3)},
+        {"model",
+         "pupil rise = R sin(gaze), R fitted per session (Cauchy loss, "
+         "prior 10 +- 1.5 mm)"}};
   }
   doc["warnings"] = m.warnings;
   return doc;

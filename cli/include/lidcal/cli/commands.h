@@ -73,6 +73,9 @@ struct FitCommand {
   std::string rig_definition;
   std::string output;
   fit::FitOptions options;
+  // "label": the manifest's gaze angles; "measured": the gaze check's
+  // estimates (measurements.json's gaze_estimated_deg).
+  std::string gaze = "label";
 };
 ExitCode RunFit(const FitCommand& command, std::ostream& out, std::ostream& err);
 

@@ -49,7 +49,12 @@ struct Observation {
 // role "validation" are left out (their "role", or that of the images with the
 // same gaze_deg). Per lid a value may be [dx, dy], [null, dy] or null (not
 // measured); "<muscle>_sigma_mm": [sx, sy] gives its uncertainty.
-std::vector<Observation> ReadObservations(const JsonView& measurements, bool validation = false);
+// With `measured_gaze`, each observation's angle is the gaze check's estimate
+// instead of the label: the mean gaze_estimated_deg of that muscle's eye
+// ("<side>_...") over the images of the entry's gaze_deg and role; an
+// InputError names the image field when one is missing.
+std::vector<Observation> ReadObservations(const JsonView& measurements, bool validation = false,
+                                          bool measured_gaze = false);
 
 struct ObservationResidual {
   std::string muscle;

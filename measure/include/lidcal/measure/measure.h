@@ -22,6 +22,7 @@
 #pragma once
 
 #include <array>
+#include <limits>
 #include <optional>
 #include <string>
 #include <vector>
@@ -75,6 +76,12 @@ struct MeasureOptions {
   // of its own radius is reported not found (both when neither or both do).
   double max_iris_ratio = kMaxIrisRatio;
   double min_eye_distance_r = kMinEyeDistanceR, max_eye_distance_r = kMaxEyeDistanceR;
+  // Gaze check (each photo's vertical gaze from its pupils' rise): 1σ of a
+  // pupil centre, px (with the head-shift registration), and how far an
+  // estimate may lie from its label, or the two eyes from each other, before a
+  // warning (it must also exceed twice its σ).
+  double gaze_pupil_sigma_px = 0.5;
+  double gaze_tolerance_deg = 2;
   bool IsValid(std::string* why) const;  // the message names the field
 };
 OrderedJson MeasureOptionsToJson(const MeasureOptions& options);
@@ -100,6 +107,10 @@ struct EyeMeasurement {
   IrisResult iris;
   EyeLids lids;
   cv::Point2d medial_canthus_px, lateral_canthus_px;  // when both lids were found
+  // The gaze check (MeasureSession with a plane): the vertical gaze this
+  // eye's pupil rise implies, degrees up, and its 1σ; NaN when not estimated.
+  double gaze_estimated_deg = std::numeric_limits<double>::quiet_NaN();
+  double gaze_estimated_sigma_deg = std::numeric_limits<double>::quiet_NaN();
 };
 
 struct PhotoMeasurement {
@@ -150,6 +161,11 @@ struct SessionMeasurement {
   std::vector<Displacement> displacements;  // one per non-zero angle; empty without a plane
   std::string eye_source;                   // "manifest ROIs", or LocateEyes' method
   std::vector<std::string> warnings;
+  // The gaze check: the eye's rotation radius fitted to the session (pupil
+  // rise = R·sin gaze), and its 1σ, mm; NaN without a plane or a pupil seen in
+  // the 0° photo and another.
+  double eye_rotation_radius_mm = std::numeric_limits<double>::quiet_NaN();
+  double eye_rotation_radius_sigma_mm = std::numeric_limits<double>::quiet_NaN();
 };
 
 // `photos` must hold exactly one photo at 0° (as the first such); `rois` are the
