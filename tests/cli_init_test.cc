@@ -6,6 +6,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include <map>
+
 #include "test_util.h"
 
 namespace lidcal {
@@ -61,12 +63,62 @@ TEST(InitCli, ManifestFromFileNames) {
   r = RunBinary(bin, {"init", photos.string(), "--force"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.err.find("IMG_0042.jpg"), std::string::npos) << r.err;
+  // The board photo's grid is detected; its size in mm is left to fill in.
+  const auto forced = nlohmann::json::parse(testing::ReadFile(photos / "session.json"));
+  EXPECT_EQ(forced["board"]["type"], "checkerboard");
+  EXPECT_EQ(forced["board"]["inner_corners"], nlohmann::json::array({9, 6}));
   r = RunBinary(bin, {"check", (photos / "session.json").string()});
   EXPECT_EQ(r.exit_code, 3);
-  EXPECT_NE(r.err.find("board.type"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("board.square_mm"), std::string::npos) << r.err;
 
   r = RunBinary(bin, {"init", (dir / "nope").string()});
   EXPECT_EQ(r.exit_code, 3);
+}
+
+// Camera file names (IMG_0001.JPG ...) say nothing: the board photo is found
+// by detecting its board (type and grid filled in), and the gaze photos are
+// ordered by their pupils' height, the middle one 0°, each angle marked.
+TEST(InitCli, CameraFileNamesFromThePhotos) {
+  testing::TempDir dir;
+  RunResult r = RunBinary(testing::Env("LIDCAL_RENDER_BIN"),
+                          {"-o", (dir / "s").string(), "--px-per-mm", "8", "--seed", "4",
+                           "--supersamples", "13", "--board", "apriltag"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto photos = dir / "camera";
+  std::filesystem::create_directories(photos);
+  const std::pair<const char*, const char*> names[] = {
+      {"gaze_dn07p5.jpg", "IMG_0001.JPG"}, {"board.jpg", "IMG_0002.JPG"},
+      {"gaze_up15.jpg", "IMG_0003.JPG"},   {"gaze_000.jpg", "IMG_0004.JPG"},
+      {"gaze_dn15.jpg", "IMG_0005.JPG"},   {"gaze_up07p5.jpg", "IMG_0006.JPG"}};
+  for (const auto& [from, to] : names) std::filesystem::copy_file(dir / "s" / from, photos / to);
+  const std::string bin = testing::Env("LIDCAL_BIN");
+  r = RunBinary(bin, {"init", photos.string()});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.err.find("to check: gaze_deg of 5 photo(s)"), std::string::npos) << r.err;
+  auto m = nlohmann::json::parse(testing::ReadFile(photos / "session.json"));
+  EXPECT_EQ(m["board"]["image"], "IMG_0002.JPG");
+  EXPECT_EQ(m["board"]["type"], "apriltag_grid");
+  EXPECT_EQ(m["board"]["cols"], 6);
+  EXPECT_EQ(m["board"]["rows"], 4);
+  EXPECT_EQ(m["board"]["first_id"], 0);
+  const std::map<std::string, double> expected = {{"IMG_0004.JPG", 0},
+                                                  {"IMG_0003.JPG", 15},
+                                                  {"IMG_0005.JPG", -15},
+                                                  {"IMG_0006.JPG", 7.5},
+                                                  {"IMG_0001.JPG", -7.5}};
+  ASSERT_EQ(m["images"].size(), 5u);
+  for (const auto& im : m["images"]) {
+    EXPECT_EQ(im["gaze_deg"].get<double>(), expected.at(im["file"].get<std::string>()))
+        << im["file"];
+    EXPECT_NE(im["note"].get<std::string>().find("check"), std::string::npos);
+  }
+  // With the sizes filled in, the manifest is valid (the note is no warning).
+  m["board"]["tag_mm"] = 5.0;
+  m["board"]["gap_mm"] = 1.5;
+  testing::WriteFile(photos / "session.json", m.dump(1));
+  r = RunBinary(bin, {"check", (photos / "session.json").string()});
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(r.err.find("warning"), std::string::npos) << r.err;
 }
 
 }  // namespace

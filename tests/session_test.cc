@@ -83,7 +83,7 @@ TEST_F(SessionTest, AMistypedFieldIsAnErrorNamingTheKnownOne) {
   manifest_["bord"] = manifest_["board"];
   EXPECT_EQ(Error(), "bord: unknown field; did you mean board?");
   manifest_.erase("bord");
-  manifest_["images"][3]["notes"] = "far from every known name";  // stays a warning
+  manifest_["images"][3]["comment"] = "far from every known name";  // stays a warning
   EXPECT_EQ(Error(), "(no error)");
 }
 

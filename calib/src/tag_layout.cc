@@ -93,4 +93,33 @@ std::string CheckTagLayout(const std::vector<TagSeen>& all, const AprilTagGridSp
   return seen + "; " + declared_text;
 }
 
+GridSeen InferTagGrid(const std::vector<TagSeen>& all) {
+  GridSeen g;
+  std::map<int, int> count;
+  for (const TagSeen& t : all) ++count[t.id];
+  std::vector<TagSeen> tags;
+  for (const TagSeen& t : all)
+    if (count[t.id] == 1) tags.push_back(t);
+  if (tags.size() < 4) return g;
+  int lo = tags[0].id, hi = tags[0].id;
+  std::vector<double> sizes;
+  for (const TagSeen& t : tags) {
+    lo = std::min(lo, t.id);
+    hi = std::max(hi, t.id);
+    sizes.push_back(t.size_px);
+  }
+  std::nth_element(sizes.begin(), sizes.begin() + static_cast<long>(sizes.size() / 2), sizes.end());
+  const double tolerance = std::max(1.0, 0.3 * sizes[sizes.size() / 2]);
+  g.first_id = lo;
+  for (int c = 2; c <= std::min(hi - lo + 1, 400); ++c) {
+    const std::optional<double> s = LayoutShare(tags, lo, c, tolerance);
+    if (s && *s > g.share + 1e-9) {
+      g.share = *s;
+      g.cols = c;
+    }
+  }
+  if (g.cols > 0) g.rows = (hi - lo) / g.cols + 1;
+  return g;
+}
+
 }  // namespace lidcal::calib::detail

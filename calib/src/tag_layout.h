@@ -34,4 +34,13 @@ struct TagSeen {
 // cols 7, rows 5 (board.cols, board.rows)".
 std::string CheckTagLayout(const std::vector<TagSeen>& tags, const AprilTagGridSpec& spec);
 
+// The grid the tags themselves show: the column count whose cells one
+// homography maps onto the most tags (ids from the smallest seen), and that
+// share. 0 columns when fewer than 4 tags or no count spans two rows.
+struct GridSeen {
+  int first_id = 0, cols = 0, rows = 0;
+  double share = 0;
+};
+GridSeen InferTagGrid(const std::vector<TagSeen>& tags);
+
 }  // namespace lidcal::calib::detail

@@ -6,9 +6,12 @@
 #include <ostream>
 #include <regex>
 
+#include "lidcal/calib/calib.h"
 #include "lidcal/cli/commands.h"
 #include "lidcal/core/file_io.h"
+#include "lidcal/core/image_io.h"
 #include "lidcal/core/session.h"
+#include "lidcal/measure/measure.h"
 
 namespace lidcal::cli {
 namespace fs = std::filesystem;
@@ -58,6 +61,22 @@ std::optional<double> GazeFromName(const std::string& stem) {
   return std::nullopt;
 }
 
+// The pupils' mean height in a photo (px, y down), when an eye is found.
+std::optional<double> PupilHeightPx(const cv::Mat& grey) {
+  measure::MeasureOptions o;
+  o.finder.locator = "own";
+  const measure::PhotoMeasurement m = measure::MeasurePhoto(grey, {}, o);
+  double sum = 0;
+  int n = 0;
+  for (const measure::EyeMeasurement& e : m.eyes) {
+    if (!e.found) continue;
+    sum += e.iris.pupil_center_px.y;
+    ++n;
+  }
+  if (n == 0) return std::nullopt;
+  return sum / n;
+}
+
 }  // namespace
 
 ExitCode RunInit(const InitCommand& command, std::ostream& out, std::ostream& err) {
@@ -87,6 +106,56 @@ ExitCode RunInit(const InitCommand& command, std::ostream& out, std::ostream& er
       unknown.push_back(f.string());
     }
   }
+  // What the names do not say, the photos may: a board is detected (its type
+  // and grid; only its size in mm is left to fill in), and when no photo's name
+  // gives an angle, the gaze photos are ordered by their pupils' height: the
+  // middle one is 0°, the others spread evenly to ±15° above and below it,
+  // each marked as estimated.
+  std::optional<calib::IdentifiedBoard> seen_board;
+  std::vector<std::string> estimated;
+  {
+    std::vector<std::string> gaze_unknown;
+    for (const std::string& f : unknown) {
+      const cv::Mat grey = ToGrey(LoadImage(dir / f));
+      if (boards.empty()) {
+        const calib::IdentifiedBoard b = calib::IdentifyBoard(grey);
+        if (b.found) {
+          boards.push_back(f);
+          seen_board = b;
+          continue;
+        }
+      }
+      gaze_unknown.push_back(f);
+    }
+    if (!seen_board && boards.size() == 1 && command.board_file.empty()) {
+      const calib::IdentifiedBoard b = calib::IdentifyBoard(ToGrey(LoadImage(dir / boards[0])));
+      if (b.found) seen_board = b;
+    }
+    unknown = gaze_unknown;
+    if (by_angle.empty() && !unknown.empty()) {
+      std::vector<std::pair<double, std::string>> heights;
+      std::vector<std::string> no_eye;
+      for (const std::string& f : unknown) {
+        if (auto h = PupilHeightPx(ToGrey(LoadImage(dir / f))))
+          heights.emplace_back(*h, f);
+        else
+          no_eye.push_back(f);
+      }
+      std::stable_sort(heights.begin(), heights.end());  // highest pupils (up gaze) first
+      const size_t n = heights.size();
+      if (n > 0) {
+        const size_t mid = (n - 1) / 2, up = mid, down = n - 1 - mid;
+        for (size_t i = 0; i < n; ++i) {
+          double g = 0;
+          if (i < mid) g = 15.0 * static_cast<double>(mid - i) / static_cast<double>(up);
+          if (i > mid) g = -15.0 * static_cast<double>(i - mid) / static_cast<double>(down);
+          by_angle[g].push_back(heights[i].second);
+          estimated.push_back(heights[i].second);
+        }
+      }
+      unknown = no_eye;
+    }
+  }
 
   OrderedJson doc;
   doc["format"] = "lidcal.session/1";
@@ -98,6 +167,19 @@ ExitCode RunInit(const InitCommand& command, std::ostream& out, std::ostream& er
     const JsonView root(b, command.board_file);
     std::vector<std::string> ignored;
     board = BoardSpecToJson(ParseBoardSpec(root, &ignored));
+  } else if (seen_board && seen_board->spec.type == BoardSpec::Type::kCheckerboard) {
+    board = {
+        {"type", "checkerboard"},
+        {"inner_corners", {seen_board->spec.checkerboard.cols, seen_board->spec.checkerboard.rows}},
+        {"square_mm", "FILL IN (checkerboard square edge, mm)"}};
+  } else if (seen_board) {
+    const AprilTagGridSpec& g = seen_board->spec.apriltag_grid;
+    char gap[120];
+    std::snprintf(gap, sizeof gap, "FILL IN (mm between tags; the photo shows about %.2f tag_mm)",
+                  seen_board->gap_to_tag);
+    board = {
+        {"type", "apriltag_grid"}, {"family", g.family},       {"cols", g.cols}, {"rows", g.rows},
+        {"first_id", g.first_id},  {"tag_mm", "FILL IN (mm)"}, {"gap_mm", gap}};
   } else {
     board = {{"type", "checkerboard or apriltag_grid"},
              {"inner_corners", "FILL IN [cols, rows] (checkerboard)"},
@@ -128,6 +210,8 @@ ExitCode RunInit(const InitCommand& command, std::ostream& out, std::ostream& er
     e["file"] = f.size() == 1 ? OrderedJson(f[0]) : OrderedJson(f);
     e["gaze_deg"] = gaze;
     if (role) e["role"] = role;
+    if (std::find(estimated.begin(), estimated.end(), f[0]) != estimated.end())
+      e["note"] = "gaze_deg estimated from the pupils' height (lidcal init): check";
     images.push_back(e);
   };
   if (by_angle.count(0.0)) add(by_angle[0.0], 0.0, nullptr);
@@ -142,16 +226,28 @@ ExitCode RunInit(const InitCommand& command, std::ostream& out, std::ostream& er
   WriteFileAtomic(manifest, DumpJson(doc));
 
   out << manifest.string() << ": " << files.size() << " photo(s): " << boards.size() << " board, "
-      << (files.size() - boards.size() - unknown.size()) << " with a gaze angle from "
-      << "the file name, " << unknown.size() << " without\n";
+      << (files.size() - boards.size() - unknown.size() - estimated.size())
+      << " with a gaze angle from the file name, " << estimated.size()
+      << " estimated from the pupils, " << unknown.size() << " without\n";
   int todo = 0;
-  if (command.board_file.empty()) {
+  if (!estimated.empty()) {
+    err << "to check: gaze_deg of " << estimated.size()
+        << " photo(s) estimated from the pupils' height (middle one 0 deg, spread to +-15 deg; "
+           "each has a note)\n";
+    ++todo;
+  }
+  if (seen_board && command.board_file.empty()) {
+    err << "to fill in: board size in mm (the board's type and grid were detected in " << boards[0]
+        << ")\n";
+    ++todo;
+  } else if (command.board_file.empty()) {
     err << "to fill in: board (type, inner_corners and square_mm, or the apriltag_grid fields; "
            "or run init again with --board BOARD.json)\n";
     ++todo;
   }
   if (boards.empty()) {
-    err << "to fill in: board.image (no file name has board, checker, apriltag, chart or calib)\n";
+    err << "to fill in: board.image (no photo shows a board lidcal can detect, and no file name "
+           "has board, checker, apriltag, chart or calib)\n";
     ++todo;
   }
   if (!unknown.empty()) {

@@ -221,7 +221,7 @@ Session LoadSession(const fs::path& path, const SessionLoadOptions& options) {
   std::string neutral_field;
   std::string size_field;
   for (const JsonView& entry : images.Elements()) {
-    AddUnknown(entry, {"file", "gaze_deg", "role"}, &s.warnings);
+    AddUnknown(entry, {"file", "gaze_deg", "role", "note"}, &s.warnings);  // note: free text
     GazeEntry g;
     const JsonView gaze = entry.Get("gaze_deg");
     g.gaze_deg = gaze.NumberInRange(-options.max_abs_gaze_deg, options.max_abs_gaze_deg);

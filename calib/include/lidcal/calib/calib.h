@@ -76,6 +76,19 @@ struct BoardDetection {
   std::string tag_layout;
 };
 
+// What board a photo shows, with no declaration (lidcal init): a checkerboard
+// (the whole inner-corner grid findChessboardCornersSB sees) or a tag36h11 /
+// tagStandard41h12 grid (its columns and rows from the tags' places, ids from
+// the smallest seen). The sizes in mm cannot be seen and stay 0;
+// `gap_to_tag` is the grid's gap over the tag side as the photo shows it (0
+// for a checkerboard). `found` false when neither is seen.
+struct IdentifiedBoard {
+  bool found = false;
+  BoardSpec spec;
+  double gap_to_tag = 0;
+};
+IdentifiedBoard IdentifyBoard(const cv::Mat& grey);
+
 // `grey` is 8-bit single-channel. Never throws for "not found": see `reason`.
 BoardDetection DetectBoard(const cv::Mat& grey, const BoardSpec& board,
                            const CalibOptions& options = {});

@@ -141,8 +141,12 @@ ExitCode RunRun(const RunCommand& command, std::ostream& out, std::ostream& err)
 //     straight, centre, front for 0 deg (case-insensitive).
 // Several photos at one angle become one entry with a file list. Roles: 0 deg
 // and the largest angles up and down are fit; angles in between are
-// validation. What the names do not give is written as a "FILL IN ..." string,
-// which lidcal check then reports by field until it is filled in.
+// validation. Where no name says, the photos do: the board photo is the one
+// where calib::IdentifyBoard sees a board (type and grid filled in, the mm
+// left), and when no name gives an angle the gaze photos are ordered by their
+// pupils' height (the middle one 0 deg, the rest spread evenly to +-15 deg,
+// each with a "note" to check it). What is still unknown is written as a
+// "FILL IN ..." string, which lidcal check then reports by field.
 struct InitCommand {
   std::string dir;
   std::string board_file;      // --board: BOARD.json for the board block
