@@ -407,6 +407,26 @@ TEST(Calib, AprilTagGridThatDoesNotMatchItsDeclarationIsRejected) {
   EXPECT_TRUE(d.found) << d.reason;
 }
 
+// A row declared but never seen, where the board found puts it inside the
+// photo: the scale still comes out, with a warning naming the row.
+TEST(Calib, TagGridDeclaredWithARowTooManyWarns) {
+  render::SessionSpec spec = AprilSpec();
+  spec.seed = 26;
+  const RenderedBoard b = Render(spec);
+  BoardSpec declared = spec.board;
+  declared.apriltag_grid.rows = 5;
+  const BoardDetection d = DetectBoard(b.grey, declared);
+  ASSERT_TRUE(d.found) << d.reason;
+  const Calibration c = Calibrate({d}, declared);
+  ASSERT_TRUE(c.ok) << c.reason;
+  bool named = false;
+  for (const std::string& w : c.warnings)
+    named = named || w.find("row 5 (ids 24-29)") != std::string::npos;
+  EXPECT_TRUE(named);
+  const Calibration right = Calibrate({DetectBoard(b.grey, spec.board)}, spec.board);
+  for (const std::string& w : right.warnings) EXPECT_EQ(w.find("was seen"), std::string::npos) << w;
+}
+
 TEST(Calib, CheckerboardHintNamesTheWholeGridSeen) {
   render::SessionSpec spec;  // a 9x6 board
   spec.seed = 25;

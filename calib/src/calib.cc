@@ -4,6 +4,7 @@
 #include <cmath>
 #include <map>
 #include <memory>
+#include <set>
 #include <sstream>
 
 #include <opencv2/calib3d.hpp>
@@ -970,6 +971,42 @@ Calibration Calibrate(const std::vector<BoardDetection>& detections, const Board
                              std::to_string(found_points) +
                              " board points found fit one plane: check the board declaration, its "
                              "flatness and the lens distortion");
+    }
+    // Whole rows or columns of a tag grid never seen, though the fitted board
+    // puts them well inside the photo: a grid declared larger than it is (or
+    // that part hidden). The scale is still right, so a warning.
+    if (board.type == BoardSpec::Type::kAprilTagGrid) {
+      const AprilTagGridSpec& g = board.apriltag_grid;
+      std::set<int> ids(d.tag_ids.begin(), d.tag_ids.end());
+      const cv::Rect2d inside(0, 0, d.image_size.width, d.image_size.height);
+      const auto unseen_inside = [&](int k) {
+        if (ids.count(g.first_id + k)) return false;
+        const std::array<cv::Point2d, 4> mm = GridTagMm(g, k, d.tag_layout == "kalibr");
+        for (const cv::Point2d& c : mm)
+          if (!inside.contains(ApplyH(fit.px_from_mm, c))) return false;
+        return true;
+      };
+      std::vector<std::string> lines;
+      for (int r = 0; r < g.rows; ++r) {
+        bool all = true;
+        for (int c = 0; c < g.cols && all; ++c) all = unseen_inside(r * g.cols + c);
+        if (all)
+          lines.push_back("row " + std::to_string(r + 1) + " (ids " +
+                          std::to_string(g.first_id + r * g.cols) + "-" +
+                          std::to_string(g.first_id + r * g.cols + g.cols - 1) + ")");
+      }
+      for (int c = 0; c < g.cols; ++c) {
+        bool all = true;
+        for (int r = 0; r < g.rows && all; ++r) all = unseen_inside(r * g.cols + c);
+        if (all) lines.push_back("column " + std::to_string(c + 1));
+      }
+      if (!lines.empty()) {
+        std::string list;
+        for (const std::string& l : lines) list += (list.empty() ? "" : ", ") + l;
+        cal.warnings.push_back("no tag of the declared grid's " + list +
+                               " was seen, though the board found puts it inside the photo: "
+                               "board.rows or board.cols too large, or that part hidden?");
+      }
     }
     std::vector<cv::Point2d> inlier_mm;
     for (size_t k = 0; k < d.board_mm.size(); ++k) {
