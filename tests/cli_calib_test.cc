@@ -19,6 +19,11 @@ class CalibCli : public ::testing::Test {
         RunBinary(testing::Env("LIDCAL_RENDER_BIN"),
                   {"-o", (*dir_ / "s").string(), "--px-per-mm", "8", "--seed", "11"});
     ASSERT_EQ(r.exit_code, 0) << r.err;
+    // An AprilTag session (tag36h11 6x4) for the tests of tag grids.
+    const RunResult t = RunBinary(testing::Env("LIDCAL_RENDER_BIN"),
+                                  {"-o", (*dir_ / "tags").string(), "--board", "apriltag",
+                                   "--px-per-mm", "8", "--seed", "4", "--supersamples", "13"});
+    ASSERT_EQ(t.exit_code, 0) << t.err;
   }
   static void TearDownTestSuite() { delete dir_; }
   static std::string P(const std::string& name) { return (*dir_ / name).string(); }
@@ -49,11 +54,8 @@ TEST_F(CalibCli, SessionCalibrationMatchesTruthAndIsDeterministic) {
 // The AprilTag detector's thread count changes nothing in the output.
 TEST_F(CalibCli, ByteIdenticalWhateverTheThreadCount) {
   const std::string bin = testing::Env("LIDCAL_BIN");
-  RunResult r = RunBinary(testing::Env("LIDCAL_RENDER_BIN"),
-                          {"-o", P("tags"), "--board", "apriltag", "--px-per-mm", "8", "--seed",
-                           "4", "--supersamples", "13"});
-  ASSERT_EQ(r.exit_code, 0) << r.err;
-  r = RunBinary(bin, {"calib", P("tags/session.json"), "-o", P("t1.json"), "--threads", "1"});
+  RunResult r =
+      RunBinary(bin, {"calib", P("tags/session.json"), "-o", P("t1.json"), "--threads", "1"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   r = RunBinary(bin, {"calib", P("tags/session.json"), "-o", P("t2.json"), "--threads", "2"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
@@ -66,10 +68,7 @@ TEST_F(CalibCli, ByteIdenticalWhateverTheThreadCount) {
 // says what the photo shows; nothing is written. The right declaration passes.
 TEST_F(CalibCli, BoardNotMatchingItsDeclarationIsRejected) {
   const std::string bin = testing::Env("LIDCAL_BIN");
-  RunResult r = RunBinary(testing::Env("LIDCAL_RENDER_BIN"),
-                          {"-o", P("tags"), "--board", "apriltag", "--px-per-mm", "8", "--seed",
-                           "5", "--supersamples", "13"});
-  ASSERT_EQ(r.exit_code, 0) << r.err;
+  RunResult r;
   const auto board = [&](const std::string& name, int cols, int rows) {
     testing::WriteFile(*dir_ / name, R"({"type": "apriltag_grid", "family": "tag36h11", "cols": )" +
                                          std::to_string(cols) + R"(, "rows": )" +

@@ -140,12 +140,8 @@ BoardDetection DetectCheckerboard(const cv::Mat& grey, const CheckerboardSpec& s
       cv::resize(grey, small, cv::Size(), s, s, cv::INTER_AREA);
     }
     std::string seen = "no checkerboard corner grid (3x3 or larger) was seen";
-    std::vector<cv::Point2f> partial;
-    cv::Mat meta;
-    if (cv::findChessboardCornersSB(small, cv::Size(3, 3), partial, cv::CALIB_CB_LARGER, meta) ||
-        cv::findChessboardCornersSB(small, cv::Size(3, 3), partial,
-                                    cv::CALIB_CB_LARGER | cv::CALIB_CB_EXHAUSTIVE, meta)) {
-      int c = std::max(meta.cols, meta.rows), r = std::min(meta.cols, meta.rows);
+    if (const std::optional<cv::Size> grid = detail::VisibleCornerGrid(small)) {
+      int c = grid->width, r = grid->height;
       if (spec.cols < spec.rows) std::swap(c, r);
       seen =
           "a " + std::to_string(c) + "x" + std::to_string(r) + " grid of inner corners is visible";
@@ -599,20 +595,10 @@ BoardDetection DetectAprilGrid(const cv::Mat& grey, const AprilTagGridSpec& spec
     RecoverGridTags(grey, smooth, spec, *family, tags, options.apriltag_max_hamming + 1);
   }
   d.tags_seen = static_cast<int>(tags.size());
-  {
-    std::vector<detail::TagSeen> seen;
-    for (const auto& t : tags) {
-      double side = 0;
-      for (size_t c = 0; c < 4; ++c) side += cv::norm(t.corners_px[c] - t.corners_px[(c + 1) % 4]);
-      seen.push_back(
-          {t.id, 0.25 * (t.corners_px[0] + t.corners_px[1] + t.corners_px[2] + t.corners_px[3]),
-           side / 4});
-    }
-    const std::string layout = detail::CheckTagLayout(seen, spec);
-    if (!layout.empty()) {
-      d.reason = "the tags do not fit the declared grid: " + layout;
-      return d;
-    }
+  if (const std::string layout = detail::CheckTagLayout(detail::TagsSeen(tags), spec);
+      !layout.empty()) {
+    d.reason = "the tags do not fit the declared grid: " + layout;
+    return d;
   }
   std::map<int, int> count;
   for (const auto& t : tags) ++count[t.id];

@@ -1,6 +1,7 @@
 // IdentifyBoard (calib.h): what board a photo shows, undeclared.
 #include <algorithm>
 #include <cmath>
+#include <optional>
 
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
@@ -10,6 +11,20 @@
 #include "tag_layout.h"
 
 namespace lidcal::calib {
+
+namespace detail {
+
+std::optional<cv::Size> VisibleCornerGrid(const cv::Mat& grey) {
+  std::vector<cv::Point2f> corners;
+  cv::Mat meta;
+  if (!cv::findChessboardCornersSB(grey, cv::Size(3, 3), corners, cv::CALIB_CB_LARGER, meta) &&
+      !cv::findChessboardCornersSB(grey, cv::Size(3, 3), corners,
+                                   cv::CALIB_CB_LARGER | cv::CALIB_CB_EXHAUSTIVE, meta))
+    return std::nullopt;
+  return cv::Size(std::max(meta.cols, meta.rows), std::min(meta.cols, meta.rows));
+}
+
+}  // namespace detail
 
 IdentifiedBoard IdentifyBoard(const cv::Mat& grey) {
   if (grey.type() != CV_8UC1 || grey.empty())
@@ -29,14 +44,7 @@ IdentifiedBoard IdentifyBoard(const cv::Mat& grey) {
     apriltag::DetectorOptions o;
     o.quad_decimate = 1;
     const std::vector<apriltag::TagDetection> tags = apriltag::Detector(family, o).Detect(small);
-    std::vector<detail::TagSeen> seen;
-    for (const apriltag::TagDetection& t : tags) {
-      double side = 0;
-      for (size_t c = 0; c < 4; ++c) side += cv::norm(t.corners_px[c] - t.corners_px[(c + 1) % 4]);
-      seen.push_back(
-          {t.id, 0.25 * (t.corners_px[0] + t.corners_px[1] + t.corners_px[2] + t.corners_px[3]),
-           side / 4});
-    }
+    const std::vector<detail::TagSeen> seen = detail::TagsSeen(tags);
     const detail::GridSeen g = detail::InferTagGrid(seen);
     if (g.cols == 0 || g.share < 0.9) continue;
     out.found = true;
@@ -58,15 +66,11 @@ IdentifiedBoard IdentifyBoard(const cv::Mat& grey) {
     }
     return out;
   }
-  std::vector<cv::Point2f> corners;
-  cv::Mat meta;
-  if (cv::findChessboardCornersSB(small, cv::Size(3, 3), corners, cv::CALIB_CB_LARGER, meta) ||
-      cv::findChessboardCornersSB(small, cv::Size(3, 3), corners,
-                                  cv::CALIB_CB_LARGER | cv::CALIB_CB_EXHAUSTIVE, meta)) {
+  if (const std::optional<cv::Size> grid = detail::VisibleCornerGrid(small)) {
     out.found = true;
     out.spec.type = BoardSpec::Type::kCheckerboard;
-    out.spec.checkerboard.cols = std::max(meta.cols, meta.rows);
-    out.spec.checkerboard.rows = std::min(meta.cols, meta.rows);
+    out.spec.checkerboard.cols = grid->width;
+    out.spec.checkerboard.rows = grid->height;
   }
   return out;
 }

@@ -1,9 +1,11 @@
 #include "tag_layout.h"
 
 #include <algorithm>
+#include <limits>
 #include <map>
 #include <optional>
 #include <set>
+#include <utility>
 
 #include <opencv2/calib3d.hpp>
 
@@ -38,25 +40,65 @@ std::string Range(int lo, int hi) {
   return lo == hi ? std::to_string(lo) : std::to_string(lo) + "-" + std::to_string(hi);
 }
 
-}  // namespace
-
-std::string CheckTagLayout(const std::vector<TagSeen>& all, const AprilTagGridSpec& spec) {
-  // Unique ids only (a repeated id is ambiguous and not used anyway).
+// The tags whose id appears once (a repeated id is ambiguous and not used
+// anyway), from `min_id` on.
+std::vector<TagSeen> UniqueFrom(const std::vector<TagSeen>& all, int min_id) {
   std::map<int, int> count;
   for (const TagSeen& t : all) ++count[t.id];
   std::vector<TagSeen> tags;
   for (const TagSeen& t : all)
-    if (count[t.id] == 1 && t.id >= spec.first_id) tags.push_back(t);
+    if (count[t.id] == 1 && t.id >= min_id) tags.push_back(t);
+  return tags;
+}
+
+// RANSAC tolerance: 0.3 of the median tag side, at least 1 px.
+double Tolerance(const std::vector<TagSeen>& tags) {
+  std::vector<double> sizes;
+  for (const TagSeen& t : tags) sizes.push_back(t.size_px);
+  std::nth_element(sizes.begin(), sizes.begin() + static_cast<long>(sizes.size() / 2), sizes.end());
+  return std::max(1.0, 0.3 * sizes[sizes.size() / 2]);
+}
+
+// The column count in [2, max_cols] (at most 400) whose layout puts the most
+// tags in place (ties: the smaller count); 0 columns and share -1 when none
+// spans two rows and two columns.
+std::pair<int, double> BestColumns(const std::vector<TagSeen>& tags, int first_id, int max_cols,
+                                   double tolerance) {
+  int best_cols = 0;
+  double best = -1;
+  for (int c = 2; c <= std::min(max_cols, 400); ++c) {
+    const std::optional<double> s = LayoutShare(tags, first_id, c, tolerance);
+    if (s && *s > best + 1e-9) {
+      best = *s;
+      best_cols = c;
+    }
+  }
+  return {best_cols, best};
+}
+
+}  // namespace
+
+std::vector<TagSeen> TagsSeen(const std::vector<apriltag::TagDetection>& tags) {
+  std::vector<TagSeen> seen;
+  for (const apriltag::TagDetection& t : tags) {
+    double side = 0;
+    for (size_t c = 0; c < 4; ++c) side += cv::norm(t.corners_px[c] - t.corners_px[(c + 1) % 4]);
+    seen.push_back({t.id,
+                    0.25 * (t.corners_px[0] + t.corners_px[1] + t.corners_px[2] + t.corners_px[3]),
+                    side / 4});
+  }
+  return seen;
+}
+
+std::string CheckTagLayout(const std::vector<TagSeen>& all, const AprilTagGridSpec& spec) {
+  const std::vector<TagSeen> tags = UniqueFrom(all, spec.first_id);
   const int last_id = spec.first_id + spec.cols * spec.rows - 1;
   std::vector<int> outside;
   for (const TagSeen& t : tags)
     if (t.id > last_id) outside.push_back(t.id);
   std::sort(outside.begin(), outside.end());
   if (tags.size() < 4) return "";
-  std::vector<double> sizes;
-  for (const TagSeen& t : tags) sizes.push_back(t.size_px);
-  std::nth_element(sizes.begin(), sizes.begin() + static_cast<long>(sizes.size() / 2), sizes.end());
-  const double tolerance = std::max(1.0, 0.3 * sizes[sizes.size() / 2]);
+  const double tolerance = Tolerance(tags);
   int max_k = 0, min_id = tags[0].id, max_id = tags[0].id;
   for (const TagSeen& t : tags) {
     max_k = std::max(max_k, t.id - spec.first_id);
@@ -65,16 +107,7 @@ std::string CheckTagLayout(const std::vector<TagSeen>& all, const AprilTagGridSp
   }
   const std::optional<double> declared = LayoutShare(tags, spec.first_id, spec.cols, tolerance);
   if (declared && *declared >= kFits && outside.empty()) return "";  // the usual case, quickly
-  // The column count that explains the tags best (ties: the smaller count).
-  int best_cols = 0;
-  double best = -1;
-  for (int c = 2; c <= std::min(max_k + 1, 400); ++c) {
-    const std::optional<double> s = LayoutShare(tags, spec.first_id, c, tolerance);
-    if (s && *s > best + 1e-9) {
-      best = *s;
-      best_cols = c;
-    }
-  }
+  const auto [best_cols, best] = BestColumns(tags, spec.first_id, max_k + 1, tolerance);
   const std::string declared_text = "declared cols " + std::to_string(spec.cols) + ", rows " +
                                     std::to_string(spec.rows) + " (board.cols, board.rows)";
   // (When the tags seen fill one row or column of the declared grid, their
@@ -95,30 +128,19 @@ std::string CheckTagLayout(const std::vector<TagSeen>& all, const AprilTagGridSp
 
 GridSeen InferTagGrid(const std::vector<TagSeen>& all) {
   GridSeen g;
-  std::map<int, int> count;
-  for (const TagSeen& t : all) ++count[t.id];
-  std::vector<TagSeen> tags;
-  for (const TagSeen& t : all)
-    if (count[t.id] == 1) tags.push_back(t);
+  const std::vector<TagSeen> tags = UniqueFrom(all, std::numeric_limits<int>::min());
   if (tags.size() < 4) return g;
   int lo = tags[0].id, hi = tags[0].id;
-  std::vector<double> sizes;
   for (const TagSeen& t : tags) {
     lo = std::min(lo, t.id);
     hi = std::max(hi, t.id);
-    sizes.push_back(t.size_px);
   }
-  std::nth_element(sizes.begin(), sizes.begin() + static_cast<long>(sizes.size() / 2), sizes.end());
-  const double tolerance = std::max(1.0, 0.3 * sizes[sizes.size() / 2]);
   g.first_id = lo;
-  for (int c = 2; c <= std::min(hi - lo + 1, 400); ++c) {
-    const std::optional<double> s = LayoutShare(tags, lo, c, tolerance);
-    if (s && *s > g.share + 1e-9) {
-      g.share = *s;
-      g.cols = c;
-    }
-  }
-  if (g.cols > 0) g.rows = (hi - lo) / g.cols + 1;
+  const auto [cols, share] = BestColumns(tags, lo, hi - lo + 1, Tolerance(tags));
+  if (share <= 0) return g;  // no layout puts a tag in place
+  g.cols = cols;
+  g.share = share;
+  g.rows = (hi - lo) / g.cols + 1;
   return g;
 }
 

@@ -1,5 +1,5 @@
-// Private to lidcal::calib: does a set of decoded AprilTags fit the grid the
-// board declaration describes?
+// Private to lidcal::calib: what a photo's decoded AprilTags (and corners)
+// say about the board's grid, and whether they fit the one declared.
 //
 // A grid declared with the wrong number of columns, or with rows and columns
 // swapped, still decodes every tag: only the tags' places betray it. Each tag
@@ -14,11 +14,13 @@
 // seen still sit where their ids say.
 #pragma once
 
+#include <optional>
 #include <string>
 #include <vector>
 
 #include <opencv2/core.hpp>
 
+#include "apriltag_adapter.h"
 #include "lidcal/core/session.h"
 
 namespace lidcal::calib::detail {
@@ -28,6 +30,9 @@ struct TagSeen {
   cv::Point2d center_px;
   double size_px = 0;  // mean side length
 };
+
+// Centre and mean side of each decoded tag.
+std::vector<TagSeen> TagsSeen(const std::vector<apriltag::TagDetection>& tags);
 
 // Empty when the tags fit `spec` (or are too few to tell); otherwise the
 // one-line reason, e.g. "tags 0-23 seen in 6 columns and 4 rows; declared
@@ -42,5 +47,10 @@ struct GridSeen {
   double share = 0;
 };
 GridSeen InferTagGrid(const std::vector<TagSeen>& tags);
+
+// The whole checkerboard inner-corner grid findChessboardCornersSB sees in
+// `grey` (CALIB_CB_LARGER from a 3x3 start, fast then exhaustive), the longer
+// side first; nullopt when none (identify.cc).
+std::optional<cv::Size> VisibleCornerGrid(const cv::Mat& grey);
 
 }  // namespace lidcal::calib::detail

@@ -114,11 +114,17 @@ ExitCode RunInit(const InitCommand& command, std::ostream& out, std::ostream& er
   std::optional<calib::IdentifiedBoard> seen_board;
   std::vector<std::string> estimated;
   {
+    // Each photo decoded once, when first looked at.
+    std::map<std::string, cv::Mat> greys;
+    const auto grey = [&](const std::string& f) -> const cv::Mat& {
+      auto it = greys.find(f);
+      if (it == greys.end()) it = greys.emplace(f, ToGrey(LoadImage(dir / f))).first;
+      return it->second;
+    };
     std::vector<std::string> gaze_unknown;
     for (const std::string& f : unknown) {
-      const cv::Mat grey = ToGrey(LoadImage(dir / f));
       if (boards.empty()) {
-        const calib::IdentifiedBoard b = calib::IdentifyBoard(grey);
+        const calib::IdentifiedBoard b = calib::IdentifyBoard(grey(f));
         if (b.found) {
           boards.push_back(f);
           seen_board = b;
@@ -128,7 +134,7 @@ ExitCode RunInit(const InitCommand& command, std::ostream& out, std::ostream& er
       gaze_unknown.push_back(f);
     }
     if (!seen_board && boards.size() == 1 && command.board_file.empty()) {
-      const calib::IdentifiedBoard b = calib::IdentifyBoard(ToGrey(LoadImage(dir / boards[0])));
+      const calib::IdentifiedBoard b = calib::IdentifyBoard(grey(boards[0]));
       if (b.found) seen_board = b;
     }
     unknown = gaze_unknown;
@@ -136,7 +142,7 @@ ExitCode RunInit(const InitCommand& command, std::ostream& out, std::ostream& er
       std::vector<std::pair<double, std::string>> heights;
       std::vector<std::string> no_eye;
       for (const std::string& f : unknown) {
-        if (auto h = PupilHeightPx(ToGrey(LoadImage(dir / f))))
+        if (auto h = PupilHeightPx(grey(f)))
           heights.emplace_back(*h, f);
         else
           no_eye.push_back(f);

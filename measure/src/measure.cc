@@ -469,6 +469,11 @@ PhotoMeasurement MeasurePhoto(const cv::Mat& grey, const std::array<cv::Rect, 2>
 
 namespace {
 
+// The board plane's scale at photo pixel `px`, mm per px (vertically).
+double MmPerPxAt(const calib::PlaneMm& plane, const cv::Point2d& px) {
+  return cv::norm(plane.FromPx(px + cv::Point2d(0, 1)) - plane.FromPx(px));
+}
+
 std::string Deg(double v) {
   char b[32];
   std::snprintf(b, sizeof b, "%+.1f°", v);
@@ -493,8 +498,7 @@ void CheckGaze(const calib::PlaneMm& plane, size_t ref, const MeasureOptions& op
     const EyeMeasurement& zero = out->photos[ref].eyes[e];
     if (!zero.found) continue;
     const cv::Point2d at0 = pupil_mm(out->photos[ref], e);
-    const double mm_per_px = cv::norm(plane.FromPx(zero.iris.pupil_center_px + cv::Point2d(0, 1)) -
-                                      plane.FromPx(zero.iris.pupil_center_px));
+    const double mm_per_px = MmPerPxAt(plane, zero.iris.pupil_center_px);
     for (size_t i = 0; i < out->photos.size(); ++i) {
       const PhotoMeasurement& p = out->photos[i];
       if (i == ref || !p.eyes[e].found) continue;
@@ -658,14 +662,11 @@ SessionMeasurement MeasureSession(const std::vector<SessionPhoto>& photos,
     if (!eye.found || !m.found) return std::nullopt;
     return plane->FromPx(m.tip_px - p.head_shift_px);
   };
-  const auto mm_per_px_at = [&](const cv::Point2d& px) {
-    return cv::norm(plane->FromPx(px + cv::Point2d(0, 1)) - plane->FromPx(px));
-  };
   const double floor2 = options.tip_floor_px * options.tip_floor_px;
   const auto tip_sigma_mm = [&](const LidMargin& m) {
     const cv::Point2d s = m.tip_sigma_px;
     return cv::Point2d(std::sqrt(s.x * s.x + floor2), std::sqrt(s.y * s.y + floor2)) *
-           mm_per_px_at(m.tip_px);
+           MmPerPxAt(*plane, m.tip_px);
   };
   std::array<std::array<std::optional<cv::Point2d>, 2>, 2> zero;
   std::array<std::array<cv::Point2d, 2>, 2> zero_sigma;
