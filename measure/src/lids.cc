@@ -203,6 +203,21 @@ bool DarkBandBelow(const cv::Mat& gy, int x, int y, float strength, int reach) {
   return false;
 }
 
+// Inside the iris's lower part, how much a dark-above edge with gradient
+// (gx, gy) at (dx, dy) from the iris centre looks like the lid cutting the
+// iris rather than the limbus (whose blur reaches inside the circle on a soft
+// or defocused eye): the limbus's gradient points along the radius, a lid's
+// nearly straight down. 1 when the edge lies within 0.5 of the radius's angle
+// from vertical, 0 beyond 0.8 of it, linear between; 1 where the radius itself
+// is within 10° of vertical (there the two cannot be told apart by direction).
+float LidNotLimbus(float gx, float gy, double dx, double dy) {
+  const double radial = std::atan2(std::abs(dx), std::max(1e-9, dy));
+  const double edge = std::atan2(std::abs(gx), std::max(1e-9, static_cast<double>(gy)));
+  constexpr double kTenDeg = 10 * 3.14159265358979323846 / 180;
+  if (radial < kTenDeg) return 1.0f;
+  return static_cast<float>(std::clamp((0.8 * radial - edge) / (0.3 * radial), 0.0, 1.0));
+}
+
 // The margin of one lid along the sampled columns.
 struct Trace {
   std::vector<Sample> samples;
@@ -346,6 +361,10 @@ EyeLids FindLids(const cv::Mat& grey, const IrisResult& iris, const LidOptions& 
   const double pupil_r =
       iris.pupil_found ? std::min(0.5 * r, 1.1 * iris.pupil_radius_px + sigma) : 0.5 * r;
   const double limbus_band = 3 * sigma + 2;
+  // Inside this distance from the iris centre a lower-lid edge is the lid
+  // cutting the iris, not the limbus (whose blur reaches a few pixels in, more
+  // on an upsampled or defocused eye).
+  const double inside_limbus = r - std::max(limbus_band, 0.05 * r);
 
   // How far below a bright-above edge a dark-above one makes it the top of a
   // dark band (the lash line's upper side, not a margin); also how far above
@@ -356,7 +375,7 @@ EyeLids FindLids(const cv::Mat& grey, const IrisResult& iris, const LidOptions& 
   // only a bright-above edge with no dark-above one of a fifth of its strength
   // within band_reach below can be the upper margin (lid skin brighter than the
   // iris, no lash line).
-  const auto evidence = [&](Lid lid) {
+  const auto evidence = [&](Lid lid, bool inside) {
     cv::Mat s(gy.rows, static_cast<int>(cols.size()), CV_32F);
     for (int y = 0; y < gy.rows; ++y) {
       const float* g = gy.ptr<float>(y);
@@ -387,8 +406,20 @@ EyeLids FindLids(const cv::Mat& grey, const IrisResult& iris, const LidOptions& 
           // The bright globe (or the wet line under it) above the darker rim;
           // not in the iris's upper part (the lower lid never lies that high in
           // an open eye, and the iris has bright-above edges of its own there).
+          // Inside the limbus, in the iris's lower part, the lid cuts the iris:
+          // dark iris above, the brighter lid skin (or wet line) below, a
+          // dark-above edge. Real lids have no bright band there to trace
+          // (on clinical close-ups the bright-above edge below the iris is the
+          // lower lid's crease or lash line, a millimetre down).
           const bool iris_above = dy < 0.2 * r && d < r + limbus_band;
-          v = iris_above ? 0.0f : std::max(0.0f, -g[x]);
+          if (iris_above)
+            v = 0.0f;
+          else if (inside && d < inside_limbus)
+            v = std::max(0.0f, g[x]) *
+                LidNotLimbus(0.5f * (patch.at<float>(y, x + 1) - patch.at<float>(y, x - 1)), g[x],
+                             x + origin.x - c.x, dy);
+          else
+            v = std::max(0.0f, -g[x]);
         }
         o[j] = v;
       }
@@ -566,9 +597,9 @@ EyeLids FindLids(const cv::Mat& grey, const IrisResult& iris, const LidOptions& 
     return t;
   };
 
-  const LidEvidence up_e = prepare(Lid::kUpper, evidence(Lid::kUpper));
+  const LidEvidence up_e = prepare(Lid::kUpper, evidence(Lid::kUpper, false));
   if (!up_e.reason.empty()) return not_found("upper lid: " + up_e.reason);
-  const LidEvidence lo_e = prepare(Lid::kLower, evidence(Lid::kLower));
+  const LidEvidence lo_e = prepare(Lid::kLower, evidence(Lid::kLower, true));
   if (!lo_e.reason.empty()) return not_found("lower lid: " + lo_e.reason);
   // The fissure template (fissure.h), seeded by the two chosen paths.
   detail::FissureEvidence fe;
@@ -654,7 +685,9 @@ EyeLids FindLids(const cv::Mat& grey, const IrisResult& iris, const LidOptions& 
   // when too few columns allow that fit, the band's median width over the
   // iris; with too few iris columns, the caller's `lower_band_px`). With
   // margin "lash" the band's lower side stays the margin everywhere.
-  {
+  // Returns false, changing nothing, when the points found inside the limbus
+  // cannot be the lid (see below).
+  const auto place_lower = [&](bool allow_direct) {
     const int reach = static_cast<int>(std::ceil(std::max(0.12 * r, 2.5 * sigma + 2)));
     std::vector<double> widths;
     std::vector<double> top(cols.size(), NAN);
@@ -662,9 +695,18 @@ EyeLids FindLids(const cv::Mat& grey, const IrisResult& iris, const LidOptions& 
     // through the dark-above edges within `reach` above the lower side, so that
     // the pupil's or the iris pattern's lower edges cannot pull single columns.
     std::vector<size_t> over;
+    int direct = 0;
+    std::vector<bool> is_direct(cols.size(), false);
     for (size_t j = 0; j < cols.size(); ++j) {
       const Sample& s = lo.samples[j];
-      if (s.kept && std::abs(s.x - c.x) < r) over.push_back(j);
+      if (!s.kept || std::abs(s.x - c.x) >= r) continue;
+      if (allow_direct && std::hypot(s.x - c.x, s.y - c.y) < inside_limbus) {
+        top[j] = s.y;  // on the iris's edge against the lid: the margin itself
+        is_direct[j] = true;
+        ++direct;
+      } else {
+        over.push_back(j);
+      }
     }
     std::vector<int> top_path;
     if (over.size() >= 5) {
@@ -752,19 +794,45 @@ EyeLids FindLids(const cv::Mat& grey, const IrisResult& iris, const LidOptions& 
       }
     }
     double band = NAN;
-    if (widths.size() >= 5) {
+    bool measured_band = widths.size() >= 5;
+    if (measured_band) {
       band = Median(widths);
       const double joint = ScleraOffset(lo.samples, top, c.x, r);
       if (std::isfinite(joint) && joint > 0 && joint < band + 1) band = joint;
+    } else if (direct >= 5) {
+      const double joint = ScleraOffset(lo.samples, top, c.x, r);
+      // An offset over 0.12 R (0.7 mm) is far more than a wet line's width:
+      // the points inside the limbus were the limbus's own blur over sclera
+      // that shows below the iris, not the lid cutting it.
+      if (joint > 0.12 * r) return false;
+      if (std::isfinite(joint)) {
+        band = std::max(0.0, joint);
+        measured_band = true;
+      } else if (options.lower_band_px >= 0) {
+        band = options.lower_band_px;
+      }
     } else if (options.lower_band_px >= 0)
       band = options.lower_band_px;
-    out.lower.band_px = widths.size() >= 5 ? band : NAN;
+    out.lower.band_px = measured_band ? band : NAN;
     if (!std::isnan(band) && options.margin == "globe") {
       for (size_t j = 0; j < cols.size(); ++j) {
         Sample& s = lo.samples[j];
         s.y = std::isnan(top[j]) ? s.y - band : top[j];
       }
+    } else if (!std::isnan(band)) {
+      // margin "lash": the band's lower side everywhere, also where the
+      // margin was found on the iris's edge.
+      for (size_t j = 0; j < cols.size(); ++j)
+        if (is_direct[j]) lo.samples[j].y += band;
     }
+    return true;
+  };
+  if (!place_lower(true)) {
+    const LidEvidence plain = prepare(Lid::kLower, evidence(Lid::kLower, false));
+    if (!plain.reason.empty()) return not_found("lower lid: " + plain.reason);
+    lo = trace(plain, guide_lo, first, last, &up_rows, lo_anchors);
+    if (!lo.ok) return not_found("lower lid: " + lo.reason);
+    place_lower(false);
   }
 
   // margin "lash": the upper margin on the lash line's dark band, its darkest

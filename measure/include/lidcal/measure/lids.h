@@ -9,12 +9,16 @@
 //     where the dark lash line gives way, downward, to the brighter globe
 //     (sclera or iris): only dark-above edges count. Below the globe the lower
 //     margin goes from bright sclera to the darker lid rim (only bright-above
-//     edges count there). Over the iris's upper part the upper lid may also be
-//     brighter than a dark iris (lid skin without a lash line): bright-above
-//     edges count there too, unless a dark-above edge follows within 0.15 R
-//     below (then it is only the top of the dark lash band). The pupil (and a
-//     catchlight in it) is masked out, and the lower lid must lie below the
-//     upper.
+//     edges count there); where the lid cuts the iris (more than max(limbus
+//     blur, 0.05 R) inside the limbus, in the iris's lower part) it goes from
+//     the dark iris to the brighter lid skin or wet line, and only dark-above
+//     edges count, those whose direction is nearer vertical than the limbus's
+//     there (a blurred limbus reaches inside the circle). Over the iris's upper
+//     part the upper lid may also be brighter than a dark iris (lid skin
+//     without a lash line): bright-above edges count there too, unless a dark-
+//     above edge follows within 0.15 R below (then it is only the top of the
+//     dark lash band). The pupil (and a catchlight in it) is masked out, and
+//     the lower lid must lie below the upper.
 //  2. Where the lids cut the limbus. Around the iris circle, the contrast
 //     across it (outside minus inside) is compared with its value at 3 and
 //     9 o'clock, where sclera shows; walking up (down) from each side, the
@@ -47,15 +51,18 @@
 //     within template_band_r·R of its arc, between the template's canthi.
 //  5. Sub-pixel: in every column the gradient peak nearest the path, refined by
 //     a parabola through the three samples around it.
-//     On the lower lid the bright-above edge found is the lower side of the
-//     bright band (wet line, rim) under the globe. Over the iris the band's
-//     upper side is the margin (a smooth path through the dark-above edges
-//     within 0.12 R above the lower side: the deepest of the hypotheses
-//     reaching inner_support_share of the best, so that the pupil's lower edge
-//     cannot take it); over the sclera the margin is the lower side moved up
-//     by an offset fitted where the margin leaves the iris (one quadratic
-//     through the margin over the iris and the shifted lower side beside it),
-//     carried to photos whose lower lid crosses no iris.
+//     On the lower lid, a point found inside the limbus is on the iris's edge
+//     against the lid: the margin itself (unless the offset fitted below exceeds
+//     0.12 R: then those points were a blurred limbus over sclera showing under
+//     the iris, and the lid is traced again without them). Elsewhere the bright-
+//     above edge found is the lower side of the bright band (wet line, rim) under
+//     the globe. Over the iris the band's upper side is the margin (a smooth path
+//     through the dark-above edges within 0.12 R above the lower side: the
+//     deepest of the hypotheses reaching inner_support_share of the best, so that
+//     the pupil's lower edge cannot take it); over the sclera the margin is the
+//     lower side moved up by an offset fitted where the margin leaves the iris
+//     (one quadratic through the margin over the iris and the shifted lower side
+//     beside it), carried to photos whose lower lid crosses no iris.
 //  6. Outliers: a point far from the running median of its neighbours (a lash
 //     crossing the margin), or under min_edge_share of a typical edge, is
 //     dropped. Both margins end at the template's canthi, or sooner where the
