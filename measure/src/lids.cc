@@ -415,9 +415,11 @@ EyeLids FindLids(const cv::Mat& grey, const IrisResult& iris, const LidOptions& 
           if (iris_above)
             v = 0.0f;
           else if (inside && d < inside_limbus)
-            v = std::max(0.0f, g[x]) *
-                LidNotLimbus(0.5f * (patch.at<float>(y, x + 1) - patch.at<float>(y, x - 1)), g[x],
-                             x + origin.x - c.x, dy);
+            v = g[x] <= 0
+                    ? 0.0f
+                    : g[x] * LidNotLimbus(
+                                 0.5f * (patch.at<float>(y, x + 1) - patch.at<float>(y, x - 1)),
+                                 g[x], x + origin.x - c.x, dy);
           else
             v = std::max(0.0f, -g[x]);
         }
@@ -695,7 +697,6 @@ EyeLids FindLids(const cv::Mat& grey, const IrisResult& iris, const LidOptions& 
     // through the dark-above edges within `reach` above the lower side, so that
     // the pupil's or the iris pattern's lower edges cannot pull single columns.
     std::vector<size_t> over;
-    int direct = 0;
     std::vector<bool> is_direct(cols.size(), false);
     for (size_t j = 0; j < cols.size(); ++j) {
       const Sample& s = lo.samples[j];
@@ -703,7 +704,6 @@ EyeLids FindLids(const cv::Mat& grey, const IrisResult& iris, const LidOptions& 
       if (allow_direct && std::hypot(s.x - c.x, s.y - c.y) < inside_limbus) {
         top[j] = s.y;  // on the iris's edge against the lid: the margin itself
         is_direct[j] = true;
-        ++direct;
       } else {
         over.push_back(j);
       }
@@ -799,7 +799,7 @@ EyeLids FindLids(const cv::Mat& grey, const IrisResult& iris, const LidOptions& 
       band = Median(widths);
       const double joint = ScleraOffset(lo.samples, top, c.x, r);
       if (std::isfinite(joint) && joint > 0 && joint < band + 1) band = joint;
-    } else if (direct >= 5) {
+    } else if (std::count(is_direct.begin(), is_direct.end(), true) >= 5) {
       const double joint = ScleraOffset(lo.samples, top, c.x, r);
       // An offset over 0.12 R (0.7 mm) is far more than a wet line's width:
       // the points inside the limbus were the limbus's own blur over sclera
