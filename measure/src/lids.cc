@@ -226,6 +226,121 @@ struct Trace {
   std::string reason;
 };
 
+// Sub-pixel row of the evidence peak nearest `row` (within 2 rows) in column
+// `jc` of `unit`; false when there is no local maximum there.
+bool PeakNear(const cv::Mat& unit, int jc, int row, double* y, float* value) {
+  int best = -1;
+  float best_v = 0;
+  for (int q = std::max(1, row - 2); q <= std::min(unit.rows - 2, row + 2); ++q) {
+    const float v = unit.at<float>(q, jc);
+    if (v > best_v && v >= unit.at<float>(q - 1, jc) && v >= unit.at<float>(q + 1, jc)) {
+      best_v = v;
+      best = q;
+    }
+  }
+  if (best < 0) return false;
+  const double gm = unit.at<float>(best - 1, jc), gp = unit.at<float>(best + 1, jc);
+  const double den = gm - 2 * best_v + gp;
+  *y = best + (den < 0 ? std::clamp(0.5 * (gm - gp) / den, -0.5, 0.5) : 0.0);
+  *value = best_v;
+  return true;
+}
+
+// The upper margin over the iris, traced again between the columns 0.6 R
+// either side of the iris centre (the lid's crossings with the limbus lie
+// farther out and keep the first trace). Over the iris the upper lid's evidence has
+// several bright-above edges: the lid skin against the lash band, the lash
+// band (the margin) against the iris, the tear meniscus's highlights, the
+// pupil's top. The full-width path takes the strongest, and on real lids that
+// is often the lash band's top, a millimetre or more above the margin of a low
+// (ptotic) lid. Here the lid is one smooth curve: a quadratic through the
+// traced margin beside the iris (0.85-2 R from the centre, where the lid lies
+// on the sclera and its edge is clear) predicts it over the iris, and of up to
+// `hypotheses` paths between the same two end points (held within max(2 px, 0.04 R)
+// of the trace), the one with the most evidence weighted by
+// exp(−½ (d / 0.15 R)²), d its median distance from that prediction, wins.
+// Rows from 0.1 R above the limbus down to the pupil mask. Unchanged when the
+// lid beside the iris is too short to fit.
+void RetraceOverIris(const cv::Mat& unit, const std::vector<int>& cols, const cv::Point2d& origin,
+                     const cv::Point2d& c, double r, double pupil_r, int max_jump, double penalty,
+                     int suppress, int hypotheses, double min_edge_share, Trace* trace) {
+  std::vector<Sample>& up = trace->samples;
+  size_t ja = cols.size(), jb = 0;
+  for (size_t j = trace->first; j <= trace->last; ++j) {
+    if (std::abs(up[j].x - c.x) < 0.6 * r) {
+      ja = std::min(ja, j);
+      jb = std::max(jb, j);
+    }
+  }
+  if (ja == cols.size() || ja + 5 >= jb) return;
+  std::vector<Sample> beside = up;
+  for (Sample& q : beside) {
+    const double d = std::abs(q.x - c.x);
+    if (d < 0.85 * r || d > 2.0 * r) q.kept = false;
+  }
+  const Quadratic lid = FitQuadratic(beside, c.x, 2.0 * r);
+  if (!lid.ok) return;
+  const std::vector<int> sc(cols.begin() + static_cast<long>(ja),
+                            cols.begin() + static_cast<long>(jb) + 1);
+  std::vector<int> lo(sc.size()), hi(sc.size());
+  for (size_t i = 0; i < sc.size(); ++i) {
+    const double dx = sc[i] + origin.x - c.x;
+    const double top = c.y - std::sqrt(std::max(0.0, r * r - dx * dx));
+    lo[i] = std::clamp(static_cast<int>(std::lround(top - 0.1 * r - origin.y)), 1, unit.rows - 2);
+    hi[i] =
+        std::clamp(static_cast<int>(std::lround(c.y - pupil_r - origin.y)), lo[i], unit.rows - 2);
+  }
+  const int hold = std::max(2, static_cast<int>(std::lround(0.04 * r)));
+  for (size_t e : {size_t{0}, sc.size() - 1}) {
+    const int y = static_cast<int>(std::lround(up[ja + e].y - origin.y));
+    lo[e] = std::max(lo[e], y - hold);
+    hi[e] = std::min(hi[e], y + hold);
+    if (lo[e] > hi[e]) lo[e] = hi[e] = std::clamp(y, 1, unit.rows - 2);
+  }
+  cv::Mat masked = unit.colRange(static_cast<int>(ja), static_cast<int>(jb) + 1).clone();
+  std::vector<int> pick;
+  double pick_score = -1;
+  for (int h = 0; h < hypotheses; ++h) {
+    std::vector<int> p = BestPath(masked, sc, lo, hi, max_jump, penalty);
+    if (p.empty()) break;
+    double along = 0;
+    std::vector<double> dev;
+    for (size_t i = 0; i < p.size(); ++i) {
+      const int jc = static_cast<int>(ja + i);
+      float v = 0;
+      for (int y = std::max(0, p[i] - 1); y <= std::min(unit.rows - 1, p[i] + 1); ++y)
+        v = std::max(v, unit.at<float>(y, jc));
+      along += v;
+      const double u = sc[i] + origin.x - lid.x0;
+      dev.push_back(std::abs(p[i] + origin.y - (lid.a * u * u + lid.b * u + lid.c)));
+      // The next path shares the end points but nothing between them.
+      if (i == 0 || i + 1 == p.size()) continue;
+      for (int y = std::max(0, p[i] - suppress); y <= std::min(masked.rows - 1, p[i] + suppress);
+           ++y)
+        masked.at<float>(y, static_cast<int>(i)) = 0;
+    }
+    const double z = Median(dev) / (0.15 * r);
+    const double score = along / static_cast<double>(p.size()) * std::exp(-0.5 * z * z);
+    if (score > pick_score) {
+      pick_score = score;
+      pick = std::move(p);
+    }
+  }
+  for (size_t i = 0; i < pick.size(); ++i) {
+    Sample& s = up[ja + i];
+    double y;
+    float v;
+    if (!PeakNear(unit, static_cast<int>(ja + i), pick[i], &y, &v)) {
+      s.y = pick[i] + origin.y;
+      s.kept = false;
+      continue;
+    }
+    s.y = y + origin.y;
+    s.strength = v;
+    s.kept = v >= min_edge_share;
+  }
+}
+
 }  // namespace
 
 bool LidOptions::IsValid(std::string* why) const {
@@ -357,9 +472,16 @@ EyeLids FindLids(const cv::Mat& grey, const IrisResult& iris, const LidOptions& 
     }
   };
   // The pupil (and the catchlight in it) has edges of both polarities: its
-  // own outline when seen, else half the iris radius.
+  // own outline when seen, else half the iris radius. For the upper lid, an
+  // unseen pupil masks only a quarter of the iris radius (a pupil in daylight
+  // is 2.5-4 mm across, 0.2-0.35 R): a larger mask hides a low upper lid,
+  // which reaches the pupil's top in ptosis, and RetraceOverIris keeps the
+  // path off a larger pupil's top.
   const double pupil_r =
       iris.pupil_found ? std::min(0.5 * r, 1.1 * iris.pupil_radius_px + sigma) : 0.5 * r;
+  // (Not on an iris too small for hypotheses, where RetraceOverIris is not run
+  // and the blurred pupil and lid edges merge.)
+  const double upper_pupil_r = iris.pupil_found || options.hypotheses <= 1 ? pupil_r : 0.25 * r;
   const double limbus_band = 3 * sigma + 2;
   // Inside this distance from the iris centre a lower-lid edge is the lid
   // cutting the iris, not the limbus (whose blur reaches a few pixels in, more
@@ -385,7 +507,7 @@ EyeLids FindLids(const cv::Mat& grey, const IrisResult& iris, const LidOptions& 
         const int x = cols[j];
         const double d = std::sqrt((x + origin.x - c.x) * (x + origin.x - c.x) + dy * dy);
         float v;
-        if (d < pupil_r) {
+        if (d < (lid == Lid::kUpper ? upper_pupil_r : pupil_r)) {
           v = 0;
         } else if (lid == Lid::kUpper) {
           // The iris's lower limbus is a dark-above edge too, and so are the
@@ -674,6 +796,9 @@ EyeLids FindLids(const cv::Mat& grey, const IrisResult& iris, const LidOptions& 
   if (first > last) return not_found("lids not found: no fissure fits the lids' edges");
   Trace up = trace(up_e, guide_up, first, last, nullptr, up_anchors);
   if (!up.ok) return not_found("upper lid: " + up.reason);
+  if (options.hypotheses > 1)  // the strongest path only on a small iris (measure.h)
+    RetraceOverIris(up_e.unit, cols, origin, c, r, upper_pupil_r, max_jump, options.slope_penalty,
+                    suppress, options.hypotheses + 1, options.min_edge_share, &up);
   std::vector<int> up_rows(cols.size());
   for (size_t j = 0; j < cols.size(); ++j)
     up_rows[j] = static_cast<int>(std::lround(up.samples[j].y - origin.y));

@@ -17,8 +17,10 @@
 //     part the upper lid may also be brighter than a dark iris (lid skin
 //     without a lash line): bright-above edges count there too, unless a dark-
 //     above edge follows within 0.15 R below (then it is only the top of the
-//     dark lash band). The pupil (and a catchlight in it) is masked out, and
-//     the lower lid must lie below the upper.
+//     dark lash band). The pupil (and a catchlight in it) is masked out (an
+//     unseen pupil: 0.5 R for the lower lid, 0.25 R for the upper, which in
+//     ptosis comes down to the pupil's top), and the lower lid must lie below
+//     the upper.
 //  2. Where the lids cut the limbus. Around the iris circle, the contrast
 //     across it (outside minus inside) is compared with its value at 3 and
 //     9 o'clock, where sclera shows; walking up (down) from each side, the
@@ -51,6 +53,14 @@
 //     within template_band_r·R of its arc, between the template's canthi.
 //  5. Sub-pixel: in every column the gradient peak nearest the path, refined by
 //     a parabola through the three samples around it.
+//     The upper margin within 0.6 R of the iris centre's column is traced
+//     once more between the same end points (unless hypotheses is 1): of
+//     hypotheses + 1 paths there, the one with the most evidence weighted by
+//     its closeness to a quadratic through the margin beside the iris
+//     (0.85-2 R out, on the sclera) wins. Over the
+//     iris the lash band's top is often a stronger edge than a low lid's
+//     margin, and the tear meniscus's highlights and the pupil's top lie
+//     below it; the lid is one smooth curve.
 //     On the lower lid, a point found inside the limbus is on the iris's edge
 //     against the lid: the margin itself (unless the offset fitted below exceeds
 //     0.12 R: then those points were a blurred limbus over sclera showing under
