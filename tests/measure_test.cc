@@ -384,6 +384,37 @@ TEST(Measure, OneEyeCloseUpIsFoundAndNamedAsTold) {
   }
 }
 
+TEST(Measure, AOneEyeCloseUpWhosePupilPairsWithADarkSpotIsStillACloseUp) {
+  // A close-up of one eye (as above) with a dark spot ringed by brighter skin
+  // painted in its lateral corner, as a clinical close-up's canthus or a mole
+  // gives: the pupil and the spot are a pair of dark discs of one size at a
+  // plausible eye distance, each with a limbus-like edge. The eye is the
+  // close-up's iris, whose pupil the pair's first "iris" is.
+  const Rendered& r = Session();
+  const OrderedJson& te = r.s.truth["images"][0]["eyes"]["right"];
+  const cv::Point2d c(te["pupil_px"][0].get<double>(), te["pupil_px"][1].get<double>());
+  const double rad = te["iris_radius_px"].get<double>();
+  const OrderedJson& subject = r.s.truth["subject"]["right"];
+  const double pupil =
+      subject["pupil_radius_mm"].get<double>() / subject["iris_radius_mm"].get<double>() * rad;
+  const cv::Rect box =
+      cv::Rect(static_cast<int>(c.x - 3.5 * rad), static_cast<int>(c.y - 2.5 * rad),
+               static_cast<int>(7 * rad), static_cast<int>(5 * rad)) &
+      cv::Rect(0, 0, r.photos[0].grey.cols, r.photos[0].grey.rows);
+  cv::Mat crop = r.photos[0].grey(box).clone();
+  const cv::Point spot(static_cast<int>(c.x - box.x - 2.6 * rad), static_cast<int>(c.y - box.y));
+  cv::circle(crop, spot, static_cast<int>(2 * pupil), cv::Scalar(190), cv::FILLED, cv::LINE_AA);
+  cv::circle(crop, spot, static_cast<int>(pupil), cv::Scalar(15), cv::FILLED, cv::LINE_AA);
+  cv::GaussianBlur(crop, crop, cv::Size(0, 0), 1.0);
+  EyeFinderOptions o;
+  o.locator = "own";
+  const EyeLocation loc = LocateEyes(crop, o);
+  ASSERT_TRUE(loc.found) << loc.reason;
+  EXPECT_TRUE(loc.one_eye) << loc.method << " " << loc.center_px[0] << " " << loc.center_px[1]
+                           << " " << c - cv::Point2d(box.tl()) << " " << rad;
+  EXPECT_LT(cv::norm(loc.center_px[0] + cv::Point2d(box.tl()) - c), 0.1 * rad) << loc.method;
+}
+
 TEST(Measure, TwoIrisesOfVeryDifferentSizeDropTheImplausibleOne) {
   // The left eye's region shrunk to half in place: its iris is half the right
   // one's, and the eyes' distance is about 21 of its radii (10.8 for a face).

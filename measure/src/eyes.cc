@@ -70,7 +70,8 @@ cv::Point2d Unscale(const cv::Point2d& p, double f) {
 // cut from the working copy when that still has half those pixels across (a
 // large photo), else from the photo. `roi` and the result are in photo pixels.
 constexpr double kVerifyWidthPx = 240;
-IrisResult IrisIn(const cv::Mat& grey, const cv::Mat& small, double scale, cv::Rect roi) {
+IrisResult IrisIn(const cv::Mat& grey, const cv::Mat& small, double scale, cv::Rect roi,
+                  const IrisOptions& options = {}) {
   roi &= cv::Rect(0, 0, grey.cols, grey.rows);
   if (roi.width < 16 || roi.height < 8) return {};
   const bool from_small = scale < 1 && roi.width * scale >= kVerifyWidthPx / 2;
@@ -85,7 +86,7 @@ IrisResult IrisIn(const cv::Mat& grey, const cv::Mat& small, double scale, cv::R
   cv::Mat patch;
   cv::resize((from_small ? small : grey)(src), patch, cv::Size(), f, f,
              f < 1 ? cv::INTER_AREA : cv::INTER_CUBIC);
-  IrisResult r = FindIris(patch, cv::Rect(0, 0, patch.cols, patch.rows));
+  IrisResult r = FindIris(patch, cv::Rect(0, 0, patch.cols, patch.rows), options);
   if (!r.found) return r;
   r.center_px = Unscale(Unscale(r.center_px, f) + cv::Point2d(src.tl()), s);
   r.radius_px /= f * s;
@@ -115,15 +116,17 @@ std::vector<Candidate> Peaks(const cv::Mat& votes, double min_dist, size_t max_c
   return out;
 }
 
-// A photo of one eye: the best of the dark discs with an iris radius 4-25 %
-// of the photo's width whose limbus FindIris confirms (in a region 0.8 photo
-// widths across around it), or nothing.
+// A photo of one eye: the largest of the irises, radius 4-25 % of the photo's
+// width, that FindIris confirms at the four strongest dark discs (in a region
+// 0.8 photo widths across around each; where the disc is a light iris's
+// pupil, the iris round it), or nothing.
 std::optional<IrisResult> SingleIris(const cv::Mat& grey, const cv::Mat& small, double scale) {
   const double rmin = 0.04 * small.cols, rmax = 0.25 * small.cols;
   const cv::Rect all(0, 0, small.cols, small.rows);
   const cv::Mat votes = DarkDiscVotes(small, all, rmin, rmax);
   const cv::Rect photo(0, 0, grey.cols, grey.rows);
   const double w = 0.8 * grey.cols, h = std::min(0.6 * w, 1.0 * grey.rows);
+  std::optional<IrisResult> best;
   for (const Candidate& c : Peaks(votes, 2 * rmin, 4)) {
     const cv::Point2d p = Unscale(c.p, scale);
     const cv::Rect roi(static_cast<int>(std::lround(p.x - w / 2)),
@@ -133,9 +136,23 @@ std::optional<IrisResult> SingleIris(const cv::Mat& grey, const cv::Mat& small, 
     if (!iris.found) continue;
     const double r = iris.radius_px / grey.cols;
     if (r < 0.04 || r > 0.25 || cv::norm(iris.center_px - p) > iris.radius_px) continue;
-    return iris;
+    // The darkest disc may be the pupil of a light iris: an iris round it
+    // (1.4-4 times its radius, concentric) is the eye's.
+    IrisOptions around;
+    around.min_radius_frac = 1.4 * iris.radius_px / (roi & photo).width;
+    around.max_radius_frac = std::min(0.49, 4 * iris.radius_px / (roi & photo).width);
+    if (around.min_radius_frac < around.max_radius_frac) {
+      const IrisResult outer = IrisIn(grey, small, scale, roi & photo, around);
+      const double ro = outer.radius_px / grey.cols;
+      if (outer.found && ro <= 0.25 && outer.radius_px >= 1.4 * iris.radius_px &&
+          cv::norm(outer.center_px - iris.center_px) < 0.3 * iris.radius_px) {
+        if (!best || outer.radius_px > best->radius_px) best = outer;
+        continue;
+      }
+    }
+    if (!best || iris.radius_px > best->radius_px) best = iris;
   }
-  return std::nullopt;
+  return best;
 }
 
 }  // namespace
@@ -226,6 +243,7 @@ EyeLocation LocateOwn(const cv::Mat& grey, const EyeFinderOptions& options) {
   double rmin_frac = 0.025, rmax_frac = 0.075;  // eye-region photo: R ≈ width / 19
   double dmin_frac = 0.35, dmax_frac = 0.8;     // interpupillary distance / width
   loc.method = "iris pair";
+  bool face_found = false;
   const std::filesystem::path cascade =
       std::filesystem::path(options.cascade_dir.empty() ? kDefaultCascadeDir
                                                         : options.cascade_dir) /
@@ -250,6 +268,7 @@ EyeLocation LocateOwn(const cv::Mat& grey, const EyeFinderOptions& options) {
         dmin_frac = 0.25;
         dmax_frac = 0.6;
         loc.method = "face cascade + iris pair";
+        face_found = true;
       }
     }
   }
@@ -303,6 +322,9 @@ EyeLocation LocateOwn(const cv::Mat& grey, const EyeFinderOptions& options) {
     return d >= dmin_frac * ref_width / scale && d <= dmax_frac * ref_width / scale;
   };
   constexpr size_t kPairsTried = 6;
+  bool have_pair = false;
+  std::array<IrisResult, 2> pair_iris;
+  double pair_d = 0;
   bool have_one = false;
   std::array<cv::Point2d, 2> one_centre;
   double one_d = 0;
@@ -329,17 +351,33 @@ EyeLocation LocateOwn(const cv::Mat& grey, const EyeFinderOptions& options) {
                  r_hi = std::max(iris[0].radius_px, iris[1].radius_px);
     if (r_hi > kMaxIrisRatio * r_lo || !apart_fits(d, r_hi) || !apart_fits(d, r_lo)) continue;
     if (!size_fits(r_lo) || !size_fits(r_hi) || !distance_fits(d)) continue;
+    have_pair = true;
+    pair_iris = iris;
+    pair_d = d;
+    break;
+  }
+  // 5. A close-up of one eye: its iris is far larger than an eye-region
+  //    photo's (radius 4-25 % of the photo's width against 2.5-7.5 %). One
+  //    bigger than any iris of a pair wins over a pair with one iris confirmed,
+  //    and, when the cascade saw no face, over a confirmed pair one of whose
+  //    "irises" lies inside it at under 0.7 of its radius: that one is its
+  //    pupil (a light iris's pupil is a dark disc with a limbus-like edge of
+  //    its own, and a dark spot at a canthus makes it a pair). In a face, a
+  //    dark eye socket round an iris looks the same.
+  const std::optional<IrisResult> one = SingleIris(grey, small, scale);
+  const auto is_its_pupil = [&](const IrisResult& small_iris) {
+    return one && !face_found &&
+           cv::norm(small_iris.center_px - one->center_px) < 0.5 * one->radius_px &&
+           small_iris.radius_px < 0.7 * one->radius_px;
+  };
+  if (have_pair && !is_its_pupil(pair_iris[0]) && !is_its_pupil(pair_iris[1])) {
     for (size_t e = 0; e < 2; ++e) {
-      loc.center_px[e] = iris[e].center_px;
-      loc.roi[e] = roi_at(iris[e].center_px, d);
+      loc.center_px[e] = pair_iris[e].center_px;
+      loc.roi[e] = roi_at(pair_iris[e].center_px, pair_d);
     }
     loc.found = true;
     return loc;
   }
-  // 5. A close-up of one eye: its iris is far larger than an eye-region
-  //    photo's (radius 4-25 % of the photo's width against 2.5-7.5 %). One
-  //    bigger than any iris of a pair wins over a pair with one iris confirmed.
-  const std::optional<IrisResult> one = SingleIris(grey, small, scale);
   cv::Rect close_up;
   if (one) {
     const double r = one->radius_px;
@@ -349,7 +387,7 @@ EyeLocation LocateOwn(const cv::Mat& grey, const EyeFinderOptions& options) {
                  static_cast<int>(std::lround(7.2 * r)), static_cast<int>(std::lround(5.2 * r))) &
         photo;
   }
-  if (one && (!have_one || one->radius_px > 1.25 * rmax / scale)) {
+  if (one && (have_pair || !have_one || one->radius_px > 1.25 * rmax / scale)) {
     loc.center_px = {one->center_px, one->center_px};
     loc.roi = {close_up, cv::Rect()};
     loc.one_eye = true;
