@@ -678,29 +678,16 @@ EyeLids FindLids(const cv::Mat& grey, const IrisResult& iris, const LidOptions& 
       t.reason = "no room for the lid between the search limits";
       return t;
     }
-    const cv::Mat& unit = e.unit;
     for (size_t i = 0; i < sub_cols.size(); ++i) {
       const size_t j = first + i;
       Sample& s = t.samples[j];
-      const int jc = static_cast<int>(j);
       s.y = path[i] + origin.y;
-      int best = -1;
-      float best_v = 0;
-      for (int y = std::max(1, path[i] - 2); y <= std::min(unit.rows - 2, path[i] + 2); ++y) {
-        const float v = unit.at<float>(y, jc);
-        if (v > best_v && v >= unit.at<float>(y - 1, jc) && v >= unit.at<float>(y + 1, jc)) {
-          best_v = v;
-          best = y;
-        }
-      }
-      if (best < 0) continue;
-      const double gm = unit.at<float>(best - 1, jc), g0 = best_v,
-                   gp = unit.at<float>(best + 1, jc);
-      const double den = gm - 2 * g0 + gp;
-      const double off = den < 0 ? std::clamp(0.5 * (gm - gp) / den, -0.5, 0.5) : 0.0;
-      s.y = best + off + origin.y;
-      s.strength = g0;
-      s.kept = g0 >= options.min_edge_share;
+      double y;
+      float v;
+      if (!PeakNear(e.unit, static_cast<int>(j), path[i], &y, &v)) continue;
+      s.y = y + origin.y;
+      s.strength = v;
+      s.kept = v >= options.min_edge_share;
     }
     // Outliers: far from the running median of the neighbours.
     const int k = std::max(3, static_cast<int>(std::lround(0.1 * r / step)));
