@@ -415,6 +415,44 @@ TEST(Measure, AOneEyeCloseUpWhosePupilPairsWithADarkSpotIsStillACloseUp) {
   EXPECT_LT(cv::norm(loc.center_px[0] + cv::Point2d(box.tl()) - c), 0.1 * rad) << loc.method;
 }
 
+TEST(Measure, ALightIrisInACloseUpIsTheIrisNotItsInnerRing) {
+  // A drawn close-up of one eye: a light iris (radius 80 px) with a soft limbus
+  // and a darker inner zone (the collarette, 0.55 of its radius) round a black
+  // pupil, in an almond fissure under a dark lash line. The inner zone's edge
+  // is the strongest circle in the eye's region; the locator finds the iris
+  // round it, and the iris measured is that one, with both lids.
+  const int w = 640, h = 440;
+  const cv::Point2d c(320, 220);
+  const double radius = 80;
+  std::vector<cv::Point> fissure;
+  for (int x = -192; x <= 192; ++x)
+    fissure.emplace_back(c.x + x, c.y + 20 - 76 * (1 - x * x / (192.0 * 192)));
+  for (int x = 192; x >= -192; --x)
+    fissure.emplace_back(c.x + x, c.y + 20 + 60 * (1 - x * x / (192.0 * 192)));
+  cv::Mat in_iris = cv::Mat::zeros(h, w, CV_32F);
+  cv::circle(in_iris, c, static_cast<int>(radius), cv::Scalar(1), cv::FILLED, cv::LINE_AA);
+  cv::GaussianBlur(in_iris, in_iris, cv::Size(0, 0), 5);
+  cv::Mat globe = 205 * (1 - in_iris) + 150 * in_iris;
+  cv::circle(globe, c, static_cast<int>(0.55 * radius), cv::Scalar(80), cv::FILLED, cv::LINE_AA);
+  cv::circle(globe, c, 26, cv::Scalar(20), cv::FILLED, cv::LINE_AA);
+  cv::Mat globe8, mask = cv::Mat::zeros(h, w, CV_8U);
+  globe.convertTo(globe8, CV_8U);
+  cv::fillPoly(mask, std::vector<std::vector<cv::Point>>{fissure}, cv::Scalar(255));
+  cv::Mat photo(h, w, CV_8U, cv::Scalar(150));
+  globe8.copyTo(photo, mask);
+  const std::vector<cv::Point> upper(fissure.begin(), fissure.begin() + 385);
+  cv::polylines(photo, std::vector<std::vector<cv::Point>>{upper}, false, cv::Scalar(40), 5,
+                cv::LINE_AA);
+  cv::GaussianBlur(photo, photo, cv::Size(0, 0), 1.0);
+  const PhotoMeasurement p = MeasurePhoto(photo, {}, {});
+  const EyeMeasurement& eye = p.eyes[0];
+  ASSERT_TRUE(eye.found) << eye.reason;
+  EXPECT_NEAR(eye.iris.radius_px, radius, 3);
+  EXPECT_LT(cv::norm(eye.iris.center_px - c), 2);
+  EXPECT_TRUE(eye.lids.upper.found) << eye.lids.upper.reason;
+  EXPECT_TRUE(eye.lids.lower.found) << eye.lids.lower.reason;
+}
+
 TEST(Measure, TwoIrisesOfVeryDifferentSizeDropTheImplausibleOne) {
   // The left eye's region shrunk to half in place: its iris is half the right
   // one's, and the eyes' distance is about 21 of its radii (10.8 for a face).

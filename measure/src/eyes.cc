@@ -381,6 +381,7 @@ EyeLocation LocateOwn(const cv::Mat& grey, const EyeFinderOptions& options) {
   cv::Rect close_up;
   if (one) {
     const double r = one->radius_px;
+    loc.close_up_radius_px = r;
     close_up =
         cv::Rect(static_cast<int>(std::lround(one->center_px.x - 3.6 * r)),
                  static_cast<int>(std::lround(one->center_px.y - 2.6 * r)),

@@ -251,9 +251,10 @@ constexpr double kCoarseIrisWidthPx = 240;
 // options.min_eye_width_px is measured on an upsampled (bicubic) copy of the
 // region around it, so that the finders' pixel-sized limits (1 px smoothing,
 // 2 px peak search, a few columns per tip fit) stay small against the eye;
-// every result is mapped back to photo pixels.
+// every result is mapped back to photo pixels. `radius_hint_px` (photo pixels,
+// 0: none) is the iris radius the locator found.
 void MeasureEye(const cv::Mat& grey, size_t e, const MeasureOptions& options, double band_hint_px,
-                EyeMeasurement* eye) {
+                EyeMeasurement* eye, double radius_hint_px = 0) {
   const cv::Rect roi = eye->roi;
   double f = 1;
   cv::Mat work = grey;
@@ -278,6 +279,19 @@ void MeasureEye(const cv::Mat& grey, size_t e, const MeasureOptions& options, do
   eye->reason.clear();
   eye->lids = EyeLids{};
   IrisResult iris = FindIris(work, work_roi, options.iris);
+  // The iris the locator found (radius_hint_px): when the strongest circle in
+  // the ROI is much smaller, or none is clear, it is a light iris's pupil or
+  // its inner pattern, or a soft limbus lost among the lid's edges; an iris
+  // sought at the located size wins when one is found.
+  if (radius_hint_px > 0 && (!iris.found || iris.radius_px < 0.75 * radius_hint_px * f)) {
+    IrisOptions around = options.iris;
+    around.min_radius_frac = 0.75 * radius_hint_px * f / work_roi.width;
+    around.max_radius_frac = std::min(0.49, 1.33 * radius_hint_px * f / work_roi.width);
+    if (around.IsValid(nullptr)) {
+      const IrisResult sized = FindIris(work, work_roi, around);
+      if (sized.found) iris = sized;
+    }
+  }
   if (!iris.found && work_roi.width > 2 * kCoarseIrisWidthPx) {
     // A soft limbus, lashes over it, skin texture: at full resolution too few
     // rays may agree on one circle where a reduced copy (the ROI 240 px wide)
@@ -395,13 +409,15 @@ void CheckIrisPair(const MeasureOptions& options, std::array<EyeMeasurement, 2>*
   }
 }
 
-// A close-up of one eye (LocateEyes' one_eye): measured in `roi`, named by
+// A close-up of one eye (LocateEyes' one_eye): measured in `roi`, its iris
+// preferred at the located radius `radius_hint_px` (see MeasureEye), named by
 // EyeFinderOptions::side, else reported as the right eye (kSideUnknown).
-void MeasureOneEye(const cv::Mat& grey, const cv::Rect& roi, const MeasureOptions& options,
-                   const std::array<double, 2>& band_hint_px, PhotoMeasurement* m) {
+void MeasureOneEye(const cv::Mat& grey, const cv::Rect& roi, double radius_hint_px,
+                   const MeasureOptions& options, const std::array<double, 2>& band_hint_px,
+                   PhotoMeasurement* m) {
   EyeMeasurement eye;
   eye.roi = roi;
-  MeasureEye(grey, kRight, options, band_hint_px[0], &eye);  // named below
+  MeasureEye(grey, kRight, options, band_hint_px[0], &eye, radius_hint_px);  // named below
   EyeSide side = kRight;
   if (!options.finder.side.empty()) {
     side = options.finder.side == "left" ? kLeft : kRight;
@@ -431,7 +447,7 @@ PhotoMeasurement MeasurePhoto(const cv::Mat& grey, const std::array<cv::Rect, 2>
   if (use[0].area() == 0 || use[1].area() == 0) {
     loc = LocateEyes(grey, options.finder);
     if (loc.found && loc.one_eye && use[0].area() == 0 && use[1].area() == 0) {
-      MeasureOneEye(grey, loc.roi[0], options, band_hint_px, &m);
+      MeasureOneEye(grey, loc.roi[0], loc.close_up_radius_px, options, band_hint_px, &m);
       return m;
     }
     for (size_t e = 0; e < 2; ++e) {
@@ -461,7 +477,7 @@ PhotoMeasurement MeasurePhoto(const cv::Mat& grey, const std::array<cv::Rect, 2>
   // pair's on a tie).
   if (loc.close_up_roi.area() > 0 && use[0] == loc.roi[0] && use[1] == loc.roi[1]) {
     PhotoMeasurement one;
-    MeasureOneEye(grey, loc.close_up_roi, options, band_hint_px, &one);
+    MeasureOneEye(grey, loc.close_up_roi, loc.close_up_radius_px, options, band_hint_px, &one);
     if (TipsFound(one) > TipsFound(m)) return one;
   }
   return m;

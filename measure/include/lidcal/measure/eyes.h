@@ -73,6 +73,10 @@ struct EyeLocation {
   // A pair with one iris confirmed whose iris could also be that of a close-up
   // of one eye: the close-up's ROI (MeasurePhoto measures both readings).
   cv::Rect close_up_roi;
+  // The close-up's iris radius as located (one_eye or close_up_roi), px: where
+  // the iris is light, its pupil is the stronger dark disc, and the locator
+  // looks round it for the iris (MeasurePhoto prefers an iris of this size).
+  double close_up_radius_px = 0;
   std::array<cv::Point2d, 2> center_px;
 };
 
