@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "lid_quality.h"
 #include "lidcal/calib/calib.h"
 #include "lidcal/core/image_io.h"
 #include "lidcal/measure/measure.h"
@@ -144,6 +145,11 @@ Errors Run(const Config& c, std::uint64_t seed) {
             lm.tip_px.y - te[l == 0 ? "upper" : "lower"]["tip_px"][1].get<double>();
         (l == 0 ? e.upper_mm : e.lower_mm).push_back(std::abs(err_px) * cal.mm_per_px);
         (l == 0 ? e.upper_signed_mm : e.lower_signed_mm).push_back(err_px * cal.mm_per_px);
+        if (std::getenv("LIDCAL_BENCH_QUALITY"))
+          std::fprintf(stderr, "quality rendered %s seed%llu %s %s abs_px %.3f %s\n", c.name,
+                       static_cast<unsigned long long>(seed), photos[i].file.c_str(),
+                       l == 0 ? "upper" : "lower", std::abs(err_px),
+                       bench::QualityLine(lm, eye.iris.radius_px).c_str());
         if (std::getenv("LIDCAL_BENCH_DETAIL"))
           std::fprintf(stderr,
                        "seed %llu %s gaze %+.1f %s %s: tip error %+.3f mm (x %.1f px from pupil), "

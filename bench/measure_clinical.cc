@@ -17,8 +17,9 @@
 // found automatically), and again with --margin lash.
 //
 // Environment: LIDCAL_BENCH_OVERLAY=DIR writes an overlay per photo;
-// LIDCAL_BENCH_POINTS prints every point's error on stderr; LIDCAL_BENCH_ONLY=N
-// measures only the first N photos.
+// LIDCAL_BENCH_POINTS prints every point's error on stderr; LIDCAL_BENCH_QUALITY
+// prints every measured lid's error with its quality figures (LidQuality) on
+// stderr; LIDCAL_BENCH_ONLY=N measures only the first N photos.
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
@@ -32,6 +33,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "lid_quality.h"
 #include "lidcal/core/image_io.h"
 #include "lidcal/measure/measure.h"
 #include "polyline.h"
@@ -183,6 +185,7 @@ int main(int argc, char** argv) {
               xml.filename().string().c_str());
   const char* overlay = std::getenv("LIDCAL_BENCH_OVERLAY");
   const bool points = std::getenv("LIDCAL_BENCH_POINTS") != nullptr;
+  const bool quality = std::getenv("LIDCAL_BENCH_QUALITY") != nullptr;
 
   measure::MeasureOptions globe;
   globe.finder.locator = "own";
@@ -241,6 +244,14 @@ int main(int argc, char** argv) {
           if (points)
             std::fprintf(stderr, "%s %s %s point %zu: %+.1f px (confidence %.2f)\n", a.file.c_str(),
                          run.name.c_str(), l == 0 ? "upper" : "lower", p, err, rec.confidence);
+        }
+        if (quality && rec.found && !rec.err.empty()) {
+          std::vector<double> abs_err;
+          for (double e : rec.err) abs_err.push_back(std::abs(e));
+          std::fprintf(stderr, "quality clinical %s %s %s median_abs_px %.2f points %zu %s\n",
+                       a.file.c_str(), k == 1 ? "lash" : "globe", l == 0 ? "upper" : "lower",
+                       Q(abs_err, 0.5), abs_err.size(),
+                       bench::QualityLine(*lm, eye->iris.radius_px).c_str());
         }
         run.lids.push_back(rec);
       }

@@ -16,11 +16,13 @@
 #include <fstream>
 #include <random>
 #include <sstream>
+#include <tuple>
 
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "lid_quality.h"
 #include "lidcal/core/image_io.h"
 #include "lidcal/measure/measure.h"
 #include "polyline.h"
@@ -308,6 +310,19 @@ int main(int argc, char** argv) {
         }
         dlib_t.Add(y, p, f.outer_canthus_px);
         if (y) rec.dlib = *y - p.p.y;
+      }
+      if (std::getenv("LIDCAL_BENCH_QUALITY")) {
+        // Per point; a lid's error is the median over its points (grouped by
+        // face, eye and lid when calibrating).
+        for (auto [name, m, y] : {std::tuple{"globe", &with_roi, rec.roi},
+                                  std::tuple{"lash", &with_outer, rec.outer}}) {
+          const measure::EyeMeasurement& eye = m->eyes[p.eye];
+          const measure::LidMargin& lm = p.lid == 0 ? eye.lids.upper : eye.lids.lower;
+          if (!eye.found || !lm.found || !y) continue;
+          std::fprintf(stderr, "quality real %s eye%zu %s %s abs_px %.2f %s\n", f.name.c_str(),
+                       p.eye, name, p.lid == 0 ? "upper" : "lower", std::abs(*y),
+                       bench::QualityLine(lm, eye.iris.radius_px).c_str());
+        }
       }
       if (std::getenv("LIDCAL_BENCH_POINTS")) {
         const measure::EyeMeasurement& eye = with_roi.eyes[p.eye];

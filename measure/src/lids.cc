@@ -383,6 +383,12 @@ bool LidOptions::IsValid(std::string* why) const {
   return true;
 }
 
+double LidConfidence(const LidQuality& f, double iris_radius_px) {
+  const double r = iris_radius_px;
+  return f.support * std::clamp(f.strength, 0.0, 1.0) *
+         std::exp(-f.fit_rms_r * r / (0.5 + 0.01 * r));
+}
+
 EyeLids FindLids(const cv::Mat& grey, const IrisResult& iris, const LidOptions& options) {
   std::string why;
   if (!options.IsValid(&why)) throw std::invalid_argument("LidOptions: " + why);
@@ -593,6 +599,7 @@ EyeLids FindLids(const cv::Mat& grey, const IrisResult& iris, const LidOptions& 
   // tips lie above it, and the lower lid, the iris's lower edge and the pupil
   // below it. Empty when no path fits between the limits.
   const int suppress = std::max(3, static_cast<int>(std::lround(0.1 * r)));
+  std::array<double, 2> choice_ratio{0, 0};  // per lid, for LidQuality
   const auto choose_path = [&](Lid lid, const LidEvidence& e, const std::vector<int>* above) {
     std::vector<int> lo = e.lo, hi = e.hi;
     if (above)
@@ -641,6 +648,10 @@ EyeLids FindLids(const cv::Mat& grey, const IrisResult& iris, const LidOptions& 
         pick = h;
       }
     }
+    double other = 0;
+    for (size_t h = 0; h < paths.size(); ++h)
+      if (h != pick) other = std::max(other, weighted[h]);
+    choice_ratio[lid == Lid::kUpper ? 0 : 1] = weighted[pick] > 0 ? other / weighted[pick] : 0;
     return paths[pick];
   };
   // The margin of one lid within the template's band: a path, refined to the
@@ -1067,13 +1078,37 @@ EyeLids FindLids(const cv::Mat& grey, const IrisResult& iris, const LidOptions& 
       ++cols_in;
       if (s.kept) strength.push_back(s.strength);
     }
-    const double support = cols_in > 0 ? static_cast<double>(q.used) / cols_in : 0;
-    m->confidence = std::clamp(support, 0.0, 1.0) * std::clamp(Median(strength), 0.0, 1.0) *
-                    std::exp(-q.rms / (0.5 + 0.01 * r));
+    LidQuality& f = m->quality;
+    f.support = cols_in > 0 ? std::clamp(static_cast<double>(q.used) / cols_in, 0.0, 1.0) : 0;
+    f.strength = Median(strength);
+    f.fit_rms_r = q.rms / r;
+    double rough = 0;
+    for (size_t i = 0; i < kept.size(); ++i) {
+      std::vector<double> near;
+      for (size_t k = (i >= 3 ? i - 3 : 0); k < std::min(kept.size(), i + 4); ++k)
+        near.push_back(kept[k]->y);
+      rough += std::abs(kept[i]->y - Median(near));
+    }
+    f.roughness_r = rough / static_cast<double>(kept.size()) / r;
+    f.kept_share = static_cast<double>(kept.size()) / static_cast<double>(t.last - t.first + 1);
+    f.span_r = (kept.back()->x - kept.front()->x) / r;
+    const double typical = lid == Lid::kUpper ? options.upper_typical_r : options.lower_typical_r;
+    const double spread = lid == Lid::kUpper ? options.upper_spread_r : options.lower_spread_r;
+    f.height_z = ((m->pupil_line_px.y - c.y) / r - typical) / spread;
+    f.choice_ratio = choice_ratio[lid == Lid::kUpper ? 0 : 1];
+    f.iris_confidence = iris.confidence;
+    f.tip_dx_r = (m->tip_px.x - c.x) / r;
+    f.crossings = static_cast<int>((lid == Lid::kUpper ? up_anchors : lo_anchors).size());
+    f.pupil_found = iris.pupil_found;
     m->found = true;
   };
   finish(Lid::kUpper, up, &out.upper);
   finish(Lid::kLower, lo, &out.lower);
+  if (out.upper.found && out.lower.found)
+    out.upper.quality.fissure_r = out.lower.quality.fissure_r =
+        (out.lower.pupil_line_px.y - out.upper.pupil_line_px.y) / r;
+  for (LidMargin* m : {&out.upper, &out.lower})
+    if (m->found) m->confidence = LidConfidence(m->quality, r);
   if (out.upper.found && out.upper.pupil_line_px.y < c.y - options.max_upper_above_r * r) {
     char buf[200];
     std::snprintf(buf, sizeof buf,

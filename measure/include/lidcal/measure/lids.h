@@ -173,6 +173,24 @@ struct LidOptions {
   bool IsValid(std::string* why) const;
 };
 
+// What a lid's confidence is computed from, all free of the photo's scale: for
+// calibrating the confidence on benches and for telling why a lid is doubtful.
+struct LidQuality {
+  double support = 0;      // share of the tip window's columns with a margin point
+  double strength = 0;     // their median edge strength, in typical margin edges
+  double fit_rms_r = 0;    // rms residual of the tip's quadratic, iris radii
+  double roughness_r = 0;  // mean |point − median of its 7 neighbours| on the contour, iris radii
+  double kept_share = 0;   // share of the traced columns that carry a margin point
+  double span_r = 0;       // the contour's width, iris radii
+  double height_z = 0;     // pupil-line height against the anatomical prior, in spreads
+  double choice_ratio = 0;     // the best other hypothesis' score over the chosen one's (0: none)
+  double iris_confidence = 0;  // IrisResult::confidence
+  double fissure_r = 0;      // fissure height at the pupil line, iris radii (0: other lid missing)
+  double tip_dx_r = 0;       // the tip's column from the iris centre's, iris radii
+  int crossings = 0;         // the lid's crossings of the limbus seen (0-2)
+  bool pupil_found = false;  // IrisResult::pupil_found
+};
+
 struct LidMargin {
   bool found = false;
   std::string reason;                   // why not (when !found)
@@ -180,7 +198,8 @@ struct LidMargin {
   cv::Point2d tip_px;                   // extreme point (highest upper, lowest lower)
   cv::Point2d pupil_line_px;            // margin at the pupil centre's column
   cv::Point2d tip_sigma_px;             // 1σ of tip_px (x, y) from the fit's residuals
-  double confidence = 0;                // 0..1: edge support and fit quality near the tip
+  double confidence = 0;                // 0..1: see LidConfidence
+  LidQuality quality;                   // what the confidence was computed from
   // Lower lid: how far the band's lower side lies below the globe edge (the
   // "globe" margin), px, measured whichever margin is reported.
   double band_px = NAN;
@@ -192,6 +211,10 @@ struct EyeLids {
   // them medial/lateral from the eye's side). Valid when both lids were found.
   std::array<cv::Point2d, 2> canthus_px{};
 };
+
+// A lid's confidence, 0..1, from its quality figures; `iris_radius_px` is the
+// iris radius it was measured at.
+double LidConfidence(const LidQuality& quality, double iris_radius_px);
 
 // `grey` is the 8-bit photo, `iris` a found iris of the eye in it. The search
 // window follows from the iris (see LidOptions) and is cut to the photo.
