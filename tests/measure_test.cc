@@ -415,6 +415,41 @@ TEST(Measure, AOneEyeCloseUpWhosePupilPairsWithADarkSpotIsStillACloseUp) {
   EXPECT_LT(cv::norm(loc.center_px[0] + cv::Point2d(box.tl()) - c), 0.1 * rad) << loc.method;
 }
 
+TEST(Measure, APairOfDarkSpotsInACloseUpLeavesTheCloseUpToBeMeasured) {
+  // A close-up of one eye (as above) with two dark spots painted on the lid
+  // skin above it, three iris radii apart: a pair of dark discs of one size at
+  // a plausible eye distance, each with a limbus-like edge, and no face to
+  // place them. The locator keeps the pair but also offers the close-up of
+  // the eye, which frames both spots, for MeasurePhoto to measure (the
+  // reading with more lids wins, the close-up's on a tie).
+  const Rendered& r = Session();
+  const OrderedJson& te = r.s.truth["images"][0]["eyes"]["right"];
+  const cv::Point2d c(te["pupil_px"][0].get<double>(), te["pupil_px"][1].get<double>());
+  const double rad = te["iris_radius_px"].get<double>();
+  const cv::Rect box =
+      cv::Rect(static_cast<int>(c.x - 3.5 * rad), static_cast<int>(c.y - 2.5 * rad),
+               static_cast<int>(7 * rad), static_cast<int>(5 * rad)) &
+      cv::Rect(0, 0, r.photos[0].grey.cols, r.photos[0].grey.rows);
+  cv::Mat crop = r.photos[0].grey(box).clone();
+  const cv::Point2d cc = c - cv::Point2d(box.tl());
+  for (double side : {-1.0, 1.0}) {
+    const cv::Point spot(static_cast<int>(cc.x + side * 1.5 * rad),
+                         static_cast<int>(cc.y - 2.0 * rad));
+    cv::circle(crop, spot, static_cast<int>(0.5 * rad), cv::Scalar(190), cv::FILLED, cv::LINE_AA);
+    cv::circle(crop, spot, static_cast<int>(0.3 * rad), cv::Scalar(15), cv::FILLED, cv::LINE_AA);
+  }
+  cv::GaussianBlur(crop, crop, cv::Size(0, 0), 1.0);
+  EyeFinderOptions o;
+  o.locator = "own";
+  const EyeLocation loc = LocateEyes(crop, o);
+  ASSERT_TRUE(loc.found) << loc.reason;
+  EXPECT_FALSE(loc.face_seen);
+  ASSERT_GT(loc.close_up_roi.area(), 0) << loc.method;
+  EXPECT_TRUE(loc.close_up_roi.contains(cc));
+  EXPECT_TRUE(loc.close_up_holds_pair);
+  EXPECT_NEAR(loc.close_up_radius_px, rad, 0.1 * rad);
+}
+
 TEST(Measure, ALightIrisInACloseUpIsTheIrisNotItsInnerRing) {
   // A drawn close-up of one eye: a light iris (radius 80 px) with a soft limbus
   // and a darker inner zone (the collarette, 0.55 of its radius) round a black

@@ -269,6 +269,7 @@ EyeLocation LocateOwn(const cv::Mat& grey, const EyeFinderOptions& options) {
         dmax_frac = 0.6;
         loc.method = "face cascade + iris pair";
         face_found = true;
+        loc.face_seen = true;
       }
     }
   }
@@ -370,14 +371,6 @@ EyeLocation LocateOwn(const cv::Mat& grey, const EyeFinderOptions& options) {
            cv::norm(small_iris.center_px - one->center_px) < 0.5 * one->radius_px &&
            small_iris.radius_px < 0.7 * one->radius_px;
   };
-  if (have_pair && !is_its_pupil(pair_iris[0]) && !is_its_pupil(pair_iris[1])) {
-    for (size_t e = 0; e < 2; ++e) {
-      loc.center_px[e] = pair_iris[e].center_px;
-      loc.roi[e] = roi_at(pair_iris[e].center_px, pair_d);
-    }
-    loc.found = true;
-    return loc;
-  }
   cv::Rect close_up;
   if (one) {
     const double r = one->radius_px;
@@ -387,6 +380,22 @@ EyeLocation LocateOwn(const cv::Mat& grey, const EyeFinderOptions& options) {
                  static_cast<int>(std::lround(one->center_px.y - 2.6 * r)),
                  static_cast<int>(std::lround(7.2 * r)), static_cast<int>(std::lround(5.2 * r))) &
         photo;
+  }
+  if (have_pair && !is_its_pupil(pair_iris[0]) && !is_its_pupil(pair_iris[1])) {
+    for (size_t e = 0; e < 2; ++e) {
+      loc.center_px[e] = pair_iris[e].center_px;
+      loc.roi[e] = roi_at(pair_iris[e].center_px, pair_d);
+    }
+    // With no face seen, a confirmed pair may still be a close-up's pupil or
+    // iris and a dark spot beside it: the close-up is measured too.
+    if (!face_found && one &&
+        one->radius_px > 1.25 * std::max(pair_iris[0].radius_px, pair_iris[1].radius_px)) {
+      loc.close_up_roi = close_up;
+      loc.close_up_holds_pair =
+          close_up.contains(pair_iris[0].center_px) && close_up.contains(pair_iris[1].center_px);
+    }
+    loc.found = true;
+    return loc;
   }
   if (one && (have_pair || !have_one || one->radius_px > 1.25 * rmax / scale)) {
     loc.center_px = {one->center_px, one->center_px};
@@ -403,6 +412,7 @@ EyeLocation LocateOwn(const cv::Mat& grey, const EyeFinderOptions& options) {
     }
     loc.method += " (one iris confirmed)";
     loc.close_up_roi = close_up;
+    loc.close_up_holds_pair = close_up.contains(one_centre[0]) && close_up.contains(one_centre[1]);
     loc.found = true;
     return loc;
   }

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <map>
 #include <stdexcept>
 
@@ -472,13 +473,17 @@ PhotoMeasurement MeasurePhoto(const cv::Mat& grey, const std::array<cv::Rect, 2>
       },
       2);
   CheckIrisPair(options, &m.eyes);
-  // A pair with one iris confirmed may as well be a close-up of that one eye
-  // (LocateEyes' close_up_roi): the reading that measures more lids wins (the
-  // pair's on a tie).
+  // A pair with one iris confirmed may as well be a close-up of that one eye,
+  // and so may a confirmed pair when no face was seen (LocateEyes'
+  // close_up_roi): the reading that measures more lids wins; on a tie, the
+  // close-up's when no face was seen and the close-up frames both of the
+  // pair's eyes (a photo of one eye, whose "pair" is its iris or pupil and a
+  // dark spot beside it), else the pair's.
   if (loc.close_up_roi.area() > 0 && use[0] == loc.roi[0] && use[1] == loc.roi[1]) {
     PhotoMeasurement one;
     MeasureOneEye(grey, loc.close_up_roi, loc.close_up_radius_px, options, band_hint_px, &one);
-    if (TipsFound(one) > TipsFound(m)) return one;
+    const int a = TipsFound(one), b = TipsFound(m);
+    if (a > b || (a == b && a > 0 && !loc.face_seen && loc.close_up_holds_pair)) return one;
   }
   return m;
 }

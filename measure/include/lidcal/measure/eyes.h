@@ -70,9 +70,15 @@ struct EyeLocation {
   // A close-up of one eye: roi[0] holds it, its side not yet known (MeasurePhoto
   // names it from its medial canthus, or EyeFinderOptions::side); roi[1] is empty.
   bool one_eye = false;
-  // A pair with one iris confirmed whose iris could also be that of a close-up
-  // of one eye: the close-up's ROI (MeasurePhoto measures both readings).
+  // A pair with one iris confirmed, or a confirmed pair in a photo with no face
+  // seen, whose larger iris could also be that of a close-up of one eye: the
+  // close-up's ROI (MeasurePhoto measures both readings).
   cv::Rect close_up_roi;
+  bool face_seen = false;  // the face cascade found a face
+  // Both eyes of the pair lie inside close_up_roi: one eye's close-up frames
+  // them, so the "pair" may be that eye and a dark spot beside it (a face's
+  // other eye lies about 10.8 iris radii away, outside it).
+  bool close_up_holds_pair = false;
   // The close-up's iris radius as located (one_eye or close_up_roi), px: where
   // the iris is light, its pupil is the stronger dark disc, and the locator
   // looks round it for the iris (MeasurePhoto prefers an iris of this size).
