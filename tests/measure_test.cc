@@ -216,6 +216,14 @@ TEST(Measure, NothingToMeasureGivesReasonsNotPoints) {
   EXPECT_TRUE(j["images"][0]["eyes"]["right"]["upper"].contains("reason"));
 }
 
+// The box a close-up of one eye frames: 7 x 5 iris radii round its centre
+// `c` (radius `rad`) in the 0° photo, cut to the photo.
+cv::Rect CloseUpBox(const Rendered& r, cv::Point2d c, double rad) {
+  return cv::Rect(static_cast<int>(c.x - 3.5 * rad), static_cast<int>(c.y - 2.5 * rad),
+                  static_cast<int>(7 * rad), static_cast<int>(5 * rad)) &
+         cv::Rect(0, 0, r.photos[0].grey.cols, r.photos[0].grey.rows);
+}
+
 // The 0° photo with the right eye's fissure painted over by the lid's skin
 // colour: a closed eye.
 cv::Mat RightEyeShut(const Rendered& r) {
@@ -354,10 +362,7 @@ TEST(Measure, OneEyeCloseUpIsFoundAndNamedAsTold) {
     const OrderedJson& te = r.s.truth["images"][0]["eyes"][e == 0 ? "right" : "left"];
     const cv::Point2d c(te["pupil_px"][0].get<double>(), te["pupil_px"][1].get<double>());
     const double rad = te["iris_radius_px"].get<double>();
-    const cv::Rect box =
-        cv::Rect(static_cast<int>(c.x - 3.5 * rad), static_cast<int>(c.y - 2.5 * rad),
-                 static_cast<int>(7 * rad), static_cast<int>(5 * rad)) &
-        cv::Rect(0, 0, r.photos[0].grey.cols, r.photos[0].grey.rows);
+    const cv::Rect box = CloseUpBox(r, c, rad);
     const cv::Mat crop = r.photos[0].grey(box).clone();
     MeasureOptions named;
     named.finder.side = e == 0 ? "right" : "left";
@@ -397,10 +402,7 @@ TEST(Measure, AOneEyeCloseUpWhosePupilPairsWithADarkSpotIsStillACloseUp) {
   const OrderedJson& subject = r.s.truth["subject"]["right"];
   const double pupil =
       subject["pupil_radius_mm"].get<double>() / subject["iris_radius_mm"].get<double>() * rad;
-  const cv::Rect box =
-      cv::Rect(static_cast<int>(c.x - 3.5 * rad), static_cast<int>(c.y - 2.5 * rad),
-               static_cast<int>(7 * rad), static_cast<int>(5 * rad)) &
-      cv::Rect(0, 0, r.photos[0].grey.cols, r.photos[0].grey.rows);
+  const cv::Rect box = CloseUpBox(r, c, rad);
   cv::Mat crop = r.photos[0].grey(box).clone();
   const cv::Point spot(static_cast<int>(c.x - box.x - 2.6 * rad), static_cast<int>(c.y - box.y));
   cv::circle(crop, spot, static_cast<int>(2 * pupil), cv::Scalar(190), cv::FILLED, cv::LINE_AA);
@@ -426,10 +428,7 @@ TEST(Measure, APairOfDarkSpotsInACloseUpLeavesTheCloseUpToBeMeasured) {
   const OrderedJson& te = r.s.truth["images"][0]["eyes"]["right"];
   const cv::Point2d c(te["pupil_px"][0].get<double>(), te["pupil_px"][1].get<double>());
   const double rad = te["iris_radius_px"].get<double>();
-  const cv::Rect box =
-      cv::Rect(static_cast<int>(c.x - 3.5 * rad), static_cast<int>(c.y - 2.5 * rad),
-               static_cast<int>(7 * rad), static_cast<int>(5 * rad)) &
-      cv::Rect(0, 0, r.photos[0].grey.cols, r.photos[0].grey.rows);
+  const cv::Rect box = CloseUpBox(r, c, rad);
   cv::Mat crop = r.photos[0].grey(box).clone();
   const cv::Point2d cc = c - cv::Point2d(box.tl());
   for (double side : {-1.0, 1.0}) {

@@ -1027,15 +1027,19 @@ EyeLids FindLids(const cv::Mat& grey, const IrisResult& iris, const LidOptions& 
       m->reason = "margin not seen (occluded or out of focus)";
       return;
     }
+    // The margin's row at kept point i, median-smoothed over its 7 neighbours.
+    const auto median_near = [&kept](size_t i) {
+      std::vector<double> near;
+      for (size_t q = (i >= 3 ? i - 3 : 0); q < std::min(kept.size(), i + 4); ++q)
+        near.push_back(kept[q]->y);
+      return Median(near);
+    };
     // Extreme column from the median-smoothed margin.
     const double sign = lid == Lid::kUpper ? 1.0 : -1.0;  // minimise sign·y
     double best = 1e30, x_ext = c.x;
     for (size_t i = 0; i < kept.size(); ++i) {
       if (std::abs(kept[i]->x - c.x) > options.tip_reach_r * r) continue;
-      std::vector<double> near;
-      for (size_t q = (i >= 3 ? i - 3 : 0); q < std::min(kept.size(), i + 4); ++q)
-        near.push_back(kept[q]->y);
-      const double v = sign * Median(near);
+      const double v = sign * median_near(i);
       if (v < best) {
         best = v;
         x_ext = kept[i]->x;
@@ -1083,12 +1087,7 @@ EyeLids FindLids(const cv::Mat& grey, const IrisResult& iris, const LidOptions& 
     f.strength = Median(strength);
     f.fit_rms_r = q.rms / r;
     double rough = 0;
-    for (size_t i = 0; i < kept.size(); ++i) {
-      std::vector<double> near;
-      for (size_t k = (i >= 3 ? i - 3 : 0); k < std::min(kept.size(), i + 4); ++k)
-        near.push_back(kept[k]->y);
-      rough += std::abs(kept[i]->y - Median(near));
-    }
+    for (size_t i = 0; i < kept.size(); ++i) rough += std::abs(kept[i]->y - median_near(i));
     f.roughness_r = rough / static_cast<double>(kept.size()) / r;
     f.kept_share = static_cast<double>(kept.size()) / static_cast<double>(t.last - t.first + 1);
     f.span_r = (kept.back()->x - kept.front()->x) / r;
