@@ -440,29 +440,25 @@ EyeLids FindLids(const cv::Mat& grey, const IrisResult& iris, const LidOptions& 
                       win.height - 1 - pad);
   };
   const int max_jump = std::max(1, static_cast<int>(std::ceil(options.max_slope * step)));
-  // Where the lids cut the limbus (limbus.h): each lid's path passes within
-  // max(2 px, 0.04 R) of these points. On the lower lid the path follows the
-  // wet-line band's lower side (see below), so it may lie up to 0.12 R lower.
+  // Where the upper lid cuts the limbus (limbus.h): its path passes within
+  // max(2 px, 0.04 R) of these points. (The lower lid's crossings cannot be
+  // read from the limbus's contrast; see limbus.h.)
   struct Anchor {
     size_t j;
     int lo, hi;
   };
-  std::vector<Anchor> up_anchors, lo_anchors;
+  std::vector<Anchor> up_anchors;
   {
     const detail::LimbusCrossings x = detail::FindLimbusCrossings(patch, c - origin, r);
     const int near = std::max(2, static_cast<int>(std::lround(0.04 * r)));
-    const int band = static_cast<int>(std::ceil(0.12 * r));
-    for (size_t k = 0; k < 4; ++k) {
+    for (size_t k = 0; k < x.found.size(); ++k) {
       if (!x.found[k]) continue;
       size_t best = 0;
       for (size_t j = 0; j < cols.size(); ++j)
         if (std::abs(cols[j] - x.px[k].x) < std::abs(cols[best] - x.px[k].x)) best = j;
       if (std::abs(cols[best] - x.px[k].x) > step) continue;
       const int y = static_cast<int>(std::lround(x.px[k].y));
-      if (k < 2)
-        up_anchors.push_back({best, y - near, y + near});
-      else
-        lo_anchors.push_back({best, y - near, y + near + band});
+      up_anchors.push_back({best, y - near, y + near});
     }
   }
   const auto pin = [](const std::vector<Anchor>& anchors, size_t offset, std::vector<int>* lo,
@@ -604,7 +600,7 @@ EyeLids FindLids(const cv::Mat& grey, const IrisResult& iris, const LidOptions& 
     std::vector<int> lo = e.lo, hi = e.hi;
     if (above)
       for (size_t j = 0; j < cols.size(); ++j) lo[j] = std::max(lo[j], (*above)[j] + 2);
-    pin(lid == Lid::kUpper ? up_anchors : lo_anchors, 0, &lo, &hi);
+    if (lid == Lid::kUpper) pin(up_anchors, 0, &lo, &hi);
     cv::Mat masked = e.unit.clone();
     std::vector<std::vector<int>> paths;
     std::vector<double> support, depth;
@@ -742,8 +738,6 @@ EyeLids FindLids(const cv::Mat& grey, const IrisResult& iris, const LidOptions& 
   fe.pin_px = std::max(1.5, 0.03 * r);
   for (const Anchor& a : up_anchors)
     fe.upper_pins.push_back({double(cols[a.j]), double(a.lo), double(a.hi)});
-  for (const Anchor& a : lo_anchors)
-    fe.lower_pins.push_back({double(cols[a.j]), double(a.lo), double(a.hi)});
   size_t centre_j = 0;
   for (size_t j = 0; j < cols.size(); ++j) {
     if (std::abs(cols[j] + origin.x - c.x) < std::abs(cols[centre_j] + origin.x - c.x))
@@ -800,7 +794,7 @@ EyeLids FindLids(const cv::Mat& grey, const IrisResult& iris, const LidOptions& 
   std::vector<int> up_rows(cols.size());
   for (size_t j = 0; j < cols.size(); ++j)
     up_rows[j] = static_cast<int>(std::lround(up.samples[j].y - origin.y));
-  Trace lo = trace(lo_e, guide_lo, first, last, &up_rows, lo_anchors);
+  Trace lo = trace(lo_e, guide_lo, first, last, &up_rows, {});
   if (!lo.ok) return not_found("lower lid: " + lo.reason);
   // The lower lid's bright band: the wet line, and often the rim, are as bright
   // as the sclera, so the bright-above edge found is the band's lower side. Where
@@ -953,7 +947,7 @@ EyeLids FindLids(const cv::Mat& grey, const IrisResult& iris, const LidOptions& 
   if (!place_lower(true)) {
     const LidEvidence plain = prepare(Lid::kLower, evidence(Lid::kLower, false));
     if (!plain.reason.empty()) return not_found("lower lid: " + plain.reason);
-    lo = trace(plain, guide_lo, first, last, &up_rows, lo_anchors);
+    lo = trace(plain, guide_lo, first, last, &up_rows, {});
     if (!lo.ok) return not_found("lower lid: " + lo.reason);
     place_lower(false);
   }
@@ -1097,7 +1091,7 @@ EyeLids FindLids(const cv::Mat& grey, const IrisResult& iris, const LidOptions& 
     f.choice_ratio = choice_ratio[lid == Lid::kUpper ? 0 : 1];
     f.iris_confidence = iris.confidence;
     f.tip_dx_r = (m->tip_px.x - c.x) / r;
-    f.crossings = static_cast<int>((lid == Lid::kUpper ? up_anchors : lo_anchors).size());
+    f.crossings = lid == Lid::kUpper ? static_cast<int>(up_anchors.size()) : 0;
     f.pupil_found = iris.pupil_found;
     m->found = true;
   };

@@ -83,8 +83,6 @@ LimbusCrossings FindLimbusCrossings(const cv::Mat& smoothed, cv::Point2d center,
   };
   walk(180, -1, 0);  // upper, image left: from 9 o'clock up (angles 180 → 90)
   walk(0, 1, 1);     // upper, image right: 0 → 90
-  walk(180, 1, 2);   // lower, image left: 180 → 270
-  walk(0, -1, 3);    // lower, image right: 0 → −90
   return out;
 }
 

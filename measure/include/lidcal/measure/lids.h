@@ -25,10 +25,10 @@
 //     across it (outside minus inside) is compared with its value at 3 and
 //     9 o'clock, where sclera shows; walking up (down) from each side, the
 //     first angle where it falls to half and stays there for 10° is where the
-//     upper (lower) lid crosses the limbus: the points clinical graders mark.
-//     Each lid's path must pass within max(2 px, 0.04 R) of its crossings
-//     (the lower one up to 0.12 R below: its path follows the band's lower
-//     side, see 5). A lid that clears the iris has none.
+//     upper lid crosses the limbus: the points clinical graders mark. Its path
+//     must pass within max(2 px, 0.04 R) of them; a lid that clears the iris
+//     has none. (Not the lower lid: the wet line under it is as bright as the
+//     sclera, so the contrast does not end where it cuts the iris.)
 //  3. A path, one row per column, through the evidence by dynamic programming
 //     (Viterbi): it maximises the summed edge strength minus a penalty on the
 //     vertical change between columns, with the slope bounded. Isolated strong
@@ -187,7 +187,7 @@ struct LidQuality {
   double iris_confidence = 0;  // IrisResult::confidence
   double fissure_r = 0;      // fissure height at the pupil line, iris radii (0: other lid missing)
   double tip_dx_r = 0;       // the tip's column from the iris centre's, iris radii
-  int crossings = 0;         // the lid's crossings of the limbus seen (0-2)
+  int crossings = 0;         // the lid's crossings of the limbus seen (0-2; lower: 0)
   bool pupil_found = false;  // IrisResult::pupil_found
 };
 
