@@ -39,6 +39,26 @@ TEST(LimbusCrossings, TheUpperLidCutsTheIrisWhereItCoversIt) {
   EXPECT_NEAR(x.px[1].y, 122, 2.5);
 }
 
+TEST(LimbusCrossings, BrightLidSkinAboveTheLashLineDoesNotMoveTheCrossingUp) {
+  // A lid low on the iris (12 px above the centre, 0.3 R): its lash line is a
+  // dark strip 5 px tall over everything, and above it the lashes lying on
+  // the covered iris (inside the circle) are darker than the lid skin beside
+  // them, so the contrast across the circle comes back above the lash line.
+  // The crossing is where the lash line cuts the circle: x = 200 ± 38.2.
+  cv::Mat img = DrawnEye(138, 200);
+  cv::Mat inside(img.size(), CV_8U, cv::Scalar(0));
+  cv::circle(inside, {200, 150}, 40, 255, -1, cv::LINE_8);
+  inside.rowRange(138, 300).setTo(0);
+  img.setTo(40, inside);
+  img.rowRange(133, 138).setTo(40);
+  cv::GaussianBlur(img, img, cv::Size(0, 0), 1.0);
+  const LimbusCrossings x = FindLimbusCrossings(img, {200, 150}, 40);
+  ASSERT_TRUE(x.found[0]);
+  ASSERT_TRUE(x.found[1]);
+  EXPECT_NEAR(x.px[0].y, 138, 4.0);
+  EXPECT_NEAR(x.px[1].y, 138, 4.0);
+}
+
 TEST(LimbusCrossings, NoneWhenNoSclerShowsBesideTheIris) {
   // Uniform skin-coloured "sclera": nothing to compare the outline with.
   cv::Mat img(300, 400, CV_32F, cv::Scalar(120));

@@ -8,6 +8,15 @@ namespace lidcal::measure::detail {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
+// How long the contrast must stay under half its side value, degrees, beyond
+// the ±3° smoothing: a lash hanging across the seen limbus (0.1 mm, about 1°
+// of a 5.85 mm radius) does not end it, and the lash line does (about 1 mm,
+// up to 10°, crossing the ring at a slant: often fewer). Above the lash line
+// the lid skin is bright against the lashes lying inside the circle, and the
+// contrast comes back; asking for 10° walked on past the true crossing to the
+// lid's upper part on 1 clinical eye in 4 (median 12.8 -> 10.8 px from the
+// graders' crossings, 90th 54 -> 34 px, at 3°).
+constexpr int kStayDeg = 3;
 
 // Mean of the patch over radii [r0, r1] along angle θ (y up), NAN off the patch.
 double RadialMean(const cv::Mat& img, cv::Point2d c, double theta, double r0, double r1) {
@@ -63,7 +72,7 @@ LimbusCrossings FindLimbusCrossings(const cv::Mat& smoothed, cv::Point2d center,
       if (std::isnan(v)) return;
       if (v >= level) continue;
       bool stays = true;
-      for (int m = 1; m <= 10 && k + m <= 100; ++m) {
+      for (int m = 1; m <= kStayDeg && k + m <= 100; ++m) {
         const double w = at(side + dir * (k + m));
         if (std::isnan(w) || w >= level) {
           stays = false;

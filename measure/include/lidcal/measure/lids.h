@@ -23,8 +23,8 @@
 //     the upper.
 //  2. Where the lids cut the limbus. Around the iris circle, the contrast
 //     across it (outside minus inside) is compared with its value at 3 and
-//     9 o'clock, where sclera shows; walking up (down) from each side, the
-//     first angle where it falls to half and stays there for 10° is where the
+//     9 o'clock, where sclera shows; walking up from each side, the first
+//     angle where it falls to half and stays there for 3° more is where the
 //     upper lid crosses the limbus: the points clinical graders mark. Its path
 //     must pass within max(2 px, 0.04 R) of them; a lid that clears the iris
 //     has none. (Not the lower lid: the wet line under it is as bright as the
