@@ -86,6 +86,11 @@ TEST(Iris, Outcomes) {
   IrisOptions bad;
   bad.min_radius_frac = 0.3;
   EXPECT_THROW(FindIris(flat, cv::Rect(100, 100, 300, 150), bad), std::invalid_argument);
+  IrisOptions tilted;
+  tilted.side_arc_center_deg = 60;  // the arcs would reach past the iris's bottom
+  std::string why;
+  EXPECT_FALSE(tilted.IsValid(&why));
+  EXPECT_NE(why.find("side_arc_center_deg"), std::string::npos) << why;
 }
 
 }  // namespace

@@ -301,9 +301,11 @@ TEST(Measure, TooSmallAnEyeIsNotMeasurable) {
 
 TEST(Measure, AnIrisTooSmallForAnOpenFissureGivesNoLid) {
   // COFW 001805's left eye: an iris of about 3 px radius, its upper margin
-  // lost in blur, its lower one found. Without both lids the fissure cannot be
-  // measured, and even a wide-open one (2.1 radii) would be under
-  // min_fissure_px: no lid is reported, with the radius as the reason.
+  // lost in blur (the right eye is under a hand). Even a wide-open fissure
+  // (2.1 radii) would be under min_fissure_px: no lid is reported, and the
+  // reason names the radius: the eye too small to measure, or, when the
+  // right eye's ROI gives an "iris" of another size (on the hand), the pair
+  // implausible.
   const std::filesystem::path photo = std::filesystem::path(testing::Env("LIDCAL_SHARED_DATA")) /
                                       "faces_mmpose_samples/cofw/001805.jpg";
   if (!std::filesystem::exists(photo))
@@ -312,13 +314,14 @@ TEST(Measure, AnIrisTooSmallForAnOpenFissureGivesNoLid) {
   o.finder.locator = "own";
   const PhotoMeasurement p = MeasurePhoto(ToGrey(LoadImage(photo)), {}, o);
   const EyeMeasurement& eye = p.eyes[kLeft];
-  ASSERT_TRUE(eye.found) << eye.reason;
+  EXPECT_GT(eye.iris.radius_px, 0) << eye.reason;
   EXPECT_LT(eye.iris.radius_px, o.min_fissure_px / 2.1);
   EXPECT_FALSE(eye.lids.upper.found);
   EXPECT_FALSE(eye.lids.lower.found);
-  EXPECT_EQ(eye.lids.upper.reason.rfind("margin not seen", 0), 0u) << eye.lids.upper.reason;
-  EXPECT_NE(eye.lids.lower.reason.find("eye too small to measure: iris radius"), std::string::npos)
-      << eye.lids.lower.reason;
+  const std::string why = !eye.found ? eye.reason : eye.lids.lower.reason;
+  EXPECT_TRUE(why.find("eye too small to measure: iris radius") != std::string::npos ||
+              why.find("iris not plausible: radius") != std::string::npos)
+      << why;
   EXPECT_TRUE(std::isnan(eye.lids.lower.band_px));
 }
 

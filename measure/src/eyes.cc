@@ -70,8 +70,18 @@ cv::Point2d Unscale(const cv::Point2d& p, double f) {
 // cut from the working copy when that still has half those pixels across (a
 // large photo), else from the photo. `roi` and the result are in photo pixels.
 constexpr double kVerifyWidthPx = 240;
+// The locator's rays are centred on the horizontal, not below it as in an eye
+// ROI: searched over a whole photo, the U of a closed lid's lash line or of a
+// hairline against the forehead is dark inside with a bright edge below, and
+// rays reaching down to 50° below the horizontal find those a circle (a shut
+// eye was confirmed as an iris, and a hair bun as a close-up's iris).
+IrisOptions LocatorIris() {
+  IrisOptions o;
+  o.side_arc_center_deg = 0;
+  return o;
+}
 IrisResult IrisIn(const cv::Mat& grey, const cv::Mat& small, double scale, cv::Rect roi,
-                  const IrisOptions& options = {}) {
+                  const IrisOptions& options = LocatorIris()) {
   roi &= cv::Rect(0, 0, grey.cols, grey.rows);
   if (roi.width < 16 || roi.height < 8) return {};
   const bool from_small = scale < 1 && roi.width * scale >= kVerifyWidthPx / 2;
@@ -138,7 +148,7 @@ std::optional<IrisResult> SingleIris(const cv::Mat& grey, const cv::Mat& small, 
     if (r < 0.04 || r > 0.25 || cv::norm(iris.center_px - p) > iris.radius_px) continue;
     // The darkest disc may be the pupil of a light iris: an iris round it
     // (1.4-4 times its radius, concentric) is the eye's.
-    IrisOptions around;
+    IrisOptions around = LocatorIris();
     around.min_radius_frac = 1.4 * iris.radius_px / (roi & photo).width;
     around.max_radius_frac = std::min(0.49, 4 * iris.radius_px / (roi & photo).width);
     if (around.min_radius_frac < around.max_radius_frac) {

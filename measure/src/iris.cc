@@ -222,6 +222,10 @@ bool IrisOptions::IsValid(std::string* why) const {
     if (why) *why = "side_arc_deg must be in (10, 90]";
     return false;
   }
+  if (!(std::abs(side_arc_center_deg) <= 45)) {
+    if (why) *why = "side_arc_center_deg must be in [-45, 45]";
+    return false;
+  }
   if (!(min_pupil_r > 0 && min_pupil_r < max_pupil_r && max_pupil_r < 1)) {
     if (why) *why = "need 0 < min_pupil_r < max_pupil_r < 1";
     return false;
@@ -362,7 +366,11 @@ IrisResult FindIris(const cv::Mat& grey, const cv::Rect& eye_roi, const IrisOpti
       const double ray_step_deg = std::clamp(120.0 / radius, 0.5, 2.0);
       for (int side = 0; side < 2; ++side) {
         for (double a = -options.side_arc_deg; a <= options.side_arc_deg; a += ray_step_deg) {
-          const double t = (side == 0 ? 0.0 : 180.0 + 0.0) * kPi / 180 + a * kPi / 180;
+          // Centred side_arc_center_deg below the horizontal on either side
+          // (y down: a positive angle from 0° and a negative one from 180°).
+          const double t = (side == 0 ? a + options.side_arc_center_deg
+                                      : 180.0 + a - options.side_arc_center_deg) *
+                           kPi / 180;
           const cv::Point2d u(std::cos(t), std::sin(t));
           ++rays;
           const auto grad_at = [&](double s) {

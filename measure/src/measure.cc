@@ -190,6 +190,7 @@ OrderedJson MeasureOptionsToJson(const MeasureOptions& o) {
            {{"min_radius_frac", o.iris.min_radius_frac},
             {"max_radius_frac", o.iris.max_radius_frac},
             {"side_arc_deg", o.iris.side_arc_deg},
+            {"side_arc_center_deg", o.iris.side_arc_center_deg},
             {"min_confidence", o.iris.min_confidence},
             {"alternate_min_confidence", o.iris.alternate_min_confidence},
             {"min_pupil_r", o.iris.min_pupil_r},

@@ -5,8 +5,9 @@
 // dark-inside edges agree on (radial-symmetry voting on a reduced copy; the
 // next two peaks too, when the strongest gives no clear limbus), then
 // refines centre and radius on the full photo from sub-pixel limbus points on
-// rays through the iris's left and right sides (the lids usually cover its top
-// and often its bottom, and the catchlight lies inside the searched annulus):
+// rays through the iris's left and right sides, centred a little below the
+// horizontal (the lids usually cover its top and often its bottom, the upper
+// more; the catchlight lies inside the searched annulus):
 // RANSAC picks the circle most points agree with (a lid crossing some rays puts
 // their points on another curve), least squares refines it on those points.
 // The pupil: the first clear dark-inside edge on rays all round the iris
@@ -29,8 +30,14 @@ struct IrisOptions {
   // Iris radius search range as fractions of the eye region's width.
   double min_radius_frac = 0.06;
   double max_radius_frac = 0.25;
-  // Limbus rays: half-width of each side arc around the horizontal, degrees.
+  // Limbus rays: half-width of each side arc, degrees, and how far below the
+  // horizontal its middle lies on both sides. The upper lid hides more of the
+  // limbus than the lower: in an open eye it covers the iris down to about 45°
+  // above the horizontal (MRD1 about 4.2 mm against an iris radius of 5.85 mm),
+  // in ptosis lower, while the lower lid rarely reaches higher than 60° below
+  // it, so the seen limbus is centred 10-20° below the horizontal.
   double side_arc_deg = 35;
+  double side_arc_center_deg = 15;
   // Share of the limbus rays that must carry a point on the fitted circle; a
   // lower share is "no iris" (noise, a closed eye).
   double min_confidence = 0.3;
