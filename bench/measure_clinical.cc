@@ -12,7 +12,11 @@
 // the median and 90th percentile of |distance| per lid and over both, the
 // signed median, the reasons of the lids not measured with their counts, and
 // the confidence table (how often the low-confidence warning fires on lids
-// within 3 px of the annotation and on lids off by more than 6 px).
+// within 3 px of the annotation and on lids off by more than 6 px). Then per
+// annotated point the same figures, and the lids split by whether the iris
+// found is right: the graders put points 2 and 4 where the upper margin
+// crosses the limbus, so an iris circle passing within 0.1 R of both is right
+// (a low lid hides the limbus's top, so this is the iris's own check).
 // The photo is measured as `lidcal measure --image` does (MeasurePhoto, eyes
 // found automatically), and again with --margin lash.
 //
@@ -110,6 +114,10 @@ struct Run {
   std::map<std::string, int> reasons;
   std::vector<LidRecord> lids;
   int photos = 0, photos_failed = 0;
+  std::array<std::vector<double>, 9> point_abs_px;                // [2..4, 6..8]
+  std::array<int, 2> iris_photos{0, 0};                           // [0] iris right, [1] wrong
+  std::array<std::array<std::vector<double>, 2>, 2> iris_abs_px;  // [iris][lid]
+  std::array<std::array<int, 2>, 2> iris_points{};                // [iris][lid]
 };
 
 void Print(const Run& r, double low_confidence) {
@@ -151,6 +159,31 @@ void Print(const Run& r, double low_confidence) {
       ++bad;
       bad_flag += flag;
     }
+  }
+  std::printf(
+      "\n| point | measured | median abs px | 90th px | within 3 px |\n|---|---|---|---|---|\n");
+  for (size_t p : {2, 3, 4, 6, 7, 8}) {
+    const std::vector<double>& v = r.point_abs_px[p];
+    const auto within = std::count_if(v.begin(), v.end(), [](double e) { return e <= 3; });
+    std::printf(
+        "| %zu (%s) | %zu/%d | %.2f | %.2f | %.0f %% |\n", p,
+        p == 3   ? "upper, middle"
+        : p < 5  ? "upper, at the limbus"
+        : p == 7 ? "lower, middle"
+                 : "lower, side",
+        v.size(), r.photos, Q(v, 0.5), Q(v, 0.9),
+        100.0 * static_cast<double>(within) / static_cast<double>(std::max<size_t>(1, v.size())));
+  }
+  std::printf(
+      "\n| iris found | photos | upper: measured, median / 90th px | lower: measured, median / "
+      "90th px |\n|---|---|---|---|\n");
+  for (size_t i = 0; i < 2; ++i) {
+    std::printf("| %s | %d |", i == 0 ? "right (points 2 and 4 within 0.1 R of it)" : "wrong",
+                r.iris_photos[i]);
+    for (size_t l = 0; l < 2; ++l)
+      std::printf(" %zu/%d, %.2f / %.2f |", r.iris_abs_px[i][l].size(), r.iris_points[i][l],
+                  Q(r.iris_abs_px[i][l], 0.5), Q(r.iris_abs_px[i][l], 0.9));
+    std::printf("\n");
   }
   std::printf(
       "\n| confidence < %.2f fires on | lids |\n|---|---|\n| within 3 px | %d of %d (%.0f %%) |\n"
@@ -213,6 +246,17 @@ int main(int argc, char** argv) {
           eye = &c;
       }
       if (!eye) ++run.photos_failed;
+      // Whether the iris found is right (see the top).
+      size_t iris_wrong = 1;
+      if (eye) {
+        double q = 0;
+        for (size_t p : {2, 4})
+          q = std::max(q,
+                       std::abs(cv::norm(a.part[p] - eye->iris.center_px) - eye->iris.radius_px) /
+                           eye->iris.radius_px);
+        iris_wrong = q < 0.1 ? 0 : 1;
+        ++run.iris_photos[iris_wrong];
+      }
       for (size_t l = 0; l < 2; ++l) {
         LidRecord rec{l, false, 0, {}, 3};
         const measure::LidMargin* lm =
@@ -230,6 +274,7 @@ int main(int argc, char** argv) {
         rec.confidence = rec.found ? lm->confidence : 0;
         for (size_t p = l == 0 ? 2 : 6; p < (l == 0 ? 5u : 9u); ++p) {
           run.points[l]++;
+          if (eye) run.iris_points[iris_wrong][l]++;
           std::optional<double> y;
           if (rec.found) y = YAt(lm->contour_px, a.part[p].x);
           if (!y) {
@@ -239,6 +284,8 @@ int main(int argc, char** argv) {
           const double err = *y - a.part[p].y;
           run.measured[l]++;
           run.abs_px[l].push_back(std::abs(err));
+          run.point_abs_px[p].push_back(std::abs(err));
+          run.iris_abs_px[iris_wrong][l].push_back(std::abs(err));
           run.signed_px[l].push_back(err);
           rec.err.push_back(err);
           if (points)
