@@ -93,12 +93,10 @@ class Objective {
     // A 1σ deviation of one margin costs as much as an eighth of the iris's
     // columns of full-strength edge: the prior breaks near ties only.
     double z2 = zu * zu + zl * zl;
-    for (bool upper : {true, false}) {
-      for (const FissureEvidence::Pin& p : upper ? e_.upper_pins : e_.lower_pins) {
-        const double y = upper ? s.UpperAt(p.x) : s.LowerAt(p.x);
-        const double miss = std::max({0.0, p.lo - y, y - p.hi}) / e_.pin_px;
-        z2 += std::min(miss * miss, 25.0);
-      }
+    for (const FissureEvidence::Pin& p : e_.upper_pins) {
+      const double y = s.UpperAt(p.x);
+      const double miss = std::max({0.0, p.lo - y, y - p.hi}) / e_.pin_px;
+      z2 += std::min(miss * miss, 25.0);
     }
     return sum - 0.25 * iris_cols_ * 0.5 * z2;
   }

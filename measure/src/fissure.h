@@ -60,12 +60,13 @@ struct FissureEvidence {
   // Rows each margin may take (patch rows, inclusive).
   int upper_row_min = 0, upper_row_max = 0, lower_row_min = 0, lower_row_max = 0;
   double edge_cost = 0.15;  // evidence a sampled column must bring to be in the fissure
-  // Rows a margin must pass through at a column (where it cuts the limbus):
-  // outside [lo, hi] each costs like a 1σ height deviation per `pin_px` of miss.
+  // Rows the upper margin must pass through at a column (where it cuts the
+  // limbus; limbus.h): outside [lo, hi] each costs like a 1σ height deviation
+  // per `pin_px` of miss.
   struct Pin {
     double x, lo, hi;
   };
-  std::vector<Pin> upper_pins, lower_pins;
+  std::vector<Pin> upper_pins;
   double pin_px = 2;
 };
 

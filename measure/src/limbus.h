@@ -5,9 +5,10 @@
 // it. Walking from the iris's side (3 or 9 o'clock, where the sclera shows in
 // an open eye) toward its top, the first angle at which the contrast across
 // the circle falls to half its value at the side, and stays under it for 3°
-// more (longer than a hanging lash, shorter than the lash line), is where the upper lid crosses the
-// limbus. Clinical graders mark these points (the margin's crossings of the limbus); the upper
-// lid's contour must pass through them.
+// more (longer than a hanging lash, shorter than the lash line), is where the
+// upper lid crosses the limbus. Clinical graders mark these points (the
+// margin's crossings of the limbus); the upper lid's contour must pass
+// through them.
 //
 // Not for the lower lid: the wet line and the tear meniscus along it are as
 // bright as the sclera, so the contrast across the circle stays up where the
