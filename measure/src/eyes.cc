@@ -126,43 +126,82 @@ std::vector<Candidate> Peaks(const cv::Mat& votes, double min_dist, size_t max_c
   return out;
 }
 
-// A photo of one eye: the largest of the irises, radius 4-25 % of the photo's
-// width, that FindIris confirms at the four strongest dark discs (in a region
-// 0.8 photo widths across around each; where the disc is a light iris's
-// pupil, the iris round it), or nothing.
-std::optional<IrisResult> SingleIris(const cv::Mat& grey, const cv::Mat& small, double scale) {
-  const double rmin = 0.04 * small.cols, rmax = 0.25 * small.cols;
-  const cv::Rect all(0, 0, small.cols, small.rows);
-  const cv::Mat votes = DarkDiscVotes(small, all, rmin, rmax);
-  const cv::Rect photo(0, 0, grey.cols, grey.rows);
-  const double w = 0.8 * grey.cols, h = std::min(0.6 * w, 1.0 * grey.rows);
-  std::optional<IrisResult> best;
-  for (const Candidate& c : Peaks(votes, 2 * rmin, 4)) {
-    const cv::Point2d p = Unscale(c.p, scale);
-    const cv::Rect roi(static_cast<int>(std::lround(p.x - w / 2)),
-                       static_cast<int>(std::lround(p.y - h / 2)), static_cast<int>(w),
-                       static_cast<int>(h));
-    const IrisResult iris = IrisIn(grey, small, scale, roi & photo);
-    if (!iris.found) continue;
-    const double r = iris.radius_px / grey.cols;
-    if (r < 0.04 || r > 0.25 || cv::norm(iris.center_px - p) > iris.radius_px) continue;
-    // The darkest disc may be the pupil of a light iris: an iris round it
-    // (1.4-4 times its radius, concentric) is the eye's.
-    IrisOptions around = LocatorIris();
-    around.min_radius_frac = 1.4 * iris.radius_px / (roi & photo).width;
-    around.max_radius_frac = std::min(0.49, 4 * iris.radius_px / (roi & photo).width);
-    if (around.min_radius_frac < around.max_radius_frac) {
-      const IrisResult outer = IrisIn(grey, small, scale, roi & photo, around);
-      const double ro = outer.radius_px / grey.cols;
-      if (outer.found && ro <= 0.25 && outer.radius_px >= 1.4 * iris.radius_px &&
-          cv::norm(outer.center_px - iris.center_px) < 0.3 * iris.radius_px) {
-        if (!best || outer.radius_px > best->radius_px) best = outer;
-        continue;
+// The median grey level of `img` just outside a circle, at 1.1-1.3 radii on
+// the sides (within 45 degrees of the horizontal, where the lids rarely lie).
+double SideRingGrey(const cv::Mat& img, const cv::Point2d& c, double r) {
+  std::vector<double> v;
+  for (int side = 0; side < 2; ++side)
+    for (int a = -45; a <= 45; a += 5) {
+      const double t = (side == 0 ? a : 180 - a) * 3.14159265358979323846 / 180;
+      for (double k = 1.1; k <= 1.31; k += 0.1) {
+        const int x = static_cast<int>(std::lround(c.x + k * r * std::cos(t)));
+        const int y = static_cast<int>(std::lround(c.y + k * r * std::sin(t)));
+        if (x >= 0 && y >= 0 && x < img.cols && y < img.rows) v.push_back(img.at<uchar>(y, x));
       }
     }
-    if (!best || iris.radius_px > best->radius_px) best = iris;
+  if (v.empty()) return NAN;
+  std::nth_element(v.begin(), v.begin() + static_cast<long>(v.size() / 2), v.end());
+  return v[v.size() / 2];
+}
+
+// A photo of one eye. Its iris is sought in radius bands 1.4 times apart
+// (radius 4-25 % of the photo's width) on a copy kVerifyWidthPx wide, with an
+// eye ROI's rays (centred below the horizontal: a close-up's upper lid often
+// covers the iris's top and upper sides); a band searches the whole copy, so
+// the iris is found wherever the close-up puts it. The circles found are
+// weighed by the share of rays on them times their radius: a light iris's
+// pupil, a catchlight or the dark pattern inside the iris is a smaller circle
+// at the same or a lower share, and the limbus round it is the eye's iris.
+// But a circle round a smaller one found (concentric, at most 0.75 of its
+// radius) is the iris round its pupil only when the grey just outside it is
+// clearly brighter than just outside the smaller one (sclera outside the
+// limbus, iris outside the pupil); where it is not, the smaller circle is the
+// iris and the larger one the lids' or the eye socket's outline. (On the
+// clinical development close-ups, measure --image finds the iris the graders
+// marked on 189 of 236 photos with this search, and on 165 when the four
+// strongest dark discs were each verified in their own region.)
+std::optional<IrisResult> SingleIris(const cv::Mat& small, double scale) {
+  const double f = std::min(1.0, kVerifyWidthPx / small.cols);
+  cv::Mat copy;
+  cv::resize(small, copy, cv::Size(), f, f, cv::INTER_AREA);
+  if (copy.cols < 16 || copy.rows < 8) return std::nullopt;
+  const double to_photo = f * scale;  // copy px per photo px
+  std::vector<IrisResult> found;      // copy pixels
+  for (double lo = 0.04; lo < 0.25; lo *= 1.4) {
+    IrisOptions band;
+    band.min_radius_frac = lo;
+    band.max_radius_frac = std::min(0.25, 1.68 * lo);
+    IrisResult iris = FindIris(copy, cv::Rect(0, 0, copy.cols, copy.rows), band);
+    const double r = iris.radius_px / copy.cols;
+    if (iris.found && r >= 0.04 && r <= 0.25) found.push_back(iris);
   }
-  return best;
+  const auto round_pupil = [&](const IrisResult& outer, const IrisResult& inner) {
+    return cv::norm(inner.center_px - outer.center_px) < 0.3 * outer.radius_px &&
+           inner.radius_px <= 0.75 * outer.radius_px;
+  };
+  const IrisResult* best = nullptr;
+  for (const IrisResult& a : found) {
+    bool is_iris = true;
+    for (const IrisResult& b : found) {
+      if (&a == &b || !round_pupil(a, b)) continue;
+      // Clearly: by a tenth of the grey range between the two rings' levels
+      // and white, at least 8 levels.
+      const double out_a = SideRingGrey(copy, a.center_px, a.radius_px),
+                   out_b = SideRingGrey(copy, b.center_px, b.radius_px);
+      if (!(out_a > out_b + std::max(8.0, 0.1 * (255 - out_b)))) is_iris = false;
+    }
+    if (!is_iris) continue;
+    if (!best || a.confidence * a.radius_px > best->confidence * best->radius_px) best = &a;
+  }
+  if (!best) return std::nullopt;
+  IrisResult out = *best;
+  out.center_px = Unscale(out.center_px, to_photo);
+  out.radius_px /= to_photo;
+  out.pupil_center_px = out.center_px;  // only the iris is checked here
+  out.pupil_radius_px = 0;
+  out.pupil_found = false;
+  out.limbus_px.clear();
+  return out;
 }
 
 }  // namespace
@@ -375,7 +414,7 @@ EyeLocation LocateOwn(const cv::Mat& grey, const EyeFinderOptions& options) {
   //    pupil (a light iris's pupil is a dark disc with a limbus-like edge of
   //    its own, and a dark spot at a canthus makes it a pair). In a face, a
   //    dark eye socket round an iris looks the same.
-  const std::optional<IrisResult> one = SingleIris(grey, small, scale);
+  const std::optional<IrisResult> one = SingleIris(small, scale);
   const auto is_its_pupil = [&](const IrisResult& small_iris) {
     return one && !face_found &&
            cv::norm(small_iris.center_px - one->center_px) < 0.5 * one->radius_px &&
@@ -385,6 +424,8 @@ EyeLocation LocateOwn(const cv::Mat& grey, const EyeFinderOptions& options) {
   if (one) {
     const double r = one->radius_px;
     loc.close_up_radius_px = r;
+    loc.close_up_center_px = one->center_px;
+    loc.close_up_confidence = one->confidence;
     close_up =
         cv::Rect(static_cast<int>(std::lround(one->center_px.x - 3.6 * r)),
                  static_cast<int>(std::lround(one->center_px.y - 2.6 * r)),

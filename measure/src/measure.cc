@@ -253,10 +253,12 @@ constexpr double kCoarseIrisWidthPx = 240;
 // options.min_eye_width_px is measured on an upsampled (bicubic) copy of the
 // region around it, so that the finders' pixel-sized limits (1 px smoothing,
 // 2 px peak search, a few columns per tip fit) stay small against the eye;
-// every result is mapped back to photo pixels. `radius_hint_px` (photo pixels,
-// 0: none) is the iris radius the locator found.
+// every result is mapped back to photo pixels. `located` (or null) is a
+// close-up as the locator found it: its iris's radius, centre and share of
+// rays (EyeLocation::close_up_*).
 void MeasureEye(const cv::Mat& grey, size_t e, const MeasureOptions& options, double band_hint_px,
-                EyeMeasurement* eye, double radius_hint_px = 0) {
+                EyeMeasurement* eye, const EyeLocation* located = nullptr) {
+  const double radius_hint_px = located ? located->close_up_radius_px : 0;
   const cv::Rect roi = eye->roi;
   double f = 1;
   cv::Mat work = grey;
@@ -280,41 +282,65 @@ void MeasureEye(const cv::Mat& grey, size_t e, const MeasureOptions& options, do
   eye->found = false;
   eye->reason.clear();
   eye->lids = EyeLids{};
-  IrisResult iris = FindIris(work, work_roi, options.iris);
-  // The iris the locator found (radius_hint_px): when the strongest circle in
-  // the ROI is much smaller, or none is clear, it is a light iris's pupil or
-  // its inner pattern, or a soft limbus lost among the lid's edges; an iris
-  // sought at the located size wins when one is found.
-  if (radius_hint_px > 0 && (!iris.found || iris.radius_px < 0.75 * radius_hint_px * f)) {
-    IrisOptions around = options.iris;
-    around.min_radius_frac = 0.75 * radius_hint_px * f / work_roi.width;
-    around.max_radius_frac = std::min(0.49, 1.33 * radius_hint_px * f / work_roi.width);
-    if (around.IsValid(nullptr)) {
-      const IrisResult sized = FindIris(work, work_roi, around);
-      if (sized.found) iris = sized;
-    }
-  }
-  if (!iris.found && work_roi.width > 2 * kCoarseIrisWidthPx) {
-    // A soft limbus, lashes over it, skin texture: at full resolution too few
-    // rays may agree on one circle where a reduced copy (the ROI 240 px wide)
-    // still shows it. That coarse iris places the lids' search; the pupil is
-    // then taken concentric with it.
+  // A soft limbus, lashes over it, skin texture: at full resolution too few
+  // rays may agree on one circle where a reduced copy (the ROI 240 px wide)
+  // still shows it. That coarse iris places the lids' search; the pupil is
+  // then taken concentric with it.
+  const auto coarse_iris = [&](const IrisOptions& iris_options) {
     const double g = kCoarseIrisWidthPx / work_roi.width;
     cv::Mat small;
     cv::resize(work(work_roi), small, cv::Size(), g, g, cv::INTER_AREA);
-    IrisResult coarse = FindIris(small, cv::Rect(0, 0, small.cols, small.rows), options.iris);
-    if (coarse.found) {
-      const auto up = [&](const cv::Point2d& p) {
-        return (p + cv::Point2d(0.5, 0.5)) / g - cv::Point2d(0.5, 0.5) + cv::Point2d(work_roi.tl());
-      };
-      coarse.center_px = up(coarse.center_px);
-      coarse.radius_px /= g;
-      coarse.pupil_found = false;
-      coarse.pupil_center_px = coarse.center_px;
-      coarse.pupil_radius_px = 0;
-      for (cv::Point2d& p : coarse.limbus_px) p = up(p);
-      iris = coarse;
+    IrisResult coarse = FindIris(small, cv::Rect(0, 0, small.cols, small.rows), iris_options);
+    if (!coarse.found) return coarse;
+    const auto up = [&](const cv::Point2d& p) {
+      return (p + cv::Point2d(0.5, 0.5)) / g - cv::Point2d(0.5, 0.5) + cv::Point2d(work_roi.tl());
+    };
+    coarse.center_px = up(coarse.center_px);
+    coarse.radius_px /= g;
+    coarse.pupil_found = false;
+    coarse.pupil_center_px = coarse.center_px;
+    coarse.pupil_radius_px = 0;
+    for (cv::Point2d& p : coarse.limbus_px) p = up(p);
+    return coarse;
+  };
+  IrisResult iris = FindIris(work, work_roi, options.iris);
+  // The iris the locator found (radius_hint_px, measured on a copy about 240 px
+  // wide, so within about 15 %): when the strongest circle in the ROI is of
+  // another size, or none is clear, it is a light iris's pupil or its inner
+  // pattern, or a soft limbus lost among the lid's edges; an iris sought at
+  // the located size wins when one is found, at full resolution or on the
+  // reduced copy.
+  constexpr double kHintTolerance = 1.15;
+  const double hint = radius_hint_px * f;
+  if (hint > 0 &&
+      (!iris.found || std::abs(std::log(iris.radius_px / hint)) > std::log(kHintTolerance))) {
+    IrisOptions around = options.iris;
+    around.min_radius_frac = hint / kHintTolerance / work_roi.width;
+    around.max_radius_frac = std::min(0.49, hint * kHintTolerance / work_roi.width);
+    if (around.IsValid(nullptr)) {
+      IrisResult sized = FindIris(work, work_roi, around);
+      if (!sized.found && work_roi.width > kCoarseIrisWidthPx) sized = coarse_iris(around);
+      if (sized.found) {
+        iris = sized;
+      } else {
+        // None of that size: the circle found in the region when more of its
+        // rays agree than of the locator's, else the located circle itself,
+        // at the reduced copy's precision.
+        if (!iris.found || iris.confidence < located->close_up_confidence) {
+          iris = IrisResult{};
+          iris.found = true;
+          iris.center_px = (located->close_up_center_px - offset + cv::Point2d(0.5, 0.5)) * f -
+                           cv::Point2d(0.5, 0.5);
+          iris.radius_px = hint;
+          iris.confidence = located->close_up_confidence;
+          iris.pupil_center_px = iris.center_px;
+        }
+      }
     }
+  }
+  if (!iris.found && work_roi.width > 2 * kCoarseIrisWidthPx) {
+    const IrisResult coarse = coarse_iris(options.iris);
+    if (coarse.found) iris = coarse;
   }
   if (!iris.found) {
     eye->iris = iris;
@@ -412,14 +438,14 @@ void CheckIrisPair(const MeasureOptions& options, std::array<EyeMeasurement, 2>*
 }
 
 // A close-up of one eye (LocateEyes' one_eye): measured in `roi`, its iris
-// preferred at the located radius `radius_hint_px` (see MeasureEye), named by
+// preferred at the size `located` gives it (see MeasureEye), named by
 // EyeFinderOptions::side, else reported as the right eye (kSideUnknown).
-void MeasureOneEye(const cv::Mat& grey, const cv::Rect& roi, double radius_hint_px,
+void MeasureOneEye(const cv::Mat& grey, const cv::Rect& roi, const EyeLocation& located,
                    const MeasureOptions& options, const std::array<double, 2>& band_hint_px,
                    PhotoMeasurement* m) {
   EyeMeasurement eye;
   eye.roi = roi;
-  MeasureEye(grey, kRight, options, band_hint_px[0], &eye, radius_hint_px);  // named below
+  MeasureEye(grey, kRight, options, band_hint_px[0], &eye, &located);  // named below
   EyeSide side = kRight;
   if (!options.finder.side.empty()) {
     side = options.finder.side == "left" ? kLeft : kRight;
@@ -449,7 +475,7 @@ PhotoMeasurement MeasurePhoto(const cv::Mat& grey, const std::array<cv::Rect, 2>
   if (use[0].area() == 0 || use[1].area() == 0) {
     loc = LocateEyes(grey, options.finder);
     if (loc.found && loc.one_eye && use[0].area() == 0 && use[1].area() == 0) {
-      MeasureOneEye(grey, loc.roi[0], loc.close_up_radius_px, options, band_hint_px, &m);
+      MeasureOneEye(grey, loc.roi[0], loc, options, band_hint_px, &m);
       return m;
     }
     for (size_t e = 0; e < 2; ++e) {
@@ -482,7 +508,7 @@ PhotoMeasurement MeasurePhoto(const cv::Mat& grey, const std::array<cv::Rect, 2>
   // dark spot beside it), else the pair's.
   if (loc.close_up_roi.area() > 0 && use[0] == loc.roi[0] && use[1] == loc.roi[1]) {
     PhotoMeasurement one;
-    MeasureOneEye(grey, loc.close_up_roi, loc.close_up_radius_px, options, band_hint_px, &one);
+    MeasureOneEye(grey, loc.close_up_roi, loc, options, band_hint_px, &one);
     const int a = TipsFound(one), b = TipsFound(m);
     if (a > b || (a == b && a > 0 && !loc.face_seen && loc.close_up_holds_pair)) return one;
   }

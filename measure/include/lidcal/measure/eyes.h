@@ -83,6 +83,10 @@ struct EyeLocation {
   // the iris is light, its pupil is the stronger dark disc, and the locator
   // looks round it for the iris (MeasurePhoto prefers an iris of this size).
   double close_up_radius_px = 0;
+  // Its centre, px, and the share of the locator's rays on its limbus: the
+  // iris taken when none of that size is found again in the eye's region.
+  cv::Point2d close_up_center_px;
+  double close_up_confidence = 0;
   std::array<cv::Point2d, 2> center_px;
 };
 
