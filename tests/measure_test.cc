@@ -490,34 +490,38 @@ TEST(Measure, ALightIrisInACloseUpIsTheIrisNotItsInnerRing) {
   EXPECT_TRUE(eye.lids.lower.found) << eye.lids.lower.reason;
 }
 
-TEST(Measure, AnEyeRegionPhotoIsNotTakenForACloseUpOfItsLidsOutline) {
-  // Both eyes at 8 px/mm, looking 15 degrees down: round each iris, the lids'
-  // and lashes' outline (about 2.3 iris radii) fits a circle on under half the
-  // rays, and with its larger radius it outweighs the iris in the close-up
-  // search. Outside it lies skin no brighter than the sclera outside the
-  // limbus, so it is not an iris round a pupil: the pair is measured.
-  render::SessionSpec spec;
-  spec.seed = 4;
-  spec.camera.px_per_mm = 8;
-  spec.supersamples = 13;
-  spec.validation_gaze_deg = {};
-  const Rendered r = Render(spec);
-  for (const auto& photo : r.photos) {
-    if (photo.gaze_deg != -15) continue;
-    EyeFinderOptions o;
-    o.locator = "own";
-    const EyeLocation loc = LocateEyes(photo.grey, o);
-    ASSERT_TRUE(loc.found) << loc.reason;
-    EXPECT_FALSE(loc.one_eye) << loc.method;
-    const PhotoMeasurement m = MeasurePhoto(photo.grey, {}, {});
-    const OrderedJson* truth = nullptr;
-    for (const OrderedJson& t : r.s.truth["images"])
-      if (t["file"] == photo.file) truth = &t;
-    ASSERT_NE(truth, nullptr);
-    for (size_t e = 0; e < 2; ++e) {
-      const OrderedJson& te = (*truth)["eyes"][e == 0 ? "right" : "left"];
-      ASSERT_TRUE(m.eyes[e].found) << e << " " << m.eyes[e].reason;
-      EXPECT_NEAR(m.eyes[e].iris.radius_px, te["iris_radius_px"].get<double>(), 1.5) << e;
+TEST(Measure, AnEyeRegionPhotoIsNotTakenForACloseUp) {
+  // Both eyes looking 15 degrees down, at 8 and 6 px/mm. At seed 4, 8 px/mm,
+  // the lids' and lashes' outline round an iris (about 2.3 iris radii) fits a
+  // circle on under half the rays and, with its larger radius, outweighs the
+  // iris in the close-up search; outside it lies skin no brighter than the
+  // sclera outside the limbus, so it is not an iris round a pupil; nor, at
+  // 6 px/mm (seeds 2 and 3), is an iris of the pair inside such an outline
+  // that iris's pupil. Each time the pair is measured.
+  for (const auto& [seed, px_per_mm] : {std::pair{4, 8.0}, {2, 6.0}, {3, 6.0}}) {
+    render::SessionSpec spec;
+    spec.seed = static_cast<std::uint64_t>(seed);
+    spec.camera.px_per_mm = px_per_mm;
+    spec.supersamples = 13;
+    const Rendered r = Render(spec);
+    for (const auto& photo : r.photos) {
+      if (photo.gaze_deg != -15) continue;
+      EyeFinderOptions o;
+      o.locator = "own";
+      const EyeLocation loc = LocateEyes(photo.grey, o);
+      ASSERT_TRUE(loc.found) << seed << " " << loc.reason;
+      EXPECT_FALSE(loc.one_eye) << seed << " " << loc.method;
+      const PhotoMeasurement m = MeasurePhoto(photo.grey, {}, {});
+      const OrderedJson* truth = nullptr;
+      for (const OrderedJson& t : r.s.truth["images"])
+        if (t["file"] == photo.file) truth = &t;
+      ASSERT_NE(truth, nullptr);
+      for (size_t e = 0; e < 2; ++e) {
+        const OrderedJson& te = (*truth)["eyes"][e == 0 ? "right" : "left"];
+        ASSERT_TRUE(m.eyes[e].found) << seed << " " << e << " " << m.eyes[e].reason;
+        const double rad = te["iris_radius_px"].get<double>();
+        EXPECT_NEAR(m.eyes[e].iris.radius_px, rad, 0.1 * rad) << seed << " " << e;
+      }
     }
   }
 }

@@ -158,7 +158,7 @@ double SideRingGrey(const cv::Mat& img, const cv::Point2d& c, double r) {
 // limbus, iris outside the pupil); where it is not, the smaller circle is the
 // iris and the larger one the lids' or the eye socket's outline. (On the
 // clinical development close-ups, measure --image finds the iris the graders
-// marked on 189 of 236 photos with this search, and on 165 when the four
+// marked on 197 of 236 photos with this search, and on 165 when the four
 // strongest dark discs were each verified in their own region.)
 std::optional<IrisResult> SingleIris(const cv::Mat& small, double scale) {
   const double f = std::min(1.0, kVerifyWidthPx / small.cols);
@@ -184,11 +184,11 @@ std::optional<IrisResult> SingleIris(const cv::Mat& small, double scale) {
     bool is_iris = true;
     for (const IrisResult& b : found) {
       if (&a == &b || !round_pupil(a, b)) continue;
-      // Clearly: by a tenth of the grey range between the two rings' levels
-      // and white, at least 8 levels.
+      // Clearly: by more than 8 grey levels (skin or lid texture and noise
+      // move a ring's median by a few).
       const double out_a = SideRingGrey(copy, a.center_px, a.radius_px),
                    out_b = SideRingGrey(copy, b.center_px, b.radius_px);
-      if (!(out_a > out_b + std::max(8.0, 0.1 * (255 - out_b)))) is_iris = false;
+      if (!(out_a > out_b + 8)) is_iris = false;
     }
     if (!is_iris) continue;
     if (!best || a.confidence * a.radius_px > best->confidence * best->radius_px) best = &a;
@@ -413,12 +413,17 @@ EyeLocation LocateOwn(const cv::Mat& grey, const EyeFinderOptions& options) {
   //    "irises" lies inside it at under 0.7 of its radius: that one is its
   //    pupil (a light iris's pupil is a dark disc with a limbus-like edge of
   //    its own, and a dark spot at a canthus makes it a pair). In a face, a
-  //    dark eye socket round an iris looks the same.
+  //    dark eye socket round an iris looks the same. It is not the pupil
+  //    when the grey outside the close-up's iris is not clearly brighter than
+  //    outside it (as in SingleIris): then the close-up's "iris" is the
+  //    outline of the lids round the pair's iris.
   const std::optional<IrisResult> one = SingleIris(small, scale);
-  const auto is_its_pupil = [&](const IrisResult& small_iris) {
-    return one && !face_found &&
-           cv::norm(small_iris.center_px - one->center_px) < 0.5 * one->radius_px &&
-           small_iris.radius_px < 0.7 * one->radius_px;
+  const auto is_its_pupil = [&](const IrisResult& in) {
+    if (!one || face_found) return false;
+    const double r = one->radius_px;
+    return cv::norm(in.center_px - one->center_px) < 0.5 * r && in.radius_px < 0.7 * r &&
+           SideRingGrey(grey, one->center_px, r) >
+               SideRingGrey(grey, in.center_px, in.radius_px) + 8;
   };
   cv::Rect close_up;
   if (one) {
