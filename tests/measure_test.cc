@@ -452,6 +452,38 @@ TEST(Measure, APairOfDarkSpotsInACloseUpLeavesTheCloseUpToBeMeasured) {
   EXPECT_NEAR(loc.close_up_radius_px, rad, 0.1 * rad);
 }
 
+TEST(Measure, TwoSmallDarkSpotsBesideACloseUpsIrisAreNotAPairOfEyes) {
+  // A close-up of one eye (as above) with two small dark spots ringed by
+  // brighter skin on the brow above it, three iris radii apart, oval so that
+  // fewer of their rays fit a circle than of the iris's (a mole's or a lash
+  // clump's edge is not a clean circle): a pair of dark discs of one size at
+  // a face's eye distance for their radius, each with a limbus-like edge. The
+  // eye's iris is over twice their size and as clear: it is the eye, and the
+  // photo a close-up.
+  const Rendered& r = Session();
+  const OrderedJson& te = r.s.truth["images"][0]["eyes"]["right"];
+  const cv::Point2d c(te["pupil_px"][0].get<double>(), te["pupil_px"][1].get<double>());
+  const double rad = te["iris_radius_px"].get<double>();
+  const cv::Rect box = CloseUpBox(r, c, rad);
+  cv::Mat crop = r.photos[0].grey(box).clone();
+  const cv::Point2d cc = c - cv::Point2d(box.tl());
+  for (double side : {-1.0, 1.0}) {
+    const cv::Point spot(static_cast<int>(cc.x + side * 1.5 * rad),
+                         static_cast<int>(cc.y - 2.1 * rad));
+    cv::circle(crop, spot, static_cast<int>(0.45 * rad), cv::Scalar(190), cv::FILLED, cv::LINE_AA);
+    cv::ellipse(crop, spot, cv::Size(static_cast<int>(0.24 * rad), static_cast<int>(0.19 * rad)),
+                side * 40, 0, 360, cv::Scalar(30), cv::FILLED, cv::LINE_AA);
+  }
+  cv::GaussianBlur(crop, crop, cv::Size(0, 0), 1.0);
+  EyeFinderOptions o;
+  o.locator = "own";
+  const EyeLocation loc = LocateEyes(crop, o);
+  ASSERT_TRUE(loc.found) << loc.reason;
+  EXPECT_TRUE(loc.one_eye) << loc.method;
+  EXPECT_LT(cv::norm(loc.center_px[0] - cc), 0.1 * rad) << loc.method;
+  EXPECT_NEAR(loc.close_up_radius_px, rad, 0.15 * rad);
+}
+
 TEST(Measure, ALightIrisInACloseUpIsTheIrisNotItsInnerRing) {
   // A drawn close-up of one eye: a light iris (radius 80 px) with a soft limbus
   // and a darker inner zone (the collarette, 0.55 of its radius) round a black

@@ -437,7 +437,15 @@ EyeLocation LocateOwn(const cv::Mat& grey, const EyeFinderOptions& options) {
                  static_cast<int>(std::lround(7.2 * r)), static_cast<int>(std::lround(5.2 * r))) &
         photo;
   }
-  if (have_pair && !is_its_pupil(pair_iris[0]) && !is_its_pupil(pair_iris[1])) {
+  // With no face seen, a close-up iris over twice the radius of both irises
+  // of a pair, on as large a share of its rays as theirs, is the eye: a
+  // face's two irises have no eye of twice their size beside them, and the
+  // pair is two dark spots of the close-up (lashes, moles, a canthus).
+  const bool dwarfs_pair =
+      have_pair && one && !face_found &&
+      one->radius_px > 2 * std::max(pair_iris[0].radius_px, pair_iris[1].radius_px) &&
+      one->confidence >= 0.5 * (pair_iris[0].confidence + pair_iris[1].confidence);
+  if (have_pair && !dwarfs_pair && !is_its_pupil(pair_iris[0]) && !is_its_pupil(pair_iris[1])) {
     for (size_t e = 0; e < 2; ++e) {
       loc.center_px[e] = pair_iris[e].center_px;
       loc.roi[e] = roi_at(pair_iris[e].center_px, pair_d);
