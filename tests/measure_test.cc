@@ -387,6 +387,7 @@ TEST(Measure, OneEyeCloseUpIsFoundAndNamedAsTold) {
     // Without --side it is reported as the right eye, and said to be unknown.
     const PhotoMeasurement g = MeasurePhoto(crop, {}, {});
     EXPECT_EQ(g.side_source, kSideUnknown);
+    EXPECT_EQ(g.eye_source, "one-eye close-up (iris)");
     EXPECT_TRUE(g.eyes[0].found);
     EXPECT_EQ(g.eyes[1].reason, "not in the photo");
   }

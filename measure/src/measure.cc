@@ -474,6 +474,7 @@ PhotoMeasurement MeasurePhoto(const cv::Mat& grey, const std::array<cv::Rect, 2>
   EyeLocation loc;
   if (use[0].area() == 0 || use[1].area() == 0) {
     loc = LocateEyes(grey, options.finder);
+    m.eye_source = loc.found ? loc.method : "not found: " + loc.reason;
     if (loc.found && loc.one_eye && use[0].area() == 0 && use[1].area() == 0) {
       MeasureOneEye(grey, loc.roi[0], loc, options, band_hint_px, &m);
       return m;
@@ -633,12 +634,6 @@ SessionMeasurement MeasureSession(const std::vector<SessionPhoto>& photos,
     else
       all_hinted = false;
   }
-  out.eye_source = all_hinted ? "manifest ROIs" : "";
-  if (!all_hinted) {
-    const EyeLocation loc = LocateEyes(photos[ref].grey, options.finder);
-    out.eye_source = loc.found ? loc.method : "not found: " + loc.reason;
-    if (rois[0] || rois[1]) out.eye_source = "manifest ROI + " + out.eye_source;
-  }
 
   // 2. The 0° photo, then the others with their head shift and the 0° lower-lid
   //    band offsets as hints.
@@ -651,6 +646,8 @@ SessionMeasurement MeasureSession(const std::vector<SessionPhoto>& photos,
     return pm;
   };
   out.photos[ref] = measure_at(ref, ref_rois, {-1, -1});
+  out.eye_source = all_hinted ? "manifest ROIs" : out.photos[ref].eye_source;
+  if (!all_hinted && (rois[0] || rois[1])) out.eye_source = "manifest ROI + " + out.eye_source;
   std::array<cv::Rect, 2> found_rois;
   for (size_t e = 0; e < 2; ++e) found_rois[e] = out.photos[ref].eyes[e].roi;
   std::array<double, 2> hints = {-1, -1};

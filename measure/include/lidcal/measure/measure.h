@@ -126,6 +126,10 @@ struct PhotoMeasurement {
   // right one). The other eye's reason is "not in the photo". Empty for a
   // photo of both eyes.
   std::string side_source;
+  // How the eyes were found when MeasurePhoto looked for them (a ROI not
+  // given): EyeLocation::method, or "not found: " and its reason. Empty when
+  // both ROIs were given.
+  std::string eye_source;
 };
 
 // Lid tips measured in one photo (0 to 4; 2 at most for a one-eye close-up).
