@@ -16,9 +16,10 @@
 // annotated point the same figures, and the lids split by whether the iris
 // found is right: the graders put points 2 and 4 where the upper margin
 // crosses the limbus, so an iris circle passing within 0.1 R of both is right
-// (a low lid hides the limbus's top, so this is the iris's own check).
-// The photo is measured as `lidcal measure --image` does (MeasurePhoto, eyes
-// found automatically), and again with --margin lash.
+// (a low lid hides the limbus's top, so this is the iris's own check); and
+// how the eyes were found (PhotoMeasurement::eye_source), with the photos
+// whose iris is right for each. The photo is measured as `lidcal measure --image` does
+// (MeasurePhoto, eyes found automatically), and again with --margin lash.
 //
 // Environment: LIDCAL_BENCH_OVERLAY=DIR writes an overlay per photo;
 // LIDCAL_BENCH_POINTS prints every point's error on stderr; LIDCAL_BENCH_QUALITY
@@ -118,6 +119,7 @@ struct Run {
   std::array<int, 2> iris_photos{0, 0};                           // [0] iris right, [1] wrong
   std::array<std::array<std::vector<double>, 2>, 2> iris_abs_px;  // [iris][lid]
   std::array<std::array<int, 2>, 2> iris_points{};                // [iris][lid]
+  std::map<std::string, std::array<int, 2>> by_source;            // eye_source: photos, iris right
 };
 
 void Print(const Run& r, double low_confidence) {
@@ -185,6 +187,9 @@ void Print(const Run& r, double low_confidence) {
                   Q(r.iris_abs_px[i][l], 0.5), Q(r.iris_abs_px[i][l], 0.9));
     std::printf("\n");
   }
+  std::printf("\n| eyes found by | photos | iris right |\n|---|---|---|\n");
+  for (const auto& [source, n] : r.by_source)
+    std::printf("| %s | %d | %d |\n", source.c_str(), n[0], n[1]);
   std::printf(
       "\n| confidence < %.2f fires on | lids |\n|---|---|\n| within 3 px | %d of %d (%.0f %%) |\n"
       "| off by more than 6 px | %d of %d (%.0f %%) |\n",
@@ -257,6 +262,9 @@ int main(int argc, char** argv) {
         iris_wrong = q < 0.1 ? 0 : 1;
         ++run.iris_photos[iris_wrong];
       }
+      std::array<int, 2>& source = run.by_source[Kind(m.eye_source)];
+      ++source[0];
+      if (eye && iris_wrong == 0) ++source[1];
       for (size_t l = 0; l < 2; ++l) {
         LidRecord rec{l, false, 0, {}, 3};
         const measure::LidMargin* lm =
