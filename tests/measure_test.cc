@@ -224,6 +224,21 @@ cv::Rect CloseUpBox(const Rendered& r, cv::Point2d c, double rad) {
          cv::Rect(0, 0, r.photos[0].grey.cols, r.photos[0].grey.rows);
 }
 
+// The 0° photo's right eye as a close-up (CloseUpBox): the crop, and the iris
+// centre in it and radius, px.
+struct CloseUp {
+  cv::Mat crop;
+  cv::Point2d center;
+  double radius = 0;
+};
+CloseUp RightEyeCloseUp(const Rendered& r) {
+  const OrderedJson& te = r.s.truth["images"][0]["eyes"]["right"];
+  const cv::Point2d c(te["pupil_px"][0].get<double>(), te["pupil_px"][1].get<double>());
+  const double rad = te["iris_radius_px"].get<double>();
+  const cv::Rect box = CloseUpBox(r, c, rad);
+  return {r.photos[0].grey(box).clone(), c - cv::Point2d(box.tl()), rad};
+}
+
 // The 0° photo with the right eye's fissure painted over by the lid's skin
 // colour: a closed eye.
 cv::Mat RightEyeShut(const Rendered& r) {
@@ -428,13 +443,10 @@ TEST(Measure, APairOfDarkSpotsInACloseUpLeavesTheCloseUpToBeMeasured) {
   // place them. The locator keeps the pair but also offers the close-up of
   // the eye, which frames both spots, for MeasurePhoto to measure (the
   // reading with more lids wins, the close-up's on a tie).
-  const Rendered& r = Session();
-  const OrderedJson& te = r.s.truth["images"][0]["eyes"]["right"];
-  const cv::Point2d c(te["pupil_px"][0].get<double>(), te["pupil_px"][1].get<double>());
-  const double rad = te["iris_radius_px"].get<double>();
-  const cv::Rect box = CloseUpBox(r, c, rad);
-  cv::Mat crop = r.photos[0].grey(box).clone();
-  const cv::Point2d cc = c - cv::Point2d(box.tl());
+  CloseUp up = RightEyeCloseUp(Session());
+  cv::Mat& crop = up.crop;
+  const cv::Point2d cc = up.center;
+  const double rad = up.radius;
   for (double side : {-1.0, 1.0}) {
     const cv::Point spot(static_cast<int>(cc.x + side * 1.5 * rad),
                          static_cast<int>(cc.y - 2.0 * rad));
@@ -461,13 +473,10 @@ TEST(Measure, TwoSmallDarkSpotsBesideACloseUpsIrisAreNotAPairOfEyes) {
   // a face's eye distance for their radius, each with a limbus-like edge. The
   // eye's iris is over twice their size and as clear: it is the eye, and the
   // photo a close-up.
-  const Rendered& r = Session();
-  const OrderedJson& te = r.s.truth["images"][0]["eyes"]["right"];
-  const cv::Point2d c(te["pupil_px"][0].get<double>(), te["pupil_px"][1].get<double>());
-  const double rad = te["iris_radius_px"].get<double>();
-  const cv::Rect box = CloseUpBox(r, c, rad);
-  cv::Mat crop = r.photos[0].grey(box).clone();
-  const cv::Point2d cc = c - cv::Point2d(box.tl());
+  CloseUp up = RightEyeCloseUp(Session());
+  cv::Mat& crop = up.crop;
+  const cv::Point2d cc = up.center;
+  const double rad = up.radius;
   for (double side : {-1.0, 1.0}) {
     const cv::Point spot(static_cast<int>(cc.x + side * 1.5 * rad),
                          static_cast<int>(cc.y - 2.1 * rad));

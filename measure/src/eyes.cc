@@ -144,6 +144,16 @@ double SideRingGrey(const cv::Mat& img, const cv::Point2d& c, double r) {
   return v[v.size() / 2];
 }
 
+// Whether the circle (c, r) can be an iris round the smaller one (ci, ri) as
+// its pupil: the grey just outside it is clearly brighter, by more than 8 grey
+// levels (skin or lid texture and noise move a ring's median by a few), as
+// the sclera outside a limbus is than the iris outside a pupil. Skin outside
+// the lids' outline round an iris is not.
+bool BrighterOutside(const cv::Mat& img, const cv::Point2d& c, double r, const cv::Point2d& ci,
+                     double ri) {
+  return SideRingGrey(img, c, r) > SideRingGrey(img, ci, ri) + 8;
+}
+
 // A photo of one eye. Its iris is sought in radius bands 1.4 times apart
 // (radius 4-25 % of the photo's width) on a copy kVerifyWidthPx wide, with an
 // eye ROI's rays (centred below the horizontal: a close-up's upper lid often
@@ -184,11 +194,8 @@ std::optional<IrisResult> SingleIris(const cv::Mat& small, double scale) {
     bool is_iris = true;
     for (const IrisResult& b : found) {
       if (&a == &b || !round_pupil(a, b)) continue;
-      // Clearly: by more than 8 grey levels (skin or lid texture and noise
-      // move a ring's median by a few).
-      const double out_a = SideRingGrey(copy, a.center_px, a.radius_px),
-                   out_b = SideRingGrey(copy, b.center_px, b.radius_px);
-      if (!(out_a > out_b + 8)) is_iris = false;
+      if (!BrighterOutside(copy, a.center_px, a.radius_px, b.center_px, b.radius_px))
+        is_iris = false;
     }
     if (!is_iris) continue;
     if (!best || a.confidence * a.radius_px > best->confidence * best->radius_px) best = &a;
@@ -422,8 +429,7 @@ EyeLocation LocateOwn(const cv::Mat& grey, const EyeFinderOptions& options) {
     if (!one || face_found) return false;
     const double r = one->radius_px;
     return cv::norm(in.center_px - one->center_px) < 0.5 * r && in.radius_px < 0.7 * r &&
-           SideRingGrey(grey, one->center_px, r) >
-               SideRingGrey(grey, in.center_px, in.radius_px) + 8;
+           BrighterOutside(grey, one->center_px, r, in.center_px, in.radius_px);
   };
   cv::Rect close_up;
   if (one) {
