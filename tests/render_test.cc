@@ -132,10 +132,9 @@ double EdgeFromCoverage(const cv::Mat& mask, int x, int y0, int y1, bool globe_b
   return globe_below ? (y1 + 0.5) - sum : (y0 - 0.5) + sum;
 }
 
-TEST(Render, LidMarginTruthMatchesTheRasterToFiveHundredthsOfAPixel) {
-  SessionSpec spec;
-  spec.seed = 5;
-  spec.head_motion_mm = 0.4;
+// The lid margins of truth.json against the globe's edge in the raster (mask
+// mode), at the tips and across each lid.
+void ExpectMarginTruthMatchesTheRaster(const SessionSpec& spec) {
   const RenderedSession s = RenderSession(spec);
   const SubjectShape subject = MakeSubject(spec.seed, spec.face);
   const Camera camera = MakeCamera(spec.camera);
@@ -208,9 +207,32 @@ TEST(Render, LidMarginTruthMatchesTheRasterToFiveHundredthsOfAPixel) {
   EXPECT_LT(rms, 0.02);
 }
 
-TEST(Render, TrueLidTipsLieOnTheVisibleEdgeOfThePhoto) {
+TEST(Render, LidMarginTruthMatchesTheRasterToFiveHundredthsOfAPixel) {
   SessionSpec spec;
-  spec.seed = 6;
+  spec.seed = 5;
+  spec.head_motion_mm = 0.4;
+  ExpectMarginTruthMatchesTheRaster(spec);
+}
+
+// Other eye shapes, side gaze and head roll move the geometry; the truth
+// follows. (Roll only on the wide eye: a flatter lid rolled has its extreme
+// point at a canthus, where the raster has no edge to compare.)
+TEST(Render, LidMarginTruthMatchesTheRasterForOtherEyesAndPoses) {
+  for (const char* shape : {"wide", "narrow", "hooded"}) {
+    SCOPED_TRACE(shape);
+    SessionSpec spec;
+    spec.seed = 12;
+    spec.camera.px_per_mm = 8;
+    spec.face.eye_shape = shape;
+    spec.face.side_gaze_deg = 20;
+    if (std::string(shape) == "wide") spec.camera.roll_deg = 15;
+    ExpectMarginTruthMatchesTheRaster(spec);
+  }
+}
+
+// The upper tips of truth.json against the strongest vertical gradient of the
+// photo itself (noise-free PNG).
+void ExpectUpperTipsOnTheVisibleEdge(SessionSpec spec) {
   spec.effects.read_noise = 0;
   spec.effects.shot_noise = 0;
   spec.effects.jpeg_quality = 0;  // PNG
@@ -249,6 +271,69 @@ TEST(Render, TrueLidTipsLieOnTheVisibleEdgeOfThePhoto) {
   }
   std::printf("upper tips: %d checked, worst |gradient peak - truth| = %.3f px\n", n, worst_upper);
   EXPECT_LT(worst_upper, 0.35);
+}
+
+TEST(Render, TrueLidTipsLieOnTheVisibleEdgeOfThePhoto) {
+  SessionSpec spec;
+  spec.seed = 6;
+  ExpectUpperTipsOnTheVisibleEdge(spec);
+}
+
+// Liner, creases, a soft limbus, glare, a hood or near-infrared light change
+// how the lids look, not where their edge is. (Not a dark iris under a dark
+// lash line: there the margin has almost no contrast, as on real eyes, and
+// another edge is the strongest.)
+TEST(Render, TrueLidTipsLieOnTheVisibleEdgeWhateverTheAppearance) {
+  SessionSpec made_up;  // 14 px/mm: the lash band's top lies beyond the ±4 px searched
+  made_up.seed = 21;
+  made_up.fit_gaze_deg = {0, -15};
+  made_up.validation_gaze_deg = {};
+  made_up.face.iris_colour = "blue";
+  made_up.face.limbus_softness = 1;
+  made_up.face.eyeliner = 1;
+  made_up.face.skin_creases = 1;
+  made_up.face.glasses_glare = 0.7;
+  SessionSpec hooded = made_up;
+  hooded.face = FaceOptions();
+  hooded.face.eye_shape = "hooded";
+  SessionSpec nir = hooded;
+  nir.face = FaceOptions();
+  nir.face.eye_shape = "wide";
+  nir.face.illumination = "nir";
+  nir.effects.greyscale = true;
+  for (const SessionSpec& spec : {made_up, hooded, nir}) ExpectUpperTipsOnTheVisibleEdge(spec);
+}
+
+// Appearance never moves the truth: the same seed with another look has the
+// same geometry, other pixels, and says which look it drew.
+TEST(Render, AppearanceChangesThePixelsNotTheTruth) {
+  SessionSpec base;
+  base.seed = 4;
+  base.camera.px_per_mm = 6;
+  SessionSpec look = base;
+  look.face.iris_colour = "blue";
+  look.face.limbus_softness = 1;
+  look.face.eyeliner = 0.8;
+  look.face.skin_creases = 1;
+  look.face.glasses_glare = 0.6;
+  look.face.illumination = "nir";
+  look.effects.greyscale = true;
+  const RenderedSession a = RenderSession(base), b = RenderSession(look);
+  EXPECT_EQ(DumpJson(a.truth["images"]), DumpJson(b.truth["images"]));
+  EXPECT_EQ(DumpJson(a.truth["displacements"]), DumpJson(b.truth["displacements"]));
+  EXPECT_FALSE(a.truth.contains("appearance"));
+  ASSERT_TRUE(b.truth.contains("appearance"));
+  EXPECT_EQ(b.truth["appearance"]["illumination"], "nir");
+  EXPECT_EQ(b.truth["appearance"]["iris_colour"], "blue");
+  ASSERT_EQ(a.images.size(), b.images.size());
+  EXPECT_NE(a.images[1].bytes, b.images[1].bytes);
+  const Image grey = DecodeImage(b.images[1].bytes, b.images[1].name);
+  EXPECT_EQ(grey.bgr.channels(), 3);  // decoded to BGR, from a one-channel file
+  EXPECT_EQ(
+      cv::imdecode(std::vector<unsigned char>(b.images[1].bytes.begin(), b.images[1].bytes.end()),
+                   cv::IMREAD_UNCHANGED)
+          .channels(),
+      1);
 }
 
 TEST(Render, TruthIsSelfConsistentAndHeadMotionIsRemoved) {
@@ -317,6 +402,18 @@ TEST(Render, SpecValidation) {
   spec.supersamples = 16;
   EXPECT_FALSE(spec.IsValid(&why));
   EXPECT_THROW(RenderSession(spec), std::invalid_argument);
+  spec = SessionSpec();
+  spec.face.eye_shape = "round";
+  EXPECT_FALSE(spec.IsValid(&why));
+  EXPECT_NE(why.find("face.eye_shape"), std::string::npos);
+  spec = SessionSpec();
+  spec.face.eyeliner = 1.5;
+  EXPECT_FALSE(spec.IsValid(&why));
+  EXPECT_NE(why.find("face.eyeliner"), std::string::npos);
+  spec = SessionSpec();
+  spec.face.iris_colour = "violet";
+  EXPECT_FALSE(spec.IsValid(&why));
+  EXPECT_NE(why.find("face.iris_colour"), std::string::npos);
 }
 
 }  // namespace

@@ -63,6 +63,55 @@ SubjectShape MakeSubject(std::uint64_t seed, const FaceOptions& face) {
       {0.46f, 0.29f, 0.16f}, {0.40f, 0.52f, 0.62f}, {0.40f, 0.48f, 0.30f}, {0.55f, 0.40f, 0.22f}};
   s.iris_rgb = kIrisRgb[rng.Next() % 4];
   s.texture_seed = rng.Next();
+
+  // Appearance variations, from their own stream: the base look above stays
+  // the same for a seed whatever is asked here.
+  Pcg32 vr(seed, 53);
+  Appearance& look = s.look;
+  static const char* kShapes[] = {"", "wide", "narrow", "hooded"};
+  static const char* kIrisNames[] = {"dark", "brown", "hazel", "green", "blue", "grey"};
+  static const cv::Vec3f kNamedIrisRgb[] = {{0.16f, 0.10f, 0.07f}, {0.46f, 0.29f, 0.16f},
+                                            {0.55f, 0.40f, 0.22f}, {0.40f, 0.48f, 0.30f},
+                                            {0.48f, 0.60f, 0.72f}, {0.58f, 0.60f, 0.62f}};
+  if (face.varied) {
+    look.eye_shape = kShapes[vr.Next() % 4];
+    look.iris_colour = kIrisNames[vr.Next() % 6];
+    look.limbus_softness = vr.Uniform();
+    look.eyeliner = vr.Uniform() < 0.3 ? vr.Uniform(0.5, 1.0) : 0.0;
+    look.skin_creases = vr.Uniform();
+    look.glasses_glare = vr.Uniform() < 0.25 ? vr.Uniform(0.3, 0.8) : 0.0;
+  } else {
+    look.eye_shape = face.eye_shape;
+    look.iris_colour = face.iris_colour;
+    look.limbus_softness = face.limbus_softness;
+    look.eyeliner = face.eyeliner;
+    look.skin_creases = face.skin_creases;
+    look.glasses_glare = face.glasses_glare;
+  }
+  look.glare_angle_rad = vr.Uniform(-35, 35) * kDegToRad;
+  look.glare_offset_mm = cv::Vec2d(vr.Uniform(-5, 5), vr.Uniform(-2.5, 2.5));
+  for (size_t i = 0; i < 6; ++i) {
+    if (look.iris_colour == kIrisNames[i]) s.iris_rgb = kNamedIrisRgb[i];
+  }
+  for (EyeShape& eye : s.eyes) {
+    if (look.eye_shape == "wide") {  // sclera above and below the iris at 0°
+      eye.upper_height_mm = vr.Uniform(6.6, 7.4);
+      eye.lower_height_mm = vr.Uniform(6.0, 6.6);
+    } else if (look.eye_shape == "narrow") {
+      eye.upper_height_mm = vr.Uniform(4.0, 4.4);
+      eye.lower_height_mm = vr.Uniform(3.9, 4.3);
+    } else if (look.eye_shape == "hooded") {  // the fold sits just above the lash line
+      eye.upper_height_mm = vr.Uniform(4.4, 5.0);
+      eye.crease_gap_mm = vr.Uniform(1.0, 1.8);
+    }
+  }
+  look.nir = face.illumination == "nir";
+  if (look.nir) {
+    // Near-infrared: melanin barely absorbs, so every iris is a light grey and
+    // skin is pale and even; the pupil and lashes stay dark.
+    s.iris_rgb = cv::Vec3f(0.56f, 0.56f, 0.56f);
+    s.skin_rgb = cv::Vec3f(0.80f, 0.78f, 0.77f);
+  }
   return s;
 }
 
@@ -88,8 +137,14 @@ FaceScene::FaceScene(const SubjectShape& subject, const FaceOptions& face, const
     st.lateral_shift_mm = 0.35 * 0.5 *
                           (LidDisplacementMm(eye, Lid::kUpper, pose.gaze_deg) +
                            LidDisplacementMm(eye, Lid::kLower, pose.gaze_deg));
-    st.iris_center = cv::Vec2d(0, eye.rotation_radius_mm * std::sin(pose.gaze_deg * kDegToRad));
+    // Side gaze toward the image right moves the left eye's iris laterally
+    // (local u up) and the right eye's medially.
+    const double side_sign = e == 0 ? -1.0 : 1.0;
+    const double side_rad = face.side_gaze_deg * kDegToRad;
+    st.iris_center = cv::Vec2d(side_sign * eye.rotation_radius_mm * std::sin(side_rad),
+                               eye.rotation_radius_mm * std::sin(pose.gaze_deg * kDegToRad));
     st.iris_ry_scale = std::cos(pose.gaze_deg * kDegToRad);
+    st.iris_rx_scale = std::cos(side_rad);
     st.upper_alpha = std::log(0.5) / std::log(eye.upper_peak_s);
     st.lower_alpha = std::log(0.5) / std::log(eye.lower_peak_s);
   }
@@ -168,7 +223,7 @@ void FaceScene::BuildLashes(std::uint64_t seed) {
         const double t = static_cast<double>(i) / (lash.points.size() - 1);
         const cv::Vec2d local = (1 - t) * (1 - t) * p0 + 2 * (1 - t) * t * p1 + t * t * p2;
         lash.points[i] = to_face(local[0], local[1]);
-        lash.half_width_mm[i] = w0 + (w1 - w0) * t;
+        lash.half_width_mm[i] = (w0 + (w1 - w0) * t) * (1.0 + subject_.look.eyeliner);  // mascara
       }
       lashes_.push_back(lash);
     };
@@ -180,8 +235,9 @@ void FaceScene::BuildLashes(std::uint64_t seed) {
       const double u = eye.medial_u + s * width;
       const cv::Vec2d p0(u, UpperV(e, s) + rng.Uniform(0.1, 0.18));
       const double phi = ((s - 0.3) * 60.0 + 6.0 * rng.Normal()) * kDegToRad;
-      const double len =
-          face_.lash_length_mm * rng.Uniform(0.6, 1.0) * (0.55 + 0.45 * std::sin(kPi * s));
+      const double len = face_.lash_length_mm * rng.Uniform(0.6, 1.0) *
+                         (0.55 + 0.45 * std::sin(kPi * s)) *
+                         (subject_.look.eye_shape == "hooded" ? 0.6 : 1.0);  // under the fold
       if (rng.Uniform() < face_.lash_hang_fraction) {
         const cv::Vec2d p1 = p0 + cv::Vec2d(0.3 * len * std::sin(phi), -0.28 * len);
         const cv::Vec2d p2 = p0 + cv::Vec2d(0.8 * len * std::sin(phi), 0.05 * len);
@@ -285,7 +341,8 @@ int FaceScene::ClassifyFace(const cv::Vec2d& f) const {
   const cv::Vec2d cl = IrisCenterFaceMm(side) + cv::Vec2d(-1.2, 1.3);
   if ((f - cl).dot(f - cl) < 0.32 * 0.32) return kCatchlight;
   const cv::Vec2d ic = state_[e].iris_center;
-  const double du = l[0] - ic[0], dv = (l[1] - ic[1]) / state_[e].iris_ry_scale;
+  const double du = (l[0] - ic[0]) / state_[e].iris_rx_scale,
+               dv = (l[1] - ic[1]) / state_[e].iris_ry_scale;
   const double r2 = du * du + dv * dv;
   if (r2 < eye.pupil_radius_mm * eye.pupil_radius_mm) return kPupil;
   if (r2 < eye.iris_radius_mm * eye.iris_radius_mm) return kIris;
@@ -301,22 +358,45 @@ cv::Vec3f FaceScene::Color(int region, const cv::Vec2d& plane_mm) const {
                        region == kCatchlight || region == kCaruncle;
     return globe ? cv::Vec3f(1, 1, 1) : cv::Vec3f(0, 0, 0);
   }
+  cv::Vec3f c;
   switch (region) {
     case kSkin:
-      return SkinColor(f);
+      c = SkinColor(f);
+      break;
     case kLash: {
       const float n = ValueNoise(f[0] / 0.7, f[1] / 0.7, subject_.texture_seed + 7);
-      return cv::Vec3f(0.05f, 0.037f, 0.03f) * (0.8f + 0.4f * n);
+      c = cv::Vec3f(0.05f, 0.037f, 0.03f) * (0.8f + 0.4f * n);
+      break;
     }
     default:
-      return GlobeColor(region, f);
+      c = GlobeColor(region, f);
+      break;
   }
+  if (subject_.look.glasses_glare > 0)
+    c = Mix(c, cv::Vec3f(0.92f, 0.93f, 0.95f), subject_.look.glasses_glare * Glare(f));
+  return c;
+}
+
+double FaceScene::Glare(const cv::Vec2d& f) const {
+  const size_t e = f[0] < 0 ? 0 : 1;
+  const cv::Vec2d l = Local(static_cast<Side>(e), f) - subject_.look.glare_offset_mm;
+  const double a = subject_.look.glare_angle_rad;
+  // A band 4 mm wide and 24 mm long with soft sides, brightest at its centre line.
+  const double along = l[0] * std::cos(a) + l[1] * std::sin(a);
+  const double across = -l[0] * std::sin(a) + l[1] * std::cos(a);
+  return (1.0 - SmoothStep(1.0, 2.0, std::abs(across))) *
+         (1.0 - SmoothStep(8, 12, std::abs(along)));
 }
 
 cv::Vec3f FaceScene::SkinColor(const cv::Vec2d& f) const {
   const std::uint32_t seed = subject_.texture_seed;
-  double shade = 1.0 + 0.09 * Fbm(f[0] / 3.0, f[1] / 3.0, 3, seed) +
-                 0.05 * (ValueNoise(f[0] / 0.35, f[1] / 0.35, seed + 1) - 0.5);
+  const Appearance& look = subject_.look;
+  const double texture = look.nir ? 0.5 : 1.0;  // skin looks even in near-infrared
+  double shade = 1.0 + 0.09 * texture * Fbm(f[0] / 3.0, f[1] / 3.0, 3, seed) +
+                 (0.05 + 0.08 * look.skin_creases) * texture *
+                     (ValueNoise(f[0] / 0.35, f[1] / 0.35, seed + 1) - 0.5);
+  if (look.skin_creases > 0)
+    shade += 0.06 * look.skin_creases * (ValueNoise(f[0] / 0.12, f[1] / 0.12, seed + 9) - 0.5);
   shade -= 0.07 * SmoothStep(0.72, 0.92, ValueNoise(f[0] / 0.14, f[1] / 0.14, seed + 2));
   // Broad lighting from above, darker toward the bottom of the field.
   shade *= 1.0 + 0.004 * f[1];
@@ -336,17 +416,35 @@ cv::Vec3f FaceScene::SkinColor(const cv::Vec2d& f) const {
     const double w = std::sqrt(std::sin(kPi * s));
     if (v >= up) {
       const double crease = CreaseV(e, s);
-      shade *= 1.0 - 0.22 * w * std::exp(-((v - crease) / 0.55) * ((v - crease) / 0.55));
+      if (look.eye_shape == "hooded") {
+        // The fold's shadow, from the lash line up to the fold's edge.
+        const double z = (v - crease) / 0.9;
+        shade *= 1.0 - 0.40 * w * (v < crease ? 1.0 : std::exp(-z * z));
+      } else {
+        shade *= 1.0 - 0.22 * w * std::exp(-((v - crease) / 0.55) * ((v - crease) / 0.55));
+      }
     } else if (v <= lo) {
       const double d = lo - v;
       shade *= 1.0 - 0.06 * w * std::exp(-((d - 2.5) / 2) * ((d - 2.5) / 2));
+      if (look.skin_creases > 0) {
+        // Fine wrinkles roughly parallel to the lower lid, broken by noise.
+        double lines = 0;
+        for (double dk : {2.0, 3.3, 4.7}) {
+          const double wob = dk + 0.4 * (ValueNoise(u / 2.5, dk, seed + 10) - 0.5);
+          lines += std::exp(-((d - wob) / 0.12) * ((d - wob) / 0.12)) *
+                   SmoothStep(0.3, 0.6, ValueNoise(u / 1.5, dk * 3, seed + 11));
+        }
+        shade *= 1.0 - 0.18 * look.skin_creases * w * std::min(1.0, lines);
+      }
     }
     c *= static_cast<float>(shade);
     if (v >= up) {
       // Lash line: dark band of lash roots along the margin, soft on top.
       const double d = v - up;
-      const double dark = 0.95 * w * (1.0 - SmoothStep(0.35, 0.75, d));
-      c = Mix(c, cv::Vec3f(0.04f, 0.03f, 0.025f), dark);
+      const double liner = look.eyeliner;
+      const double dark = std::min(1.0, (0.95 + 0.05 * liner) * w) *
+                          (1.0 - SmoothStep(0.35 + 0.8 * liner, 0.75 + 1.0 * liner, d));
+      c = Mix(c, cv::Vec3f(0.04f, 0.03f, 0.025f) * static_cast<float>(1.0 - 0.5 * liner), dark);
     } else if (v <= lo) {
       // Lower lid: pink rim, with the bright wet line just below the globe.
       const double d = lo - v;
@@ -354,6 +452,10 @@ cv::Vec3f FaceScene::SkinColor(const cv::Vec2d& f) const {
               0.45 * w * (1.0 - SmoothStep(0.25, 1.0, d)));
       c = Mix(c, cv::Vec3f(0.93f, 0.88f, 0.88f),
               0.55 * w * std::exp(-((d - 0.1) / 0.07) * ((d - 0.1) / 0.07)));
+      if (look.eyeliner > 0)  // kohl just under the wet line
+        c = Mix(c, cv::Vec3f(0.05f, 0.04f, 0.035f),
+                0.85 * look.eyeliner * w * SmoothStep(0.18, 0.25, d) *
+                    (1.0 - SmoothStep(0.25 + 0.5 * look.eyeliner, 0.4 + 0.6 * look.eyeliner, d)));
     }
   } else {
     c *= static_cast<float>(shade);
@@ -385,6 +487,11 @@ cv::Vec3f FaceScene::GlobeColor(int region, const cv::Vec2d& f) const {
   const double shadow = (1.0 - face_.lid_shadow * std::exp(-std::max(0.0, up - v) / 0.8)) *
                         (1.0 - 0.12 * std::exp(-std::max(0.0, v - lo) / 0.5));
   const std::uint32_t seed = subject_.texture_seed;
+  const cv::Vec2d ic = state_[e].iris_center;
+  const double du = (u - ic[0]) / state_[e].iris_rx_scale,
+               dv = (v - ic[1]) / state_[e].iris_ry_scale;
+  const double rho = std::sqrt(du * du + dv * dv) / eye.iris_radius_mm;
+  const double ang = std::atan2(dv, du);
   cv::Vec3f c;
   switch (region) {
     case kCatchlight:
@@ -393,16 +500,15 @@ cv::Vec3f FaceScene::GlobeColor(int region, const cv::Vec2d& f) const {
       c = cv::Vec3f(0.025f, 0.02f, 0.02f);
       break;
     case kIris: {
-      const cv::Vec2d ic = state_[e].iris_center;
-      const double du = u - ic[0], dv = (v - ic[1]) / state_[e].iris_ry_scale;
-      const double rho = std::sqrt(du * du + dv * dv) / eye.iris_radius_mm;
-      const double ang = std::atan2(dv, du);
+      const double soft = subject_.look.limbus_softness;
       const double fiber = 0.6 * ValueNoise(ang * 20, rho * 4, seed + 4) +
                            0.4 * ValueNoise(ang * 47, rho * 9, seed + 5);
       const double collarette = std::exp(-((rho - 0.42) / 0.06) * ((rho - 0.42) / 0.06));
       const double k = (0.7 + 0.5 * (fiber - 0.5) + 0.25 * collarette) *
-                       (1.0 - 0.55 * SmoothStep(0.78, 1.0, rho));
+                       (1.0 - 0.55 * (1.0 - soft) * SmoothStep(0.78, 1.0, rho));
       c = subject_.iris_rgb * static_cast<float>(k);
+      if (soft > 0)  // a soft limbus: the iris fades toward the sclera at its edge
+        c = Mix(c, ScleraColor(e, u, v), 0.5 * SmoothStep(1.0 - 0.12 * soft, 1.0, rho));
       break;
     }
     case kCaruncle: {
@@ -411,18 +517,27 @@ cv::Vec3f FaceScene::GlobeColor(int region, const cv::Vec2d& f) const {
       break;
     }
     default: {
-      const double mid = 0.5 * (eye.medial_u + eye.lateral_u);
-      const double half = 0.5 * (eye.lateral_u - eye.medial_u);
-      const double corner = 1.0 - 0.3 * ((u - mid) / half) * ((u - mid) / half);
-      const double vein = SmoothStep(0.2, 0.45, std::abs(Fbm(u / 1.5, v / 1.5, 2, seed + 8))) *
-                          std::min(1.0, std::abs(u) / 14);
-      c = cv::Vec3f(0.86f, static_cast<float>(0.84 * (1 - 0.12 * vein)),
-                    static_cast<float>(0.80 * (1 - 0.12 * vein))) *
-          static_cast<float>(corner);
+      c = ScleraColor(e, u, v);
+      const double soft = subject_.look.limbus_softness;
+      if (soft > 0 && rho < 1.0 + 0.12 * soft)  // ... and the sclera toward the iris
+        c = Mix(c, subject_.iris_rgb * 0.7f, 0.5 * (1.0 - SmoothStep(1.0, 1.0 + 0.12 * soft, rho)));
       break;
     }
   }
   return c * static_cast<float>(shadow);
+}
+
+cv::Vec3f FaceScene::ScleraColor(size_t e, double u, double v) const {
+  const EyeShape& eye = subject_.eyes[e];
+  const double mid = 0.5 * (eye.medial_u + eye.lateral_u);
+  const double half = 0.5 * (eye.lateral_u - eye.medial_u);
+  const double corner = 1.0 - 0.3 * ((u - mid) / half) * ((u - mid) / half);
+  const double vein =
+      SmoothStep(0.2, 0.45, std::abs(Fbm(u / 1.5, v / 1.5, 2, subject_.texture_seed + 8))) *
+      std::min(1.0, std::abs(u) / 14);
+  return cv::Vec3f(0.86f, static_cast<float>(0.84 * (1 - 0.12 * vein)),
+                   static_cast<float>(0.80 * (1 - 0.12 * vein))) *
+         static_cast<float>(corner);
 }
 
 }  // namespace lidcal::render

@@ -4,6 +4,7 @@
 
 #include <array>
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include <opencv2/core.hpp>
@@ -42,11 +43,22 @@ struct Lash {
   std::array<double, 7> half_width_mm;
 };
 
+// The appearance variations of FaceOptions as drawn for one subject.
+struct Appearance {
+  std::string eye_shape;    // "", "wide", "narrow", "hooded"
+  std::string iris_colour;  // the name drawn or given
+  double limbus_softness = 0, eyeliner = 0, skin_creases = 0, glasses_glare = 0;
+  double glare_angle_rad = 0;       // the reflection band's direction
+  cv::Vec2d glare_offset_mm{0, 0};  // its centre from each globe's centre (local frame)
+  bool nir = false;
+};
+
 struct SubjectShape {
   std::array<EyeShape, 2> eyes;
   cv::Vec3f skin_rgb;
   cv::Vec3f iris_rgb;
   std::uint32_t texture_seed = 0;
+  Appearance look;
 };
 
 // Draws a subject from the seed (Table 4.2 values scaled per lid).
@@ -89,12 +101,16 @@ class FaceScene : public PlaneScene {
     double upper_h = 0, lower_h = 0;  // bump heights at this gaze
     cv::Vec2d iris_center{0, 0};      // local frame
     double iris_ry_scale = 1;         // vertical foreshortening of the iris
+    double iris_rx_scale = 1;         // horizontal foreshortening (side gaze)
     double upper_alpha = 1, lower_alpha = 1;
     double lateral_shift_mm = 0;  // lateral canthus moves with the lids
   };
   int ClassifyFace(const cv::Vec2d& f) const;
   cv::Vec3f SkinColor(const cv::Vec2d& f) const;
   cv::Vec3f GlobeColor(int region, const cv::Vec2d& f) const;
+  cv::Vec3f ScleraColor(size_t e, double u, double v) const;
+  // The spectacle lens's reflection over the eye nearest f, 0..1.
+  double Glare(const cv::Vec2d& f) const;
   // Local frame of `side` from face mm.
   cv::Vec2d Local(Side side, const cv::Vec2d& f) const;
   double Bump(double s, double alpha, double fullness) const;

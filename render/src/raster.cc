@@ -157,6 +157,26 @@ std::string FinishPhoto(const cv::Mat& rgb, const PhotoEffects& e, std::uint64_t
                      cv::BORDER_REFLECT101);
   }
   Pcg32 rng(seed, 977);
+  if (e.greyscale) {  // luminance (Rec. 601), one channel with its own noise
+    cv::Mat out8(img.rows, img.cols, CV_8UC1);
+    for (int y = 0; y < img.rows; ++y) {
+      const auto* row = img.ptr<cv::Vec3f>(y);
+      auto* o = out8.ptr<unsigned char>(y);
+      for (int x = 0; x < img.cols; ++x) {
+        const double lum = 0.299 * row[x][0] + 0.587 * row[x][1] + 0.114 * row[x][2];
+        const double v = 255.0 * std::clamp(lum, 0.0, 1.0);
+        const double sigma = std::sqrt(e.read_noise * e.read_noise + e.shot_noise * v);
+        o[x] =
+            static_cast<unsigned char>(std::clamp(std::lround(v + sigma * rng.Normal()), 0L, 255L));
+      }
+    }
+    std::vector<unsigned char> buf;
+    if (e.jpeg_quality > 0)
+      cv::imencode(".jpg", out8, buf, {cv::IMWRITE_JPEG_QUALITY, e.jpeg_quality});
+    else
+      cv::imencode(".png", out8, buf, {cv::IMWRITE_PNG_COMPRESSION, 6});
+    return std::string(buf.begin(), buf.end());
+  }
   cv::Mat out8(img.rows, img.cols, CV_8UC3);
   for (int y = 0; y < img.rows; ++y) {
     const auto* row = img.ptr<cv::Vec3f>(y);

@@ -153,6 +153,24 @@ bool SessionSpec::IsValid(std::string* why) const {
       face.skin_tone != "tan" && face.skin_tone != "dark") {
     return fail("face.skin_tone must be light, medium, tan or dark");
   }
+  const auto one_of = [](const std::string& v, std::initializer_list<const char*> names) {
+    for (const char* n : names)
+      if (v == n) return true;
+    return false;
+  };
+  if (!one_of(face.eye_shape, {"", "wide", "narrow", "hooded"}))
+    return fail("face.eye_shape must be wide, narrow or hooded (or empty)");
+  if (!one_of(face.iris_colour, {"", "dark", "brown", "hazel", "green", "blue", "grey"}))
+    return fail("face.iris_colour must be dark, brown, hazel, green, blue or grey (or empty)");
+  if (!one_of(face.illumination, {"", "nir"}))
+    return fail("face.illumination must be nir (or empty)");
+  for (auto [v, name] : {std::pair{face.limbus_softness, "face.limbus_softness"},
+                         {face.eyeliner, "face.eyeliner"},
+                         {face.skin_creases, "face.skin_creases"},
+                         {face.glasses_glare, "face.glasses_glare"}}) {
+    if (!(v >= 0 && v <= 1)) return fail(std::string(name) + " must be in [0, 1]");
+  }
+  if (!(std::abs(face.side_gaze_deg) <= 30)) return fail("face.side_gaze_deg must be within ±30°");
   int zeros = 0;
   for (double g : fit_gaze_deg) {
     if (!(std::abs(g) <= 30)) return fail("gaze angles must be within ±30°");
@@ -212,6 +230,26 @@ RenderedSession RenderSession(const SessionSpec& spec) {
                      {"tilt_y_deg", spec.camera.tilt_y_deg},
                      {"roll_deg", spec.camera.roll_deg},
                      {"px_from_plane_mm", Matrix(camera.px_from_plane)}};
+  {
+    // The appearance drawn, when it is not the base look (older truth files
+    // stay as they were).
+    const Appearance& look = subject.look;
+    if (spec.face.varied || !look.eye_shape.empty() || !look.iris_colour.empty() ||
+        look.limbus_softness > 0 || look.eyeliner > 0 || look.skin_creases > 0 ||
+        look.glasses_glare > 0 || look.nir || spec.face.side_gaze_deg != 0 ||
+        spec.effects.greyscale) {
+      truth["appearance"] = {
+          {"eye_shape", look.eye_shape.empty() ? "base" : look.eye_shape},
+          {"iris_colour", look.iris_colour.empty() ? "seeded" : look.iris_colour},
+          {"limbus_softness", look.limbus_softness},
+          {"eyeliner", look.eyeliner},
+          {"skin_creases", look.skin_creases},
+          {"glasses_glare", look.glasses_glare},
+          {"illumination", look.nir ? "nir" : "visible"},
+          {"side_gaze_deg", spec.face.side_gaze_deg},
+          {"greyscale", spec.effects.greyscale}};
+    }
+  }
   const cv::Matx33d px_from_board = Normalized(camera.px_from_plane * board.PlaneFromBoard());
   const cv::Matx33d board_from_px = Normalized(px_from_board.inv());
   const cv::Vec2d center_px = Apply(px_from_board, board.PatternCenterMm());
@@ -411,6 +449,7 @@ SessionSpec SessionSpecFromJson(const JsonView& root) {
     num(*e, "shot_noise", s.effects.shot_noise);
     num(*e, "vignetting", s.effects.vignetting);
     if (auto q = e->Find("jpeg_quality")) s.effects.jpeg_quality = q->IntInRange(0, 100);
+    if (auto g = e->Find("greyscale")) s.effects.greyscale = g->Bool();
   }
   if (auto f = root.Find("face")) {
     if (auto t = f->Find("skin_tone")) s.face.skin_tone = t->String();
@@ -419,6 +458,15 @@ SessionSpec SessionSpecFromJson(const JsonView& root) {
     num(*f, "lash_hang_fraction", s.face.lash_hang_fraction);
     num(*f, "lid_shadow", s.face.lid_shadow);
     if (auto b = f->Find("brows")) s.face.brows = b->Bool();
+    if (auto t = f->Find("eye_shape")) s.face.eye_shape = t->String();
+    if (auto t = f->Find("iris_colour")) s.face.iris_colour = t->String();
+    num(*f, "limbus_softness", s.face.limbus_softness);
+    num(*f, "eyeliner", s.face.eyeliner);
+    num(*f, "skin_creases", s.face.skin_creases);
+    num(*f, "glasses_glare", s.face.glasses_glare);
+    if (auto t = f->Find("illumination")) s.face.illumination = t->String();
+    num(*f, "side_gaze_deg", s.face.side_gaze_deg);
+    if (auto b = f->Find("varied")) s.face.varied = b->Bool();
   }
   const auto angles = [](const JsonView& v) {
     std::vector<double> out;

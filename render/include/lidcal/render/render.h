@@ -57,6 +57,7 @@ struct PhotoEffects {
   double shot_noise = 0.012;   // variance grows by this × signal (8-bit units)
   double vignetting = 0.12;    // relative darkening at the image corners
   int jpeg_quality = 92;       // 1..100; 0 writes PNG instead
+  bool greyscale = false;  // one channel (luminance), as clinical and near-infrared cameras write
 };
 
 struct FaceOptions {
@@ -67,6 +68,36 @@ struct FaceOptions {
   double lash_hang_fraction = 0.0;   // share of upper lashes hanging over the globe
   double lid_shadow = 0.25;          // darkening of the globe just below the upper lid
   bool brows = true;
+  // Appearance variations (the eyes people have). The defaults draw the base
+  // look; none of them moves the truth, which stays the analytic geometry.
+  //   eye_shape: "" base; "wide" (sclera shows above and below the iris),
+  //     "narrow" (the lids cover more of the iris), "hooded" (a skin fold low
+  //     over the lash line, shorter visible lashes).
+  //   iris_colour: "" one of four from the seed; "dark", "brown", "hazel",
+  //     "green", "blue" or "grey" (light irises have little contrast against
+  //     the sclera).
+  //   limbus_softness 0..1: 0 a crisp limbus with its dark ring; 1 no ring and
+  //     the iris blending into the sclera over 0.12 iris radii.
+  //   eyeliner 0..1: a dark liner along the upper lash line (wider and darker
+  //     band), kohl under the lower wet line, and mascara (thicker lashes).
+  //   skin_creases 0..1: fine wrinkles below the eye and coarser pores.
+  //   glasses_glare 0..1: a spectacle lens's reflection, a bright soft band
+  //     across each eye (placed from the seed).
+  //   illumination: "" visible light; "nir" near-infrared (every iris light
+  //     grey, pale even skin; pair it with effects.greyscale).
+  //   side_gaze_deg: horizontal gaze of every photo, positive toward the image
+  //     right (the iris moves by the globe's rotation radius × sin).
+  //   varied: draw eye shape, iris colour, limbus softness, eyeliner, creases and
+  //     glare from the seed, per subject (the fields above are then ignored).
+  std::string eye_shape;
+  std::string iris_colour;
+  double limbus_softness = 0;
+  double eyeliner = 0;
+  double skin_creases = 0;
+  double glasses_glare = 0;
+  std::string illumination;
+  double side_gaze_deg = 0;
+  bool varied = false;
 };
 
 struct SessionSpec {
