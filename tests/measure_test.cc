@@ -612,7 +612,7 @@ TEST(Measure, LidsThatCannotBeOnTheEyeAreRejected) {
   }
   // With that rule out of the way, the fissure's height rejects them.
   LidOptions lenient;
-  lenient.max_upper_above_r = 4;
+  lenient.max_upper_above_r = lenient.retracted_upper_above_r = 4;
   lenient.hypotheses = 1;  // the strongest path: the rule alone is tested
   const EyeLids tall = FindLids(r.photos[0].grey, iris, lenient);
   for (const LidMargin* m : {&tall.upper, &tall.lower}) {
@@ -620,6 +620,43 @@ TEST(Measure, LidsThatCannotBeOnTheEyeAreRejected) {
     EXPECT_NE(m->reason.find("lids not found: the fissure found is"), std::string::npos)
         << m->reason;
   }
+}
+
+// A retracted, wide-open eye (sclera above and below the iris) lies beyond
+// max_upper_above_r and max_fissure_r; the sclera seen between the limbus and
+// the lids keeps it, and its lids are where the truth says. Without that
+// exception (the retracted limits held at the plain ones) it is refused, and
+// the reason says sclera was seen.
+TEST(Measure, AWideOpenEyeWithScleraAboveTheIrisIsMeasured) {
+  render::SessionSpec spec;
+  spec.seed = 501;
+  spec.face.eye_shape = "wide";
+  spec.fit_gaze_deg = {0, -15};
+  spec.validation_gaze_deg = {};
+  spec.supersamples = 34;
+  const Rendered r = Render(spec);
+  ASSERT_EQ(r.photos.size(), 2u);
+  const OrderedJson& te = r.s.truth["images"][1]["eyes"]["left"];  // −15°
+  IrisResult iris;
+  iris.found = true;
+  iris.center_px = cv::Point2d(te["pupil_px"][0].get<double>(), te["pupil_px"][1].get<double>());
+  iris.radius_px = te["iris_radius_px"].get<double>();
+  const double upper_above_r =
+      (iris.center_px.y - te["upper"]["tip_px"][1].get<double>()) / iris.radius_px;
+  EXPECT_GT(upper_above_r, LidOptions().max_upper_above_r) << "the render is not wide open";
+  const EyeLids lids = FindLids(r.photos[1].grey, iris);
+  ASSERT_TRUE(lids.upper.found && lids.lower.found) << lids.upper.reason;
+  EXPECT_NEAR(lids.upper.tip_px.y, te["upper"]["tip_px"][1].get<double>(), 0.5);
+  // The lower lid over sclera below the iris is measured less well (1.3 px,
+  // 0.1 mm, here): within the 0.15 mm.
+  EXPECT_NEAR(lids.lower.tip_px.y, te["lower"]["tip_px"][1].get<double>(), 0.15 * 14);
+  LidOptions plain;
+  plain.retracted_upper_above_r = plain.max_upper_above_r;
+  plain.retracted_fissure_r = plain.max_fissure_r;
+  const EyeLids refused = FindLids(r.photos[1].grey, iris, plain);
+  EXPECT_FALSE(refused.upper.found);
+  EXPECT_NE(refused.upper.reason.find("sclera above the iris"), std::string::npos)
+      << refused.upper.reason;
 }
 
 // The optional dlib locator on a real annotated face (../shared/data, research-

@@ -379,6 +379,10 @@ bool LidOptions::IsValid(std::string* why) const {
     return fail("inner_support_share must be in (0, 1]");
   if (!(max_upper_above_r >= 0.5 && max_upper_above_r <= 4))
     return fail("max_upper_above_r must be in [0.5, 4]");
+  if (!(retracted_upper_above_r >= max_upper_above_r && retracted_upper_above_r <= 4))
+    return fail("retracted_upper_above_r must be in [max_upper_above_r, 4]");
+  if (!(retracted_fissure_r >= max_fissure_r && retracted_fissure_r <= 5))
+    return fail("retracted_fissure_r must be in [max_fissure_r, 5]");
   if (!(template_band_r > 0.01 && template_band_r < 1))
     return fail("template_band_r must be in (0.01, 1)");
   if (!(fissure_edge_cost >= 0 && fissure_edge_cost < 5))
@@ -1107,12 +1111,57 @@ EyeLids FindLids(const cv::Mat& grey, const IrisResult& iris, const LidOptions& 
         (out.lower.pupil_line_px.y - out.upper.pupil_line_px.y) / r;
   for (LidMargin* m : {&out.upper, &out.lower})
     if (m->found) m->confidence = LidConfidence(m->quality, r);
-  if (out.upper.found && out.upper.pupil_line_px.y < c.y - options.max_upper_above_r * r) {
-    char buf[200];
+  // Sclera between the limbus and a lid found beyond it (at the pupil line,
+  // 0.25 R either side): its mean grey more than 8 levels over the iris's
+  // own (its ring 0.55-0.85 R out, within 0.5 R of the centre's row), and
+  // that ring itself 8 levels over the pupil (the median within 0.25 R of
+  // the centre): a pupil taken for the iris has the true iris around it, as
+  // bright as sclera against the pupil, and no ring brighter than its centre.
+  // False when the gap is under 2 rows.
+  const auto sclera_shows = [&](const LidMargin& m, bool above) {
+    const int margin_px = static_cast<int>(std::ceil(2 * sigma)) + 2;
+    const double limbus_y = above ? c.y - r : c.y + r;
+    const double lid_y = m.pupil_line_px.y;
+    const int y0 = static_cast<int>(std::lround(above ? lid_y + margin_px : limbus_y + margin_px));
+    const int y1 = static_cast<int>(std::lround(above ? limbus_y - margin_px : lid_y - margin_px));
+    if (y1 - y0 < 1) return false;
+    double gap = 0, ring = 0;
+    int n_gap = 0, n_ring = 0;
+    std::vector<unsigned char> centre;
+    const int x0 = std::max(0, static_cast<int>(std::floor(c.x - r)));
+    const int x1 = std::min(grey.cols - 1, static_cast<int>(std::ceil(c.x + r)));
+    for (int y = std::max(0, y0); y <= std::min(grey.rows - 1, y1); ++y)
+      for (int x = x0; x <= x1; ++x)
+        if (std::abs(x - c.x) <= 0.25 * r) gap += grey.at<unsigned char>(y, x), ++n_gap;
+    for (int y = std::max(0, static_cast<int>(c.y - 0.5 * r));
+         y <= std::min(grey.rows - 1, static_cast<int>(c.y + 0.5 * r)); ++y) {
+      for (int x = x0; x <= x1; ++x) {
+        const double d = std::hypot(x - c.x, y - c.y);
+        if (d > 0.55 * r && d < 0.85 * r) ring += grey.at<unsigned char>(y, x), ++n_ring;
+        if (d < 0.25 * r) centre.push_back(grey.at<unsigned char>(y, x));
+      }
+    }
+    if (n_gap == 0 || n_ring == 0 || centre.empty()) return false;
+    std::nth_element(centre.begin(), centre.begin() + static_cast<long>(centre.size() / 2),
+                     centre.end());
+    ring /= n_ring;
+    return gap / n_gap > ring + 8 && ring > centre[centre.size() / 2] + 8;
+  };
+  const bool upper_retracted =
+      out.upper.found && out.upper.pupil_line_px.y < c.y - r && sclera_shows(out.upper, true);
+  const bool lower_retracted =
+      out.lower.found && out.lower.pupil_line_px.y > c.y + r && sclera_shows(out.lower, false);
+  const double upper_limit =
+      upper_retracted ? options.retracted_upper_above_r : options.max_upper_above_r;
+  if (out.upper.found && out.upper.pupil_line_px.y < c.y - upper_limit * r) {
+    char buf[240];
     std::snprintf(buf, sizeof buf,
                   "lids not found: the upper lid found lies %.1f iris radii above the iris centre "
-                  "(over max_upper_above_r %.2f), so it or the iris found is wrong",
-                  (c.y - out.upper.pupil_line_px.y) / r, options.max_upper_above_r);
+                  "(over %s %.2f), so it or the iris found is wrong",
+                  (c.y - out.upper.pupil_line_px.y) / r,
+                  upper_retracted ? "retracted_upper_above_r, sclera above the iris"
+                                  : "max_upper_above_r, no sclera above the iris",
+                  upper_limit);
     return not_found(buf);
   }
   if (out.upper.found && out.lower.found) {
@@ -1125,12 +1174,16 @@ EyeLids FindLids(const cv::Mat& grey, const IrisResult& iris, const LidOptions& 
                     fissure, options.min_fissure_r);
       return not_found(buf);
     }
-    if (fissure > options.max_fissure_r * r) {
-      char buf[200];
+    const bool retracted = upper_retracted || lower_retracted;
+    const double fissure_limit = retracted ? options.retracted_fissure_r : options.max_fissure_r;
+    if (fissure > fissure_limit * r) {
+      char buf[240];
       std::snprintf(buf, sizeof buf,
                     "lids not found: the fissure found is %.1f iris radii tall at the pupil line "
-                    "(over max_fissure_r %.2f), so the lids or the iris found are wrong",
-                    fissure / r, options.max_fissure_r);
+                    "(over %s %.2f), so the lids or the iris found are wrong",
+                    fissure / r,
+                    retracted ? "retracted_fissure_r" : "max_fissure_r, no sclera beyond the iris",
+                    fissure_limit);
       return not_found(buf);
     }
     if (out.upper.pupil_line_px.y > c.y) {

@@ -219,6 +219,8 @@ OrderedJson MeasureOptionsToJson(const MeasureOptions& o) {
             {"min_fissure_r", o.lids.min_fissure_r},
             {"max_fissure_r", o.lids.max_fissure_r},
             {"max_upper_above_r", o.lids.max_upper_above_r},
+            {"retracted_upper_above_r", o.lids.retracted_upper_above_r},
+            {"retracted_fissure_r", o.lids.retracted_fissure_r},
             {"margin", o.lids.margin}}},
           {"head_motion", {{"enabled", o.head.enabled}, {"max_shift_r", o.head.max_shift_r}}},
           {"tip_floor_px", o.tip_floor_px},

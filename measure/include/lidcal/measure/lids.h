@@ -156,6 +156,13 @@ struct LidOptions {
   // above it; found higher above the iris centre than this, in iris radii, it
   // is the crease or the brow (or the iris is wrong).
   double max_upper_above_r = 1.2;
+  // A retracted lid (thyroid eye disease, a startled look) leaves sclera
+  // between the iris and the lid: beyond the two limits above, the lids are
+  // kept when the grey between the limbus and each lid that lies beyond it
+  // at the pupil line is clearly brighter than the iris (8 grey levels, the
+  // sclera), up to these limits: MRD1 up to 8-9 mm, a fissure up to 16-17 mm.
+  double retracted_upper_above_r = 1.6;
+  double retracted_fissure_r = 3.0;
   // How far the lower lid's bright band (wet line and rim) reaches below the
   // margin over the sclera, px (another photo's LidMargin::band_px), for photos
   // in which too few of its columns cross the iris to measure it (see
