@@ -1,6 +1,8 @@
 // Accuracy of the measure stage on rendered sessions with exact truth. For every
 // configuration of a sweep (scale, skin tone, lashes, lid shadow, blur, noise,
-// JPEG quality, head motion) a whole session is rendered, its board photo
+// JPEG quality, head motion; eye shape, iris colour and limbus, greyscale and
+// near-infrared, side gaze, head roll, eyeliner, glasses glare, skin creases,
+// and all of these drawn per subject) a whole session is rendered, its board photo
 // calibrated (lidcal::calib) and its gaze photos measured (MeasureSession with
 // the manifest's ROIs, and again with automatic eye finding). Prints, per
 // configuration: vertical tip error (mm, |measured − true|, upper and lower
@@ -32,6 +34,11 @@ struct Config {
   double lash_density = 3.2, lash_length = 7, hang = 0, shadow = 0.25, blur = 0.7, noise = 1.2;
   int jpeg = 92;
   double head_mm = 0.3;
+  // Appearance (render::FaceOptions): the eyes people have.
+  const char* eye_shape = "";
+  const char* iris = "";
+  double limbus_softness = 0, eyeliner = 0, creases = 0, glare = 0, side_gaze_deg = 0, roll_deg = 0;
+  bool nir = false, greyscale = false, varied = false;
 };
 
 double Q(std::vector<double> v, double f) {
@@ -85,6 +92,17 @@ Errors Run(const Config& c, std::uint64_t seed) {
   spec.effects.read_noise = c.noise;
   spec.effects.jpeg_quality = c.jpeg;
   spec.head_motion_mm = c.head_mm;
+  spec.face.eye_shape = c.eye_shape;
+  spec.face.iris_colour = c.iris;
+  spec.face.limbus_softness = c.limbus_softness;
+  spec.face.eyeliner = c.eyeliner;
+  spec.face.skin_creases = c.creases;
+  spec.face.glasses_glare = c.glare;
+  spec.face.side_gaze_deg = c.side_gaze_deg;
+  spec.face.illumination = c.nir ? "nir" : "";
+  spec.face.varied = c.varied;
+  spec.effects.greyscale = c.greyscale;
+  spec.camera.roll_deg = c.roll_deg;
   const render::RenderedSession s = render::RenderSession(spec);
   const auto image = [&](const std::string& name) {
     for (const auto& f : s.images)
@@ -229,6 +247,48 @@ int main(int argc, char** argv) {
     c.px_per_mm = s;
     configs.push_back(c);
   }
+  // The eyes people have (render::FaceOptions), at the default scale.
+  for (const char* shape : {"wide", "narrow", "hooded"}) {
+    c = Config{shape};
+    c.eye_shape = shape;
+    configs.push_back(c);
+  }
+  c = Config{"dark iris"};
+  c.iris = "dark";
+  configs.push_back(c);
+  c = Config{"blue iris, soft limbus"};
+  c.iris = "blue";
+  c.limbus_softness = 1;
+  configs.push_back(c);
+  c = Config{"grey iris, soft limbus"};
+  c.iris = "grey";
+  c.limbus_softness = 1;
+  configs.push_back(c);
+  c = Config{"greyscale"};
+  c.greyscale = true;
+  configs.push_back(c);
+  c = Config{"near-infrared"};
+  c.nir = true;
+  c.greyscale = true;
+  configs.push_back(c);
+  c = Config{"side gaze 20 deg"};
+  c.side_gaze_deg = 20;
+  configs.push_back(c);
+  c = Config{"head roll 20 deg"};
+  c.roll_deg = 20;
+  configs.push_back(c);
+  c = Config{"eyeliner, mascara"};
+  c.eyeliner = 1;
+  configs.push_back(c);
+  c = Config{"glasses glare"};
+  c.glare = 0.7;
+  configs.push_back(c);
+  c = Config{"skin creases"};
+  c.creases = 1;
+  configs.push_back(c);
+  c = Config{"varied appearance"};
+  c.varied = true;
+  configs.push_back(c);
   if (!std::getenv("LIDCAL_BENCH_QUICK")) {
     c = Config{"scale 40"};
     c.px_per_mm = 40;
