@@ -7,13 +7,15 @@
 // the manifest's ROIs, and again with automatic eye finding). Prints, per
 // configuration: vertical tip error (mm, |measured − true|, upper and lower
 // separately), displacement error (mm, vertical), pupil centre error (px), head
-// shift error (px) and lids not measured; then the whole sweep's summary.
+// shift error (px) and lids not measured; then the whole sweep's summary, and
+// the reasons of the lids not measured, per configuration, with their counts.
 // The measure issue's goals: tip median ≤ 0.05 mm, 95th ≤ 0.15 mm; displacement
 // median ≤ 0.05 mm; pupil ≤ 0.5 px.
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -47,11 +49,26 @@ double Q(std::vector<double> v, double f) {
   return v[std::min(v.size() - 1, static_cast<size_t>(f * static_cast<double>(v.size())))];
 }
 
+// A reason shortened to its kind (numbers dropped), for counting.
+std::string Kind(const std::string& reason) {
+  std::string k;
+  for (char ch : reason) {
+    if ((ch >= '0' && ch <= '9') || ch == '.' || ch == '-') {
+      if (k.empty() || k.back() != '#') k += '#';
+    } else {
+      k += ch;
+    }
+  }
+  return k.substr(0, 140);
+}
+
 struct Errors {
   std::vector<double> upper_mm, lower_mm, disp_mm, pupil_px, shift_px;
   std::vector<double> upper_signed_mm, lower_signed_mm;  // measured − true, y down
   int lids = 0, missing = 0, auto_found = 0, auto_total = 0;
+  std::map<std::string, int> reasons;  // lids not measured, by reason (numbers dropped)
   void Add(const Errors& o) {
+    for (const auto& [k, n] : o.reasons) reasons[k] += n;
     for (auto [a, b] : {std::pair{&upper_mm, &o.upper_mm},
                         {&lower_mm, &o.lower_mm},
                         {&disp_mm, &o.disp_mm},
@@ -157,6 +174,7 @@ Errors Run(const Config& c, std::uint64_t seed) {
         const measure::LidMargin& lm = l == 0 ? eye.lids.upper : eye.lids.lower;
         if (!eye.found || !lm.found) {
           ++e.missing;
+          e.reasons[std::string(c.name) + ": " + Kind(eye.found ? lm.reason : eye.reason)]++;
           continue;
         }
         const double err_px =
@@ -300,6 +318,7 @@ int main(int argc, char** argv) {
       "err median / 95th mm | max mm | pupil err median / max px | head shift err 95th px | lids "
       "not measured | eyes found automatically |\n|---|---|---|---|---|---|---|---|---|---|\n");
   Errors all;
+  std::map<std::string, int> low_scale_reasons;         // of the rows under 10 px/mm
   const char* only = std::getenv("LIDCAL_BENCH_ONLY");  // run only configs whose name contains it
   for (const Config& cfg : configs) {
     char label[64];
@@ -308,8 +327,17 @@ int main(int argc, char** argv) {
     Errors e;
     for (int k = 0; k < seeds; ++k) e.Add(Run(cfg, 500 + static_cast<std::uint64_t>(k)));
     Print(label, e);
-    if (cfg.px_per_mm >= 10) all.Add(e);
+    if (cfg.px_per_mm >= 10)
+      all.Add(e);
+    else
+      for (const auto& [k, n] : e.reasons) low_scale_reasons[k] += n;
   }
   Print("**all at 10-40 px/mm**", all);
+  Errors every = all;
+  for (const auto& [k, n] : low_scale_reasons) every.reasons[k] += n;
+  if (!every.reasons.empty()) {
+    std::printf("\n| lids not measured: config: reason | count |\n|---|---|\n");
+    for (const auto& [k, n] : every.reasons) std::printf("| %s | %d |\n", k.c_str(), n);
+  }
   return 0;
 }
