@@ -30,17 +30,14 @@ using namespace lidcal;
 namespace {
 
 struct Config {
-  const char* name;
+  Config() = default;
+  explicit Config(const char* row) : name(row) {}
+  const char* name = "";
   double px_per_mm = 14;
-  const char* tone = "";
-  double lash_density = 3.2, lash_length = 7, hang = 0, shadow = 0.25, blur = 0.7, noise = 1.2;
-  int jpeg = 92;
+  render::FaceOptions face;      // skin tone, lashes, lid shadow, appearance
+  render::PhotoEffects effects;  // blur, noise, JPEG, greyscale
   double head_mm = 0.3;
-  // Appearance (render::FaceOptions): the eyes people have.
-  const char* eye_shape = "";
-  const char* iris = "";
-  double limbus_softness = 0, eyeliner = 0, creases = 0, glare = 0, side_gaze_deg = 0, roll_deg = 0;
-  bool nir = false, greyscale = false, varied = false;
+  double roll_deg = 0;
 };
 
 double Q(std::vector<double> v, double f) {
@@ -100,26 +97,10 @@ Errors Run(const Config& c, std::uint64_t seed) {
   render::SessionSpec spec;
   spec.seed = seed;
   spec.camera.px_per_mm = c.px_per_mm;
-  spec.face.skin_tone = c.tone;
-  spec.face.lash_density_per_mm = c.lash_density;
-  spec.face.lash_length_mm = c.lash_length;
-  spec.face.lash_hang_fraction = c.hang;
-  spec.face.lid_shadow = c.shadow;
-  spec.effects.blur_sigma_px = c.blur;
-  spec.effects.read_noise = c.noise;
-  spec.effects.jpeg_quality = c.jpeg;
-  spec.head_motion_mm = c.head_mm;
-  spec.face.eye_shape = c.eye_shape;
-  spec.face.iris_colour = c.iris;
-  spec.face.limbus_softness = c.limbus_softness;
-  spec.face.eyeliner = c.eyeliner;
-  spec.face.skin_creases = c.creases;
-  spec.face.glasses_glare = c.glare;
-  spec.face.side_gaze_deg = c.side_gaze_deg;
-  spec.face.illumination = c.nir ? "nir" : "";
-  spec.face.varied = c.varied;
-  spec.effects.greyscale = c.greyscale;
   spec.camera.roll_deg = c.roll_deg;
+  spec.face = c.face;
+  spec.effects = c.effects;
+  spec.head_motion_mm = c.head_mm;
   const render::RenderedSession s = render::RenderSession(spec);
   const auto image = [&](const std::string& name) {
     for (const auto& f : s.images)
@@ -222,35 +203,35 @@ int main(int argc, char** argv) {
   }
   for (const char* tone : {"light", "medium", "tan", "dark"}) {
     Config c{tone};
-    c.tone = tone;
+    c.face.skin_tone = tone;
     configs.push_back(c);
   }
   Config c;
   c = Config{"dense long lashes"};
-  c.lash_density = 5;
-  c.lash_length = 10;
+  c.face.lash_density_per_mm = 5;
+  c.face.lash_length_mm = 10;
   configs.push_back(c);
   c = Config{"sparse short lashes"};
-  c.lash_density = 1.5;
-  c.lash_length = 4;
+  c.face.lash_density_per_mm = 1.5;
+  c.face.lash_length_mm = 4;
   configs.push_back(c);
   c = Config{"hanging lashes 30%"};
-  c.hang = 0.3;
+  c.face.lash_hang_fraction = 0.3;
   configs.push_back(c);
   c = Config{"lid shadow 0.5"};
-  c.shadow = 0.5;
+  c.face.lid_shadow = 0.5;
   configs.push_back(c);
   c = Config{"no lid shadow"};
-  c.shadow = 0;
+  c.face.lid_shadow = 0;
   configs.push_back(c);
   c = Config{"blur 1.5 px"};
-  c.blur = 1.5;
+  c.effects.blur_sigma_px = 1.5;
   configs.push_back(c);
   c = Config{"noise 4"};
-  c.noise = 4;
+  c.effects.read_noise = 4;
   configs.push_back(c);
   c = Config{"JPEG 60"};
-  c.jpeg = 60;
+  c.effects.jpeg_quality = 60;
   configs.push_back(c);
   c = Config{"head motion 0.5 mm"};
   c.head_mm = 0.5;
@@ -268,44 +249,44 @@ int main(int argc, char** argv) {
   // The eyes people have (render::FaceOptions), at the default scale.
   for (const char* shape : {"wide", "narrow", "hooded"}) {
     c = Config{shape};
-    c.eye_shape = shape;
+    c.face.eye_shape = shape;
     configs.push_back(c);
   }
   c = Config{"dark iris"};
-  c.iris = "dark";
+  c.face.iris_colour = "dark";
   configs.push_back(c);
   c = Config{"blue iris, soft limbus"};
-  c.iris = "blue";
-  c.limbus_softness = 1;
+  c.face.iris_colour = "blue";
+  c.face.limbus_softness = 1;
   configs.push_back(c);
   c = Config{"grey iris, soft limbus"};
-  c.iris = "grey";
-  c.limbus_softness = 1;
+  c.face.iris_colour = "grey";
+  c.face.limbus_softness = 1;
   configs.push_back(c);
   c = Config{"greyscale"};
-  c.greyscale = true;
+  c.effects.greyscale = true;
   configs.push_back(c);
   c = Config{"near-infrared"};
-  c.nir = true;
-  c.greyscale = true;
+  c.face.illumination = "nir";
+  c.effects.greyscale = true;
   configs.push_back(c);
   c = Config{"side gaze 20 deg"};
-  c.side_gaze_deg = 20;
+  c.face.side_gaze_deg = 20;
   configs.push_back(c);
   c = Config{"head roll 20 deg"};
   c.roll_deg = 20;
   configs.push_back(c);
   c = Config{"eyeliner, mascara"};
-  c.eyeliner = 1;
+  c.face.eyeliner = 1;
   configs.push_back(c);
   c = Config{"glasses glare"};
-  c.glare = 0.7;
+  c.face.glasses_glare = 0.7;
   configs.push_back(c);
   c = Config{"skin creases"};
-  c.creases = 1;
+  c.face.skin_creases = 1;
   configs.push_back(c);
   c = Config{"varied appearance"};
-  c.varied = true;
+  c.face.varied = true;
   configs.push_back(c);
   if (!std::getenv("LIDCAL_BENCH_QUICK")) {
     c = Config{"scale 40"};

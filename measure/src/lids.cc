@@ -1130,9 +1130,10 @@ EyeLids FindLids(const cv::Mat& grey, const IrisResult& iris, const LidOptions& 
     std::vector<unsigned char> centre;
     const int x0 = std::max(0, static_cast<int>(std::floor(c.x - r)));
     const int x1 = std::min(grey.cols - 1, static_cast<int>(std::ceil(c.x + r)));
+    const int g0 = std::max(0, static_cast<int>(std::ceil(c.x - 0.25 * r)));
+    const int g1 = std::min(grey.cols - 1, static_cast<int>(std::floor(c.x + 0.25 * r)));
     for (int y = std::max(0, y0); y <= std::min(grey.rows - 1, y1); ++y)
-      for (int x = x0; x <= x1; ++x)
-        if (std::abs(x - c.x) <= 0.25 * r) gap += grey.at<unsigned char>(y, x), ++n_gap;
+      for (int x = g0; x <= g1; ++x) gap += grey.at<unsigned char>(y, x), ++n_gap;
     for (int y = std::max(0, static_cast<int>(c.y - 0.5 * r));
          y <= std::min(grey.rows - 1, static_cast<int>(c.y + 0.5 * r)); ++y) {
       for (int x = x0; x <= x1; ++x) {
