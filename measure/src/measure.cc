@@ -247,6 +247,15 @@ const char* LidName(LidSide lid) { return lid == kUpper ? "upper" : "lower"; }
 
 namespace {
 
+// The size an eye's iris is expected at, px (MeasureEye): a close-up's as the
+// locator found it, with its centre and share of rays, or the other eye's.
+struct IrisHint {
+  double radius_px = 0;
+  bool has_center = false;
+  cv::Point2d center_px;
+  double confidence = 0;
+};
+
 // Width of the reduced copy FindIris is tried on again when the full-resolution
 // limbus gives no circle, px.
 constexpr double kCoarseIrisWidthPx = 240;
@@ -255,12 +264,12 @@ constexpr double kCoarseIrisWidthPx = 240;
 // options.min_eye_width_px is measured on an upsampled (bicubic) copy of the
 // region around it, so that the finders' pixel-sized limits (1 px smoothing,
 // 2 px peak search, a few columns per tip fit) stay small against the eye;
-// every result is mapped back to photo pixels. `located` (or null) is a
-// close-up as the locator found it: its iris's radius, centre and share of
-// rays (EyeLocation::close_up_*).
+// every result is mapped back to photo pixels. `hint` (or null) is the iris's
+// expected size: a close-up's as the locator found it (with its centre and
+// share of rays, EyeLocation::close_up_*), or the other eye's.
 void MeasureEye(const cv::Mat& grey, size_t e, const MeasureOptions& options, double band_hint_px,
-                EyeMeasurement* eye, const EyeLocation* located = nullptr) {
-  const double radius_hint_px = located ? located->close_up_radius_px : 0;
+                EyeMeasurement* eye, const IrisHint* hint_in = nullptr) {
+  const double radius_hint_px = hint_in ? hint_in->radius_px : 0;
   const cv::Rect roi = eye->roi;
   double f = 1;
   cv::Mat work = grey;
@@ -283,6 +292,7 @@ void MeasureEye(const cv::Mat& grey, size_t e, const MeasureOptions& options, do
   };
   eye->found = false;
   eye->reason.clear();
+  eye->iris_source.clear();
   eye->lids = EyeLids{};
   // A soft limbus, lashes over it, skin texture: at full resolution too few
   // rays may agree on one circle where a reduced copy (the ROI 240 px wide)
@@ -327,14 +337,15 @@ void MeasureEye(const cv::Mat& grey, size_t e, const MeasureOptions& options, do
       } else {
         // None of that size: the circle found in the region when more of its
         // rays agree than of the locator's, else the located circle itself,
-        // at the reduced copy's precision.
-        if (!iris.found || iris.confidence < located->close_up_confidence) {
+        // at the reduced copy's precision. (A size without a centre, the
+        // other eye's, leaves the circle found.)
+        if (hint_in->has_center && (!iris.found || iris.confidence < hint_in->confidence)) {
           iris = IrisResult{};
           iris.found = true;
-          iris.center_px = (located->close_up_center_px - offset + cv::Point2d(0.5, 0.5)) * f -
-                           cv::Point2d(0.5, 0.5);
+          iris.center_px =
+              (hint_in->center_px - offset + cv::Point2d(0.5, 0.5)) * f - cv::Point2d(0.5, 0.5);
           iris.radius_px = hint;
-          iris.confidence = located->close_up_confidence;
+          iris.confidence = hint_in->confidence;
           iris.pupil_center_px = iris.center_px;
         }
       }
@@ -407,10 +418,14 @@ void MeasureEye(const cv::Mat& grey, size_t e, const MeasureOptions& options, do
 }
 
 // Both irises found but of very different sizes: at least one is wrong (a
-// dark canthus, a brow, a nostril taken for an iris). The one whose distance to
-// the other eye is implausible for its own radius is dropped; both when that
-// does not tell them apart.
-void CheckIrisPair(const MeasureOptions& options, std::array<EyeMeasurement, 2>* eyes) {
+// dark canthus, a brow, a nostril, a catchlight or an iris pattern taken for
+// the iris). When the eyes' distance is implausible for one radius only, that
+// eye is measured again with its iris sought at the other's size (within 15 %)
+// and kept when one is found there. Otherwise the eye whose distance is
+// implausible is dropped; both when the distance does not tell them apart
+// (such a pair measured both ways lets a circle on a hand pass for the iris).
+void CheckIrisPair(const cv::Mat& grey, const MeasureOptions& options,
+                   const std::array<double, 2>& band_hint_px, std::array<EyeMeasurement, 2>* eyes) {
   EyeMeasurement& a = (*eyes)[0];
   EyeMeasurement& b = (*eyes)[1];
   if (!a.found || !b.found) return;
@@ -424,6 +439,26 @@ void CheckIrisPair(const MeasureOptions& options, std::array<EyeMeasurement, 2>*
     bad[e] = q < options.min_eye_distance_r || q > options.max_eye_distance_r;
   }
   if (bad[0] == bad[1]) bad = {true, true};
+  for (size_t e = 0; e < 2; ++e) {
+    if (!bad[e] || bad[1 - e]) continue;
+    IrisHint hint;
+    hint.radius_px = (*eyes)[1 - e].iris.radius_px;
+    EyeMeasurement again;
+    again.roi = (*eyes)[e].roi;
+    MeasureEye(grey, e, options, band_hint_px[e], &again, &hint);
+    const double r_again = again.iris.radius_px;
+    if (again.found && std::max(r_again, hint.radius_px) / std::min(r_again, hint.radius_px) <=
+                           options.max_iris_ratio) {
+      char why[160];
+      std::snprintf(why, sizeof why,
+                    "sized as the other eye's (its own region's strongest circle, %.1f px, is "
+                    "implausible against that eye's %.1f px)",
+                    (*eyes)[e].iris.radius_px, hint.radius_px);
+      again.iris_source = why;
+      (*eyes)[e] = again;
+      return;
+    }
+  }
   for (size_t e = 0; e < 2; ++e) {
     if (!bad[e]) continue;
     EyeMeasurement& eye = (*eyes)[e];
@@ -447,7 +482,12 @@ void MeasureOneEye(const cv::Mat& grey, const cv::Rect& roi, const EyeLocation& 
                    PhotoMeasurement* m) {
   EyeMeasurement eye;
   eye.roi = roi;
-  MeasureEye(grey, kRight, options, band_hint_px[0], &eye, &located);  // named below
+  IrisHint hint;
+  hint.radius_px = located.close_up_radius_px;
+  hint.has_center = true;
+  hint.center_px = located.close_up_center_px;
+  hint.confidence = located.close_up_confidence;
+  MeasureEye(grey, kRight, options, band_hint_px[0], &eye, &hint);  // named below
   EyeSide side = kRight;
   if (!options.finder.side.empty()) {
     side = options.finder.side == "left" ? kLeft : kRight;
@@ -502,7 +542,7 @@ PhotoMeasurement MeasurePhoto(const cv::Mat& grey, const std::array<cv::Rect, 2>
         }
       },
       2);
-  CheckIrisPair(options, &m.eyes);
+  CheckIrisPair(grey, options, band_hint_px, &m.eyes);
   // A pair with one iris confirmed may as well be a close-up of that one eye,
   // and so may a confirmed pair when no face was seen (LocateEyes'
   // close_up_roi): the reading that measures more lids wins; on a tie, the
@@ -697,9 +737,19 @@ SessionMeasurement MeasureSession(const std::vector<SessionPhoto>& photos,
     for (size_t i = 0; i < photos.size(); ++i) {
       if (!out.photos[i].eyes[e].found || !std::isnan(out.photos[i].eyes[e].lids.lower.band_px))
         continue;
-      MeasureEye(photos[i].grey, e, options, h[e], &out.photos[i].eyes[e]);
+      EyeMeasurement& eye = out.photos[i].eyes[e];
+      const std::string source = eye.iris_source;  // sought at the other eye's size
+      IrisHint other;
+      other.radius_px = out.photos[i].eyes[1 - e].iris.radius_px;
+      MeasureEye(photos[i].grey, e, options, h[e], &eye, source.empty() ? nullptr : &other);
+      eye.iris_source = source;
     }
   }
+  for (const PhotoMeasurement& p : out.photos)
+    for (size_t e = 0; e < 2; ++e)
+      if (p.eyes[e].found && !p.eyes[e].iris_source.empty())
+        out.warnings.push_back(p.file + ": the " + EyeName(static_cast<EyeSide>(e)) +
+                               " eye's iris was " + p.eyes[e].iris_source);
   if (!plane) return out;
 
   // 3. Displacements.

@@ -105,6 +105,11 @@ struct EyeMeasurement {
   std::string reason;  // why the eye was not measured (when !found)
   cv::Rect roi;
   IrisResult iris;
+  // How the iris was found: empty when from the eye's own region alone, or
+  // "sized as the other eye's (...)" when the region's strongest circle was
+  // implausible against the other eye's iris and the iris was sought again at
+  // that size (MeasurePhoto; MeasureSession warns of it).
+  std::string iris_source;
   EyeLids lids;
   cv::Point2d medial_canthus_px, lateral_canthus_px;  // when both lids were found
   // The gaze check (MeasureSession with a plane): the vertical gaze this
