@@ -351,6 +351,7 @@ TEST(Measure, AnIrisTooSmallForAnOpenFissureGivesNoLid) {
     GTEST_SKIP() << photo << " not found: the real-photo check needs ../shared/data";
   MeasureOptions o;
   o.finder.locator = "own";
+  o.min_fissure_px = 8;  // over 2.1 of that iris's radii: the rule under test
   const PhotoMeasurement p = MeasurePhoto(ToGrey(LoadImage(photo)), {}, o);
   const EyeMeasurement& eye = p.eyes[kLeft];
   EXPECT_GT(eye.iris.radius_px, 0) << eye.reason;

@@ -61,7 +61,11 @@ struct MeasureOptions {
   double max_upsample = 4;
   // An eye whose fissure at the pupil line is shorter than this (photo px) is
   // too small to measure: both lids are reported not found, with the height.
-  double min_fissure_px = 8;
+  // Each margin's edge, after the 1 px smoothing and the 3-tap derivative,
+  // spans about 2 px either side of it: closer than 5 px, the two margins'
+  // edges merge. (At 8 px, faces about 45-80 px between the outer canthi lost
+  // eyes that were measured within 1.2-1.4 px of the annotation.)
+  double min_fissure_px = 5;
   // Lid-path hypotheses (LidOptions::hypotheses) only for irises at least this
   // big in the photo, px: below, the lash band (about 1 mm, 0.17 iris radii)
   // is under about 3 px, no wider than the blur, and the edges the hypotheses
