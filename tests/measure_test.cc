@@ -656,6 +656,57 @@ TEST(Measure, AnImplausibleIrisIsSoughtAgainAtTheOtherEyesSize) {
   EXPECT_LT(0.5 * (err[1] + err[2]), 2.0);
 }
 
+// A ptotic eye drawn to scale: the upper margin (with its lash line) 0.3 iris
+// radii above the iris centre, just over a small pupil, and a lid crease 0.95
+// R above the centre (a 4 px line of `crease_grey` on skin of 165).
+cv::Mat PtoticEye(double crease_grey) {
+  constexpr double kR = 60, kCx = 240, kCy = 180;
+  cv::Mat img(360, 480, CV_32F);
+  for (int y = 0; y < img.rows; ++y) {
+    for (int x = 0; x < img.cols; ++x) {
+      const double u = x - kCx;
+      const double upper = kCy - 0.3 * kR + 0.0008 * u * u;
+      const double lower = kCy + kR - 0.001484 * u * u - 0.1 * kR * u * u / 28900;
+      const double crease = kCy - 0.95 * kR + 0.0008 * u * u;
+      const double d = std::hypot(u, y - kCy);
+      float v = 165;  // skin
+      if (std::abs(y - crease) < 2) v = static_cast<float>(crease_grey);
+      if (y >= upper - 4 && y < upper) v = 60;  // lash line
+      if (y >= upper && y <= lower) v = d < 0.15 * kR ? 30.0f : d < kR ? 90.0f : 215.0f;
+      img.at<float>(y, x) = v;
+    }
+  }
+  cv::GaussianBlur(img, img, cv::Size(0, 0), 1.5);
+  cv::Mat grey;
+  img.convertTo(grey, CV_8U);
+  return grey;
+}
+
+// The upper margin's height prior is flat from the typical lid
+// (upper_typical_r) down to upper_ptotic_r: a ptotic lid is found below its
+// crease, and its height is reported as typical (height_z 0), where a prior
+// centred on the typical lid alone puts it a spread off.
+TEST(Measure, APtoticUpperLidIsFoundBelowItsCrease) {
+  IrisResult iris;
+  iris.found = true;
+  iris.center_px = cv::Point2d(240, 180);
+  iris.radius_px = 60;
+  const cv::Mat grey = PtoticEye(140);
+  const EyeLids lids = FindLids(grey, iris);
+  ASSERT_TRUE(lids.upper.found) << lids.upper.reason;
+  EXPECT_NEAR(lids.upper.pupil_line_px.y, 162, 2);
+  EXPECT_EQ(lids.upper.quality.height_z, 0);
+  LidOptions centred;
+  centred.upper_ptotic_r = centred.upper_typical_r;
+  const EyeLids old = FindLids(grey, iris, centred);
+  ASSERT_TRUE(old.upper.found) << old.upper.reason;
+  EXPECT_GT(old.upper.quality.height_z, 0.9);
+  // Below the pupil's top the prior falls off again.
+  LidOptions high;
+  high.upper_ptotic_r = -0.5;
+  EXPECT_GT(FindLids(grey, iris, high).upper.quality.height_z, 0.4);
+}
+
 TEST(Measure, LidsThatCannotBeOnTheEyeAreRejected) {
   // With the true iris the lids are found. With an iris a third as big (as a
   // tiny or blurred real eye can give), the fissure found is far more than

@@ -86,8 +86,8 @@ class Objective {
                             : 0.0;
       sum += eu + el - 2 * e_.edge_cost;
     }
-    const double zu =
-        ((s.UpperAt(e_.center.x) - e_.center.y) / r - e_.upper_typical_r) / e_.upper_spread_r;
+    const double zu = UpperHeightZ((s.UpperAt(e_.center.x) - e_.center.y) / r, e_.upper_typical_r,
+                                   e_.upper_ptotic_r, e_.upper_spread_r);
     const double zl =
         ((s.LowerAt(e_.center.x) - e_.center.y) / r - e_.lower_typical_r) / e_.lower_spread_r;
     // A 1σ deviation of one margin costs as much as an eighth of the iris's

@@ -35,6 +35,15 @@
 
 namespace lidcal::measure::detail {
 
+// How atypical an upper margin at `y_r` (iris radii from the iris centre, y
+// down) is, in spreads: 0 from `typical` down to `ptotic`, a Gaussian's z
+// beyond either end.
+inline double UpperHeightZ(double y_r, double typical, double ptotic, double spread) {
+  if (y_r < typical) return (y_r - typical) / spread;
+  if (y_r > ptotic) return (y_r - ptotic) / spread;
+  return 0;
+}
+
 struct FissureShape {
   double x_left = 0, y_left = 0, x_right = 0, y_right = 0;  // the canthi
   double upper_h = 0, upper_skew = 0, upper_full = 0;
@@ -54,8 +63,9 @@ struct FissureEvidence {
   cv::Point2d center;     // iris centre, patch coordinates
   double radius = 0;      // iris radius, px
   // Prior on each margin's height at the iris centre's column, relative to the
-  // iris centre, in iris radii (y down): typical ± spread.
-  double upper_typical_r = -0.75, upper_spread_r = 0.45;
+  // iris centre, in iris radii (y down): typical ± spread; for the upper one,
+  // anywhere from typical down to upper_ptotic_r is typical (UpperHeightZ).
+  double upper_typical_r = -0.75, upper_spread_r = 0.45, upper_ptotic_r = -0.75;
   double lower_typical_r = 0.95, lower_spread_r = 0.45;
   // Rows each margin may take (patch rows, inclusive).
   int upper_row_min = 0, upper_row_max = 0, lower_row_min = 0, lower_row_max = 0;

@@ -371,6 +371,8 @@ bool LidOptions::IsValid(std::string* why) const {
     return fail("upper_typical_r must be in (-2, 1)");
   if (!(upper_spread_r > 0.05 && upper_spread_r < 5))
     return fail("upper_spread_r must be in (0.05, 5)");
+  if (!(upper_ptotic_r >= upper_typical_r && upper_ptotic_r < 1))
+    return fail("upper_ptotic_r must be in [upper_typical_r, 1)");
   if (!(lower_typical_r > -1 && lower_typical_r < 2))
     return fail("lower_typical_r must be in (-1, 2)");
   if (!(lower_spread_r > 0.05 && lower_spread_r < 5))
@@ -639,7 +641,10 @@ EyeLids FindLids(const cv::Mat& grey, const IrisResult& iris, const LidOptions& 
     std::vector<double> weighted(paths.size());
     for (size_t h = 0; h < paths.size(); ++h) {
       const double row = lid == Lid::kUpper ? depth[h] : -depth[h];
-      const double z = ((row + origin.y - c.y) / r - typical) / spread;
+      const double y_r = (row + origin.y - c.y) / r;
+      const double z = lid == Lid::kUpper
+                           ? detail::UpperHeightZ(y_r, typical, options.upper_ptotic_r, spread)
+                           : (y_r - typical) / spread;
       weighted[h] = support[h] * std::exp(-0.5 * z * z);
     }
     const double top_weighted = *std::max_element(weighted.begin(), weighted.end());
@@ -737,6 +742,7 @@ EyeLids FindLids(const cv::Mat& grey, const IrisResult& iris, const LidOptions& 
   fe.radius = r;
   fe.upper_typical_r = options.upper_typical_r;
   fe.upper_spread_r = options.upper_spread_r;
+  fe.upper_ptotic_r = options.upper_ptotic_r;
   fe.lower_typical_r = options.lower_typical_r;
   fe.lower_spread_r = options.lower_spread_r;
   fe.upper_row_min = up_e.lo.front();
@@ -1096,7 +1102,10 @@ EyeLids FindLids(const cv::Mat& grey, const IrisResult& iris, const LidOptions& 
     f.span_r = (kept.back()->x - kept.front()->x) / r;
     const double typical = lid == Lid::kUpper ? options.upper_typical_r : options.lower_typical_r;
     const double spread = lid == Lid::kUpper ? options.upper_spread_r : options.lower_spread_r;
-    f.height_z = ((m->pupil_line_px.y - c.y) / r - typical) / spread;
+    const double y_r = (m->pupil_line_px.y - c.y) / r;
+    f.height_z = lid == Lid::kUpper
+                     ? detail::UpperHeightZ(y_r, typical, options.upper_ptotic_r, spread)
+                     : (y_r - typical) / spread;
     f.choice_ratio = choice_ratio[lid == Lid::kUpper ? 0 : 1];
     f.iris_confidence = iris.confidence;
     f.tip_dx_r = (m->tip_px.x - c.x) / r;

@@ -212,6 +212,7 @@ OrderedJson MeasureOptionsToJson(const MeasureOptions& o) {
             {"template_band_r", o.lids.template_band_r},
             {"upper_typical_r", o.lids.upper_typical_r},
             {"upper_spread_r", o.lids.upper_spread_r},
+            {"upper_ptotic_r", o.lids.upper_ptotic_r},
             {"lower_typical_r", o.lids.lower_typical_r},
             {"lower_spread_r", o.lids.lower_spread_r},
             {"tip_window_r", o.lids.tip_window_r},

@@ -132,6 +132,11 @@ struct LidOptions {
   // against an iris radius of 5.85 mm); from about 1.4 R above (wide open,
   // sclera above the iris) to the pupil's top (ptosis).
   double upper_typical_r = -0.75, upper_spread_r = 0.45;
+  // Down to here the upper margin is as typical as at upper_typical_r (no
+  // penalty between the two): a ptotic lid reaching the pupil's top (MRD1
+  // about 0.6 mm) is common in clinical photos, and a prior centred on the
+  // normal lid took the crease over the margin of such a lid.
+  double upper_ptotic_r = -0.1;
   // The same for the lower margin: it touches the iris's lower edge (MRD2
   // about 5-5.5 mm), higher in down gaze, lower when sclera shows below.
   double lower_typical_r = 0.95, lower_spread_r = 0.45;
