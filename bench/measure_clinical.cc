@@ -253,8 +253,9 @@ int main(int argc, char** argv) {
       if (!eye) ++run.photos_failed;
       // Whether the iris found is right (see the top).
       size_t iris_wrong = 1;
+      double q = NAN;
       if (eye) {
-        double q = 0;
+        q = 0;
         for (size_t p : {2, 4})
           q = std::max(q,
                        std::abs(cv::norm(a.part[p] - eye->iris.center_px) - eye->iris.radius_px) /
@@ -297,8 +298,11 @@ int main(int argc, char** argv) {
           run.signed_px[l].push_back(err);
           rec.err.push_back(err);
           if (points)
-            std::fprintf(stderr, "%s %s %s point %zu: %+.1f px (confidence %.2f)\n", a.file.c_str(),
-                         run.name.c_str(), l == 0 ? "upper" : "lower", p, err, rec.confidence);
+            std::fprintf(stderr,
+                         "%s %s %s point %zu: %+.1f px (confidence %.2f) iris radius %.1f px, "
+                         "off the limbus points by %.2f R\n",
+                         a.file.c_str(), run.name.c_str(), l == 0 ? "upper" : "lower", p, err,
+                         rec.confidence, eye->iris.radius_px, q);
         }
         if (quality && rec.found && !rec.err.empty()) {
           std::vector<double> abs_err;
