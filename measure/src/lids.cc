@@ -1122,10 +1122,11 @@ EyeLids FindLids(const cv::Mat& grey, const IrisResult& iris, const LidOptions& 
     if (m->found) m->confidence = LidConfidence(m->quality, r);
   // Sclera between the limbus and a lid found beyond it (at the pupil line,
   // 0.25 R either side): its mean grey more than 8 levels over the iris's
-  // own (its ring 0.55-0.85 R out, within 0.5 R of the centre's row), and
-  // that ring itself 8 levels over the pupil (the median within 0.25 R of
-  // the centre): a pupil taken for the iris has the true iris around it, as
-  // bright as sclera against the pupil, and no ring brighter than its centre.
+  // own (the median of its ring 0.55-0.85 R out, within 0.5 R of the
+  // centre's row), and that ring itself 8 levels over the pupil (the darkest
+  // tenth within 0.25 R of the centre): a pupil taken for the iris has the
+  // true iris around it, as bright as sclera against the pupil, and no ring
+  // brighter than its centre.
   // False when the gap is under 2 rows.
   const auto sclera_shows = [&](const LidMargin& m, bool above) {
     const int margin_px = static_cast<int>(std::ceil(2 * sigma)) + 2;
@@ -1134,9 +1135,9 @@ EyeLids FindLids(const cv::Mat& grey, const IrisResult& iris, const LidOptions& 
     const int y0 = static_cast<int>(std::lround(above ? lid_y + margin_px : limbus_y + margin_px));
     const int y1 = static_cast<int>(std::lround(above ? limbus_y - margin_px : lid_y - margin_px));
     if (y1 - y0 < 1) return false;
-    double gap = 0, ring = 0;
-    int n_gap = 0, n_ring = 0;
-    std::vector<unsigned char> centre;
+    double gap = 0;
+    int n_gap = 0;
+    std::vector<double> ring, centre;
     const int x0 = std::max(0, static_cast<int>(std::floor(c.x - r)));
     const int x1 = std::min(grey.cols - 1, static_cast<int>(std::ceil(c.x + r)));
     const int g0 = std::max(0, static_cast<int>(std::ceil(c.x - 0.25 * r)));
@@ -1147,15 +1148,18 @@ EyeLids FindLids(const cv::Mat& grey, const IrisResult& iris, const LidOptions& 
          y <= std::min(grey.rows - 1, static_cast<int>(c.y + 0.5 * r)); ++y) {
       for (int x = x0; x <= x1; ++x) {
         const double d = std::hypot(x - c.x, y - c.y);
-        if (d > 0.55 * r && d < 0.85 * r) ring += grey.at<unsigned char>(y, x), ++n_ring;
+        if (d > 0.55 * r && d < 0.85 * r) ring.push_back(grey.at<unsigned char>(y, x));
         if (d < 0.25 * r) centre.push_back(grey.at<unsigned char>(y, x));
       }
     }
-    if (n_gap == 0 || n_ring == 0 || centre.empty()) return false;
-    std::nth_element(centre.begin(), centre.begin() + static_cast<long>(centre.size() / 2),
+    if (n_gap == 0 || ring.size() < 10 || centre.size() < 10) return false;
+    // The ring's median and the centre's darkest tenth: a catchlight or a
+    // glasses' reflection across the eye brightens parts of both, not the
+    // pupil's darkest part.
+    std::nth_element(centre.begin(), centre.begin() + static_cast<long>(centre.size() / 10),
                      centre.end());
-    ring /= n_ring;
-    return gap / n_gap > ring + 8 && ring > centre[centre.size() / 2] + 8;
+    const double ring_grey = Median(ring), pupil_grey = centre[centre.size() / 10];
+    return gap / n_gap > ring_grey + 8 && ring_grey > pupil_grey + 8;
   };
   const bool upper_retracted =
       out.upper.found && out.upper.pupil_line_px.y < c.y - r && sclera_shows(out.upper, true);
