@@ -156,6 +156,10 @@ Errors Run(const Config& c, std::uint64_t seed) {
         if (!eye.found || !lm.found) {
           ++e.missing;
           e.reasons[std::string(c.name) + ": " + Kind(eye.found ? lm.reason : eye.reason)]++;
+          if (std::getenv("LIDCAL_BENCH_DETAIL"))
+            std::fprintf(stderr, "seed %llu %s %s %s: not measured: %s\n",
+                         static_cast<unsigned long long>(seed), photos[i].file.c_str(), side,
+                         l == 0 ? "upper" : "lower", (eye.found ? lm.reason : eye.reason).c_str());
           continue;
         }
         const double err_px =
