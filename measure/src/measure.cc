@@ -265,7 +265,7 @@ constexpr double kCoarseIrisWidthPx = 240;
 // options.min_eye_width_px is measured on an upsampled (bicubic) copy of the
 // region around it, so that the finders' pixel-sized limits (1 px smoothing,
 // 2 px peak search, a few columns per tip fit) stay small against the eye;
-// every result is mapped back to photo pixels. `hint` (or null) is the iris's
+// every result is mapped back to photo pixels. `hint_in` (or null) is the iris's
 // expected size: a close-up's as the locator found it (with its centre and
 // share of rays, EyeLocation::close_up_*), or the other eye's.
 void MeasureEye(const cv::Mat& grey, size_t e, const MeasureOptions& options, double band_hint_px,
