@@ -847,14 +847,7 @@ TEST(Measure, OwnLocatorFindsBothIrisesOnRealFaces) {
     const cv::Mat grey = ToGrey(LoadImage(dir / (std::string(name) + ".png")));
     const std::vector<cv::Point2d> p = ReadIbugPts(dir / (std::string(name) + ".pts"));
     ASSERT_EQ(p.size(), 68u);
-    const cv::Point2d c0 = 0.5 * (p[36] + p[39]), c1 = 0.5 * (p[42] + p[45]);
-    const double d = cv::norm(c1 - c0);
-    std::array<cv::Rect, 2> rois;
-    for (size_t e = 0; e < 2; ++e) {
-      const cv::Point2d c = e == 0 ? c0 : c1;
-      rois[e] = cv::Rect(static_cast<int>(c.x - 0.35 * d), static_cast<int>(c.y - 0.24 * d),
-                         static_cast<int>(0.7 * d), static_cast<int>(0.48 * d));
-    }
+    const std::array<cv::Rect, 2> rois = RoisAroundCorners(p, grey.size());
     MeasureOptions o;
     o.finder.locator = "own";
     const PhotoMeasurement with_rois = MeasurePhoto(grey, rois, o);
