@@ -303,7 +303,7 @@ int main(int argc, char** argv) {
       "err median / 95th mm | max mm | pupil err median / max px | head shift err 95th px | lids "
       "not measured | eyes found automatically |\n|---|---|---|---|---|---|---|---|---|---|\n");
   Errors all;
-  std::map<std::string, int> low_scale_reasons;         // of the rows under 10 px/mm
+  std::map<std::string, int> reasons;                   // of every row
   const char* only = std::getenv("LIDCAL_BENCH_ONLY");  // run only configs whose name contains it
   for (const Config& cfg : configs) {
     char label[64];
@@ -312,17 +312,13 @@ int main(int argc, char** argv) {
     Errors e;
     for (int k = 0; k < seeds; ++k) e.Add(Run(cfg, 500 + static_cast<std::uint64_t>(k)));
     Print(label, e);
-    if (cfg.px_per_mm >= 10)
-      all.Add(e);
-    else
-      for (const auto& [k, n] : e.reasons) low_scale_reasons[k] += n;
+    if (cfg.px_per_mm >= 10) all.Add(e);
+    for (const auto& [k, n] : e.reasons) reasons[k] += n;
   }
   Print("**all at 10-40 px/mm**", all);
-  Errors every = all;
-  for (const auto& [k, n] : low_scale_reasons) every.reasons[k] += n;
-  if (!every.reasons.empty()) {
+  if (!reasons.empty()) {
     std::printf("\n| lids not measured: config: reason | count |\n|---|---|\n");
-    for (const auto& [k, n] : every.reasons) std::printf("| %s | %d |\n", k.c_str(), n);
+    for (const auto& [k, n] : reasons) std::printf("| %s | %d |\n", k.c_str(), n);
   }
   return 0;
 }
