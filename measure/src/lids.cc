@@ -7,6 +7,7 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "contour.h"
 #include "fissure.h"
 #include "limbus.h"
 
@@ -377,6 +378,8 @@ bool LidOptions::IsValid(std::string* why) const {
     return fail("lower_typical_r must be in (-1, 2)");
   if (!(lower_spread_r > 0.05 && lower_spread_r < 5))
     return fail("lower_spread_r must be in (0.05, 5)");
+  if (!(upper_smooth_r >= 0 && upper_smooth_r < 2) || !(lower_smooth_r >= 0 && lower_smooth_r < 2))
+    return fail("upper_smooth_r and lower_smooth_r must be in [0, 2)");
   if (!(inner_support_share > 0 && inner_support_share <= 1))
     return fail("inner_support_share must be in (0, 1]");
   if (!(max_upper_above_r >= 0.5 && max_upper_above_r <= 4))
@@ -1036,6 +1039,8 @@ EyeLids FindLids(const cv::Mat& grey, const IrisResult& iris, const LidOptions& 
       m->reason = "margin not seen (occluded or out of focus)";
       return;
     }
+    detail::SmoothContour(
+        &m->contour_px, (lid == Lid::kUpper ? options.upper_smooth_r : options.lower_smooth_r) * r);
     // The margin's row at kept point i, median-smoothed over its 7 neighbours.
     const auto median_near = [&kept](size_t i) {
       std::vector<double> near;

@@ -215,6 +215,8 @@ OrderedJson MeasureOptionsToJson(const MeasureOptions& o) {
             {"upper_ptotic_r", o.lids.upper_ptotic_r},
             {"lower_typical_r", o.lids.lower_typical_r},
             {"lower_spread_r", o.lids.lower_spread_r},
+            {"upper_smooth_r", o.lids.upper_smooth_r},
+            {"lower_smooth_r", o.lids.lower_smooth_r},
             {"tip_window_r", o.lids.tip_window_r},
             {"tip_reach_r", o.lids.tip_reach_r},
             {"min_fissure_r", o.lids.min_fissure_r},

@@ -146,6 +146,14 @@ struct LidOptions {
   // margin's path may stray.
   double fissure_edge_cost = 0.15;
   double template_band_r = 0.15;
+  // Half-width of the smoothing of each reported contour (a locally weighted
+  // quadratic, robust to outliers), in iris radii; 0 leaves the trace as it
+  // is. The tips and the pupil line come from their own quadratic fits and do
+  // not depend on it. The lower lid is the flatter curve, and its trace steps
+  // between the wet line, the rim and the lash line; the upper contour is
+  // smoothed less, so that a wrong stretch over the iris does not pull its
+  // limbus crossings with it.
+  double upper_smooth_r = 0.1, lower_smooth_r = 0.5;
   // Half-width of the tip and pupil-line fits, in iris radii.
   double tip_window_r = 0.6;
   // The extreme point is sought within this many iris radii of the iris
