@@ -10,6 +10,7 @@
 #include "contour.h"
 #include "fissure.h"
 #include "limbus.h"
+#include "path.h"
 
 namespace lidcal::measure {
 namespace {
@@ -28,54 +29,6 @@ double Median(std::vector<double> v) {
   const auto mid = v.begin() + static_cast<long>(v.size() / 2);
   std::nth_element(v.begin(), mid, v.end());
   return *mid;
-}
-
-// Viterbi over the sampled columns: the row path maximising Σ score − penalty·|Δrow|
-// with |Δrow| ≤ max_jump. Rows of column j are limited to [lo[j], hi[j]].
-// Returns one row per column, or an empty vector when a column has no rows.
-std::vector<int> BestPath(const cv::Mat& score, const std::vector<int>& cols,
-                          const std::vector<int>& lo, const std::vector<int>& hi, int max_jump,
-                          double penalty) {
-  const size_t n = cols.size();
-  const size_t rows = static_cast<size_t>(score.rows);
-  // One flat table per quantity (column-major by sampled column): this runs
-  // for every hypothesis of every lid.
-  std::vector<double> value(n * rows, -1e30);
-  std::vector<int> from(n * rows, -1);
-  for (size_t j = 0; j < n; ++j) {
-    if (lo[j] > hi[j]) return {};
-    double* here = &value[j * rows];
-    const double* before = j > 0 ? &value[(j - 1) * rows] : nullptr;
-    int* link = &from[j * rows];
-    for (int r = lo[j]; r <= hi[j]; ++r) {
-      const double s = score.at<float>(r, static_cast<int>(j));
-      if (j == 0) {
-        here[r] = s;
-        continue;
-      }
-      double best = -1e30;
-      int best_r = -1;
-      for (int q = std::max(lo[j - 1], r - max_jump); q <= std::min(hi[j - 1], r + max_jump); ++q) {
-        const double v = before[q] - penalty * std::abs(r - q);
-        if (v > best) {
-          best = v;
-          best_r = q;
-        }
-      }
-      if (best_r < 0) continue;
-      here[r] = best + s;
-      link[r] = best_r;
-    }
-  }
-  std::vector<int> path(n, -1);
-  const auto last = value.begin() + static_cast<long>((n - 1) * rows);
-  path[n - 1] = static_cast<int>(std::max_element(last, value.end()) - last);
-  if (last[path[n - 1]] <= -1e29) return {};
-  for (size_t j = n - 1; j > 0; --j) {
-    path[j - 1] = from[j * rows + static_cast<size_t>(path[j])];
-    if (path[j - 1] < 0) return {};
-  }
-  return path;
 }
 
 // Robust quadratic y = a u² + b u + c, u = x − x0, on the samples with
@@ -307,7 +260,7 @@ void RetraceOverIris(const cv::Mat& unit, const std::vector<int>& cols, const cv
   std::vector<int> pick;
   double pick_score = -1;
   for (int h = 0; h < hypotheses; ++h) {
-    std::vector<int> p = BestPath(masked, sc, lo, hi, max_jump, penalty);
+    std::vector<int> p = detail::BestPath(masked, sc, lo, hi, max_jump, penalty);
     if (p.empty()) break;
     double along = 0;
     std::vector<double> dev;
@@ -619,7 +572,8 @@ EyeLids FindLids(const cv::Mat& grey, const IrisResult& iris, const LidOptions& 
     std::vector<std::vector<int>> paths;
     std::vector<double> support, depth;
     for (int h = 0; h < options.hypotheses; ++h) {
-      const std::vector<int> p = BestPath(masked, cols, lo, hi, max_jump, options.slope_penalty);
+      const std::vector<int> p =
+          detail::BestPath(masked, cols, lo, hi, max_jump, options.slope_penalty);
       if (p.empty()) break;
       double along = 0;
       std::vector<double> rows_c;
@@ -697,7 +651,8 @@ EyeLids FindLids(const cv::Mat& grey, const IrisResult& iris, const LidOptions& 
     }
     pin(anchors, first, &lo, &hi);
     cv::Mat sub = e.unit.colRange(static_cast<int>(first), static_cast<int>(last) + 1);
-    const std::vector<int> path = BestPath(sub, sub_cols, lo, hi, max_jump, options.slope_penalty);
+    const std::vector<int> path =
+        detail::BestPath(sub, sub_cols, lo, hi, max_jump, options.slope_penalty);
     if (path.empty()) {
       t.reason = "no room for the lid between the search limits";
       return t;
@@ -874,7 +829,8 @@ EyeLids FindLids(const cv::Mat& grey, const IrisResult& iris, const LidOptions& 
         std::vector<std::vector<int>> paths;
         std::vector<double> support, depth;
         for (int h = 0; h < std::max(1, options.hypotheses); ++h) {
-          std::vector<int> p = BestPath(masked, tcols, tlo, thi, max_jump, options.slope_penalty);
+          std::vector<int> p =
+              detail::BestPath(masked, tcols, tlo, thi, max_jump, options.slope_penalty);
           if (p.empty()) break;
           double along = 0, deep = 0;
           for (size_t i = 0; i < p.size(); ++i) {

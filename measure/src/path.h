@@ -1,0 +1,20 @@
+// Private to lidcal::measure: the best path of a lid's edge across the
+// sampled columns of its evidence (Viterbi).
+#pragma once
+
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+namespace lidcal::measure::detail {
+
+// The row path maximising Σ score − penalty·|Δrow| with |Δrow| ≤ max_jump
+// between neighbouring columns; column j of `score` is sampled column j of
+// `cols`, and its rows are limited to [lo[j], hi[j]]. Returns one row per
+// column, or an empty vector when a column has no rows or no path meets the
+// limits.
+std::vector<int> BestPath(const cv::Mat& score, const std::vector<int>& cols,
+                          const std::vector<int>& lo, const std::vector<int>& hi, int max_jump,
+                          double penalty);
+
+}  // namespace lidcal::measure::detail
