@@ -22,6 +22,8 @@ lidcal_add_test(NAME cli/export SOURCES cli_export_test.cc LIBS nlohmann_json::n
 lidcal_add_test(NAME cli/bad_inputs SOURCES cli_bad_inputs_test.cc LIBS nlohmann_json::nlohmann_json opencv_imgcodecs opencv_imgproc)
 lidcal_add_test(NAME measure/fissure SOURCES fissure_test.cc LIBS lidcal::measure opencv_imgproc)
 lidcal_add_test(NAME measure/contour SOURCES contour_test.cc LIBS lidcal::measure)
+lidcal_add_test(NAME measure/path SOURCES path_test.cc LIBS lidcal::measure)
+target_include_directories(test_measure_path PRIVATE ${PROJECT_SOURCE_DIR}/measure/src)
 target_include_directories(test_measure_contour PRIVATE ${PROJECT_SOURCE_DIR}/measure/src)
 target_include_directories(test_measure_fissure PRIVATE ${PROJECT_SOURCE_DIR}/measure/src)
 lidcal_add_test(NAME measure/gaze SOURCES gaze_test.cc LIBS lidcal::measure)

@@ -650,6 +650,11 @@ EyeLids FindLids(const cv::Mat& grey, const IrisResult& iris, const LidOptions& 
       }
     }
     pin(anchors, first, &lo, &hi);
+    // Where the lower lid's rows follow the upper margin's trace (whose
+    // sub-pixel rows may step by more than max_jump), or a pin lies out of
+    // the template band's reach, the limits are widened just enough for the
+    // path to pass; the fissure's ends are cut where the lids meet below.
+    detail::LetAPathThrough(max_jump, &lo, &hi);
     cv::Mat sub = e.unit.colRange(static_cast<int>(first), static_cast<int>(last) + 1);
     const std::vector<int> path =
         detail::BestPath(sub, sub_cols, lo, hi, max_jump, options.slope_penalty);

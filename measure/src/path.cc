@@ -49,4 +49,23 @@ std::vector<int> BestPath(const cv::Mat& score, const std::vector<int>& cols,
   return path;
 }
 
+void LetAPathThrough(int max_jump, std::vector<int>* lo, std::vector<int>* hi) {
+  int a = 0, b = 0;  // the rows a path can have reached in the previous column
+  for (size_t j = 0; j < lo->size() && j < hi->size(); ++j) {
+    int& l = (*lo)[j];
+    int& h = (*hi)[j];
+    if (l > h) return;
+    if (j == 0) {
+      a = l;
+      b = h;
+      continue;
+    }
+    const int reach_lo = a - max_jump, reach_hi = b + max_jump;
+    l = std::min(l, reach_hi);
+    h = std::max(h, reach_lo);
+    a = std::max(l, reach_lo);
+    b = std::min(h, reach_hi);
+  }
+}
+
 }  // namespace lidcal::measure::detail

@@ -17,4 +17,10 @@ std::vector<int> BestPath(const cv::Mat& score, const std::vector<int>& cols,
                           const std::vector<int>& lo, const std::vector<int>& hi, int max_jump,
                           double penalty);
 
+// Widens the row limits [lo[j], hi[j]] by the fewest rows that let a path
+// with |Δrow| ≤ max_jump through (each column keeps a row within reach of the
+// rows the path can have reached in the one before). Limits a path can meet
+// are left as they are; so is everything from a column with lo > hi on.
+void LetAPathThrough(int max_jump, std::vector<int>* lo, std::vector<int>* hi);
+
 }  // namespace lidcal::measure::detail
