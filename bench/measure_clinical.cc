@@ -18,8 +18,10 @@
 // crosses the limbus, so an iris circle passing within 0.1 R of both is right
 // (a low lid hides the limbus's top, so this is the iris's own check); and
 // how the eyes were found (PhotoMeasurement::eye_source), with the photos
-// whose iris is right for each. The photo is measured as `lidcal measure --image` does
-// (MeasurePhoto, eyes found automatically), and again with --margin lash.
+// whose iris is right for each; and the lower lid split by whether the
+// graders' three lower points can lie on one lid curve (LowerPointsFormAV). The photo is measured
+// as `lidcal measure --image` does (MeasurePhoto, eyes found automatically), and again with
+// --margin lash.
 //
 // Environment: LIDCAL_BENCH_OVERLAY=DIR writes an overlay per photo;
 // LIDCAL_BENCH_POINTS prints every point's error on stderr; LIDCAL_BENCH_QUALITY
@@ -120,7 +122,21 @@ struct Run {
   std::array<std::array<std::vector<double>, 2>, 2> iris_abs_px;  // [iris][lid]
   std::array<std::array<int, 2>, 2> iris_points{};                // [iris][lid]
   std::map<std::string, std::array<int, 2>> by_source;            // eye_source: photos, iris right
+  std::array<int, 2> v_photos{0, 0};                              // [0] one lid curve, [1] V
+  std::array<std::vector<double>, 2> v_lower_abs_px;              // lower lid, by the same split
+  std::array<int, 2> v_points{0, 0};
 };
+
+// Whether the graders' three lower points form a V that no lid passes
+// through: point 7 lies below the chord from 6 to 8 by over half of that
+// chord's half-width (a lid's arc over ±0.5 iris radii bends about a tenth
+// of it). Seen where sclera shows below the iris: points 6 and 8 then sit on
+// the limbus, 7 on the lid.
+bool LowerPointsFormAV(const Annotated& a) {
+  const double half = 0.5 * std::abs(a.part[8].x - a.part[6].x);
+  const double sag = a.part[7].y - 0.5 * (a.part[6].y + a.part[8].y);
+  return half > 0 && sag > 0.5 * half;
+}
 
 void Print(const Run& r, double low_confidence) {
   std::printf("\n### %s (%d photos, %d with no eye measured)\n\n", r.name.c_str(), r.photos,
@@ -187,6 +203,13 @@ void Print(const Run& r, double low_confidence) {
                   Q(r.iris_abs_px[i][l], 0.5), Q(r.iris_abs_px[i][l], 0.9));
     std::printf("\n");
   }
+  std::printf(
+      "\n| graders' lower points | photos | lower: measured, median / 90th px |\n|---|---|---|\n");
+  for (size_t v = 0; v < 2; ++v)
+    std::printf("| %s | %d | %zu/%d, %.2f / %.2f |\n",
+                v == 0 ? "on one lid curve" : "a V: 6 and 8 on the limbus, 7 on the lid below",
+                r.v_photos[v], r.v_lower_abs_px[v].size(), r.v_points[v],
+                Q(r.v_lower_abs_px[v], 0.5), Q(r.v_lower_abs_px[v], 0.9));
   std::printf("\n| eyes found by | photos | iris right |\n|---|---|---|\n");
   for (const auto& [source, n] : r.by_source)
     std::printf("| %s | %d | %d |\n", source.c_str(), n[0], n[1]);
@@ -263,6 +286,8 @@ int main(int argc, char** argv) {
         iris_wrong = q < 0.1 ? 0 : 1;
         ++run.iris_photos[iris_wrong];
       }
+      const size_t v_shape = LowerPointsFormAV(a) ? 1 : 0;
+      ++run.v_photos[v_shape];
       std::array<int, 2>& source = run.by_source[Kind(m.eye_source)];
       ++source[0];
       if (eye && iris_wrong == 0) ++source[1];
@@ -283,6 +308,7 @@ int main(int argc, char** argv) {
         rec.confidence = rec.found ? lm->confidence : 0;
         for (size_t p = l == 0 ? 2 : 6; p < (l == 0 ? 5u : 9u); ++p) {
           run.points[l]++;
+          if (l == 1) run.v_points[v_shape]++;
           if (eye) run.iris_points[iris_wrong][l]++;
           std::optional<double> y;
           if (rec.found) y = YAt(lm->contour_px, a.part[p].x);
@@ -295,6 +321,7 @@ int main(int argc, char** argv) {
           run.abs_px[l].push_back(std::abs(err));
           run.point_abs_px[p].push_back(std::abs(err));
           run.iris_abs_px[iris_wrong][l].push_back(std::abs(err));
+          if (l == 1) run.v_lower_abs_px[v_shape].push_back(std::abs(err));
           run.signed_px[l].push_back(err);
           rec.err.push_back(err);
           if (points)
