@@ -24,6 +24,7 @@
 #include "lidcal/core/image_io.h"
 #include "lidcal/measure/measure.h"
 #include "lidcal/render/render.h"
+#include "reason_kind.h"
 
 using namespace lidcal;
 
@@ -44,19 +45,6 @@ double Q(std::vector<double> v, double f) {
   if (v.empty()) return NAN;
   std::sort(v.begin(), v.end());
   return v[std::min(v.size() - 1, static_cast<size_t>(f * static_cast<double>(v.size())))];
-}
-
-// A reason shortened to its kind (numbers dropped), for counting.
-std::string Kind(const std::string& reason) {
-  std::string k;
-  for (char ch : reason) {
-    if ((ch >= '0' && ch <= '9') || ch == '.' || ch == '-') {
-      if (k.empty() || k.back() != '#') k += '#';
-    } else {
-      k += ch;
-    }
-  }
-  return k.substr(0, 140);
 }
 
 struct Errors {
@@ -155,7 +143,8 @@ Errors Run(const Config& c, std::uint64_t seed) {
         const measure::LidMargin& lm = l == 0 ? eye.lids.upper : eye.lids.lower;
         if (!eye.found || !lm.found) {
           ++e.missing;
-          e.reasons[std::string(c.name) + ": " + Kind(eye.found ? lm.reason : eye.reason)]++;
+          e.reasons[std::string(c.name) + ": " +
+                    bench::ReasonKind(eye.found ? lm.reason : eye.reason, 140)]++;
           if (std::getenv("LIDCAL_BENCH_DETAIL"))
             std::fprintf(stderr, "seed %llu %s %s %s: not measured: %s\n",
                          static_cast<unsigned long long>(seed), photos[i].file.c_str(), side,

@@ -44,6 +44,7 @@
 #include "lidcal/core/image_io.h"
 #include "lidcal/measure/measure.h"
 #include "polyline.h"
+#include "reason_kind.h"
 
 using namespace lidcal;
 namespace fs = std::filesystem;
@@ -87,19 +88,6 @@ double Q(std::vector<double> v, double f) {
   if (v.empty()) return NAN;
   std::sort(v.begin(), v.end());
   return v[std::min(v.size() - 1, static_cast<size_t>(f * static_cast<double>(v.size())))];
-}
-
-// The lid's reason, shortened to its kind (numbers dropped) for counting.
-std::string Kind(const std::string& reason) {
-  std::string k;
-  for (char ch : reason) {
-    if ((ch >= '0' && ch <= '9') || ch == '.') {
-      if (k.empty() || k.back() != '#') k += '#';
-    } else {
-      k += ch;
-    }
-  }
-  return k.substr(0, 110);
 }
 
 struct LidRecord {
@@ -288,7 +276,7 @@ int main(int argc, char** argv) {
       }
       const size_t v_shape = LowerPointsFormAV(a) ? 1 : 0;
       ++run.v_photos[v_shape];
-      std::array<int, 2>& source = run.by_source[Kind(m.eye_source)];
+      std::array<int, 2>& source = run.by_source[bench::ReasonKind(m.eye_source, 110)];
       ++source[0];
       if (eye && iris_wrong == 0) ++source[1];
       for (size_t l = 0; l < 2; ++l) {
@@ -303,7 +291,7 @@ int main(int argc, char** argv) {
         } else if (!lm->found) {
           reason = lm->reason;
         }
-        if (!reason.empty()) run.reasons[Kind(reason)]++;
+        if (!reason.empty()) run.reasons[bench::ReasonKind(reason, 110)]++;
         rec.found = lm && lm->found;
         rec.confidence = rec.found ? lm->confidence : 0;
         for (size_t p = l == 0 ? 2 : 6; p < (l == 0 ? 5u : 9u); ++p) {
