@@ -3,17 +3,9 @@
 #include <algorithm>
 #include <cmath>
 
+#include "median.h"
+
 namespace lidcal::measure::detail {
-namespace {
-
-double Median(std::vector<double> v) {
-  if (v.empty()) return 0;
-  const auto mid = v.begin() + static_cast<long>(v.size() / 2);
-  std::nth_element(v.begin(), mid, v.end());
-  return *mid;
-}
-
-}  // namespace
 
 void SmoothContour(std::vector<cv::Point2d>* contour, double half_width_px) {
   if (!(half_width_px > 0)) return;

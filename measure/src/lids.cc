@@ -10,6 +10,7 @@
 #include "contour.h"
 #include "fissure.h"
 #include "limbus.h"
+#include "median.h"
 #include "path.h"
 
 namespace lidcal::measure {
@@ -24,12 +25,7 @@ struct Sample {
   bool kept = false;
 };
 
-double Median(std::vector<double> v) {
-  if (v.empty()) return NAN;
-  const auto mid = v.begin() + static_cast<long>(v.size() / 2);
-  std::nth_element(v.begin(), mid, v.end());
-  return *mid;
-}
+using detail::Median;
 
 // Robust quadratic y = a u² + b u + c, u = x − x0, on the samples with
 // |u| ≤ half_width; three rounds that drop residuals over max(0.5 px, 3·rms).

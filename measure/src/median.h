@@ -1,0 +1,18 @@
+// Private to lidcal::measure: the median the lid finders share.
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+namespace lidcal::measure::detail {
+
+// The upper median (element n/2 in order); NAN for no values.
+inline double Median(std::vector<double> v) {
+  if (v.empty()) return NAN;
+  const auto mid = v.begin() + static_cast<long>(v.size() / 2);
+  std::nth_element(v.begin(), mid, v.end());
+  return *mid;
+}
+
+}  // namespace lidcal::measure::detail
