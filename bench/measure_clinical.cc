@@ -301,7 +301,15 @@ int main(int argc, char** argv) {
           std::optional<double> y;
           if (rec.found) y = YAt(lm->contour_px, a.part[p].x);
           if (!y) {
-            if (rec.found) run.reasons["point beyond the contour"]++;
+            if (rec.found) {
+              run.reasons["point beyond the contour"]++;
+              if (points && !lm->contour_px.empty())
+                std::fprintf(
+                    stderr,
+                    "%s %s %s point %zu: beyond the contour (x %.0f; contour x %.0f to %.0f)\n",
+                    a.file.c_str(), run.name.c_str(), l == 0 ? "upper" : "lower", p, a.part[p].x,
+                    lm->contour_px.front().x, lm->contour_px.back().x);
+            }
             continue;
           }
           const double err = *y - a.part[p].y;
