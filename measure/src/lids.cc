@@ -27,6 +27,13 @@ struct Sample {
 
 using detail::Median;
 
+// Within this many iris radii of the iris centre's column, columns where both
+// lids' edges are missing do not end the fissure: the iris lies inside it, and
+// where the upper margin crosses the limbus its vertical edge vanishes (the
+// edge's polarity flips between the iris and the sclera), as the lower one's
+// often does.
+constexpr double kEdgeGapFromR = 1.15;
+
 // Robust quadratic y = a u² + b u + c, u = x − x0, on the samples with
 // |u| ≤ half_width; three rounds that drop residuals over max(0.5 px, 3·rms).
 struct Quadratic {
@@ -954,8 +961,10 @@ EyeLids FindLids(const cv::Mat& grey, const IrisResult& iris, const LidOptions& 
 
   // Where the lids meet, the fissure ends: walking outward from the iris
   // centre, the first column with the lids closer than max(1.5 px, 0.05 R)
-  // (or both lids missing for a while) cuts both margins. A lid's own edge
-  // fading has already ended it (its trace's extent).
+  // (or both lids missing for a while) cuts both margins. Not within the
+  // iris's own columns: the iris lies inside the fissure, so lids that come
+  // together over it are a lid on the wrong edge, not a canthus. A lid's own
+  // edge fading has already ended it (its trace's extent).
   {
     size_t mid = 0;
     for (size_t j = 0; j < cols.size(); ++j) {
@@ -971,10 +980,11 @@ EyeLids FindLids(const cv::Mat& grey, const IrisResult& iris, const LidOptions& 
         Sample& a = up.samples[static_cast<size_t>(j)];
         Sample& b = lo.samples[static_cast<size_t>(j)];
         if (!cut) {
+          const double out_r = std::abs(cols[static_cast<size_t>(j)] + origin.x - c.x) / r;
           if (a.kept && b.kept) {
             missing = 0;
-            if (b.y - a.y < meet) cut = true;
-          } else if (!a.kept && !b.kept && ++missing > max_gap) {
+            if (b.y - a.y < meet && out_r >= 1) cut = true;
+          } else if (!a.kept && !b.kept && out_r >= kEdgeGapFromR && ++missing > max_gap) {
             cut = true;  // both gone: past the fissure
           }
         }
