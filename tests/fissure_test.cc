@@ -26,17 +26,39 @@ cv::Mat DrawnEye(double y_upper, double y_lower) {
   return img;
 }
 
+// Both crossings of a straight lid at row y on DrawnEye's iris, where it cuts
+// the circle: x = 200 ± half_chord. Within 2.5 px (the ±3° smoothing and the
+// 1 px blur spread the drop).
+void ExpectCrossingsAt(const LimbusCrossings& x, double half_chord, double y) {
+  ASSERT_TRUE(x.found[0]);
+  ASSERT_TRUE(x.found[1]);
+  EXPECT_NEAR(x.px[0].x, 200 - half_chord, 2.5);
+  EXPECT_NEAR(x.px[0].y, y, 2.5);
+  EXPECT_NEAR(x.px[1].x, 200 + half_chord, 2.5);
+  EXPECT_NEAR(x.px[1].y, y, 2.5);
+}
+
+// Paints DrawnEye's iris disc between rows row0 and row1 (exclusive) grey v.
+void PaintIrisRows(cv::Mat* img, int row0, int row1, double v) {
+  cv::Mat disc(img->size(), CV_8U, cv::Scalar(0));
+  cv::circle(disc, {200, 150}, 40, 255, -1, cv::LINE_8);
+  disc.rowRange(0, row0).setTo(0);
+  disc.rowRange(row1, disc.rows).setTo(0);
+  img->setTo(v, disc);
+}
+
+// Both crossings found, at row y within tol_px.
+void ExpectCrossingRows(const LimbusCrossings& x, double y, double tol_px) {
+  ASSERT_TRUE(x.found[0]);
+  ASSERT_TRUE(x.found[1]);
+  EXPECT_NEAR(x.px[0].y, y, tol_px);
+  EXPECT_NEAR(x.px[1].y, y, tol_px);
+}
+
 TEST(LimbusCrossings, TheUpperLidCutsTheIrisWhereItCoversIt) {
   // The upper lid 28 px above the centre (0.7 R): it cuts the circle at
   // x = 200 ± sqrt(40² − 28²) = 200 ± 28.6.
-  const LimbusCrossings x = FindLimbusCrossings(DrawnEye(122, 200), {200, 150}, 40);
-  ASSERT_TRUE(x.found[0]);
-  ASSERT_TRUE(x.found[1]);
-  // Within 2.5 px (the ±3° smoothing and the 1 px blur spread the drop).
-  EXPECT_NEAR(x.px[0].x, 200 - 28.6, 2.5);
-  EXPECT_NEAR(x.px[0].y, 122, 2.5);
-  EXPECT_NEAR(x.px[1].x, 200 + 28.6, 2.5);
-  EXPECT_NEAR(x.px[1].y, 122, 2.5);
+  ExpectCrossingsAt(FindLimbusCrossings(DrawnEye(122, 200), {200, 150}, 40), 28.6, 122);
 }
 
 TEST(LimbusCrossings, BrightLidSkinAboveTheLashLineDoesNotMoveTheCrossingUp) {
@@ -46,17 +68,34 @@ TEST(LimbusCrossings, BrightLidSkinAboveTheLashLineDoesNotMoveTheCrossingUp) {
   // them, so the contrast across the circle comes back above the lash line.
   // The crossing is where the lash line cuts the circle: x = 200 ± 38.2.
   cv::Mat img = DrawnEye(138, 200);
-  cv::Mat inside(img.size(), CV_8U, cv::Scalar(0));
-  cv::circle(inside, {200, 150}, 40, 255, -1, cv::LINE_8);
-  inside.rowRange(138, 300).setTo(0);
-  img.setTo(40, inside);
+  PaintIrisRows(&img, 0, 138, 40);
   img.rowRange(133, 138).setTo(40);
   cv::GaussianBlur(img, img, cv::Size(0, 0), 1.0);
-  const LimbusCrossings x = FindLimbusCrossings(img, {200, 150}, 40);
-  ASSERT_TRUE(x.found[0]);
-  ASSERT_TRUE(x.found[1]);
-  EXPECT_NEAR(x.px[0].y, 138, 4.0);
-  EXPECT_NEAR(x.px[1].y, 138, 4.0);
+  ExpectCrossingRows(FindLimbusCrossings(img, {200, 150}, 40), 138, 4.0);
+}
+
+TEST(LimbusCrossings, ALidBelowTheIrisSideIsFoundBelowIt) {
+  // A ptotic lid 12 px below the centre (0.3 R): the sclera shows only below
+  // the iris's sides, and the lid cuts the circle at x = 200 ± 38.2, y = 162.
+  // A walk started at the sides, which the lid covers, found no sclera to
+  // compare with.
+  ExpectCrossingsAt(FindLimbusCrossings(DrawnEye(162, 200), {200, 150}, 40), 38.2, 162);
+}
+
+TEST(LimbusCrossings, AGlareOverTheIrisSideIsNotALid) {
+  // The lid of the first test (28 px above the centre), and a spectacle
+  // glare: a band 16 px tall across the iris at the centre's row that
+  // brightens it from 60 to 140, so the contrast across the circle at the
+  // sides falls to under half its value below them. The outside ring stays
+  // sclera, so no lid covers the sides, and the crossings stay where the lid
+  // cuts the circle (started below the sides at that contrast's half, the
+  // walk stopped on the glare).
+  cv::Mat img = DrawnEye(122, 200);
+  PaintIrisRows(&img, 142, 158, 140);
+  cv::GaussianBlur(img, img, cv::Size(0, 0), 1.0);
+  // Within 3 px: the glare lowers the sides' contrast, and with it the level
+  // at which the outline counts as hidden.
+  ExpectCrossingRows(FindLimbusCrossings(img, {200, 150}, 40), 122, 3.0);
 }
 
 TEST(LimbusCrossings, NoneWhenNoSclerShowsBesideTheIris) {

@@ -17,6 +17,13 @@ constexpr double kPi = 3.14159265358979323846;
 // lid's upper part on 1 clinical eye in 4 (median 12.8 -> 10.8 px from the
 // graders' crossings, 90th 54 -> 34 px, at 3°).
 constexpr int kStayDeg = 3;
+// How far below the side the walk may start (limbus.h), degrees.
+constexpr int kBelowDeg = 60;
+// How much darker than the sclera the outside ring at the side must be, as a
+// share of the seen outline's contrast, for a lid to cover the side.
+constexpr double kCoveredShare = 0.25;
+// The share of the seen outline's contrast under which it is hidden.
+constexpr double kLevel = 0.5;
 
 // Mean of the patch over radii [r0, r1] along angle θ (y up), NAN off the patch.
 double RadialMean(const cv::Mat& img, cv::Point2d c, double theta, double r0, double r1) {
@@ -39,34 +46,68 @@ LimbusCrossings FindLimbusCrossings(const cv::Mat& smoothed, cv::Point2d center,
   const double d = std::max(2.0, 0.05 * radius);
   // Contrast across the circle at each degree, outside minus inside, smoothed
   // over ±3°.
-  std::vector<double> raw(360), contrast(360);
+  // The outside ring's own grey, likewise.
+  std::vector<double> raw(360), raw_out(360), contrast(360), outside(360);
   for (int a = 0; a < 360; ++a) {
     const double t = a * kPi / 180;
-    raw[static_cast<size_t>(a)] =
-        RadialMean(smoothed, center, t, radius + 0.5 * d, radius + 2 * d) -
-        RadialMean(smoothed, center, t, radius - 2 * d, radius - 0.5 * d);
+    raw_out[static_cast<size_t>(a)] =
+        RadialMean(smoothed, center, t, radius + 0.5 * d, radius + 2 * d);
+    raw[static_cast<size_t>(a)] = raw_out[static_cast<size_t>(a)] -
+                                  RadialMean(smoothed, center, t, radius - 2 * d, radius - 0.5 * d);
   }
-  for (int a = 0; a < 360; ++a) {
-    double s = 0;
-    int n = 0;
-    for (int k = -3; k <= 3; ++k) {
-      const double v = raw[static_cast<size_t>((a + k + 360) % 360)];
-      if (std::isnan(v)) continue;
-      s += v;
-      ++n;
+  const auto smooth = [](const std::vector<double>& in, std::vector<double>* res) {
+    for (int a = 0; a < 360; ++a) {
+      double s = 0;
+      int n = 0;
+      for (int k = -3; k <= 3; ++k) {
+        const double v = in[static_cast<size_t>((a + k + 360) % 360)];
+        if (std::isnan(v)) continue;
+        s += v;
+        ++n;
+      }
+      (*res)[static_cast<size_t>(a)] = n == 7 ? s / n : NAN;
     }
-    contrast[static_cast<size_t>(a)] = n == 7 ? s / n : NAN;
-  }
-  const auto at = [&](int a) { return contrast[static_cast<size_t>((a % 360 + 360) % 360)]; };
+  };
+  smooth(raw, &contrast);
+  smooth(raw_out, &outside);
+  const auto angle = [](int a) { return static_cast<size_t>((a % 360 + 360) % 360); };
+  const auto at = [&](int a) { return contrast[angle(a)]; };
+  // Median over ±15° of `v` around a0; NAN when any is.
+  const auto median_at = [&](const std::vector<double>& v, int a0) -> double {
+    std::vector<double> ref;
+    for (int k = -15; k <= 15; ++k) ref.push_back(v[angle(a0 + k)]);
+    if (std::any_of(ref.begin(), ref.end(), [](double x) { return std::isnan(x); })) return NAN;
+    std::nth_element(ref.begin(), ref.begin() + 15, ref.end());
+    return ref[15];
+  };
   // Walk from `side` (0 right, 180 left) by `dir` degrees per step for 90°.
   const auto walk = [&](int side, int dir, size_t index) {
-    std::vector<double> ref;
-    for (int k = -15; k <= 15; ++k) ref.push_back(at(side + k));
-    if (std::any_of(ref.begin(), ref.end(), [](double v) { return std::isnan(v); })) return;
-    std::nth_element(ref.begin(), ref.begin() + 15, ref.end());
-    const double level = 0.5 * ref[15];
+    // The seen limbus's level: the median contrast over ±15° at the side, or
+    // below it where a low upper lid covers the side (limbus.h); the walk
+    // starts there.
+    int start = side;
+    double best = median_at(contrast, side);
+    const double at_side = best;
+    for (int k = -kBelowDeg; k < 0; ++k) {
+      const double m = median_at(contrast, side + dir * k);
+      if (m > best || (std::isnan(best) && !std::isnan(m))) {
+        best = m;
+        start = side + dir * k;
+      }
+    }
+    // A lid covers the side when the outside ring there is darker than where
+    // the outline is seen best by kCoveredShare of that contrast; otherwise
+    // something else lowered the side's contrast (a glare or a highlight on
+    // the iris, a shadow), and the walk starts at the side.
+    if (start != side &&
+        !(median_at(outside, side) < median_at(outside, start) - kCoveredShare * best)) {
+      start = side;
+      best = at_side;
+    }
+    const double level = kLevel * best;
     if (!(level > 1.0)) return;  // under a grey level's contrast: no sclera to compare with
-    for (int k = 0; k <= 90; ++k) {
+    const int from = (start - side) * dir;  // degrees past the side, negative below it
+    for (int k = from; k <= 90; ++k) {
       const int a = side + dir * k;
       const double v = at(a);
       if (std::isnan(v)) return;

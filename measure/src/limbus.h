@@ -6,9 +6,18 @@
 // an open eye) toward its top, the first angle at which the contrast across
 // the circle falls to half its value at the side, and stays under it for 3°
 // more (longer than a hanging lash, shorter than the lash line), is where the
-// upper lid crosses the limbus. Clinical graders mark these points (the
-// margin's crossings of the limbus); the upper lid's contour must pass
-// through them.
+// upper lid crosses the limbus. A low (ptotic) lid can cover the side itself:
+// then the sclera shows only below it, and the walk starts where, within 60°
+// below the side, the outline's contrast (median over 30° of arc) is highest,
+// at half of that. It does so only when the outside ring at the side is darker
+// than there by a quarter of that contrast (the lid is darker than the
+// sclera); a glare or a highlight across the iris also lowers the contrast at
+// the side, but leaves the sclera outside it. Clinical graders mark these
+// points (the margin's crossings of the limbus); the upper lid's contour must
+// pass through them. On the clinical left eyes whose iris is found right (388
+// crossings), the distance to the graders' points has a median 9.4 px and a
+// 90th percentile 28 px, 3 not found (always from the side: 11.0 and 35 px,
+// 11 not found).
 //
 // Not for the lower lid: the wet line and the tear meniscus along it are as
 // bright as the sclera, so the contrast across the circle stays up where the
