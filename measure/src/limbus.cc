@@ -25,6 +25,9 @@ constexpr double kCoveredShare = 0.25;
 // The share of the seen outline's contrast under which it is hidden.
 constexpr double kLevel = 0.5;
 
+// Index 0..359 of angle a, degrees.
+size_t Degree(int a) { return static_cast<size_t>((a % 360 + 360) % 360); }
+
 // Mean of the patch over radii [r0, r1] along angle θ (y up), NAN off the patch.
 double RadialMean(const cv::Mat& img, cv::Point2d c, double theta, double r0, double r1) {
   double sum = 0;
@@ -44,9 +47,8 @@ double RadialMean(const cv::Mat& img, cv::Point2d c, double theta, double r0, do
 LimbusCrossings FindLimbusCrossings(const cv::Mat& smoothed, cv::Point2d center, double radius) {
   LimbusCrossings out;
   const double d = std::max(2.0, 0.05 * radius);
-  // Contrast across the circle at each degree, outside minus inside, smoothed
-  // over ±3°.
-  // The outside ring's own grey, likewise.
+  // At each degree, the contrast across the circle (outside minus inside) and
+  // the outside ring's own grey, each smoothed over ±3°.
   std::vector<double> raw(360), raw_out(360), contrast(360), outside(360);
   for (int a = 0; a < 360; ++a) {
     const double t = a * kPi / 180;
@@ -60,7 +62,7 @@ LimbusCrossings FindLimbusCrossings(const cv::Mat& smoothed, cv::Point2d center,
       double s = 0;
       int n = 0;
       for (int k = -3; k <= 3; ++k) {
-        const double v = in[static_cast<size_t>((a + k + 360) % 360)];
+        const double v = in[Degree(a + k)];
         if (std::isnan(v)) continue;
         s += v;
         ++n;
@@ -70,12 +72,11 @@ LimbusCrossings FindLimbusCrossings(const cv::Mat& smoothed, cv::Point2d center,
   };
   smooth(raw, &contrast);
   smooth(raw_out, &outside);
-  const auto angle = [](int a) { return static_cast<size_t>((a % 360 + 360) % 360); };
-  const auto at = [&](int a) { return contrast[angle(a)]; };
+  const auto at = [&](int a) { return contrast[Degree(a)]; };
   // Median over ±15° of `v` around a0; NAN when any is.
   const auto median_at = [&](const std::vector<double>& v, int a0) -> double {
     std::vector<double> ref;
-    for (int k = -15; k <= 15; ++k) ref.push_back(v[angle(a0 + k)]);
+    for (int k = -15; k <= 15; ++k) ref.push_back(v[Degree(a0 + k)]);
     if (std::any_of(ref.begin(), ref.end(), [](double x) { return std::isnan(x); })) return NAN;
     std::nth_element(ref.begin(), ref.begin() + 15, ref.end());
     return ref[15];
