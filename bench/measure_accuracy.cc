@@ -10,7 +10,9 @@
 // shift error (px) and lids not measured; then the whole sweep's summary, and
 // the reasons of the lids not measured, per configuration, with their counts.
 // The measure issue's goals: tip median ≤ 0.05 mm, 95th ≤ 0.15 mm; displacement
-// median ≤ 0.05 mm; pupil ≤ 0.5 px.
+// median ≤ 0.05 mm; pupil ≤ 0.5 px. Each row at 10-40 px/mm says which of the
+// tip, displacement and missing-lid bars it misses (the sweep's summary alone
+// hides a failing row), and the count of rows meeting them all follows.
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
@@ -69,15 +71,38 @@ struct Errors {
   }
 };
 
-void Print(const char* name, const Errors& e) {
+// The measure issue's bars that `e` misses, e.g. "upper 95th 1.66 > 0.15 mm";
+// empty when it meets them all: tip median ≤ 0.05 mm and 95th ≤ 0.15 mm for
+// each lid, displacement median ≤ 0.05 mm, no lid missing.
+std::string MissedBars(const Errors& e) {
+  std::string out;
+  const auto bar = [&out](const char* what, double v, double limit) {
+    if (v <= limit) return;  // NAN (nothing measured) misses
+    char b[96];
+    std::snprintf(b, sizeof b, "%s%s %.3f > %.2f mm", out.empty() ? "" : "; ", what, v, limit);
+    out += b;
+  };
+  bar("upper median", Q(e.upper_mm, 0.5), 0.05);
+  bar("upper 95th", Q(e.upper_mm, 0.95), 0.15);
+  bar("lower median", Q(e.lower_mm, 0.5), 0.05);
+  bar("lower 95th", Q(e.lower_mm, 0.95), 0.15);
+  if (!e.disp_mm.empty()) bar("displacement median", Q(e.disp_mm, 0.5), 0.05);
+  if (e.missing > 0) out += (out.empty() ? "" : "; ") + std::to_string(e.missing) + " lids missing";
+  return out;
+}
+
+// One table row; `in_range` (10-40 px/mm) rows also say which bars they miss.
+void Print(const char* name, const Errors& e, bool in_range) {
+  const std::string missed = MissedBars(e);
+  const std::string verdict = !in_range ? "(below the range)" : missed.empty() ? "meets" : missed;
   std::printf(
       "| %s | %.3f / %.3f | %.3f / %.3f | %+.3f / %+.3f | %.3f / %.3f | %.3f | %.2f / %.2f | %.3f "
       "| "
-      "%d/%d | %d/%d |\n",
+      "%d/%d | %d/%d | %s |\n",
       name, Q(e.upper_mm, 0.5), Q(e.upper_mm, 0.95), Q(e.lower_mm, 0.5), Q(e.lower_mm, 0.95),
       Q(e.upper_signed_mm, 0.5), Q(e.lower_signed_mm, 0.5), Q(e.disp_mm, 0.5), Q(e.disp_mm, 0.95),
       e.disp_mm.empty() ? NAN : Q(e.disp_mm, 1.0), Q(e.pupil_px, 0.5), Q(e.pupil_px, 1.0),
-      Q(e.shift_px, 0.95), e.missing, e.lids, e.auto_found, e.auto_total);
+      Q(e.shift_px, 0.95), e.missing, e.lids, e.auto_found, e.auto_total, verdict.c_str());
   std::fflush(stdout);
 }
 
@@ -290,8 +315,10 @@ int main(int argc, char** argv) {
       "| config | upper tip err median / 95th mm | lower tip err median / 95th mm | tip bias upper "
       "/ lower mm (median, y down) | displacement "
       "err median / 95th mm | max mm | pupil err median / max px | head shift err 95th px | lids "
-      "not measured | eyes found automatically |\n|---|---|---|---|---|---|---|---|---|---|\n");
+      "not measured | eyes found automatically | bars "
+      "|\n|---|---|---|---|---|---|---|---|---|---|---|\n");
   Errors all;
+  int rows_in_range = 0, rows_meeting = 0;
   std::map<std::string, int> reasons;                   // of every row
   const char* only = std::getenv("LIDCAL_BENCH_ONLY");  // run only configs whose name contains it
   for (const Config& cfg : configs) {
@@ -300,11 +327,17 @@ int main(int argc, char** argv) {
     if (only && !std::strstr(label, only)) continue;
     Errors e;
     for (int k = 0; k < seeds; ++k) e.Add(Run(cfg, 500 + static_cast<std::uint64_t>(k)));
-    Print(label, e);
-    if (cfg.px_per_mm >= 10) all.Add(e);
+    const bool in_range = cfg.px_per_mm >= 10;
+    Print(label, e, in_range);
+    if (in_range) {
+      all.Add(e);
+      ++rows_in_range;
+      if (MissedBars(e).empty()) ++rows_meeting;
+    }
     for (const auto& [k, n] : e.reasons) reasons[k] += n;
   }
-  Print("**all at 10-40 px/mm**", all);
+  Print("**all at 10-40 px/mm**", all, true);
+  std::printf("\nrows at 10-40 px/mm meeting every bar: %d of %d\n", rows_meeting, rows_in_range);
   if (!reasons.empty()) {
     std::printf("\n| lids not measured: config: reason | count |\n|---|---|\n");
     for (const auto& [k, n] : reasons) std::printf("| %s | %d |\n", k.c_str(), n);
