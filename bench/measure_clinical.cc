@@ -10,9 +10,10 @@
 // the point and the measured margin contour, px. A point is "measured" when its
 // lid was found and its contour spans x. Printed: the share of points measured,
 // the median and 90th percentile of |distance| per lid and over both, the
-// signed median, the reasons of the lids not measured with their counts, and
-// the confidence table (how often the low-confidence warning fires on lids
-// within 3 px of the annotation and on lids off by more than 6 px). Then per
+// signed median, whether the measure issue's bars are met (points measured
+// >= 95 %, median <= 2.5 px, 90th <= 6 px), the reasons of the lids not
+// measured with their counts, and the confidence table and its bar (how often the low-confidence
+// warning fires on lids within 3 px of the annotation and on lids off by more than 6 px). Then per
 // annotated point the same figures, and the lids split by whether the iris
 // found is right: the graders put points 2 and 4 where the upper margin
 // crosses the limbus, so an iris circle passing within 0.1 R of both is right
@@ -143,6 +144,13 @@ void Print(const Run& r, double low_confidence) {
   }
   std::printf("| both | %d/%d (%.1f %%) | %.2f | %.2f | |\n", meas, pts,
               100.0 * meas / std::max(1, pts), Q(all, 0.5), Q(all, 0.9));
+  const double share = 100.0 * meas / std::max(1, pts);
+  const auto verdict = [](bool ok) { return ok ? "meets" : "misses"; };
+  std::printf(
+      "\nbars: points measured %.1f %% (>= 95 %%: %s); median %.2f px (<= 2.5 px: %s; goal 1.5 "
+      "px); 90th %.2f px (<= 6 px: %s)\n",
+      share, verdict(share >= 95), Q(all, 0.5), verdict(Q(all, 0.5) <= 2.5), Q(all, 0.9),
+      verdict(Q(all, 0.9) <= 6));
   if (!r.reasons.empty()) {
     std::printf("\n| lids not measured: reason | count |\n|---|---|\n");
     std::vector<std::pair<int, std::string>> by;
@@ -206,6 +214,11 @@ void Print(const Run& r, double low_confidence) {
       "| off by more than 6 px | %d of %d (%.0f %%) |\n",
       low_confidence, good_flag, good, 100.0 * good_flag / std::max(1, good), bad_flag, bad,
       100.0 * bad_flag / std::max(1, bad));
+  const bool calibrated = good_flag <= 0.1 * good && bad_flag >= 0.8 * bad;
+  std::printf(
+      "\nconfidence bar (fires on at most 10 %% of the lids within 3 px and at least 80 %% of "
+      "those off by more than 6 px): %s\n",
+      calibrated ? "meets" : "misses");
   std::fflush(stdout);
 }
 
