@@ -91,10 +91,8 @@ std::string MissedBars(const Errors& e) {
   return out;
 }
 
-// One table row; `in_range` (10-40 px/mm) rows also say which bars they miss.
-void Print(const char* name, const Errors& e, bool in_range) {
-  const std::string missed = MissedBars(e);
-  const std::string verdict = !in_range ? "(below the range)" : missed.empty() ? "meets" : missed;
+// One table row; `verdict` is its bars column.
+void Print(const char* name, const Errors& e, const std::string& verdict) {
   std::printf(
       "| %s | %.3f / %.3f | %.3f / %.3f | %+.3f / %+.3f | %.3f / %.3f | %.3f | %.2f / %.2f | %.3f "
       "| "
@@ -328,15 +326,17 @@ int main(int argc, char** argv) {
     Errors e;
     for (int k = 0; k < seeds; ++k) e.Add(Run(cfg, 500 + static_cast<std::uint64_t>(k)));
     const bool in_range = cfg.px_per_mm >= 10;
-    Print(label, e, in_range);
+    const std::string missed = MissedBars(e);
+    Print(label, e, !in_range ? "(below the range)" : missed.empty() ? "meets" : missed);
     if (in_range) {
       all.Add(e);
       ++rows_in_range;
-      if (MissedBars(e).empty()) ++rows_meeting;
+      if (missed.empty()) ++rows_meeting;
     }
     for (const auto& [k, n] : e.reasons) reasons[k] += n;
   }
-  Print("**all at 10-40 px/mm**", all, true);
+  const std::string all_missed = MissedBars(all);
+  Print("**all at 10-40 px/mm**", all, all_missed.empty() ? "meets" : all_missed);
   std::printf("\nrows at 10-40 px/mm meeting every bar: %d of %d\n", rows_meeting, rows_in_range);
   if (!reasons.empty()) {
     std::printf("\n| lids not measured: config: reason | count |\n|---|---|\n");

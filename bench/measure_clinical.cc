@@ -12,8 +12,9 @@
 // the median and 90th percentile of |distance| per lid and over both, the
 // signed median, whether the measure issue's bars are met (points measured
 // >= 95 %, median <= 2.5 px, 90th <= 6 px), the reasons of the lids not
-// measured with their counts, and the confidence table and its bar (how often the low-confidence
-// warning fires on lids within 3 px of the annotation and on lids off by more than 6 px). Then per
+// measured with their counts, and the confidence table and its bar (how often
+// the low-confidence warning fires on lids within 3 px of the annotation and on
+// lids off by more than 6 px). Then per
 // annotated point the same figures, and the lids split by whether the iris
 // found is right: the graders put points 2 and 4 where the upper margin
 // crosses the limbus, so an iris circle passing within 0.1 R of both is right
@@ -142,15 +143,13 @@ void Print(const Run& r, double low_confidence) {
     pts += r.points[l];
     meas += r.measured[l];
   }
-  std::printf("| both | %d/%d (%.1f %%) | %.2f | %.2f | |\n", meas, pts,
-              100.0 * meas / std::max(1, pts), Q(all, 0.5), Q(all, 0.9));
-  const double share = 100.0 * meas / std::max(1, pts);
+  const double share = 100.0 * meas / std::max(1, pts), median = Q(all, 0.5), p90 = Q(all, 0.9);
+  std::printf("| both | %d/%d (%.1f %%) | %.2f | %.2f | |\n", meas, pts, share, median, p90);
   const auto verdict = [](bool ok) { return ok ? "meets" : "misses"; };
   std::printf(
       "\nbars: points measured %.1f %% (>= 95 %%: %s); median %.2f px (<= 2.5 px: %s; goal 1.5 "
       "px); 90th %.2f px (<= 6 px: %s)\n",
-      share, verdict(share >= 95), Q(all, 0.5), verdict(Q(all, 0.5) <= 2.5), Q(all, 0.9),
-      verdict(Q(all, 0.9) <= 6));
+      share, verdict(share >= 95), median, verdict(median <= 2.5), p90, verdict(p90 <= 6));
   if (!r.reasons.empty()) {
     std::printf("\n| lids not measured: reason | count |\n|---|---|\n");
     std::vector<std::pair<int, std::string>> by;
