@@ -169,6 +169,81 @@ TEST(Measure, TipsDisplacementsAndHeadShiftAgainstTruth) {
   EXPECT_LT(errs[errs.size() / 2], 0.05);
 }
 
+// A head rolled 15° in the photos: the session is measured in the head's frame,
+// so each tip is the lid's extreme along the head's vertical and each
+// displacement is along it, as the truth gives them. Taken as level instead
+// (level_roll_deg 45), a flat lid's image-extreme slides toward a canthus and
+// the image's vertical mixes the lid's sideways travel into its rise.
+TEST(Measure, ARolledHeadIsMeasuredInItsOwnFrame) {
+  render::SessionSpec spec;
+  spec.seed = 91;
+  spec.head_motion_mm = 0.3;
+  spec.supersamples = 34;
+  spec.camera.roll_deg = 15;
+  const Rendered r = Render(spec);
+  const calib::PlaneMm plane = TruthPlane(r);
+  const OrderedJson& t0 = r.s.truth["images"][0]["eyes"];
+  const cv::Point2d d(
+      t0["left"]["pupil_px"][0].get<double>() - t0["right"]["pupil_px"][0].get<double>(),
+      t0["left"]["pupil_px"][1].get<double>() - t0["right"]["pupil_px"][1].get<double>());
+  const double roll_deg = std::atan2(d.y, d.x) * 180 / CV_PI;
+  ASSERT_GT(std::abs(roll_deg), 10);  // the render is rolled
+  const double mm_per_px = r.s.truth["board"]["mm_per_px"].get<double>();
+  const auto errors = [&](const SessionMeasurement& m, std::vector<double>* tips,
+                          std::vector<double>* disp) {
+    const cv::Point2d up(std::sin(roll_deg * CV_PI / 180), -std::cos(roll_deg * CV_PI / 180));
+    for (size_t i = 0; i < r.photos.size(); ++i) {
+      for (size_t k = 0; k < 2; ++k) {
+        const OrderedJson& te = r.s.truth["images"][i]["eyes"][k == 0 ? "right" : "left"];
+        const EyeMeasurement& eye = m.photos[i].eyes[k];
+        for (size_t l = 0; l < 2; ++l) {
+          const LidMargin& lm = l == 0 ? eye.lids.upper : eye.lids.lower;
+          if (!eye.found || !lm.found) {
+            tips->push_back(1e9);
+            continue;
+          }
+          const OrderedJson& tt = te[l == 0 ? "upper" : "lower"]["tip_px"];
+          const cv::Point2d e = lm.tip_px - cv::Point2d(tt[0].get<double>(), tt[1].get<double>());
+          tips->push_back(std::abs(e.dot(up)) * mm_per_px);  // along the head's vertical
+        }
+      }
+    }
+    for (size_t i = 0; i < m.displacements.size(); ++i) {
+      const OrderedJson& td = r.s.truth["displacements"][i];
+      for (size_t k = 0; k < 2; ++k)
+        for (size_t l = 0; l < 2; ++l) {
+          const auto& mm = m.displacements[i].mm[k][l];
+          const std::string key =
+              std::string(k == 0 ? "right" : "left") + (l == 0 ? "_upper_mm" : "_lower_mm");
+          disp->push_back(mm ? std::abs(mm->y - td[key][1].get<double>()) : 1e9);
+        }
+    }
+    std::sort(tips->begin(), tips->end());
+    std::sort(disp->begin(), disp->end());
+  };
+  const SessionMeasurement m = MeasureSession(r.photos, r.rois, &plane);
+  EXPECT_NEAR(m.head_roll_deg, roll_deg, 0.3);
+  std::vector<double> tips, disp;
+  errors(m, &tips, &disp);
+  ASSERT_EQ(disp.size(), 16u);
+  std::printf(
+      "rolled %.2f deg, measured %.2f: tip error median %.4f max %.4f mm, displacement "
+      "error median %.4f max %.4f mm\n",
+      roll_deg, m.head_roll_deg, tips[tips.size() / 2], tips.back(), disp[disp.size() / 2],
+      disp.back());
+  EXPECT_LT(tips[tips.size() / 2], 0.05);
+  EXPECT_LT(tips.back(), 0.15);
+  EXPECT_LT(disp[disp.size() / 2], 0.05);
+  EXPECT_LT(disp.back(), 0.15);
+  MeasureOptions level;
+  level.level_roll_deg = 45;
+  const SessionMeasurement flat = MeasureSession(r.photos, r.rois, &plane, level);
+  EXPECT_EQ(flat.head_roll_deg, 0);
+  std::vector<double> flat_tips, flat_disp;
+  errors(flat, &flat_tips, &flat_disp);
+  EXPECT_GT(flat_disp[flat_disp.size() / 2], 3 * disp[disp.size() / 2]);
+}
+
 TEST(Measure, LowerLidOverTheScleraOnABlurredEye) {
   // 14 px/mm with 1.5 px of blur (seeded): in up gaze the lower lid crosses no
   // iris, and its margin is the band's lower side moved up by the offset fitted
@@ -884,6 +959,8 @@ TEST(Measure, OptionsAreValidated) {
           "min_eye_distance_r");
   refused([](MeasureOptions& o) { o.max_eye_distance_r = 0; }, "max_eye_distance_r");
   refused([](MeasureOptions& o) { o.lids.margin = "lashes"; }, "margin");
+  refused([](MeasureOptions& o) { o.lids.head_roll_deg = 60; }, "head_roll_deg");
+  refused([](MeasureOptions& o) { o.level_roll_deg = -1; }, "level_roll_deg");
   MeasureOptions bad;
   bad.head.max_shift_r = -1;
   EXPECT_THROW(MeasurePhoto(cv::Mat(100, 100, CV_8UC1), {}, bad), std::invalid_argument);

@@ -157,11 +157,27 @@ void ExpectMarginTruthMatchesTheRaster(const SessionSpec& spec) {
         const auto px_at = [&](double t) {
           return Apply(camera.px_from_plane, scene.PlaneFromFace(scene.MarginPoint(side, lid, t)));
         };
-        // The tip from truth.json.
+        // The exact margin at column x, by bisection: its point and slope.
+        const bool increasing = px_at(1)[0] > px_at(0)[0];
+        const auto margin_at = [&](double x, double* slope) {
+          double lo = 0, hi = 1;
+          for (int it = 0; it < 80; ++it) {
+            const double mid = (lo + hi) / 2;
+            ((px_at(mid)[0] < x) == increasing ? lo : hi) = mid;
+          }
+          *slope = std::abs((px_at(hi + 1e-4)[1] - px_at(lo - 1e-4)[1]) /
+                            (px_at(hi + 1e-4)[0] - px_at(lo - 1e-4)[0]));
+          return px_at((lo + hi) / 2);
+        };
+        // The tip from truth.json lies on the margin; at its column (rolled, the
+        // margin slopes there) the raster's edge is the truth's.
         const cv::Point2d tip = Pt(eye[l == 0 ? "upper" : "lower"]["tip_px"]);
-        const int tx = static_cast<int>(std::lround(tip.x)),
-                  ty = static_cast<int>(std::lround(tip.y));
-        const double err_tip = EdgeFromCoverage(mask, tx, ty - 6, ty + 6, globe_below) - tip.y;
+        const int tx = static_cast<int>(std::lround(tip.x));
+        double tip_slope = 0;
+        EXPECT_LT(std::abs(margin_at(tip.x, &tip_slope)[1] - tip.y), 1e-3);
+        const cv::Vec2d at_tip = margin_at(tx, &tip_slope);
+        const int ty = static_cast<int>(std::lround(at_tip[1]));
+        const double err_tip = EdgeFromCoverage(mask, tx, ty - 6, ty + 6, globe_below) - at_tip[1];
         worst = std::max(worst, std::abs(err_tip));
         sum_err += err_tip;
         sum_err2 += err_tip * err_tip;
@@ -171,19 +187,12 @@ void ExpectMarginTruthMatchesTheRaster(const SessionSpec& spec) {
                       tip.y, err_tip);
         }
         ++checked;
-        // Columns across the lid: the exact margin at integer x, by bisection.
-        const bool increasing = px_at(1)[0] > px_at(0)[0];
+        // Columns across the lid.
         for (double frac = 0.15; frac <= 0.851; frac += 0.1) {
           const int x =
               static_cast<int>(std::lround(px_at(0)[0] + frac * (px_at(1)[0] - px_at(0)[0])));
-          double lo = 0, hi = 1;
-          for (int it = 0; it < 80; ++it) {
-            const double mid = (lo + hi) / 2;
-            ((px_at(mid)[0] < x) == increasing ? lo : hi) = mid;
-          }
-          const cv::Vec2d m = px_at((lo + hi) / 2);
-          const double slope = std::abs((px_at(hi + 1e-4)[1] - px_at(lo - 1e-4)[1]) /
-                                        (px_at(hi + 1e-4)[0] - px_at(lo - 1e-4)[0]));
+          double slope = 0;
+          const cv::Vec2d m = margin_at(x, &slope);
           if (slope > 1.0) continue;
           const int y = static_cast<int>(std::lround(m[1]));
           const double err = EdgeFromCoverage(mask, x, y - 7, y + 7, globe_below) - m[1];
@@ -215,8 +224,8 @@ TEST(Render, LidMarginTruthMatchesTheRasterToFiveHundredthsOfAPixel) {
 }
 
 // Other eye shapes, side gaze and head roll move the geometry; the truth
-// follows. (Roll only on the wide eye: a flatter lid rolled has its extreme
-// point at a canthus, where the raster has no edge to compare.)
+// follows. (The tip is the extreme along the head's vertical, so a rolled lid's
+// tip stays near its middle.)
 TEST(Render, LidMarginTruthMatchesTheRasterForOtherEyesAndPoses) {
   for (const char* shape : {"wide", "narrow", "hooded"}) {
     SCOPED_TRACE(shape);
@@ -225,7 +234,7 @@ TEST(Render, LidMarginTruthMatchesTheRasterForOtherEyesAndPoses) {
     spec.camera.px_per_mm = 8;
     spec.face.eye_shape = shape;
     spec.face.side_gaze_deg = 20;
-    if (std::string(shape) == "wide") spec.camera.roll_deg = 15;
+    spec.camera.roll_deg = std::string(shape) == "narrow" ? -15 : 15;
     ExpectMarginTruthMatchesTheRaster(spec);
   }
 }

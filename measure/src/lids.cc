@@ -349,6 +349,7 @@ bool LidOptions::IsValid(std::string* why) const {
   if (!(fissure_edge_cost >= 0 && fissure_edge_cost < 5))
     return fail("fissure_edge_cost must be in [0, 5)");
   if (!(lower_band_px < 1e4)) return fail("lower_band_px must be a number under 10000");
+  if (!(std::abs(head_roll_deg) <= 45)) return fail("head_roll_deg must be in [-45, 45]");
   if (margin != "globe" && margin != "lash") return fail("margin must be \"globe\" or \"lash\"");
   return true;
 }
@@ -359,11 +360,10 @@ double LidConfidence(const LidQuality& f, double iris_radius_px) {
          std::exp(-f.fit_rms_r * r / (0.5 + 0.01 * r));
 }
 
-EyeLids FindLids(const cv::Mat& grey, const IrisResult& iris, const LidOptions& options) {
-  std::string why;
-  if (!options.IsValid(&why)) throw std::invalid_argument("LidOptions: " + why);
-  if (!iris.found || !(iris.radius_px > 0)) throw std::invalid_argument("FindLids: iris not found");
-  if (grey.type() != CV_8UC1) throw std::invalid_argument("FindLids: expected an 8-bit grey photo");
+namespace {
+
+// FindLids in a photo whose head is level (options.head_roll_deg ignored).
+EyeLids FindLidsLevel(const cv::Mat& grey, const IrisResult& iris, const LidOptions& options) {
   EyeLids out;
   const double r = iris.radius_px;
   const cv::Point2d c = iris.center_px;
@@ -1181,6 +1181,54 @@ EyeLids FindLids(const cv::Mat& grey, const IrisResult& iris, const LidOptions& 
       out.canthus_px[static_cast<size_t>(e)] = 0.5 * (a + b);
     }
   }
+  return out;
+}
+
+}  // namespace
+
+EyeLids FindLids(const cv::Mat& grey, const IrisResult& iris, const LidOptions& options) {
+  std::string why;
+  if (!options.IsValid(&why)) throw std::invalid_argument("LidOptions: " + why);
+  if (!iris.found || !(iris.radius_px > 0)) throw std::invalid_argument("FindLids: iris not found");
+  if (grey.type() != CV_8UC1) throw std::invalid_argument("FindLids: expected an 8-bit grey photo");
+  if (options.head_roll_deg == 0) return FindLidsLevel(grey, iris, options);
+  // The eye region turned about the iris centre c until the head is level:
+  // level pixel p shows photo pixel c + Rot(roll)·(p − o), o the level copy's
+  // centre. Large enough for the search window (half_width_r across, the
+  // lids' ranges up and down) at any roll.
+  const double roll = options.head_roll_deg * CV_PI / 180;
+  const double cs = std::cos(roll), sn = std::sin(roll);
+  const double r = iris.radius_px;
+  const double tall_r = std::max({std::abs(options.upper_from_r), std::abs(options.upper_to_r),
+                                  std::abs(options.lower_from_r), std::abs(options.lower_to_r)});
+  const int half = static_cast<int>(std::ceil(std::hypot(options.half_width_r, tall_r) * r)) + 8;
+  const cv::Point2d c = iris.center_px, o(half, half);
+  const cv::Matx23d level_to_photo(cs, -sn, c.x - cs * o.x + sn * o.y,  //
+                                   sn, cs, c.y - sn * o.x - cs * o.y);
+  cv::Mat level;
+  cv::warpAffine(grey, level, level_to_photo, cv::Size(2 * half + 1, 2 * half + 1),
+                 cv::INTER_CUBIC | cv::WARP_INVERSE_MAP, cv::BORDER_REPLICATE);
+  const auto to_level = [&](const cv::Point2d& p) {
+    const cv::Point2d d = p - c;
+    return o + cv::Point2d(cs * d.x + sn * d.y, -sn * d.x + cs * d.y);
+  };
+  const auto to_photo = [&](const cv::Point2d& p) {
+    const cv::Point2d d = p - o;
+    return c + cv::Point2d(cs * d.x - sn * d.y, sn * d.x + cs * d.y);
+  };
+  IrisResult level_iris = iris;
+  level_iris.center_px = o;
+  level_iris.pupil_center_px = to_level(iris.pupil_center_px);
+  for (cv::Point2d& p : level_iris.limbus_px) p = to_level(p);
+  LidOptions level_options = options;
+  level_options.head_roll_deg = 0;
+  EyeLids out = FindLidsLevel(level, level_iris, level_options);
+  for (LidMargin* m : {&out.upper, &out.lower}) {
+    for (cv::Point2d& p : m->contour_px) p = to_photo(p);
+    m->tip_px = to_photo(m->tip_px);
+    m->pupil_line_px = to_photo(m->pupil_line_px);
+  }
+  for (cv::Point2d& p : out.canthus_px) p = to_photo(p);
   return out;
 }
 

@@ -173,6 +173,10 @@ bool MeasureOptions::IsValid(std::string* why) const {
     w = "must be in [0, max_eye_distance_r)";
     return fail("min_eye_distance_r");
   }
+  if (!(level_roll_deg >= 0 && level_roll_deg <= 45)) {
+    w = "must be in [0, 45]";
+    return fail("level_roll_deg");
+  }
   if (!(max_upsample >= 1 && max_upsample <= 16)) {
     w = "must be in [1, 16]";
     return fail("max_upsample");
@@ -235,7 +239,8 @@ OrderedJson MeasureOptionsToJson(const MeasureOptions& o) {
           {"min_eye_distance_r", o.min_eye_distance_r},
           {"max_eye_distance_r", o.max_eye_distance_r},
           {"gaze_pupil_sigma_px", o.gaze_pupil_sigma_px},
-          {"gaze_tolerance_deg", o.gaze_tolerance_deg}};
+          {"gaze_tolerance_deg", o.gaze_tolerance_deg},
+          {"level_roll_deg", o.level_roll_deg}};
 }
 
 int TipsFound(const PhotoMeasurement& p) {
@@ -569,6 +574,27 @@ double MmPerPxAt(const calib::PlaneMm& plane, const cv::Point2d& px) {
   return cv::norm(plane.FromPx(px + cv::Point2d(0, 1)) - plane.FromPx(px));
 }
 
+// The head's axes on the board plane: x along the line through both pupils in
+// the 0° photo (`ref`), y up, when `rolled`; the plane's own (the image's x
+// and y) otherwise.
+struct HeadAxes {
+  double cos_roll = 1, sin_roll = 0;
+  cv::Point2d Of(const cv::Point2d& mm) const {
+    return {cos_roll * mm.x + sin_roll * mm.y, -sin_roll * mm.x + cos_roll * mm.y};
+  }
+};
+HeadAxes HeadAxesOf(const calib::PlaneMm& plane, const PhotoMeasurement& ref, bool rolled) {
+  HeadAxes a;
+  if (!rolled) return a;
+  const cv::Point2d d = plane.FromPx(ref.eyes[kLeft].iris.pupil_center_px) -
+                        plane.FromPx(ref.eyes[kRight].iris.pupil_center_px);
+  const double n = cv::norm(d);
+  if (!(n > 0)) return a;
+  a.cos_roll = d.x / n;
+  a.sin_roll = d.y / n;
+  return a;
+}
+
 std::string Deg(double v) {
   char b[32];
   std::snprintf(b, sizeof b, "%+.1f°", v);
@@ -579,15 +605,15 @@ std::string Deg(double v) {
 // against the 0° photo `ref`, head motion removed; warnings for a photo whose
 // estimate is off its label, or whose two eyes disagree, by more than the
 // tolerance (and by more than twice the σ).
-void CheckGaze(const calib::PlaneMm& plane, size_t ref, const MeasureOptions& options,
-               SessionMeasurement* out) {
+void CheckGaze(const calib::PlaneMm& plane, const HeadAxes& axes, size_t ref,
+               const MeasureOptions& options, SessionMeasurement* out) {
   struct Source {
     size_t photo, eye;
   };
   std::vector<detail::GazeObservation> obs;
   std::vector<Source> from;
   const auto pupil_mm = [&](const PhotoMeasurement& p, size_t e) {
-    return plane.FromPx(p.eyes[e].iris.pupil_center_px - p.head_shift_px);
+    return axes.Of(plane.FromPx(p.eyes[e].iris.pupil_center_px - p.head_shift_px));
   };
   for (size_t e = 0; e < 2; ++e) {
     const EyeMeasurement& zero = out->photos[ref].eyes[e];
@@ -683,15 +709,31 @@ SessionMeasurement MeasureSession(const std::vector<SessionPhoto>& photos,
 
   // 2. The 0° photo, then the others with their head shift and the 0° lower-lid
   //    band offsets as hints.
+  MeasureOptions rolled = options;  // with the head's roll, once measured
   const auto measure_at = [&](size_t i, const std::array<cv::Rect, 2>& r,
                               const std::array<double, 2>& hints) {
-    PhotoMeasurement pm = MeasurePhoto(photos[i].grey, r, options, hints);
+    PhotoMeasurement pm = MeasurePhoto(photos[i].grey, r, rolled, hints);
     pm.file = photos[i].file;
     pm.gaze_deg = photos[i].gaze_deg;
     pm.role = photos[i].role;
     return pm;
   };
   out.photos[ref] = measure_at(ref, ref_rois, {-1, -1});
+  // The head's roll: the line through both pupils at 0° is its horizontal.
+  // Rolled, the 0° photo is measured again in the head's frame, and so are the
+  // others.
+  {
+    const EyeMeasurement &r = out.photos[ref].eyes[kRight], &l = out.photos[ref].eyes[kLeft];
+    if (r.found && l.found) {
+      const cv::Point2d d = l.iris.pupil_center_px - r.iris.pupil_center_px;
+      const double roll_deg = std::atan2(d.y, d.x) * 180 / CV_PI;
+      if (std::abs(roll_deg) > options.level_roll_deg && std::abs(roll_deg) <= 45) {
+        rolled.lids.head_roll_deg = roll_deg;
+        out.head_roll_deg = roll_deg;
+        out.photos[ref] = measure_at(ref, ref_rois, {-1, -1});
+      }
+    }
+  }
   out.eye_source = all_hinted ? "manifest ROIs" : out.photos[ref].eye_source;
   if (!all_hinted && (rois[0] || rois[1])) out.eye_source = "manifest ROI + " + out.eye_source;
   std::array<cv::Rect, 2> found_rois;
@@ -744,7 +786,7 @@ SessionMeasurement MeasureSession(const std::vector<SessionPhoto>& photos,
       const std::string source = eye.iris_source;  // sought at the other eye's size
       IrisHint other;
       other.radius_px = out.photos[i].eyes[1 - e].iris.radius_px;
-      MeasureEye(photos[i].grey, e, options, h[e], &eye, source.empty() ? nullptr : &other);
+      MeasureEye(photos[i].grey, e, rolled, h[e], &eye, source.empty() ? nullptr : &other);
       eye.iris_source = source;
     }
   }
@@ -755,13 +797,14 @@ SessionMeasurement MeasureSession(const std::vector<SessionPhoto>& photos,
                                " eye's iris was " + p.eyes[e].iris_source);
   if (!plane) return out;
 
-  // 3. Displacements.
+  // 3. Displacements, in the head's axes on the board plane.
+  const HeadAxes axes = HeadAxesOf(*plane, out.photos[ref], out.head_roll_deg != 0);
   const auto tip_mm = [&](const PhotoMeasurement& p, size_t e,
                           size_t l) -> std::optional<cv::Point2d> {
     const EyeMeasurement& eye = p.eyes[e];
     const LidMargin& m = l == kUpper ? eye.lids.upper : eye.lids.lower;
     if (!eye.found || !m.found) return std::nullopt;
-    return plane->FromPx(m.tip_px - p.head_shift_px);
+    return axes.Of(plane->FromPx(m.tip_px - p.head_shift_px));
   };
   const double floor2 = options.tip_floor_px * options.tip_floor_px;
   const auto tip_sigma_mm = [&](const LidMargin& m) {
@@ -842,7 +885,7 @@ SessionMeasurement MeasureSession(const std::vector<SessionPhoto>& photos,
     }
     out.displacements.push_back(d);
   }
-  CheckGaze(*plane, ref, options, &out);
+  CheckGaze(*plane, axes, ref, options, &out);
   return out;
 }
 
@@ -850,6 +893,7 @@ OrderedJson MeasurementsToJson(const SessionMeasurement& m) {
   OrderedJson doc;
   doc["format"] = "lidcal.measurements/1";
   doc["eye_source"] = m.eye_source;
+  doc["head_roll_deg"] = RoundTo(m.head_roll_deg, 1e-3);
   OrderedJson images = OrderedJson::array();
   for (const PhotoMeasurement& p : m.photos) {
     OrderedJson im;

@@ -62,14 +62,23 @@ struct LidTruth {
   std::vector<cv::Vec2d> contour_px;
 };
 
+// `head_x_px` is the head's horizontal in the image (a unit vector along the
+// line through both pupils): the tip is the extreme along the head's vertical,
+// the pupil line runs along it (as measure reports them; the image's own axes
+// when the head is level).
 LidTruth ComputeLidTruth(const FaceScene& scene, const cv::Matx33d& px_from_plane, Side side,
-                         Lid lid, const cv::Vec2d& pupil_px) {
+                         Lid lid, const cv::Vec2d& pupil_px, const cv::Vec2d& head_x_px) {
   const auto px_at = [&](double s) {
     return Apply(px_from_plane, scene.PlaneFromFace(scene.MarginPoint(side, lid, s)));
   };
-  // Extreme in the image's vertical: smallest y for the upper lid, largest for the lower.
+  const auto head_x = [&](const cv::Vec2d& p) { return head_x_px.dot(p); };
+  const auto head_y = [&](const cv::Vec2d& p) {
+    return -head_x_px[1] * p[0] + head_x_px[0] * p[1];
+  };
+  // Extreme along the head's vertical (y down): smallest for the upper lid,
+  // largest for the lower.
   const double sign = lid == Lid::kUpper ? 1.0 : -1.0;
-  const auto cost = [&](double s) { return sign * px_at(s)[1]; };
+  const auto cost = [&](double s) { return sign * head_y(px_at(s)); };
   const int n = 4000;
   double best_s = 0.5, best = 1e300;
   for (int i = 1; i < n; ++i) {
@@ -93,12 +102,12 @@ LidTruth ComputeLidTruth(const FaceScene& scene, const cv::Matx33d& px_from_plan
   const double s_tip = (a + b) / 2;
   t.tip_px = px_at(s_tip);
   t.tip_face_mm = scene.MarginPoint(side, lid, s_tip);
-  // Pupil line: the margin point whose image x equals the pupil's.
+  // Pupil line: the margin point on the head's vertical through the pupil.
   double lo = 0, hi = 1;
-  const bool increasing = px_at(1)[0] > px_at(0)[0];
+  const bool increasing = head_x(px_at(1)) > head_x(px_at(0));
   for (int it = 0; it < 100; ++it) {
     const double mid = (lo + hi) / 2;
-    if ((px_at(mid)[0] < pupil_px[0]) == increasing) {
+    if ((head_x(px_at(mid)) < head_x(pupil_px)) == increasing) {
       lo = mid;
     } else {
       hi = mid;
@@ -325,6 +334,11 @@ RenderedSession RenderSession(const SessionSpec& spec) {
                        {"px_from_face_mm", Matrix(px_from_face)}};
     OrderedJson eyes;
     std::array<std::array<cv::Vec2d, 2>, 2> shot_tips{};
+    // The head's horizontal in the image: the face's x axis between the eyes
+    // (the line through both pupils at 0° gaze).
+    const cv::Vec2d across =
+        Apply(px_from_face, cv::Vec2d(1, 0)) - Apply(px_from_face, cv::Vec2d(-1, 0));
+    const cv::Vec2d head_x_px = across / cv::norm(across);
     for (size_t e = 0; e < 2; ++e) {
       const Side side = static_cast<Side>(e);
       const cv::Vec2d iris_face = scene.IrisCenterFaceMm(side);
@@ -338,8 +352,8 @@ RenderedSession RenderSession(const SessionSpec& spec) {
           {"lateral_canthus_px",
            Point(Apply(px_from_face, scene.MarginPoint(side, Lid::kUpper, 1)))}};
       for (size_t l = 0; l < 2; ++l) {
-        const LidTruth t =
-            ComputeLidTruth(scene, camera.px_from_plane, side, static_cast<Lid>(l), pupil_px);
+        const LidTruth t = ComputeLidTruth(scene, camera.px_from_plane, side, static_cast<Lid>(l),
+                                           pupil_px, head_x_px);
         OrderedJson contour = OrderedJson::array();
         for (const cv::Vec2d& p : t.contour_px) {
           contour.push_back(Point(p, 1e-4));

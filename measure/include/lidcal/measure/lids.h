@@ -82,6 +82,10 @@
 //     column, its vertex; the pupil-line point is the same kind of fit around
 //     the pupil centre's column (the iris centre's when no pupil was seen),
 //     evaluated there.
+// A head rolled in the photo (head_roll_deg) is measured in its own frame: the
+// eye region is turned about the iris centre until the head is level (bicubic),
+// steps 1-7 run there, and every point is turned back. The tip is then the
+// extreme along the head's vertical, and the pupil line runs along it.
 // A lid is not measured, with a reason, when its margin is not seen near the
 // tip (occluded), or when the fissure at the pupil line is shorter than
 // min_fissure_r·R (eye closed or nearly closed), or taller than max_fissure_r·R
@@ -181,6 +185,11 @@ struct LidOptions {
   // in which too few of its columns cross the iris to measure it (see
   // FindLids); negative: unknown, the band's lower side is taken as the margin.
   double lower_band_px = -1;
+  // The head's roll in the photo, degrees: the angle from the image's x axis to
+  // the head's horizontal (the line through both pupils at 0° gaze), positive
+  // when the subject's left eye (image right) lies lower in the image (y down).
+  // MeasureSession sets it from the 0° photo.
+  double head_roll_deg = 0;
   // Which edge is the margin (DESIGN.md "Which edge is the margin"), for both
   // lids. "globe" (MODEL.md): the lid's edge against the globe; on the lower
   // lid the top of the bright wet-line band (step 3 above). "lash": the

@@ -86,6 +86,14 @@ struct MeasureOptions {
   // warning (it must also exceed twice its σ).
   double gaze_pupil_sigma_px = 0.5;
   double gaze_tolerance_deg = 2;
+  // Head roll (MeasureSession): the line through both pupils in the 0° photo
+  // is the head's horizontal. Rolled by more than this, degrees, the session is
+  // measured in the head's frame: each tip is the lid's extreme along the
+  // head's vertical (LidOptions::head_roll_deg) and the displacements are
+  // turned to the head's axes. Less is taken as level: a tip then moves along
+  // its lid by at most the roll times the lid's radius of curvature, and its
+  // height by the square of that (under 0.001 mm at a 15 mm curvature).
+  double level_roll_deg = 0.5;
   bool IsValid(std::string* why) const;  // the message names the field
 };
 OrderedJson MeasureOptionsToJson(const MeasureOptions& options);
@@ -179,10 +187,16 @@ struct SessionMeasurement {
   // the 0° photo and another.
   double eye_rotation_radius_mm = std::numeric_limits<double>::quiet_NaN();
   double eye_rotation_radius_sigma_mm = std::numeric_limits<double>::quiet_NaN();
+  // The head's roll the session was measured in (MeasureOptions::level_roll_deg),
+  // degrees in the photo (LidOptions::head_roll_deg); 0 when level, or when the
+  // 0° photo does not show both pupils.
+  double head_roll_deg = 0;
 };
 
 // `photos` must hold exactly one photo at 0° (as the first such); `rois` are the
 // manifest's hints (either may be absent). Without `plane`, no displacements.
+// Displacements are on the board plane, in the head's axes when the head is
+// rolled in the photos (see level_roll_deg), the image's otherwise.
 // Throws std::invalid_argument for invalid options or photos of different sizes.
 SessionMeasurement MeasureSession(const std::vector<SessionPhoto>& photos,
                                   const std::array<std::optional<cv::Rect>, 2>& rois,
