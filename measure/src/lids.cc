@@ -158,11 +158,19 @@ double ScleraOffset(const std::vector<Sample>& lower, const std::vector<double>&
 }
 
 // Whether a dark-above edge (positive y-gradient) of at least 0.2 `strength`
-// lies within `reach` rows below row y in column x of `gy`.
-bool DarkBandBelow(const cv::Mat& gy, int x, int y, float strength, int reach) {
-  for (int k = y + 1; k <= std::min(gy.rows - 1, y + reach); ++k)
-    if (gy.at<float>(k, x) >= 0.2f * strength) return true;
-  return false;
+// lies within `reach` rows below row y in column x of `gy`, and in the columns
+// `side` to either side of it too (within a row above to two rows more below):
+// a lash band's lower edge runs along the lid, where a catchlight's top or an
+// iris crypt's is a short one.
+bool DarkBandBelow(const cv::Mat& gy, int x, int y, float strength, int reach, int side) {
+  const auto below = [&](int xx, int from, int to) {
+    xx = std::clamp(xx, 0, gy.cols - 1);
+    for (int k = std::max(0, from); k <= std::min(gy.rows - 1, to); ++k)
+      if (gy.at<float>(k, xx) >= 0.2f * strength) return true;
+    return false;
+  };
+  return below(x, y + 1, y + reach) && below(x - side, y - 1, y + reach + 2) &&
+         below(x + side, y - 1, y + reach + 2);
 }
 
 // Inside the iris's lower part, how much a dark-above edge with gradient
@@ -464,11 +472,12 @@ EyeLids FindLidsLevel(const cv::Mat& grey, const IrisResult& iris, const LidOpti
   // dark band (the lash line's upper side, not a margin); also how far above
   // the globe edge the lash band's centre is sought (margin "lash").
   const int band_reach = static_cast<int>(std::ceil(std::max(0.15 * r, 2.5 * sigma + 2)));
+  const int band_side = std::max(1, static_cast<int>(std::lround(0.05 * r)));
   // Signed evidence for one lid at the sampled columns (one matrix column per
   // sample): positive where the edge has the lid's polarity. Over the iris
   // only a bright-above edge with no dark-above one of a fifth of its strength
-  // within band_reach below can be the upper margin (lid skin brighter than the
-  // iris, no lash line).
+  // within band_reach below, also band_side to either side, can be the upper
+  // margin (lid skin brighter than the iris, no lash line).
   const auto evidence = [&](Lid lid, bool inside) {
     cv::Mat s(gy.rows, static_cast<int>(cols.size()), CV_32F);
     for (int y = 0; y < gy.rows; ++y) {
@@ -493,7 +502,8 @@ EyeLids FindLidsLevel(const cv::Mat& grey, const IrisResult& iris, const LidOpti
           if (iris_below || (dy > 0 && on_limbus))
             v = 0;
           else if (dy < 0 && d < r - limbus_band)
-            v = g[x] >= 0 || !DarkBandBelow(gy, x, y, -g[x], band_reach) ? std::abs(g[x]) : 0.0f;
+            v = g[x] >= 0 || !DarkBandBelow(gy, x, y, -g[x], band_reach, band_side) ? std::abs(g[x])
+                                                                                    : 0.0f;
           else
             v = std::max(0.0f, g[x]);
         } else {

@@ -16,8 +16,9 @@
 //     there (a blurred limbus reaches inside the circle). Over the iris's upper
 //     part the upper lid may also be brighter than a dark iris (lid skin
 //     without a lash line): bright-above edges count there too, unless a dark-
-//     above edge follows within 0.15 R below (then it is only the top of the
-//     dark lash band). The pupil (and a catchlight in it) is masked out (an
+//     above edge follows within 0.15 R below, and 0.05 R to either side too
+//     (then it is only the top of the dark lash band, whose lower edge runs
+//     along the lid; a catchlight's or an iris crypt's top is short). The pupil (and a catchlight in it) is masked out (an
 //     unseen pupil: 0.5 R for the lower lid, 0.25 R for the upper, which in
 //     ptosis comes down to the pupil's top), and the lower lid must lie below
 //     the upper.
