@@ -1,6 +1,6 @@
 # lidcal::measure — eyes, pupil and iris, lid margins and tips, head motion and
 # displacements in mm (measurements.json).
-add_library(lidcal_measure src/contour.cc src/eyes.cc src/fissure.cc src/gaze.cc src/iris.cc src/lids.cc src/limbus.cc src/path.cc src/measure.cc)
+add_library(lidcal_measure src/contour.cc src/eyes.cc src/fissure.cc src/gaze.cc src/iris.cc src/lid_evidence.cc src/lids.cc src/limbus.cc src/margin_fit.cc src/path.cc src/measure.cc)
 add_library(lidcal::measure ALIAS lidcal_measure)
 target_include_directories(lidcal_measure PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(lidcal_measure PUBLIC lidcal::core lidcal::calib opencv_core

@@ -9,7 +9,9 @@
 
 #include "contour.h"
 #include "fissure.h"
+#include "lid_evidence.h"
 #include "limbus.h"
+#include "margin_fit.h"
 #include "median.h"
 #include "path.h"
 
@@ -18,14 +20,16 @@ namespace {
 
 enum class Lid { kUpper, kLower };
 
-// One refined margin sample: the column, the sub-pixel row and the edge
-// strength there (in units of a typical margin edge).
-struct Sample {
-  double x = 0, y = 0, strength = 0;
-  bool kept = false;
-};
-
+using detail::DarkBandBelow;
+using detail::FitQuadratic;
+using detail::LidNotLimbus;
 using detail::Median;
+using detail::PeakNear;
+using detail::Quadratic;
+using detail::RetraceOverIris;
+using detail::Sample;
+using detail::ScleraOffset;
+using detail::Trace;
 
 // Within this many iris radii of the iris centre's column, columns where both
 // lids' edges are missing do not end the fissure: the iris lies inside it, and
@@ -33,283 +37,6 @@ using detail::Median;
 // edge's polarity flips between the iris and the sclera), as the lower one's
 // often does.
 constexpr double kEdgeGapFromR = 1.15;
-
-// Robust quadratic y = a u² + b u + c, u = x − x0, on the samples with
-// |u| ≤ half_width; three rounds that drop residuals over max(0.5 px, 3·rms).
-struct Quadratic {
-  bool ok = false;
-  double x0 = 0, a = 0, b = 0, c = 0, rms = 0;
-  int used = 0;
-  cv::Matx33d cov;  // of (a, b, c)
-};
-
-Quadratic FitQuadratic(const std::vector<Sample>& s, double x0, double half_width) {
-  Quadratic q;
-  q.x0 = x0;
-  std::vector<const Sample*> pts;
-  for (const Sample& p : s) {
-    if (p.kept && std::abs(p.x - x0) <= half_width) pts.push_back(&p);
-  }
-  double limit = 1e30;
-  for (int round = 0; round < 3; ++round) {
-    cv::Matx33d ata = cv::Matx33d::zeros();
-    cv::Vec3d aty(0, 0, 0);
-    int n = 0;
-    for (const Sample* p : pts) {
-      const double u = p->x - x0;
-      if (round > 0 && std::abs(p->y - (q.a * u * u + q.b * u + q.c)) > limit) continue;
-      const cv::Vec3d row(u * u, u, 1);
-      ata += row * row.t();
-      aty += row * p->y;
-      ++n;
-    }
-    if (n < 5) return Quadratic{};
-    cv::Vec3d abc;
-    if (!cv::solve(ata, aty, abc, cv::DECOMP_CHOLESKY)) return Quadratic{};
-    q.a = abc[0];
-    q.b = abc[1];
-    q.c = abc[2];
-    double ss = 0;
-    for (const Sample* p : pts) {
-      const double u = p->x - x0;
-      const double r = p->y - (q.a * u * u + q.b * u + q.c);
-      if (round > 0 && std::abs(r) > limit) continue;
-      ss += r * r;
-    }
-    q.rms = std::sqrt(ss / std::max(1, n - 3));
-    q.used = n;
-    q.cov = ata.inv(cv::DECOMP_CHOLESKY) * (q.rms * q.rms);
-    limit = std::max(0.5, 3 * q.rms);
-  }
-  q.ok = true;
-  return q;
-}
-
-// The lower lid over the sclera: how far its band's lower side (the edge the
-// trace follows) lies below the margin, px. The lid is one smooth curve: the
-// margin seen over the iris (`top`, where the band's upper side is the margin)
-// and the lower side over the sclera just beyond the iris, moved up by that
-// offset, fit one quadratic y = a + b·u + c·u² (u = x − x0, in radii) jointly
-// with it. The columns within 0.05 R inside and 0.15 R outside of where the
-// margin leaves the iris are left out (the limbus blurs both sides there), and
-// the sclera columns go at most 0.5 R beyond (the quadratic stays local). The
-// band's width over the iris is no substitute: blur spreads the thin bright wet
-// line between the dark iris and the rim, so that width exceeds the offset over
-// the sclera by up to a pixel on a blurred or small eye. NAN when fewer than 5
-// columns are on either side.
-double ScleraOffset(const std::vector<Sample>& lower, const std::vector<double>& top, double x0,
-                    double r) {
-  double xl = 1e30, xr = -1e30;
-  for (size_t j = 0; j < lower.size(); ++j) {
-    if (std::isnan(top[j])) continue;
-    xl = std::min(xl, lower[j].x);
-    xr = std::max(xr, lower[j].x);
-  }
-  struct Row {
-    double u, y, sclera;
-  };
-  std::vector<Row> rows;
-  int n_iris = 0, n_sclera = 0;
-  for (size_t j = 0; j < lower.size(); ++j) {
-    const Sample& q = lower[j];
-    if (!q.kept) continue;
-    if (!std::isnan(top[j])) {
-      if (q.x >= xl + 0.05 * r && q.x <= xr - 0.05 * r) {
-        rows.push_back({(q.x - x0) / r, top[j], 0});
-        ++n_iris;
-      }
-    } else if ((q.x < xl - 0.15 * r && q.x > xl - 0.5 * r) ||
-               (q.x > xr + 0.15 * r && q.x < xr + 0.5 * r)) {
-      rows.push_back({(q.x - x0) / r, q.y, 1});
-      ++n_sclera;
-    }
-  }
-  if (n_iris < 5 || n_sclera < 5) return NAN;
-  // Least squares, twice more without the points over max(0.3 px, 3 rms).
-  std::vector<bool> use(rows.size(), true);
-  double offset = NAN;
-  for (int round = 0; round < 3; ++round) {
-    cv::Matx44d ata = cv::Matx44d::zeros();
-    cv::Vec4d atb(0, 0, 0, 0);
-    int n = 0, on_sclera = 0;
-    for (size_t i = 0; i < rows.size(); ++i) {
-      if (!use[i]) continue;
-      const cv::Vec4d a(1, rows[i].u, rows[i].u * rows[i].u, rows[i].sclera);
-      ata += a * a.t();
-      atb += a * rows[i].y;
-      ++n;
-      on_sclera += rows[i].sclera > 0 ? 1 : 0;
-    }
-    if (on_sclera < 5 || n - on_sclera < 5) return NAN;
-    cv::Vec4d x;
-    if (!cv::solve(ata, atb, x, cv::DECOMP_SVD)) return NAN;
-    offset = x[3];
-    std::vector<double> res(rows.size());
-    double ss = 0;
-    for (size_t i = 0; i < rows.size(); ++i) {
-      const Row& q = rows[i];
-      res[i] = q.y - (x[0] + x[1] * q.u + x[2] * q.u * q.u + x[3] * q.sclera);
-      if (use[i]) ss += res[i] * res[i];
-    }
-    const double tol = std::max(0.3, 3 * std::sqrt(ss / n));
-    for (size_t i = 0; i < rows.size(); ++i) use[i] = std::abs(res[i]) < tol;
-  }
-  return offset;
-}
-
-// Whether a dark-above edge (positive y-gradient) of at least 0.2 `strength`
-// lies within `reach` rows below row y in column x of `gy`, and in the columns
-// `side` to either side of it too (within a row above to two rows more below):
-// a lash band's lower edge runs along the lid, where a catchlight's top or an
-// iris crypt's is a short one.
-bool DarkBandBelow(const cv::Mat& gy, int x, int y, float strength, int reach, int side) {
-  const auto below = [&](int xx, int from, int to) {
-    xx = std::clamp(xx, 0, gy.cols - 1);
-    for (int k = std::max(0, from); k <= std::min(gy.rows - 1, to); ++k)
-      if (gy.at<float>(k, xx) >= 0.2f * strength) return true;
-    return false;
-  };
-  return below(x, y + 1, y + reach) && below(x - side, y - 1, y + reach + 2) &&
-         below(x + side, y - 1, y + reach + 2);
-}
-
-// Inside the iris's lower part, how much a dark-above edge with gradient
-// (gx, gy) at (dx, dy) from the iris centre looks like the lid cutting the
-// iris rather than the limbus (whose blur reaches inside the circle on a soft
-// or defocused eye): the limbus's gradient points along the radius, a lid's
-// nearly straight down. 1 when the edge lies within 0.5 of the radius's angle
-// from vertical, 0 beyond 0.8 of it, linear between; 1 where the radius itself
-// is within 10° of vertical (there the two cannot be told apart by direction).
-float LidNotLimbus(float gx, float gy, double dx, double dy) {
-  const double radial = std::atan2(std::abs(dx), std::max(1e-9, dy));
-  const double edge = std::atan2(std::abs(gx), std::max(1e-9, static_cast<double>(gy)));
-  constexpr double kTenDeg = 10 * 3.14159265358979323846 / 180;
-  if (radial < kTenDeg) return 1.0f;
-  return static_cast<float>(std::clamp((0.8 * radial - edge) / (0.3 * radial), 0.0, 1.0));
-}
-
-// The margin of one lid along the sampled columns.
-struct Trace {
-  std::vector<Sample> samples;
-  size_t first = 0, last = 0;  // extent of the fissure (inclusive sample indices)
-  bool ok = false;
-  std::string reason;
-};
-
-// Sub-pixel row of the evidence peak nearest `row` (within 2 rows) in column
-// `jc` of `unit`; false when there is no local maximum there.
-bool PeakNear(const cv::Mat& unit, int jc, int row, double* y, float* value) {
-  int best = -1;
-  float best_v = 0;
-  for (int q = std::max(1, row - 2); q <= std::min(unit.rows - 2, row + 2); ++q) {
-    const float v = unit.at<float>(q, jc);
-    if (v > best_v && v >= unit.at<float>(q - 1, jc) && v >= unit.at<float>(q + 1, jc)) {
-      best_v = v;
-      best = q;
-    }
-  }
-  if (best < 0) return false;
-  const double gm = unit.at<float>(best - 1, jc), gp = unit.at<float>(best + 1, jc);
-  const double den = gm - 2 * best_v + gp;
-  *y = best + (den < 0 ? std::clamp(0.5 * (gm - gp) / den, -0.5, 0.5) : 0.0);
-  *value = best_v;
-  return true;
-}
-
-// The upper margin over the iris, traced again between the columns 0.6 R
-// either side of the iris centre (the lid's crossings with the limbus lie
-// farther out and keep the first trace). Over the iris the upper lid's evidence has
-// several bright-above edges: the lid skin against the lash band, the lash
-// band (the margin) against the iris, the tear meniscus's highlights, the
-// pupil's top. The full-width path takes the strongest, and on real lids that
-// is often the lash band's top, a millimetre or more above the margin of a low
-// (ptotic) lid. Here the lid is one smooth curve: a quadratic through the
-// traced margin beside the iris (0.85-2 R from the centre, where the lid lies
-// on the sclera and its edge is clear) predicts it over the iris, and of up to
-// `hypotheses` paths between the same two end points (held within max(2 px, 0.04 R)
-// of the trace), the one with the most evidence weighted by
-// exp(−½ (d / 0.15 R)²), d its median distance from that prediction, wins.
-// Rows from 0.1 R above the limbus down to the pupil mask. Unchanged when the
-// lid beside the iris is too short to fit.
-void RetraceOverIris(const cv::Mat& unit, const std::vector<int>& cols, const cv::Point2d& origin,
-                     const cv::Point2d& c, double r, double pupil_r, int max_jump, double penalty,
-                     int suppress, int hypotheses, double min_edge_share, Trace* trace) {
-  std::vector<Sample>& up = trace->samples;
-  size_t ja = cols.size(), jb = 0;
-  for (size_t j = trace->first; j <= trace->last; ++j) {
-    if (std::abs(up[j].x - c.x) < 0.6 * r) {
-      ja = std::min(ja, j);
-      jb = std::max(jb, j);
-    }
-  }
-  if (ja == cols.size() || ja + 5 >= jb) return;
-  std::vector<Sample> beside = up;
-  for (Sample& q : beside) {
-    const double d = std::abs(q.x - c.x);
-    if (d < 0.85 * r || d > 2.0 * r) q.kept = false;
-  }
-  const Quadratic lid = FitQuadratic(beside, c.x, 2.0 * r);
-  if (!lid.ok) return;
-  const std::vector<int> sc(cols.begin() + static_cast<long>(ja),
-                            cols.begin() + static_cast<long>(jb) + 1);
-  std::vector<int> lo(sc.size()), hi(sc.size());
-  for (size_t i = 0; i < sc.size(); ++i) {
-    const double dx = sc[i] + origin.x - c.x;
-    const double top = c.y - std::sqrt(std::max(0.0, r * r - dx * dx));
-    lo[i] = std::clamp(static_cast<int>(std::lround(top - 0.1 * r - origin.y)), 1, unit.rows - 2);
-    hi[i] =
-        std::clamp(static_cast<int>(std::lround(c.y - pupil_r - origin.y)), lo[i], unit.rows - 2);
-  }
-  const int hold = std::max(2, static_cast<int>(std::lround(0.04 * r)));
-  for (size_t e : {size_t{0}, sc.size() - 1}) {
-    const int y = static_cast<int>(std::lround(up[ja + e].y - origin.y));
-    lo[e] = std::max(lo[e], y - hold);
-    hi[e] = std::min(hi[e], y + hold);
-    if (lo[e] > hi[e]) lo[e] = hi[e] = std::clamp(y, 1, unit.rows - 2);
-  }
-  cv::Mat masked = unit.colRange(static_cast<int>(ja), static_cast<int>(jb) + 1).clone();
-  std::vector<int> pick;
-  double pick_score = -1;
-  for (int h = 0; h < hypotheses; ++h) {
-    std::vector<int> p = detail::BestPath(masked, sc, lo, hi, max_jump, penalty);
-    if (p.empty()) break;
-    double along = 0;
-    std::vector<double> dev;
-    for (size_t i = 0; i < p.size(); ++i) {
-      const int jc = static_cast<int>(ja + i);
-      float v = 0;
-      for (int y = std::max(0, p[i] - 1); y <= std::min(unit.rows - 1, p[i] + 1); ++y)
-        v = std::max(v, unit.at<float>(y, jc));
-      along += v;
-      const double u = sc[i] + origin.x - lid.x0;
-      dev.push_back(std::abs(p[i] + origin.y - (lid.a * u * u + lid.b * u + lid.c)));
-      // The next path shares the end points but nothing between them.
-      if (i == 0 || i + 1 == p.size()) continue;
-      for (int y = std::max(0, p[i] - suppress); y <= std::min(masked.rows - 1, p[i] + suppress);
-           ++y)
-        masked.at<float>(y, static_cast<int>(i)) = 0;
-    }
-    const double z = Median(dev) / (0.15 * r);
-    const double score = along / static_cast<double>(p.size()) * std::exp(-0.5 * z * z);
-    if (score > pick_score) {
-      pick_score = score;
-      pick = std::move(p);
-    }
-  }
-  for (size_t i = 0; i < pick.size(); ++i) {
-    Sample& s = up[ja + i];
-    double y;
-    float v;
-    if (!PeakNear(unit, static_cast<int>(ja + i), pick[i], &y, &v)) {
-      s.y = pick[i] + origin.y;
-      s.kept = false;
-      continue;
-    }
-    s.y = y + origin.y;
-    s.strength = v;
-    s.kept = v >= min_edge_share;
-  }
-}
 
 }  // namespace
 

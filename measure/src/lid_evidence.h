@@ -1,0 +1,25 @@
+// Private to lidcal::measure (FindLids): which edges of the eye region count
+// as a lid's evidence.
+#pragma once
+
+#include <opencv2/core.hpp>
+
+namespace lidcal::measure::detail {
+
+// Whether a dark-above edge (positive y-gradient) of at least 0.2 `strength`
+// lies within `reach` rows below row y in column x of `gy`, and in the columns
+// `side` to either side of it too (within a row above to two rows more below):
+// a lash band's lower edge runs along the lid, where a catchlight's top or an
+// iris crypt's is a short one.
+bool DarkBandBelow(const cv::Mat& gy, int x, int y, float strength, int reach, int side);
+
+// Inside the iris's lower part, how much a dark-above edge with gradient
+// (gx, gy) at (dx, dy) from the iris centre looks like the lid cutting the
+// iris rather than the limbus (whose blur reaches inside the circle on a soft
+// or defocused eye): the limbus's gradient points along the radius, a lid's
+// nearly straight down. 1 when the edge lies within 0.5 of the radius's angle
+// from vertical, 0 beyond 0.8 of it, linear between; 1 where the radius itself
+// is within 10° of vertical (there the two cannot be told apart by direction).
+float LidNotLimbus(float gx, float gy, double dx, double dy);
+
+}  // namespace lidcal::measure::detail

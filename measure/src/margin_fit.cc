@@ -1,0 +1,211 @@
+#include "margin_fit.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "median.h"
+#include "path.h"
+
+namespace lidcal::measure::detail {
+
+Quadratic FitQuadratic(const std::vector<Sample>& s, double x0, double half_width) {
+  Quadratic q;
+  q.x0 = x0;
+  std::vector<const Sample*> pts;
+  for (const Sample& p : s) {
+    if (p.kept && std::abs(p.x - x0) <= half_width) pts.push_back(&p);
+  }
+  double limit = 1e30;
+  for (int round = 0; round < 3; ++round) {
+    cv::Matx33d ata = cv::Matx33d::zeros();
+    cv::Vec3d aty(0, 0, 0);
+    int n = 0;
+    for (const Sample* p : pts) {
+      const double u = p->x - x0;
+      if (round > 0 && std::abs(p->y - (q.a * u * u + q.b * u + q.c)) > limit) continue;
+      const cv::Vec3d row(u * u, u, 1);
+      ata += row * row.t();
+      aty += row * p->y;
+      ++n;
+    }
+    if (n < 5) return Quadratic{};
+    cv::Vec3d abc;
+    if (!cv::solve(ata, aty, abc, cv::DECOMP_CHOLESKY)) return Quadratic{};
+    q.a = abc[0];
+    q.b = abc[1];
+    q.c = abc[2];
+    double ss = 0;
+    for (const Sample* p : pts) {
+      const double u = p->x - x0;
+      const double r = p->y - (q.a * u * u + q.b * u + q.c);
+      if (round > 0 && std::abs(r) > limit) continue;
+      ss += r * r;
+    }
+    q.rms = std::sqrt(ss / std::max(1, n - 3));
+    q.used = n;
+    q.cov = ata.inv(cv::DECOMP_CHOLESKY) * (q.rms * q.rms);
+    limit = std::max(0.5, 3 * q.rms);
+  }
+  q.ok = true;
+  return q;
+}
+
+double ScleraOffset(const std::vector<Sample>& lower, const std::vector<double>& top, double x0,
+                    double r) {
+  double xl = 1e30, xr = -1e30;
+  for (size_t j = 0; j < lower.size(); ++j) {
+    if (std::isnan(top[j])) continue;
+    xl = std::min(xl, lower[j].x);
+    xr = std::max(xr, lower[j].x);
+  }
+  struct Row {
+    double u, y, sclera;
+  };
+  std::vector<Row> rows;
+  int n_iris = 0, n_sclera = 0;
+  for (size_t j = 0; j < lower.size(); ++j) {
+    const Sample& q = lower[j];
+    if (!q.kept) continue;
+    if (!std::isnan(top[j])) {
+      if (q.x >= xl + 0.05 * r && q.x <= xr - 0.05 * r) {
+        rows.push_back({(q.x - x0) / r, top[j], 0});
+        ++n_iris;
+      }
+    } else if ((q.x < xl - 0.15 * r && q.x > xl - 0.5 * r) ||
+               (q.x > xr + 0.15 * r && q.x < xr + 0.5 * r)) {
+      rows.push_back({(q.x - x0) / r, q.y, 1});
+      ++n_sclera;
+    }
+  }
+  if (n_iris < 5 || n_sclera < 5) return NAN;
+  // Least squares, twice more without the points over max(0.3 px, 3 rms).
+  std::vector<bool> use(rows.size(), true);
+  double offset = NAN;
+  for (int round = 0; round < 3; ++round) {
+    cv::Matx44d ata = cv::Matx44d::zeros();
+    cv::Vec4d atb(0, 0, 0, 0);
+    int n = 0, on_sclera = 0;
+    for (size_t i = 0; i < rows.size(); ++i) {
+      if (!use[i]) continue;
+      const cv::Vec4d a(1, rows[i].u, rows[i].u * rows[i].u, rows[i].sclera);
+      ata += a * a.t();
+      atb += a * rows[i].y;
+      ++n;
+      on_sclera += rows[i].sclera > 0 ? 1 : 0;
+    }
+    if (on_sclera < 5 || n - on_sclera < 5) return NAN;
+    cv::Vec4d x;
+    if (!cv::solve(ata, atb, x, cv::DECOMP_SVD)) return NAN;
+    offset = x[3];
+    std::vector<double> res(rows.size());
+    double ss = 0;
+    for (size_t i = 0; i < rows.size(); ++i) {
+      const Row& q = rows[i];
+      res[i] = q.y - (x[0] + x[1] * q.u + x[2] * q.u * q.u + x[3] * q.sclera);
+      if (use[i]) ss += res[i] * res[i];
+    }
+    const double tol = std::max(0.3, 3 * std::sqrt(ss / n));
+    for (size_t i = 0; i < rows.size(); ++i) use[i] = std::abs(res[i]) < tol;
+  }
+  return offset;
+}
+
+bool PeakNear(const cv::Mat& unit, int jc, int row, double* y, float* value) {
+  int best = -1;
+  float best_v = 0;
+  for (int q = std::max(1, row - 2); q <= std::min(unit.rows - 2, row + 2); ++q) {
+    const float v = unit.at<float>(q, jc);
+    if (v > best_v && v >= unit.at<float>(q - 1, jc) && v >= unit.at<float>(q + 1, jc)) {
+      best_v = v;
+      best = q;
+    }
+  }
+  if (best < 0) return false;
+  const double gm = unit.at<float>(best - 1, jc), gp = unit.at<float>(best + 1, jc);
+  const double den = gm - 2 * best_v + gp;
+  *y = best + (den < 0 ? std::clamp(0.5 * (gm - gp) / den, -0.5, 0.5) : 0.0);
+  *value = best_v;
+  return true;
+}
+
+void RetraceOverIris(const cv::Mat& unit, const std::vector<int>& cols, const cv::Point2d& origin,
+                     const cv::Point2d& c, double r, double pupil_r, int max_jump, double penalty,
+                     int suppress, int hypotheses, double min_edge_share, Trace* trace) {
+  std::vector<Sample>& up = trace->samples;
+  size_t ja = cols.size(), jb = 0;
+  for (size_t j = trace->first; j <= trace->last; ++j) {
+    if (std::abs(up[j].x - c.x) < 0.6 * r) {
+      ja = std::min(ja, j);
+      jb = std::max(jb, j);
+    }
+  }
+  if (ja == cols.size() || ja + 5 >= jb) return;
+  std::vector<Sample> beside = up;
+  for (Sample& q : beside) {
+    const double d = std::abs(q.x - c.x);
+    if (d < 0.85 * r || d > 2.0 * r) q.kept = false;
+  }
+  const Quadratic lid = FitQuadratic(beside, c.x, 2.0 * r);
+  if (!lid.ok) return;
+  const std::vector<int> sc(cols.begin() + static_cast<long>(ja),
+                            cols.begin() + static_cast<long>(jb) + 1);
+  std::vector<int> lo(sc.size()), hi(sc.size());
+  for (size_t i = 0; i < sc.size(); ++i) {
+    const double dx = sc[i] + origin.x - c.x;
+    const double top = c.y - std::sqrt(std::max(0.0, r * r - dx * dx));
+    lo[i] = std::clamp(static_cast<int>(std::lround(top - 0.1 * r - origin.y)), 1, unit.rows - 2);
+    hi[i] =
+        std::clamp(static_cast<int>(std::lround(c.y - pupil_r - origin.y)), lo[i], unit.rows - 2);
+  }
+  const int hold = std::max(2, static_cast<int>(std::lround(0.04 * r)));
+  for (size_t e : {size_t{0}, sc.size() - 1}) {
+    const int y = static_cast<int>(std::lround(up[ja + e].y - origin.y));
+    lo[e] = std::max(lo[e], y - hold);
+    hi[e] = std::min(hi[e], y + hold);
+    if (lo[e] > hi[e]) lo[e] = hi[e] = std::clamp(y, 1, unit.rows - 2);
+  }
+  cv::Mat masked = unit.colRange(static_cast<int>(ja), static_cast<int>(jb) + 1).clone();
+  std::vector<int> pick;
+  double pick_score = -1;
+  for (int h = 0; h < hypotheses; ++h) {
+    std::vector<int> p = detail::BestPath(masked, sc, lo, hi, max_jump, penalty);
+    if (p.empty()) break;
+    double along = 0;
+    std::vector<double> dev;
+    for (size_t i = 0; i < p.size(); ++i) {
+      const int jc = static_cast<int>(ja + i);
+      float v = 0;
+      for (int y = std::max(0, p[i] - 1); y <= std::min(unit.rows - 1, p[i] + 1); ++y)
+        v = std::max(v, unit.at<float>(y, jc));
+      along += v;
+      const double u = sc[i] + origin.x - lid.x0;
+      dev.push_back(std::abs(p[i] + origin.y - (lid.a * u * u + lid.b * u + lid.c)));
+      // The next path shares the end points but nothing between them.
+      if (i == 0 || i + 1 == p.size()) continue;
+      for (int y = std::max(0, p[i] - suppress); y <= std::min(masked.rows - 1, p[i] + suppress);
+           ++y)
+        masked.at<float>(y, static_cast<int>(i)) = 0;
+    }
+    const double z = Median(dev) / (0.15 * r);
+    const double score = along / static_cast<double>(p.size()) * std::exp(-0.5 * z * z);
+    if (score > pick_score) {
+      pick_score = score;
+      pick = std::move(p);
+    }
+  }
+  for (size_t i = 0; i < pick.size(); ++i) {
+    Sample& s = up[ja + i];
+    double y;
+    float v;
+    if (!PeakNear(unit, static_cast<int>(ja + i), pick[i], &y, &v)) {
+      s.y = pick[i] + origin.y;
+      s.kept = false;
+      continue;
+    }
+    s.y = y + origin.y;
+    s.strength = v;
+    s.kept = v >= min_edge_share;
+  }
+}
+
+}  // namespace lidcal::measure::detail

@@ -1,0 +1,78 @@
+// Private to lidcal::measure (FindLids): a margin's refined samples along the
+// sampled columns, the robust fits on them (the tip and pupil-line quadratics,
+// the lower lid's band offset over the sclera) and the upper margin's re-trace
+// over the iris.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+namespace lidcal::measure::detail {
+
+// One refined margin sample: the column, the sub-pixel row and the edge
+// strength there (in units of a typical margin edge).
+struct Sample {
+  double x = 0, y = 0, strength = 0;
+  bool kept = false;
+};
+
+// The margin of one lid along the sampled columns.
+struct Trace {
+  std::vector<Sample> samples;
+  size_t first = 0, last = 0;  // extent of the fissure (inclusive sample indices)
+  bool ok = false;
+  std::string reason;
+};
+
+// Robust quadratic y = a u² + b u + c, u = x − x0, on the samples with
+// |u| ≤ half_width; three rounds that drop residuals over max(0.5 px, 3·rms).
+struct Quadratic {
+  bool ok = false;
+  double x0 = 0, a = 0, b = 0, c = 0, rms = 0;
+  int used = 0;
+  cv::Matx33d cov;  // of (a, b, c)
+};
+
+Quadratic FitQuadratic(const std::vector<Sample>& s, double x0, double half_width);
+
+// The lower lid over the sclera: how far its band's lower side (the edge the
+// trace follows) lies below the margin, px. The lid is one smooth curve: the
+// margin seen over the iris (`top`, where the band's upper side is the margin)
+// and the lower side over the sclera just beyond the iris, moved up by that
+// offset, fit one quadratic y = a + b·u + c·u² (u = x − x0, in radii) jointly
+// with it. The columns within 0.05 R inside and 0.15 R outside of where the
+// margin leaves the iris are left out (the limbus blurs both sides there), and
+// the sclera columns go at most 0.5 R beyond (the quadratic stays local). The
+// band's width over the iris is no substitute: blur spreads the thin bright wet
+// line between the dark iris and the rim, so that width exceeds the offset over
+// the sclera by up to a pixel on a blurred or small eye. NAN when fewer than 5
+// columns are on either side.
+double ScleraOffset(const std::vector<Sample>& lower, const std::vector<double>& top, double x0,
+                    double r);
+
+// Sub-pixel row of the evidence peak nearest `row` (within 2 rows) in column
+// `jc` of `unit`; false when there is no local maximum there.
+bool PeakNear(const cv::Mat& unit, int jc, int row, double* y, float* value);
+
+// The upper margin over the iris, traced again between the columns 0.6 R
+// either side of the iris centre (the lid's crossings with the limbus lie
+// farther out and keep the first trace). Over the iris the upper lid's evidence has
+// several bright-above edges: the lid skin against the lash band, the lash
+// band (the margin) against the iris, the tear meniscus's highlights, the
+// pupil's top. The full-width path takes the strongest, and on real lids that
+// is often the lash band's top, a millimetre or more above the margin of a low
+// (ptotic) lid. Here the lid is one smooth curve: a quadratic through the
+// traced margin beside the iris (0.85-2 R from the centre, where the lid lies
+// on the sclera and its edge is clear) predicts it over the iris, and of up to
+// `hypotheses` paths between the same two end points (held within max(2 px, 0.04 R)
+// of the trace), the one with the most evidence weighted by
+// exp(−½ (d / 0.15 R)²), d its median distance from that prediction, wins.
+// Rows from 0.1 R above the limbus down to the pupil mask. Unchanged when the
+// lid beside the iris is too short to fit.
+void RetraceOverIris(const cv::Mat& unit, const std::vector<int>& cols, const cv::Point2d& origin,
+                     const cv::Point2d& c, double r, double pupil_r, int max_jump, double penalty,
+                     int suppress, int hypotheses, double min_edge_share, Trace* trace);
+
+}  // namespace lidcal::measure::detail
