@@ -1,6 +1,7 @@
 // The measure stage's private fissure pieces: the limbus crossings and the
 // fissure template, on drawn eyes and evidence whose geometry is exact.
 #include <cmath>
+#include <cstdio>
 
 #include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
@@ -163,6 +164,35 @@ TEST(FissureTemplate, RecoversTheCanthiWhereBothArcsEnd) {
   EXPECT_LT(s.x_right, 350);
   EXPECT_NEAR(s.UpperAt(200), 55, 2);
   EXPECT_NEAR(s.LowerAt(200), 130, 2);
+}
+
+// Edges that close around the iris (its outline's top and bottom, strong; the
+// lids' own edges over the sclera faint, as on low-contrast photos) meet at
+// its sides, 0.875 R from its centre, as two arcs would. The iris lies inside
+// the fissure, so the canthi are not put there: each lies 1.1 radii out at
+// least, beyond the limbus.
+TEST(FissureTemplate, DoesNotCloseAroundTheIris) {
+  FissureEvidence e = ArcEvidence();
+  e.upper.setTo(0);
+  e.lower.setTo(0);
+  for (int j = 0; j < e.upper.cols; ++j) {
+    const double x = e.x[static_cast<size_t>(j)];
+    if (std::abs(x - 200) < 35) {  // a lens from x = 165 to 235 (the iris: 160 to 240)
+      const double t = (x - 165) / 70, b = 4 * t * (1 - t);
+      e.upper.at<float>(static_cast<int>(std::lround(100 - 38 * b)), j) = 1;
+      e.lower.at<float>(static_cast<int>(std::lround(100 + 38 * b)), j) = 1;
+    }
+  }
+  FissureShape start;
+  start.x_left = 165;
+  start.x_right = 235;
+  start.y_left = start.y_right = 100;
+  start.upper_h = start.lower_h = 38;
+  const FissureShape s = FitFissure(e, {start});
+  ASSERT_GT(s.score, -1e29);
+  std::printf("canthi at x %.1f and %.1f (the iris spans 160 to 240)\n", s.x_left, s.x_right);
+  EXPECT_LE(s.x_left, 200 - 1.1 * 40);
+  EXPECT_GE(s.x_right, 200 + 1.1 * 40);
 }
 
 TEST(FissureTemplate, NoStartsNoShape) { EXPECT_LE(FitFissure(ArcEvidence(), {}).score, -1e29); }

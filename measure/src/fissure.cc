@@ -9,6 +9,11 @@
 namespace lidcal::measure::detail {
 namespace {
 
+// How far each canthus lies at least beside the iris centre's column, in iris
+// radii: beyond the limbus by 0.1 R (about 0.6 mm of sclera or caruncle; the
+// clinical graders' fissure ends lie at least 1.2 R out).
+constexpr double kCanthusFromR = 1.1;
+
 double Bump(double t, double skew, double full) {
   const double b = 4 * t * (1 - t);
   return (1 + skew * (2 * t - 1)) * (b + full * b * (1 - b));
@@ -62,8 +67,10 @@ class Objective {
   double operator()(const FissureShape& s) const {
     const double r = e_.radius;
     const double x_lo = e_.x.front(), x_hi = e_.x.back();
-    if (!(s.x_left >= x_lo && s.x_right <= x_hi && s.x_left < e_.center.x - 0.3 * r &&
-          s.x_right > e_.center.x + 0.3 * r && s.x_right - s.x_left >= 1.5 * r))
+    // The iris lies inside the fissure, with sclera (or the caruncle) beside it:
+    // each canthus at least kCanthusFromR iris radii beside the iris centre.
+    if (!(s.x_left >= x_lo && s.x_right <= x_hi && s.x_left <= e_.center.x - kCanthusFromR * r &&
+          s.x_right >= e_.center.x + kCanthusFromR * r))
       return -1e30;
     if (!(s.upper_h >= 0.05 * r && s.lower_h >= 0.05 * r)) return -1e30;
     if (std::abs(s.upper_skew) > 0.8 || std::abs(s.lower_skew) > 0.8) return -1e30;
@@ -195,7 +202,7 @@ FissureShape FitFissure(const FissureEvidence& evidence, const std::vector<Fissu
   for (size_t j = 0; j < evidence.x.size(); j += static_cast<size_t>(stride))
     cols.push_back(static_cast<int>(j));
   const Objective f(evidence, upper, lower, std::move(cols));
-  // From each start, the best canthi on a grid first (each canthus 1.0-3.2 R
+  // From each start, the best canthi on a grid first (each canthus 1.2-3.2 R
   // beside the iris centre, every 0.2 R, and up to 0.4 R above or below the
   // start's, every 0.2 R; the arcs keep their rows at the iris centre's
   // column), then the pattern search from there: a compass search alone stalls
@@ -205,8 +212,8 @@ FissureShape FitFissure(const FissureEvidence& evidence, const std::vector<Fissu
     const Params p0 = ToParams(s, xc);
     Params grid_best = p0;
     double grid_score = f(FromParams(p0, xc));
-    for (double dl = 1.0; dl <= 3.2 + 1e-9; dl += 0.2) {
-      for (double dr = 1.0; dr <= 3.2 + 1e-9; dr += 0.2) {
+    for (double dl = 1.2; dl <= 3.2 + 1e-9; dl += 0.2) {
+      for (double dr = 1.2; dr <= 3.2 + 1e-9; dr += 0.2) {
         for (int yl = -2; yl <= 2; ++yl) {
           for (int yr = -2; yr <= 2; ++yr) {
             Params q = p0;

@@ -18,7 +18,11 @@
 // margin extends only as far as its edge is seen) minus a weak anatomical
 // prior on each margin's height at the iris centre's column. One template per
 // eye makes the lids meet: a contour that runs on past a canthus along a crease
-// or the lower lid's skin edge cannot be one of its arcs.
+// or the lower lid's skin edge cannot be one of its arcs. The iris lies inside
+// the fissure, so each canthus lies beyond the limbus (at least 1.1 iris radii
+// beside the iris centre's column): a template that closed on the iris's own
+// outline, where the lids' edges over the sclera are faint, followed the limbus
+// instead of the lids.
 //
 // Coordinates are those of the evidence patch (x = sample column's patch x,
 // y = patch row). Deterministic: from each start a grid over the canthi, then
