@@ -203,7 +203,8 @@ FissureShape FitFissure(const FissureEvidence& evidence, const std::vector<Fissu
     cols.push_back(static_cast<int>(j));
   const Objective f(evidence, upper, lower, std::move(cols));
   // From each start, the best canthi on a grid first (each canthus 1.2-3.2 R
-  // beside the iris centre, every 0.2 R, and up to 0.4 R above or below the
+  // beside the iris centre, every 0.2 R from the first such step at least
+  // kCanthusFromR out, and up to 0.4 R above or below the
   // start's, every 0.2 R; the arcs keep their rows at the iris centre's
   // column), then the pattern search from there: a compass search alone stalls
   // when the canthi start far from where the margins meet.

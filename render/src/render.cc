@@ -63,7 +63,8 @@ struct LidTruth {
 };
 
 // `head_x_px` is the head's horizontal in the image (a unit vector along the
-// line through both pupils): the tip is the extreme along the head's vertical,
+// face's x axis, which is the line through both pupils at 0° gaze, as measure
+// takes it): the tip is the extreme along the head's vertical,
 // the pupil line runs along it (as measure reports them; the image's own axes
 // when the head is level).
 LidTruth ComputeLidTruth(const FaceScene& scene, const cv::Matx33d& px_from_plane, Side side,
