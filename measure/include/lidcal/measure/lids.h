@@ -129,7 +129,7 @@ struct LidOptions {
   // Lid-path hypotheses per lid (the best path, then the best away from those
   // found), and the share of the best-supported one's edge support the
   // innermost must have to be taken as the margin.
-  int hypotheses = 3;
+  int hypotheses = 5;
   double inner_support_share = 0.5;
   // Where the upper margin typically lies at the pupil line, relative to the
   // iris centre in iris radii (y down), and how widely it varies: anatomy, not
