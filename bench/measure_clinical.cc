@@ -335,9 +335,10 @@ int main(int argc, char** argv) {
           if (points)
             std::fprintf(stderr,
                          "%s %s %s point %zu: %+.1f px (confidence %.2f) iris radius %.1f px, "
-                         "off the limbus points by %.2f R\n",
+                         "off the limbus points by %.2f R, iris centre %.1f %.1f\n",
                          a.file.c_str(), run.name.c_str(), l == 0 ? "upper" : "lower", p, err,
-                         rec.confidence, eye->iris.radius_px, q);
+                         rec.confidence, eye->iris.radius_px, q, eye->iris.center_px.x,
+                         eye->iris.center_px.y);
         }
         if (quality && rec.found && !rec.err.empty()) {
           std::vector<double> abs_err;
