@@ -54,7 +54,11 @@ struct Errors {
   std::vector<double> upper_signed_mm, lower_signed_mm;  // measured − true, y down
   int lids = 0, missing = 0, auto_found = 0, auto_total = 0;
   std::map<std::string, int> reasons;  // lids not measured, by reason (numbers dropped)
+  // Per measured lid: its confidence and its tip's |dy| in photo pixels.
+  std::vector<std::pair<double, double>> confidence_err_px;
   void Add(const Errors& o) {
+    confidence_err_px.insert(confidence_err_px.end(), o.confidence_err_px.begin(),
+                             o.confidence_err_px.end());
     for (const auto& [k, n] : o.reasons) reasons[k] += n;
     for (auto [a, b] : {std::pair{&upper_mm, &o.upper_mm},
                         {&lower_mm, &o.lower_mm},
@@ -178,6 +182,7 @@ Errors Run(const Config& c, std::uint64_t seed) {
             lm.tip_px.y - te[l == 0 ? "upper" : "lower"]["tip_px"][1].get<double>();
         (l == 0 ? e.upper_mm : e.lower_mm).push_back(std::abs(err_px) * cal.mm_per_px);
         (l == 0 ? e.upper_signed_mm : e.lower_signed_mm).push_back(err_px * cal.mm_per_px);
+        e.confidence_err_px.emplace_back(lm.confidence, std::abs(err_px));
         if (std::getenv("LIDCAL_BENCH_QUALITY"))
           std::fprintf(stderr, "quality rendered %s seed%llu %s %s abs_px %.3f %s\n", c.name,
                        static_cast<unsigned long long>(seed), photos[i].file.c_str(),
@@ -338,6 +343,32 @@ int main(int argc, char** argv) {
   const std::string all_missed = MissedBars(all);
   Print("**all at 10-40 px/mm**", all, all_missed.empty() ? "meets" : all_missed);
   std::printf("\nrows at 10-40 px/mm meeting every bar: %d of %d\n", rows_meeting, rows_in_range);
+  // The measure issue's confidence bar, on the rendered lids at 10-40 px/mm
+  // (a lid's error here is its tip's |dy|, the figure the fit uses). With no
+  // lid off by more than 6 px, only the first half can be judged.
+  int good = 0, good_flag = 0, bad = 0, bad_flag = 0;
+  for (const auto& [confidence, err_px] : all.confidence_err_px) {
+    const bool flag = confidence < measure::kLowConfidence;
+    if (err_px <= 3) {
+      ++good;
+      good_flag += flag;
+    } else if (err_px > 6) {
+      ++bad;
+      bad_flag += flag;
+    }
+  }
+  std::printf(
+      "\n| confidence < %.2f fires on (lids at 10-40 px/mm, error = abs tip dy) | lids "
+      "|\n|---|---|\n"
+      "| within 3 px | %d of %d (%.1f %%) |\n| off by more than 6 px | %d of %d (%.0f %%) |\n",
+      measure::kLowConfidence, good_flag, good, 100.0 * good_flag / std::max(1, good), bad_flag,
+      bad, 100.0 * bad_flag / std::max(1, bad));
+  std::printf(
+      "\nconfidence bar (fires on at most 10 %% of the lids within 3 px and at least 80 %% of "
+      "those off by more than 6 px): %s\n",
+      good_flag > 0.1 * good || bad_flag < 0.8 * bad ? "misses"
+      : bad == 0                                     ? "meets on the good lids (none off by 6 px)"
+                                                     : "meets");
   if (!reasons.empty()) {
     std::printf("\n| lids not measured: config: reason | count |\n|---|---|\n");
     for (const auto& [k, n] : reasons) std::printf("| %s | %d |\n", k.c_str(), n);

@@ -14,6 +14,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <random>
 #include <sstream>
 #include <tuple>
@@ -207,6 +208,9 @@ int main(int argc, char** argv) {
       "|\n|---|---|---|---|---|\n");
   Tally all_roi, all_auto, all_dlib;
   std::vector<PointResult> records;
+  // Per lid measured with the annotation's ROI (photo, eye, lid): its
+  // confidence and its points' |errors|, for the confidence table.
+  std::map<std::tuple<size_t, size_t, size_t>, std::pair<double, std::vector<double>>> lid_errors;
   measure::MeasureOptions own;
   own.finder.locator = "own";
   measure::MeasureOptions own_outer = own;
@@ -298,6 +302,12 @@ int main(int argc, char** argv) {
           contour(automatic), {}};
       for (auto* y : {&rec.roi, &rec.outer, &rec.automatic})
         if (*y) **y -= p.p.y;
+      if (rec.roi) {
+        auto& lid = lid_errors[{photo_index, p.eye, p.lid}];
+        const measure::EyeMeasurement& eye = with_roi.eyes[p.eye];
+        lid.first = (p.lid == 0 ? eye.lids.upper : eye.lids.lower).confidence;
+        lid.second.push_back(std::abs(*rec.roi));
+      }
       if (measure::DlibAvailable()) {
         std::optional<double> y;
         if (df) {
@@ -413,5 +423,26 @@ int main(int argc, char** argv) {
     std::sort(d.begin(), d.end());
     std::printf("| %s | %+.2f | %+.2f to %+.2f |\n", name, diff(photos), d[50], d[1949]);
   }
+  // The measure issue's confidence bar on these faces (ROI from the
+  // annotation, margin globe): a lid's error is its points' median |error|.
+  int good = 0, good_flag = 0, bad = 0, bad_flag = 0;
+  for (auto& [key, lid] : lid_errors) {
+    std::vector<double>& v = lid.second;
+    std::sort(v.begin(), v.end());
+    const double m = v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
+    const bool flag = lid.first < measure::kLowConfidence;
+    if (m <= 3) {
+      ++good;
+      good_flag += flag;
+    } else if (m > 6) {
+      ++bad;
+      bad_flag += flag;
+    }
+  }
+  std::printf(
+      "\n| confidence < %.2f fires on (lids, ROI from annotation) | lids |\n|---|---|\n"
+      "| within 3 px | %d of %d (%.0f %%) |\n| off by more than 6 px | %d of %d (%.0f %%) |\n",
+      measure::kLowConfidence, good_flag, good, 100.0 * good_flag / std::max(1, good), bad_flag,
+      bad, 100.0 * bad_flag / std::max(1, bad));
   return 0;
 }
