@@ -111,6 +111,27 @@ calib::PlaneMm TruthPlane(const Rendered& r) {
   return calib::PlaneMm(h, cv::Point2d(r.photos[0].grey.cols / 2.0, r.photos[0].grey.rows / 2.0));
 }
 
+// The lid confidence: a typical, fully supported margin with no scatter is
+// certain; an edge much stronger than the margin elsewhere (a glare's) counts
+// against it as much as one as much weaker; the scatter counts in the photo's
+// pixels, so the same scatter in iris radii is worse on a larger iris.
+TEST(Measure, LidConfidenceWeighsStrengthBothWaysAndScatterInPixels) {
+  measure::LidQuality q;
+  q.support = 1;
+  q.strength = 1;
+  q.fit_rms_r = 0;
+  EXPECT_DOUBLE_EQ(measure::LidConfidence(q, 50), 1.0);
+  q.strength = 3;
+  const double strong = measure::LidConfidence(q, 50);
+  q.strength = 1.0 / 3;
+  EXPECT_NEAR(strong, measure::LidConfidence(q, 50), 1e-12);
+  EXPECT_LT(strong, 0.5);
+  q.strength = 1;
+  q.fit_rms_r = 0.02;  // 1 px at R 50, 4 px at R 200
+  EXPECT_GT(measure::LidConfidence(q, 50), 0.85);
+  EXPECT_LT(measure::LidConfidence(q, 200), measure::kLowConfidence);
+}
+
 TEST(Measure, TipsDisplacementsAndHeadShiftAgainstTruth) {
   const Rendered& r = Session();
   const calib::PlaneMm plane = TruthPlane(r);

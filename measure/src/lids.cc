@@ -90,9 +90,9 @@ bool LidOptions::IsValid(std::string* why) const {
 }
 
 double LidConfidence(const LidQuality& f, double iris_radius_px) {
-  const double r = iris_radius_px;
-  return f.support * std::clamp(f.strength, 0.0, 1.0) *
-         std::exp(-f.fit_rms_r * r / (0.5 + 0.01 * r));
+  const double rms_px = f.fit_rms_r * iris_radius_px;
+  const double strength = std::max(1e-6, f.strength);
+  return f.support * std::min(strength, 1 / strength) * std::exp(-(rms_px / 3) * (rms_px / 3));
 }
 
 namespace {

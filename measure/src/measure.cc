@@ -386,6 +386,7 @@ void MeasureEye(const cv::Mat& grey, size_t e, const MeasureOptions& options, do
     m->pupil_line_px = back(m->pupil_line_px);
     m->tip_sigma_px /= f;
     m->band_px /= f;
+    if (m->found) m->confidence = LidConfidence(m->quality, iris.radius_px);  // photo pixels
   }
   for (cv::Point2d& p : lids.canthus_px) p = back(p);
   // Too small an eye: its fissure measured under min_fissure_px, or (when a lid

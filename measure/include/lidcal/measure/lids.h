@@ -18,10 +18,9 @@
 //     without a lash line): bright-above edges count there too, unless a dark-
 //     above edge follows within 0.15 R below, and 0.05 R to either side too
 //     (then it is only the top of the dark lash band, whose lower edge runs
-//     along the lid; a catchlight's or an iris crypt's top is short). The pupil (and a catchlight in it) is masked out (an
-//     unseen pupil: 0.5 R for the lower lid, 0.25 R for the upper, which in
-//     ptosis comes down to the pupil's top), and the lower lid must lie below
-//     the upper.
+//     along the lid; a catchlight's or an iris crypt's top is short). The pupil (and a catchlight
+//     in it) is masked out (an unseen pupil: 0.5 R for the lower lid, 0.25 R for the upper, which
+//     in ptosis comes down to the pupil's top), and the lower lid must lie below the upper.
 //  2. Where the lids cut the limbus. Around the iris circle, the contrast
 //     across it (outside minus inside) is compared with its value at 3 and
 //     9 o'clock, where sclera shows; walking up from each side, the first
@@ -242,8 +241,14 @@ struct EyeLids {
   std::array<cv::Point2d, 2> canthus_px{};
 };
 
-// A lid's confidence, 0..1, from its quality figures; `iris_radius_px` is the
-// iris radius it was measured at.
+// A lid's confidence, 0..1, from its quality figures: the share of the tip
+// window carrying the margin, times min(s, 1/s) for its edge strength s in
+// typical margin edges (an edge much weaker than the margin elsewhere is
+// doubtful, and so is one much stronger: a glare's or a frame's edge), times
+// exp(−(rms / 3 px)²) for the margin's scatter about the tip's quadratic in
+// the photo's pixels (3 px: the error a lid may have and still count as right
+// in the measure benches' confidence tables).
+// `iris_radius_px` is the iris radius in the photo's pixels.
 double LidConfidence(const LidQuality& quality, double iris_radius_px);
 
 // `grey` is the 8-bit photo, `iris` a found iris of the eye in it. The search
