@@ -21,6 +21,7 @@
 #include <string>
 #include <vector>
 
+#include "confidence_table.h"
 #include "lid_quality.h"
 #include "lidcal/calib/calib.h"
 #include "lidcal/core/image_io.h"
@@ -344,31 +345,11 @@ int main(int argc, char** argv) {
   Print("**all at 10-40 px/mm**", all, all_missed.empty() ? "meets" : all_missed);
   std::printf("\nrows at 10-40 px/mm meeting every bar: %d of %d\n", rows_meeting, rows_in_range);
   // The measure issue's confidence bar, on the rendered lids at 10-40 px/mm
-  // (a lid's error here is its tip's |dy|, the figure the fit uses). With no
-  // lid off by more than 6 px, only the first half can be judged.
-  int good = 0, good_flag = 0, bad = 0, bad_flag = 0;
-  for (const auto& [confidence, err_px] : all.confidence_err_px) {
-    const bool flag = confidence < measure::kLowConfidence;
-    if (err_px <= 3) {
-      ++good;
-      good_flag += flag;
-    } else if (err_px > 6) {
-      ++bad;
-      bad_flag += flag;
-    }
-  }
-  std::printf(
-      "\n| confidence < %.2f fires on (lids at 10-40 px/mm, error = abs tip dy) | lids "
-      "|\n|---|---|\n"
-      "| within 3 px | %d of %d (%.1f %%) |\n| off by more than 6 px | %d of %d (%.0f %%) |\n",
-      measure::kLowConfidence, good_flag, good, 100.0 * good_flag / std::max(1, good), bad_flag,
-      bad, 100.0 * bad_flag / std::max(1, bad));
-  std::printf(
-      "\nconfidence bar (fires on at most 10 %% of the lids within 3 px and at least 80 %% of "
-      "those off by more than 6 px): %s\n",
-      good_flag > 0.1 * good || bad_flag < 0.8 * bad ? "misses"
-      : bad == 0                                     ? "meets on the good lids (none off by 6 px)"
-                                                     : "meets");
+  // (a lid's error here is its tip's |dy|, the figure the fit uses).
+  bench::ConfidenceTally confidence;
+  for (const auto& [lid_confidence, err_px] : all.confidence_err_px)
+    confidence.Add(lid_confidence, err_px);
+  confidence.Print(" (lids at 10-40 px/mm, error = abs tip dy)");
   if (!reasons.empty()) {
     std::printf("\n| lids not measured: config: reason | count |\n|---|---|\n");
     for (const auto& [k, n] : reasons) std::printf("| %s | %d |\n", k.c_str(), n);

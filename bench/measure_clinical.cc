@@ -42,6 +42,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "confidence_table.h"
 #include "lid_quality.h"
 #include "lidcal/core/image_io.h"
 #include "lidcal/measure/measure.h"
@@ -128,7 +129,7 @@ bool LowerPointsFormAV(const Annotated& a) {
   return half > 0 && sag > 0.5 * half;
 }
 
-void Print(const Run& r, double low_confidence) {
+void Print(const Run& r) {
   std::printf("\n### %s (%d photos, %d with no eye measured)\n\n", r.name.c_str(), r.photos,
               r.photos_failed);
   std::printf("| lid | points measured | median abs px | 90th px | signed median px |\n");
@@ -158,20 +159,12 @@ void Print(const Run& r, double low_confidence) {
     for (const auto& [n, k] : by) std::printf("| %s | %d |\n", k.c_str(), -n);
   }
   // Confidence: a lid's error is the median |error| of its measured points.
-  int good = 0, good_flag = 0, bad = 0, bad_flag = 0;
+  bench::ConfidenceTally confidence;
   for (const LidRecord& l : r.lids) {
     if (!l.found || l.err.empty()) continue;
     std::vector<double> a;
     for (double e : l.err) a.push_back(std::abs(e));
-    const double m = Q(a, 0.5);
-    const bool flag = l.confidence < low_confidence;
-    if (m <= 3) {
-      ++good;
-      good_flag += flag;
-    } else if (m > 6) {
-      ++bad;
-      bad_flag += flag;
-    }
+    confidence.Add(l.confidence, Q(a, 0.5));
   }
   std::printf(
       "\n| point | measured | median abs px | 90th px | within 3 px |\n|---|---|---|---|---|\n");
@@ -208,16 +201,7 @@ void Print(const Run& r, double low_confidence) {
   std::printf("\n| eyes found by | photos | iris right |\n|---|---|---|\n");
   for (const auto& [source, n] : r.by_source)
     std::printf("| %s | %d | %d |\n", source.c_str(), n[0], n[1]);
-  std::printf(
-      "\n| confidence < %.2f fires on | lids |\n|---|---|\n| within 3 px | %d of %d (%.0f %%) |\n"
-      "| off by more than 6 px | %d of %d (%.0f %%) |\n",
-      low_confidence, good_flag, good, 100.0 * good_flag / std::max(1, good), bad_flag, bad,
-      100.0 * bad_flag / std::max(1, bad));
-  const bool calibrated = good_flag <= 0.1 * good && bad_flag >= 0.8 * bad;
-  std::printf(
-      "\nconfidence bar (fires on at most 10 %% of the lids within 3 px and at least 80 %% of "
-      "those off by more than 6 px): %s\n",
-      calibrated ? "meets" : "misses");
+  confidence.Print("");
   std::fflush(stdout);
 }
 
@@ -359,6 +343,6 @@ int main(int argc, char** argv) {
       }
     }
   }
-  for (const Run& r : runs) Print(r, measure::kLowConfidence);
+  for (const Run& r : runs) Print(r);
   return 0;
 }

@@ -23,6 +23,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "confidence_table.h"
 #include "lid_quality.h"
 #include "lidcal/core/image_io.h"
 #include "lidcal/measure/measure.h"
@@ -425,24 +426,13 @@ int main(int argc, char** argv) {
   }
   // The measure issue's confidence bar on these faces (ROI from the
   // annotation, margin globe): a lid's error is its points' median |error|.
-  int good = 0, good_flag = 0, bad = 0, bad_flag = 0;
+  bench::ConfidenceTally confidence;
   for (auto& [key, lid] : lid_errors) {
     std::vector<double>& v = lid.second;
     std::sort(v.begin(), v.end());
-    const double m = v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
-    const bool flag = lid.first < measure::kLowConfidence;
-    if (m <= 3) {
-      ++good;
-      good_flag += flag;
-    } else if (m > 6) {
-      ++bad;
-      bad_flag += flag;
-    }
+    confidence.Add(lid.first,
+                   v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]));
   }
-  std::printf(
-      "\n| confidence < %.2f fires on (lids, ROI from annotation) | lids |\n|---|---|\n"
-      "| within 3 px | %d of %d (%.0f %%) |\n| off by more than 6 px | %d of %d (%.0f %%) |\n",
-      measure::kLowConfidence, good_flag, good, 100.0 * good_flag / std::max(1, good), bad_flag,
-      bad, 100.0 * bad_flag / std::max(1, bad));
+  confidence.Print(" (lids, ROI from annotation)");
   return 0;
 }
