@@ -264,6 +264,36 @@ struct IrisHint {
   double confidence = 0;
 };
 
+// The disc of radius `radius_px` whose mean grey is the lowest within `roi` of
+// `grey`, its centre at least `radius_px` inside the region (pixels brighter
+// than the region's median count as the median: a catchlight does not push
+// the disc off the iris). Not found when the region is smaller than the disc.
+IrisResult DarkestDisc(const cv::Mat& grey, const cv::Rect& roi, double radius_px) {
+  IrisResult out;
+  const int rad = static_cast<int>(std::lround(radius_px));
+  if (rad < 1 || roi.width < 2 * rad + 1 || roi.height < 2 * rad + 1) return out;
+  cv::Mat region;
+  grey(roi).convertTo(region, CV_32F);
+  std::vector<float> values(region.begin<float>(), region.end<float>());
+  std::nth_element(values.begin(), values.begin() + static_cast<long>(values.size() / 2),
+                   values.end());
+  cv::min(region, values[values.size() / 2], region);
+  cv::Mat disc = cv::Mat::zeros(2 * rad + 1, 2 * rad + 1, CV_32F);
+  cv::circle(disc, cv::Point(rad, rad), rad, cv::Scalar(1), cv::FILLED);
+  disc /= cv::sum(disc)[0];
+  cv::Mat mean;
+  cv::filter2D(region, mean, CV_32F, disc, cv::Point(-1, -1), 0, cv::BORDER_REPLICATE);
+  const cv::Rect inner(rad, rad, region.cols - 2 * rad, region.rows - 2 * rad);
+  cv::Point at;
+  cv::minMaxLoc(mean(inner), nullptr, nullptr, &at, nullptr);
+  out.found = true;
+  out.center_px = cv::Point2d(at.x + inner.x + roi.x, at.y + inner.y + roi.y);
+  out.radius_px = radius_px;
+  out.pupil_center_px = out.center_px;
+  out.confidence = 0;
+  return out;
+}
+
 // Width of the reduced copy FindIris is tried on again when the full-resolution
 // limbus gives no circle, px.
 constexpr double kCoarseIrisWidthPx = 240;
@@ -355,6 +385,15 @@ void MeasureEye(const cv::Mat& grey, size_t e, const MeasureOptions& options, do
           iris.radius_px = hint;
           iris.confidence = hint_in->confidence;
           iris.pupil_center_px = iris.center_px;
+        } else if (!hint_in->has_center) {
+          // The other eye's size and no limbus of it here: the darkest disc of
+          // that size in the region stands for the iris (no confidence of
+          // its own).
+          const IrisResult dark = DarkestDisc(work, work_roi, hint);
+          if (dark.found) {
+            iris = dark;
+            eye->iris_source = "centred on the region's darkest disc of the other eye's size";
+          }
         }
       }
     }
@@ -429,8 +468,9 @@ void MeasureEye(const cv::Mat& grey, size_t e, const MeasureOptions& options, do
 // Both irises found but of very different sizes: at least one is wrong (a
 // dark canthus, a brow, a nostril, a catchlight or an iris pattern taken for
 // the iris). When the eyes' distance is implausible for one radius only, that
-// eye is measured again with its iris sought at the other's size (within 15 %)
-// and kept when one is found there. Otherwise the eye whose distance is
+// eye is measured again with its iris sought at the other's size (within 15 %),
+// or, when no limbus of that size is seen, centred on the region's darkest
+// disc of that size, and kept. Otherwise the eye whose distance is
 // implausible is dropped; both when the distance does not tell them apart
 // (such a pair measured both ways lets a circle on a hand pass for the iris).
 void CheckIrisPair(const cv::Mat& grey, const MeasureOptions& options,
@@ -463,7 +503,8 @@ void CheckIrisPair(const cv::Mat& grey, const MeasureOptions& options,
                     "sized as the other eye's (its own region's strongest circle, %.1f px, is "
                     "implausible against that eye's %.1f px)",
                     (*eyes)[e].iris.radius_px, hint.radius_px);
-      again.iris_source = why;
+      again.iris_source = again.iris_source.empty() ? std::string(why)
+                                                    : std::string(why) + ", " + again.iris_source;
       (*eyes)[e] = again;
       return;
     }

@@ -120,7 +120,9 @@ struct EyeMeasurement {
   // How the iris was found: empty when from the eye's own region alone, or
   // "sized as the other eye's (...)" when the region's strongest circle was
   // implausible against the other eye's iris and the iris was sought again at
-  // that size (MeasurePhoto; MeasureSession warns of it).
+  // that size, ending ", centred on the region's darkest disc of the other
+  // eye's size" when no limbus of that size was seen (MeasurePhoto;
+  // MeasureSession warns of it).
   std::string iris_source;
   EyeLids lids;
   cv::Point2d medial_canthus_px, lateral_canthus_px;  // when both lids were found
