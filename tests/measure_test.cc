@@ -836,10 +836,12 @@ TEST(Measure, APtoticUpperLidIsFoundBelowItsCrease) {
   EXPECT_GT(FindLids(grey, iris, high).upper.quality.height_z, 0.4);
 }
 
-TEST(Measure, LidsThatCannotBeOnTheEyeAreRejected) {
-  // With the true iris the lids are found. With an iris a third as big (as a
-  // tiny or blurred real eye can give), the fissure found is far more than
-  // 2.4 of that radius tall: no lid is reported, and the reason says why.
+TEST(Measure, LidsBeyondAnOpenEyesLimitsAreDoubted) {
+  // With the true iris the lids are found, and not doubted. With an iris a
+  // third as big (as a tiny or blurred real eye can give), the upper lid found
+  // lies far more than 1.2 of that radius above its centre, and the fissure is
+  // far more than 2.4 of it tall: the lids are kept, doubted, with a confidence
+  // that the low-confidence warning fires on.
   const Rendered& r = Session();
   const OrderedJson& te = r.s.truth["images"][0]["eyes"]["right"];
   IrisResult iris;
@@ -847,31 +849,25 @@ TEST(Measure, LidsThatCannotBeOnTheEyeAreRejected) {
   iris.center_px = cv::Point2d(te["pupil_px"][0].get<double>(), te["pupil_px"][1].get<double>());
   iris.radius_px = te["iris_radius_px"].get<double>();
   const EyeLids good = FindLids(r.photos[0].grey, iris);
-  EXPECT_TRUE(good.upper.found && good.lower.found) << good.upper.reason << good.lower.reason;
+  ASSERT_TRUE(good.upper.found && good.lower.found) << good.upper.reason << good.lower.reason;
+  EXPECT_TRUE(good.upper.doubt.empty() && good.lower.doubt.empty()) << good.upper.doubt;
+  EXPECT_EQ(good.upper.quality.plausibility, 1.0);
   iris.radius_px /= 3;
   const EyeLids bad = FindLids(r.photos[0].grey, iris);
+  ASSERT_TRUE(bad.upper.found && bad.lower.found) << bad.upper.reason << bad.lower.reason;
+  EXPECT_NE(bad.upper.doubt.find("the upper lid found lies"), std::string::npos) << bad.upper.doubt;
   for (const LidMargin* m : {&bad.upper, &bad.lower}) {
-    EXPECT_FALSE(m->found);
-    EXPECT_NE(m->reason.find("lids not found: the upper lid found lies"), std::string::npos)
-        << m->reason;
-  }
-  // With that rule out of the way, the fissure's height rejects them.
-  LidOptions lenient;
-  lenient.max_upper_above_r = lenient.retracted_upper_above_r = 4;
-  lenient.hypotheses = 1;  // the strongest path: the rule alone is tested
-  const EyeLids tall = FindLids(r.photos[0].grey, iris, lenient);
-  for (const LidMargin* m : {&tall.upper, &tall.lower}) {
-    EXPECT_FALSE(m->found);
-    EXPECT_NE(m->reason.find("lids not found: the fissure found is"), std::string::npos)
-        << m->reason;
+    EXPECT_NE(m->doubt.find("the fissure found is"), std::string::npos) << m->doubt;
+    EXPECT_LT(m->quality.plausibility, kLowConfidence);
+    EXPECT_LT(m->confidence, kLowConfidence);
   }
 }
 
 // A retracted, wide-open eye (sclera above and below the iris) lies beyond
 // max_upper_above_r and max_fissure_r; the sclera seen between the limbus and
-// the lids keeps it, and its lids are where the truth says. Without that
-// exception (the retracted limits held at the plain ones) it is refused, and
-// the reason says sclera was seen.
+// the lids keeps it from being doubted, and its lids are where the truth says.
+// Without that exception (the retracted limits held at the plain ones) it is
+// doubted, and the doubt says sclera was seen.
 TEST(Measure, AWideOpenEyeWithScleraAboveTheIrisIsMeasured) {
   render::SessionSpec spec;
   spec.seed = 501;
@@ -895,13 +891,16 @@ TEST(Measure, AWideOpenEyeWithScleraAboveTheIrisIsMeasured) {
   // The lower lid over sclera below the iris is measured less well (1.3 px,
   // 0.1 mm, here): within the 0.15 mm.
   EXPECT_NEAR(lids.lower.tip_px.y, te["lower"]["tip_px"][1].get<double>(), 0.15 * 14);
+  EXPECT_TRUE(lids.upper.doubt.empty()) << lids.upper.doubt;
   LidOptions plain;
   plain.retracted_upper_above_r = plain.max_upper_above_r;
   plain.retracted_fissure_r = plain.max_fissure_r;
-  const EyeLids refused = FindLids(r.photos[1].grey, iris, plain);
-  EXPECT_FALSE(refused.upper.found);
-  EXPECT_NE(refused.upper.reason.find("sclera above the iris"), std::string::npos)
-      << refused.upper.reason;
+  const EyeLids doubted = FindLids(r.photos[1].grey, iris, plain);
+  ASSERT_TRUE(doubted.upper.found) << doubted.upper.reason;
+  EXPECT_NE(doubted.upper.doubt.find("sclera above the iris"), std::string::npos)
+      << doubted.upper.doubt;
+  EXPECT_LT(doubted.upper.quality.plausibility, 1.0);
+  EXPECT_LT(doubted.upper.confidence, lids.upper.confidence);
 }
 
 // A wide-open eye (sclera below the iris, a fissure 2.45 iris radii tall at

@@ -38,6 +38,12 @@ using detail::Trace;
 // often does.
 constexpr double kEdgeGapFromR = 1.15;
 
+// How fast a lid found beyond an open eye's limits (max_upper_above_r,
+// max_fissure_r, or their retracted values) loses plausibility: one spread is
+// a tenth of the limit, the uncertainty of the iris radius found on a small or
+// blurred eye (half a pixel on a 5 px radius), by which both ratios scale.
+constexpr double kLimitSpread = 0.1;
+
 }  // namespace
 
 bool LidOptions::IsValid(std::string* why) const {
@@ -92,7 +98,8 @@ bool LidOptions::IsValid(std::string* why) const {
 double LidConfidence(const LidQuality& f, double iris_radius_px) {
   const double rms_px = f.fit_rms_r * iris_radius_px;
   const double strength = std::max(1e-6, f.strength);
-  return f.support * std::min(strength, 1 / strength) * std::exp(-(rms_px / 3) * (rms_px / 3));
+  return f.support * std::min(strength, 1 / strength) * std::exp(-(rms_px / 3) * (rms_px / 3)) *
+         f.plausibility;
 }
 
 namespace {
@@ -876,16 +883,24 @@ EyeLids FindLidsLevel(const cv::Mat& grey, const IrisResult& iris, const LidOpti
       out.lower.found && out.lower.pupil_line_px.y > c.y + r && sclera_shows(out.lower, false);
   const double upper_limit =
       upper_retracted ? options.retracted_upper_above_r : options.max_upper_above_r;
+  // Beyond an open eye's limits the lids are kept but doubted (LidMargin::doubt,
+  // LidQuality::plausibility): on a small or blurred real eye the iris found is
+  // often too small, and the lids right.
+  const auto doubt = [](LidMargin* m, double z, const std::string& why) {
+    m->quality.plausibility *= std::exp(-0.5 * z * z);
+    m->doubt = m->doubt.empty() ? why : m->doubt + "; " + why;
+  };
   if (out.upper.found && out.upper.pupil_line_px.y < c.y - upper_limit * r) {
+    const double above_r = (c.y - out.upper.pupil_line_px.y) / r;
     char buf[240];
     std::snprintf(buf, sizeof buf,
-                  "lids not found: the upper lid found lies %.1f iris radii above the iris centre "
-                  "(over %s %.2f), so it or the iris found is wrong",
-                  (c.y - out.upper.pupil_line_px.y) / r,
+                  "the upper lid found lies %.1f iris radii above the iris centre (over %s %.2f), "
+                  "so it or the iris found may be wrong",
+                  above_r,
                   upper_retracted ? "retracted_upper_above_r, sclera above the iris"
                                   : "max_upper_above_r, no sclera above the iris",
                   upper_limit);
-    return not_found(buf);
+    doubt(&out.upper, (above_r / upper_limit - 1) / kLimitSpread, buf);
   }
   if (out.upper.found && out.lower.found) {
     const double fissure = out.lower.pupil_line_px.y - out.upper.pupil_line_px.y;
@@ -902,12 +917,14 @@ EyeLids FindLidsLevel(const cv::Mat& grey, const IrisResult& iris, const LidOpti
     if (fissure > fissure_limit * r) {
       char buf[240];
       std::snprintf(buf, sizeof buf,
-                    "lids not found: the fissure found is %.1f iris radii tall at the pupil line "
-                    "(over %s %.2f), so the lids or the iris found are wrong",
+                    "the fissure found is %.1f iris radii tall at the pupil line (over %s %.2f), "
+                    "so the lids or the iris found may be wrong",
                     fissure / r,
                     retracted ? "retracted_fissure_r" : "max_fissure_r, no sclera beyond the iris",
                     fissure_limit);
-      return not_found(buf);
+      const double z = (fissure / (fissure_limit * r) - 1) / kLimitSpread;
+      doubt(&out.upper, z, buf);
+      doubt(&out.lower, z, buf);
     }
     if (out.upper.pupil_line_px.y > c.y) {
       return not_found("half-closed: the upper lid lies below the iris centre");
@@ -918,6 +935,8 @@ EyeLids FindLidsLevel(const cv::Mat& grey, const IrisResult& iris, const LidOpti
       out.canthus_px[static_cast<size_t>(e)] = 0.5 * (a + b);
     }
   }
+  for (LidMargin* m : {&out.upper, &out.lower})
+    if (m->found) m->confidence = LidConfidence(m->quality, r);
   return out;
 }
 

@@ -88,10 +88,13 @@
 // extreme along the head's vertical, and the pupil line runs along it.
 // A lid is not measured, with a reason, when its margin is not seen near the
 // tip (occluded), or when the fissure at the pupil line is shorter than
-// min_fissure_r·R (eye closed or nearly closed), or taller than max_fissure_r·R
-// (no open eye is that tall: the lids or the iris found are wrong), or when the
-// upper lid lies more than max_upper_above_r·R above the iris centre (the
-// crease, not the margin), or below the iris centre (half-closed).
+// min_fissure_r·R (eye closed or nearly closed), or when the upper lid lies
+// below the iris centre (half-closed). A fissure taller than max_fissure_r·R
+// (no open eye is that tall), or an upper lid more than max_upper_above_r·R
+// above the iris centre (the crease, not the margin), means that the lids or
+// the iris found are wrong: on small or blurred real eyes it is mostly the
+// iris, found too small. Those lids are kept, doubted (LidMargin::doubt), with
+// their confidence cut (LidQuality::plausibility).
 //
 // Pixel convention (DESIGN.md): origin at the centre of the top-left pixel.
 #pragma once
@@ -167,15 +170,15 @@ struct LidOptions {
   // Fissure height at the pupil line below which the eye is called closed.
   double min_fissure_r = 0.35;
   // Fissure height at the pupil line above which the lids (or the iris) found
-  // cannot be right: an open adult fissure is 8-12 mm, 1.4-2.1 iris radii.
+  // are doubted: an open adult fissure is 8-12 mm, 1.4-2.1 iris radii.
   double max_fissure_r = 2.4;
   // The upper lid covers the iris's top or leaves at most a little sclera
   // above it; found higher above the iris centre than this, in iris radii, it
-  // is the crease or the brow (or the iris is wrong).
+  // may be the crease or the brow (or the iris is wrong): doubted.
   double max_upper_above_r = 1.2;
   // A retracted lid (thyroid eye disease, a startled look) leaves sclera
   // between the iris and the lid: beyond the two limits above, the lids are
-  // kept when the grey between the limbus and each lid that lies beyond it
+  // not doubted when the grey between the limbus and each lid that lies beyond it
   // at the pupil line is clearly brighter than the iris (8 grey levels, the
   // sclera), up to these limits: MRD1 up to 8-9 mm, a fissure up to 16-17 mm.
   double retracted_upper_above_r = 1.6;
@@ -218,6 +221,9 @@ struct LidQuality {
   double tip_dx_r = 0;       // the tip's column from the iris centre's, iris radii
   int crossings = 0;         // the lid's crossings of the limbus seen (0-2; lower: 0)
   bool pupil_found = false;  // IrisResult::pupil_found
+  // 1, or less for a lid found beyond an open eye's limits (LidMargin::doubt):
+  // exp(−½ z²), z the excess over the limit in tenths of the limit.
+  double plausibility = 1;
 };
 
 struct LidMargin {
@@ -229,6 +235,10 @@ struct LidMargin {
   cv::Point2d tip_sigma_px;             // 1σ of tip_px (x, y) from the fit's residuals
   double confidence = 0;                // 0..1: see LidConfidence
   LidQuality quality;                   // what the confidence was computed from
+  // Why a found lid is doubtful (empty when it is not): it lies beyond an open
+  // eye's limits (max_upper_above_r, max_fissure_r), which cuts its
+  // confidence (LidQuality::plausibility). MeasureSession warns of it.
+  std::string doubt;
   // Lower lid: how far the band's lower side lies below the globe edge (the
   // "globe" margin), px, measured whichever margin is reported.
   double band_px = NAN;
@@ -247,7 +257,8 @@ struct EyeLids {
 // doubtful, and so is one much stronger: a glare's or a frame's edge), times
 // exp(−(rms / 3 px)²) for the margin's scatter about the tip's quadratic in
 // the photo's pixels (3 px: the error a lid may have and still count as right
-// in the measure benches' confidence tables).
+// in the measure benches' confidence tables), times the lid's plausibility
+// against an open eye's limits (LidQuality::plausibility).
 // `iris_radius_px` is the iris radius in the photo's pixels.
 double LidConfidence(const LidQuality& quality, double iris_radius_px);
 
