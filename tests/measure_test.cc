@@ -897,7 +897,7 @@ TEST(Measure, AWideOpenEyeWithScleraAboveTheIrisIsMeasured) {
   plain.retracted_fissure_r = plain.max_fissure_r;
   const EyeLids doubted = FindLids(r.photos[1].grey, iris, plain);
   ASSERT_TRUE(doubted.upper.found) << doubted.upper.reason;
-  EXPECT_NE(doubted.upper.doubt.find("sclera above the iris"), std::string::npos)
+  EXPECT_NE(doubted.upper.doubt.find(", sclera above the iris"), std::string::npos)
       << doubted.upper.doubt;
   EXPECT_LT(doubted.upper.quality.plausibility, 1.0);
   EXPECT_LT(doubted.upper.confidence, lids.upper.confidence);

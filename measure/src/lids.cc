@@ -44,6 +44,12 @@ constexpr double kEdgeGapFromR = 1.15;
 // blurred eye (half a pixel on a 5 px radius), by which both ratios scale.
 constexpr double kLimitSpread = 0.1;
 
+std::string Fixed2(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.2f", v);
+  return buf;
+}
+
 }  // namespace
 
 bool LidOptions::IsValid(std::string* why) const {
@@ -893,13 +899,15 @@ EyeLids FindLidsLevel(const cv::Mat& grey, const IrisResult& iris, const LidOpti
   if (out.upper.found && out.upper.pupil_line_px.y < c.y - upper_limit * r) {
     const double above_r = (c.y - out.upper.pupil_line_px.y) / r;
     char buf[240];
-    std::snprintf(buf, sizeof buf,
-                  "the upper lid found lies %.1f iris radii above the iris centre (over %s %.2f), "
-                  "so it or the iris found may be wrong",
-                  above_r,
-                  upper_retracted ? "retracted_upper_above_r, sclera above the iris"
-                                  : "max_upper_above_r, no sclera above the iris",
-                  upper_limit);
+    std::snprintf(
+        buf, sizeof buf,
+        "the upper lid found lies %.3f iris radii above the iris centre (over %s), so "
+        "it or the iris found may be wrong",
+        above_r,
+        (upper_retracted
+             ? "retracted_upper_above_r " + Fixed2(upper_limit) + ", sclera above the iris"
+             : "max_upper_above_r " + Fixed2(upper_limit) + ", no sclera above the iris")
+            .c_str());
     doubt(&out.upper, (above_r / upper_limit - 1) / kLimitSpread, buf);
   }
   if (out.upper.found && out.lower.found) {
@@ -916,12 +924,14 @@ EyeLids FindLidsLevel(const cv::Mat& grey, const IrisResult& iris, const LidOpti
     const double fissure_limit = retracted ? options.retracted_fissure_r : options.max_fissure_r;
     if (fissure > fissure_limit * r) {
       char buf[240];
-      std::snprintf(buf, sizeof buf,
-                    "the fissure found is %.1f iris radii tall at the pupil line (over %s %.2f), "
-                    "so the lids or the iris found may be wrong",
-                    fissure / r,
-                    retracted ? "retracted_fissure_r" : "max_fissure_r, no sclera beyond the iris",
-                    fissure_limit);
+      std::snprintf(
+          buf, sizeof buf,
+          "the fissure found is %.3f iris radii tall at the pupil line (over %s), so "
+          "the lids or the iris found may be wrong",
+          fissure / r,
+          (retracted ? "retracted_fissure_r " + Fixed2(fissure_limit) + ", sclera beyond the iris"
+                     : "max_fissure_r " + Fixed2(fissure_limit) + ", no sclera beyond the iris")
+              .c_str());
       const double z = (fissure / (fissure_limit * r) - 1) / kLimitSpread;
       doubt(&out.upper, z, buf);
       doubt(&out.lower, z, buf);
