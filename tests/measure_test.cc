@@ -101,6 +101,20 @@ double ContourYAt(const std::vector<cv::Point2d>& contour, double x) {
   return NAN;
 }
 
+// |contour y − annotated y| of the image-left eye's iBUG points 37-38 (upper
+// lid) and 40-41 (lower), 0-based, sorted unless one is NaN (a point beyond
+// its lid's contour).
+std::vector<double> IbugLidErrors(const EyeMeasurement& eye, const std::vector<cv::Point2d>& p) {
+  std::vector<double> err;
+  for (size_t k : {37, 38, 40, 41}) {
+    const LidMargin& lid = k < 39 ? eye.lids.upper : eye.lids.lower;
+    err.push_back(std::abs(ContourYAt(lid.contour_px, p[k].x) - p[k].y));
+  }
+  if (std::none_of(err.begin(), err.end(), [](double e) { return std::isnan(e); }))
+    std::sort(err.begin(), err.end());
+  return err;
+}
+
 // The plane from the renderer's own exact board homography, so that the test
 // measures the measure stage only.
 calib::PlaneMm TruthPlane(const Rendered& r) {
@@ -740,15 +754,11 @@ TEST(Measure, AnImplausibleIrisIsSoughtAgainAtTheOtherEyesSize) {
   // iBUG points 37-38 on the upper lid, 40-41 on the lower (0-based): a
   // median within 2 px of them (dlib's 68-point model: 1.8 px on this face),
   // none over 5 px (the fissure is about 7 px tall).
-  std::vector<double> err;
-  for (size_t k : {37, 38, 40, 41}) {
-    const LidMargin& lid = k < 39 ? eye.lids.upper : eye.lids.lower;
-    const double y = ContourYAt(lid.contour_px, p[k].x);
-    ASSERT_FALSE(std::isnan(y)) << k;
-    EXPECT_LT(std::abs(y - p[k].y), 5.0) << k;
-    err.push_back(std::abs(y - p[k].y));
+  const std::vector<double> err = IbugLidErrors(eye, p);
+  for (double e : err) {
+    ASSERT_FALSE(std::isnan(e));
+    EXPECT_LT(e, 5.0);
   }
-  std::sort(err.begin(), err.end());
   EXPECT_LT(0.5 * (err[1] + err[2]), 2.0);
 }
 
@@ -773,15 +783,11 @@ TEST(Measure, AnIrisWithNoLimbusOfTheOtherEyesSizeIsTheDarkestDisc) {
       << eye.lids.upper.reason << " | " << eye.lids.lower.reason;
   // The fissure is about 5 px tall: every point within 3 px, the median
   // within 1.5 px (dlib's 68-point model: 0.9 px on this eye).
-  std::vector<double> err;
-  for (size_t k : {37, 38, 40, 41}) {
-    const LidMargin& lid = k < 39 ? eye.lids.upper : eye.lids.lower;
-    const double y = ContourYAt(lid.contour_px, p[k].x);
-    ASSERT_FALSE(std::isnan(y)) << k;
-    EXPECT_LT(std::abs(y - p[k].y), 3.0) << k;
-    err.push_back(std::abs(y - p[k].y));
+  const std::vector<double> err = IbugLidErrors(eye, p);
+  for (double e : err) {
+    ASSERT_FALSE(std::isnan(e));
+    EXPECT_LT(e, 3.0);
   }
-  std::sort(err.begin(), err.end());
   EXPECT_LT(0.5 * (err[1] + err[2]), 1.5);
 }
 

@@ -833,12 +833,10 @@ SessionMeasurement MeasureSession(const std::vector<SessionPhoto>& photos,
     }
   }
   for (const PhotoMeasurement& p : out.photos)
-    for (size_t e = 0; e < 2; ++e)
+    for (size_t e = 0; e < 2; ++e) {
       if (p.eyes[e].found && !p.eyes[e].iris_source.empty())
         out.warnings.push_back(p.file + ": the " + EyeName(static_cast<EyeSide>(e)) +
                                " eye's iris was " + p.eyes[e].iris_source);
-  for (const PhotoMeasurement& p : out.photos)
-    for (size_t e = 0; e < 2; ++e)
       for (size_t l = 0; l < 2; ++l) {
         const LidMargin& m = l == kUpper ? p.eyes[e].lids.upper : p.eyes[e].lids.lower;
         if (!p.eyes[e].found || !m.found || m.doubt.empty()) continue;
@@ -848,6 +846,7 @@ SessionMeasurement MeasureSession(const std::vector<SessionPhoto>& photos,
                                LidName(static_cast<LidSide>(l)) + " lid is doubtful (confidence " +
                                conf + "): " + m.doubt);
       }
+    }
   if (!plane) return out;
 
   // 3. Displacements, in the head's axes on the board plane.
