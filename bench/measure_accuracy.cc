@@ -269,7 +269,7 @@ int main(int argc, char** argv) {
     configs.push_back(c);
   }
   // The eyes people have (render::FaceOptions), at the default scale.
-  for (const char* shape : {"wide", "narrow", "hooded"}) {
+  for (const char* shape : {"wide", "narrow", "hooded", "ptotic"}) {
     c = Config{shape};
     c.face.eye_shape = shape;
     configs.push_back(c);

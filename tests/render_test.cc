@@ -227,7 +227,7 @@ TEST(Render, LidMarginTruthMatchesTheRasterToFiveHundredthsOfAPixel) {
 // follows. (The tip is the extreme along the head's vertical, so a rolled lid's
 // tip stays near its middle.)
 TEST(Render, LidMarginTruthMatchesTheRasterForOtherEyesAndPoses) {
-  for (const char* shape : {"wide", "narrow", "hooded"}) {
+  for (const char* shape : {"wide", "narrow", "hooded", "ptotic"}) {
     SCOPED_TRACE(shape);
     SessionSpec spec;
     spec.seed = 12;

@@ -103,6 +103,12 @@ SubjectShape MakeSubject(std::uint64_t seed, const FaceOptions& face) {
     } else if (look.eye_shape == "hooded") {  // the fold sits just above the lash line
       eye.upper_height_mm = vr.Uniform(4.4, 5.0);
       eye.crease_gap_mm = vr.Uniform(1.0, 1.8);
+    } else if (look.eye_shape == "ptotic") {
+      // A drooping upper lid (ptosis): at 0° its margin lies 0.15-0.35 iris
+      // radii above the pupil's centre, over the pupil's top; the crease sits
+      // high, as when the levator's aponeurosis has slipped.
+      eye.upper_height_mm = vr.Uniform(1.0, 2.0);
+      eye.crease_gap_mm = vr.Uniform(7.5, 9.5);
     }
   }
   look.nir = face.illumination == "nir";

@@ -45,7 +45,7 @@ struct Lash {
 
 // The appearance variations of FaceOptions as drawn for one subject.
 struct Appearance {
-  std::string eye_shape;    // "", "wide", "narrow", "hooded"
+  std::string eye_shape;    // "", "wide", "narrow", "hooded", "ptotic"
   std::string iris_colour;  // the name drawn or given
   double limbus_softness = 0, eyeliner = 0, skin_creases = 0, glasses_glare = 0;
   double glare_angle_rad = 0;       // the reflection band's direction

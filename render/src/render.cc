@@ -168,8 +168,8 @@ bool SessionSpec::IsValid(std::string* why) const {
       if (v == n) return true;
     return false;
   };
-  if (!one_of(face.eye_shape, {"", "wide", "narrow", "hooded"}))
-    return fail("face.eye_shape must be wide, narrow or hooded (or empty)");
+  if (!one_of(face.eye_shape, {"", "wide", "narrow", "hooded", "ptotic"}))
+    return fail("face.eye_shape must be wide, narrow, hooded or ptotic (or empty)");
   if (!one_of(face.iris_colour, {"", "dark", "brown", "hazel", "green", "blue", "grey"}))
     return fail("face.iris_colour must be dark, brown, hazel, green, blue or grey (or empty)");
   if (!one_of(face.illumination, {"", "nir"}))

@@ -72,7 +72,8 @@ struct FaceOptions {
   // look; none of them moves the truth, which stays the analytic geometry.
   //   eye_shape: "" base; "wide" (sclera shows above and below the iris),
   //     "narrow" (the lids cover more of the iris), "hooded" (a skin fold low
-  //     over the lash line, shorter visible lashes).
+  //     over the lash line, shorter visible lashes), "ptotic" (a drooping
+  //     upper lid over the pupil's top at 0°, the crease high).
   //   iris_colour: "" one of four from the seed; "dark", "brown", "hazel",
   //     "green", "blue" or "grey" (light irises have little contrast against
   //     the sclera).
