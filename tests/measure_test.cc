@@ -791,23 +791,25 @@ TEST(Measure, AnIrisWithNoLimbusOfTheOtherEyesSizeIsTheDarkestDisc) {
   EXPECT_LT(0.5 * (err[1] + err[2]), 1.5);
 }
 
-// A ptotic eye drawn to scale: the upper margin (with its lash line) 0.3 iris
-// radii above the iris centre, just over a small pupil, and a lid crease 0.95
-// R above the centre (a 4 px line of `crease_grey` on skin of 165).
-cv::Mat PtoticEye(double crease_grey) {
+// A ptotic eye drawn to scale: the upper margin (with its lash line)
+// `upper_r` (0.3) iris radii above the iris centre, just over a pupil of
+// `pupil_r` (0.15) radii, and a lid crease 0.95 R above the centre (a 4 px
+// line of `crease_grey` on skin of 165).
+cv::Mat PtoticEye(double crease_grey, double upper_r = 0.3, double pupil_r = 0.15,
+                  bool lash_line = true) {
   constexpr double kR = 60, kCx = 240, kCy = 180;
   cv::Mat img(360, 480, CV_32F);
   for (int y = 0; y < img.rows; ++y) {
     for (int x = 0; x < img.cols; ++x) {
       const double u = x - kCx;
-      const double upper = kCy - 0.3 * kR + 0.0008 * u * u;
+      const double upper = kCy - upper_r * kR + 0.0008 * u * u;
       const double lower = kCy + kR - 0.001484 * u * u - 0.1 * kR * u * u / 28900;
       const double crease = kCy - 0.95 * kR + 0.0008 * u * u;
       const double d = std::hypot(u, y - kCy);
       float v = 165;  // skin
       if (std::abs(y - crease) < 2) v = static_cast<float>(crease_grey);
-      if (y >= upper - 4 && y < upper) v = 60;  // lash line
-      if (y >= upper && y <= lower) v = d < 0.15 * kR ? 30.0f : d < kR ? 90.0f : 215.0f;
+      if (lash_line && y >= upper - 4 && y < upper) v = 60;
+      if (y >= upper && y <= lower) v = d < pupil_r * kR ? 30.0f : d < kR ? 90.0f : 215.0f;
       img.at<float>(y, x) = v;
     }
   }
@@ -840,6 +842,38 @@ TEST(Measure, APtoticUpperLidIsFoundBelowItsCrease) {
   LidOptions high;
   high.upper_ptotic_r = -0.5;
   EXPECT_GT(FindLids(grey, iris, high).upper.quality.height_z, 0.4);
+}
+
+// A lid drooping over the pupil (its outline not seen) is found there, also
+// with the camera's catchlight just under it: the pupil's disc keeps the lid's
+// bright-above edge but not the catchlight's. A lid as low as the iris centre
+// (severe ptosis: on the clinical photos one lid in twenty lies within 0.1 R of
+// the centre or below it) is doubted, not refused.
+TEST(Measure, AnUpperLidOverThePupilIsFoundThere) {
+  IrisResult iris;
+  iris.found = true;
+  iris.center_px = cv::Point2d(240, 180);
+  iris.radius_px = 60;
+  for (double upper_r : {0.15, 0.05}) {
+    for (bool catchlight : {false, true}) {
+      SCOPED_TRACE(::testing::Message() << upper_r << (catchlight ? " with a catchlight" : ""));
+      cv::Mat grey = PtoticEye(165, upper_r, 0.35, false);
+      if (catchlight) {
+        cv::circle(grey, cv::Point(236, static_cast<int>(std::lround(187 - upper_r * 60))), 5,
+                   cv::Scalar(250), cv::FILLED, cv::LINE_AA);
+        cv::GaussianBlur(grey, grey, cv::Size(0, 0), 1.0);
+      }
+      const EyeLids lids = FindLids(grey, iris);
+      ASSERT_TRUE(lids.upper.found) << lids.upper.reason;
+      EXPECT_NEAR(lids.upper.pupil_line_px.y, 180 - upper_r * 60, 1.5);
+      EXPECT_TRUE(lids.upper.doubt.empty()) << lids.upper.doubt;
+    }
+  }
+  const EyeLids low = FindLids(PtoticEye(165, -0.1, 0.35, false), iris);
+  ASSERT_TRUE(low.upper.found) << low.upper.reason;
+  EXPECT_NEAR(low.upper.pupil_line_px.y, 186, 1.5);
+  EXPECT_NE(low.upper.doubt.find("below the iris centre"), std::string::npos) << low.upper.doubt;
+  EXPECT_LT(low.upper.quality.plausibility, 0.7);
 }
 
 TEST(Measure, LidsBeyondAnOpenEyesLimitsAreDoubted) {

@@ -2,6 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <vector>
+
+#include <opencv2/imgproc.hpp>
 
 namespace lidcal::measure::detail {
 
@@ -22,6 +25,37 @@ float LidNotLimbus(float gx, float gy, double dx, double dy) {
   constexpr double kTenDeg = 10 * 3.14159265358979323846 / 180;
   if (radial < kTenDeg) return 1.0f;
   return static_cast<float>(std::clamp((0.8 * radial - edge) / (0.3 * radial), 0.0, 1.0));
+}
+
+cv::Mat HighlightMask(const cv::Mat& patch, const cv::Rect& area, double r, double sigma,
+                      double excess) {
+  cv::Mat mask = cv::Mat::zeros(patch.size(), CV_8U);
+  const int k = std::max(3, static_cast<int>(std::lround(0.3 * r)) | 1);
+  const int grow = static_cast<int>(std::ceil(2 * sigma)) + 1;
+  // The opening needs the disc's reach around the area, the widening its own.
+  const cv::Rect around = cv::Rect(area.x - k - grow, area.y - k - grow,
+                                   area.width + 2 * (k + grow), area.height + 2 * (k + grow)) &
+                          cv::Rect(0, 0, patch.cols, patch.rows);
+  if (around.empty() || !(excess > 0)) return mask;
+  const cv::Mat crop = patch(around);
+  cv::Mat opened;
+  cv::morphologyEx(crop, opened, cv::MORPH_OPEN,
+                   cv::getStructuringElement(cv::MORPH_RECT, cv::Size(k, k)));
+  const cv::Mat spot = (crop - opened) >= 0.5 * excess;
+  cv::Mat labels, stats, centroids;
+  const int n = cv::connectedComponentsWithStats(spot, labels, stats, centroids, 8, CV_32S);
+  std::vector<unsigned char> keep(static_cast<size_t>(n), 0);
+  for (int i = 1; i < n; ++i)
+    keep[static_cast<size_t>(i)] = stats.at<int>(i, cv::CC_STAT_WIDTH) <= 0.4 * r &&
+                                   stats.at<int>(i, cv::CC_STAT_HEIGHT) <= 0.4 * r;
+  cv::Mat local(crop.size(), CV_8U);
+  for (int y = 0; y < crop.rows; ++y)
+    for (int x = 0; x < crop.cols; ++x)
+      local.at<unsigned char>(y, x) = keep[static_cast<size_t>(labels.at<int>(y, x))] ? 255 : 0;
+  cv::dilate(local, local,
+             cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * grow + 1, 2 * grow + 1)));
+  local.copyTo(mask(around));
+  return mask;
 }
 
 }  // namespace lidcal::measure::detail

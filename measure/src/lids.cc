@@ -22,6 +22,7 @@ enum class Lid { kUpper, kLower };
 
 using detail::DarkBandBelow;
 using detail::FitQuadratic;
+using detail::HighlightMask;
 using detail::LidNotLimbus;
 using detail::Median;
 using detail::PeakNear;
@@ -202,6 +203,37 @@ EyeLids FindLidsLevel(const cv::Mat& grey, const IrisResult& iris, const LidOpti
   // (Not on an iris too small for hypotheses, where RetraceOverIris is not run
   // and the blurred pupil and lid edges merge.)
   const double upper_pupil_r = iris.pupil_found || options.hypotheses <= 1 ? pupil_r : 0.25 * r;
+  // A low (ptotic) upper lid crosses the pupil: lid skin above, the dark pupil
+  // below. Where the pupil's outline was not seen (on an iris large enough for
+  // hypotheses), its disc keeps that bright-above edge, off the catchlight
+  // there (HighlightMask: the brightest grey's excess over the iris's median
+  // 0.55-0.85 R out); the pupil's lower side and a catchlight's top are
+  // dark-above edges, left out.
+  const bool lid_over_pupil = !iris.pupil_found && options.hypotheses > 1;
+  cv::Mat highlight;
+  if (lid_over_pupil) {
+    const cv::Point2d pc = c - origin;
+    const cv::Rect iris_box =
+        cv::Rect(static_cast<int>(std::floor(pc.x - r)), static_cast<int>(std::floor(pc.y - r)),
+                 static_cast<int>(std::ceil(2 * r)) + 2, static_cast<int>(std::ceil(2 * r)) + 2) &
+        cv::Rect(0, 0, patch.cols, patch.rows);
+    std::vector<double> ring;
+    for (int y = iris_box.y; y < iris_box.y + iris_box.height; ++y) {
+      const float* p = patch.ptr<float>(y);
+      for (int x = iris_box.x; x < iris_box.x + iris_box.width; ++x) {
+        const double d = std::hypot(x - pc.x, y - pc.y);
+        if (d > 0.55 * r && d < 0.85 * r) ring.push_back(p[x]);
+      }
+    }
+    double brightest = 0;
+    cv::minMaxLoc(patch, nullptr, &brightest);
+    const int half = static_cast<int>(std::ceil(upper_pupil_r));
+    highlight = HighlightMask(
+        patch,
+        cv::Rect(static_cast<int>(std::floor(pc.x)) - half,
+                 static_cast<int>(std::floor(pc.y)) - half, 2 * half + 2, 2 * half + 2),
+        r, sigma, ring.size() < 10 ? 0.0 : brightest - Median(ring));
+  }
   const double limbus_band = 3 * sigma + 2;
   // Inside this distance from the iris centre a lower-lid edge is the lid
   // cutting the iris, not the limbus (whose blur reaches a few pixels in, more
@@ -228,7 +260,9 @@ EyeLids FindLidsLevel(const cv::Mat& grey, const IrisResult& iris, const LidOpti
         const int x = cols[j];
         const double d = std::sqrt((x + origin.x - c.x) * (x + origin.x - c.x) + dy * dy);
         float v;
-        if (d < (lid == Lid::kUpper ? upper_pupil_r : pupil_r)) {
+        if (lid == Lid::kUpper && d < upper_pupil_r) {
+          v = lid_over_pupil && g[x] < 0 && !highlight.at<unsigned char>(y, x) ? -g[x] : 0.0f;
+        } else if (lid == Lid::kLower && d < pupil_r) {
           v = 0;
         } else if (lid == Lid::kUpper) {
           // The iris's lower limbus is a dark-above edge too, and so are the
@@ -937,7 +971,15 @@ EyeLids FindLidsLevel(const cv::Mat& grey, const IrisResult& iris, const LidOpti
       doubt(&out.lower, z, buf);
     }
     if (out.upper.pupil_line_px.y > c.y) {
-      return not_found("half-closed: the upper lid lies below the iris centre");
+      // Lower than the pupil's centre in severe ptosis, or a lid found on
+      // the iris's lower edge: doubted in tenths of an iris radius below it.
+      const double below_r = (out.upper.pupil_line_px.y - c.y) / r;
+      char buf[200];
+      std::snprintf(buf, sizeof buf,
+                    "the upper lid found lies %.3f iris radii below the iris centre, so the eye "
+                    "is half-closed or the lid or the iris found may be wrong",
+                    below_r);
+      doubt(&out.upper, below_r / kLimitSpread, buf);
     }
     for (int e = 0; e < 2; ++e) {
       const cv::Point2d a = e == 0 ? out.upper.contour_px.front() : out.upper.contour_px.back();

@@ -88,13 +88,18 @@
 // extreme along the head's vertical, and the pupil line runs along it.
 // A lid is not measured, with a reason, when its margin is not seen near the
 // tip (occluded), or when the fissure at the pupil line is shorter than
-// min_fissure_r·R (eye closed or nearly closed), or when the upper lid lies
-// below the iris centre (half-closed). A fissure taller than max_fissure_r·R
-// (no open eye is that tall), or an upper lid more than max_upper_above_r·R
-// above the iris centre (the crease, not the margin), means that the lids or
-// the iris found are wrong: on small or blurred real eyes it is mostly the
-// iris, found too small. Those lids are kept, doubted (LidMargin::doubt), with
-// their confidence cut (LidQuality::plausibility).
+// min_fissure_r·R (eye closed or nearly closed). A fissure taller than
+// max_fissure_r·R (no open eye is that tall), or an upper lid more than
+// max_upper_above_r·R above the iris centre (the crease, not the margin),
+// means that the lids or the iris found are wrong: on small or blurred real
+// eyes it is mostly the iris, found too small. An upper lid below the iris
+// centre is a half-closed eye or a lid found on the iris's lower part; real
+// ptotic lids reach it (on clinical photos, one in twenty lies within 0.1 R of
+// the centre or below it). Those lids are kept, doubted (LidMargin::doubt),
+// with their confidence cut (LidQuality::plausibility). Over the pupil (its
+// disc, when its outline was not seen) only a bright-above edge off a
+// catchlight counts for the upper lid: a drooping lid's skin over the dark
+// pupil; the pupil's other edges and the catchlight's are no lid.
 //
 // Pixel convention (DESIGN.md): origin at the centre of the top-left pixel.
 #pragma once
