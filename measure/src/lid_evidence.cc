@@ -6,6 +6,8 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "median.h"
+
 namespace lidcal::measure::detail {
 
 bool DarkBandBelow(const cv::Mat& gy, int x, int y, float strength, int reach, int side) {
@@ -27,9 +29,26 @@ float LidNotLimbus(float gx, float gy, double dx, double dy) {
   return static_cast<float>(std::clamp((0.8 * radial - edge) / (0.3 * radial), 0.0, 1.0));
 }
 
-cv::Mat HighlightMask(const cv::Mat& patch, const cv::Rect& area, double r, double sigma,
-                      double excess) {
+cv::Mat HighlightMask(const cv::Mat& patch, const cv::Rect& area, const cv::Point2d& centre,
+                      double r, double sigma) {
   cv::Mat mask = cv::Mat::zeros(patch.size(), CV_8U);
+  const cv::Rect iris_box =
+      cv::Rect(static_cast<int>(std::floor(centre.x - r)),
+               static_cast<int>(std::floor(centre.y - r)), static_cast<int>(std::ceil(2 * r)) + 2,
+               static_cast<int>(std::ceil(2 * r)) + 2) &
+      cv::Rect(0, 0, patch.cols, patch.rows);
+  std::vector<double> ring;
+  for (int y = iris_box.y; y < iris_box.y + iris_box.height; ++y) {
+    const float* p = patch.ptr<float>(y);
+    for (int x = iris_box.x; x < iris_box.x + iris_box.width; ++x) {
+      const double d = std::hypot(x - centre.x, y - centre.y);
+      if (d > 0.55 * r && d < 0.85 * r) ring.push_back(p[x]);
+    }
+  }
+  if (ring.size() < 10) return mask;
+  double brightest = 0;
+  cv::minMaxLoc(patch, nullptr, &brightest);
+  const double excess = brightest - Median(ring);
   const int k = std::max(3, static_cast<int>(std::lround(0.3 * r)) | 1);
   const int grow = static_cast<int>(std::ceil(2 * sigma)) + 1;
   // The opening needs the disc's reach around the area, the widening its own.

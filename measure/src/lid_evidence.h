@@ -26,10 +26,11 @@ float LidNotLimbus(float gx, float gy, double dx, double dy);
 // film) in `area` of `patch`, a smoothed grey (CV_32F), as a CV_8U mask of the
 // patch's size: compact spots, no wider or taller than 0.4 of the iris radius
 // `r`, whose grey exceeds the patch's grey opening by a square 0.3 r wide (a
-// separable, fast one) by at least half of `excess` (the brightest grey's excess over the iris's),
-// widened by the smoothing's reach (2 `sigma` + 1 px), so that their outlines, edges of both
-// polarities that no lid makes, can be left out.
-cv::Mat HighlightMask(const cv::Mat& patch, const cv::Rect& area, double r, double sigma,
-                      double excess);
+// separable, fast one) by at least half of the brightest grey's excess over
+// the iris's (its median 0.55-0.85 r from `centre`, patch pixels), widened by
+// the smoothing's reach (2 `sigma` + 1 px), so that their outlines, edges of
+// both polarities that no lid makes, can be left out.
+cv::Mat HighlightMask(const cv::Mat& patch, const cv::Rect& area, const cv::Point2d& centre,
+                      double r, double sigma);
 
 }  // namespace lidcal::measure::detail

@@ -206,33 +206,18 @@ EyeLids FindLidsLevel(const cv::Mat& grey, const IrisResult& iris, const LidOpti
   // A low (ptotic) upper lid crosses the pupil: lid skin above, the dark pupil
   // below. Where the pupil's outline was not seen (on an iris large enough for
   // hypotheses), its disc keeps that bright-above edge, off the catchlight
-  // there (HighlightMask: the brightest grey's excess over the iris's median
-  // 0.55-0.85 R out); the pupil's lower side and a catchlight's top are
+  // there (HighlightMask); the pupil's lower side and a catchlight's top are
   // dark-above edges, left out.
   const bool lid_over_pupil = !iris.pupil_found && options.hypotheses > 1;
   cv::Mat highlight;
   if (lid_over_pupil) {
     const cv::Point2d pc = c - origin;
-    const cv::Rect iris_box =
-        cv::Rect(static_cast<int>(std::floor(pc.x - r)), static_cast<int>(std::floor(pc.y - r)),
-                 static_cast<int>(std::ceil(2 * r)) + 2, static_cast<int>(std::ceil(2 * r)) + 2) &
-        cv::Rect(0, 0, patch.cols, patch.rows);
-    std::vector<double> ring;
-    for (int y = iris_box.y; y < iris_box.y + iris_box.height; ++y) {
-      const float* p = patch.ptr<float>(y);
-      for (int x = iris_box.x; x < iris_box.x + iris_box.width; ++x) {
-        const double d = std::hypot(x - pc.x, y - pc.y);
-        if (d > 0.55 * r && d < 0.85 * r) ring.push_back(p[x]);
-      }
-    }
-    double brightest = 0;
-    cv::minMaxLoc(patch, nullptr, &brightest);
     const int half = static_cast<int>(std::ceil(upper_pupil_r));
     highlight = HighlightMask(
         patch,
         cv::Rect(static_cast<int>(std::floor(pc.x)) - half,
                  static_cast<int>(std::floor(pc.y)) - half, 2 * half + 2, 2 * half + 2),
-        r, sigma, ring.size() < 10 ? 0.0 : brightest - Median(ring));
+        pc, r, sigma);
   }
   const double limbus_band = 3 * sigma + 2;
   // Inside this distance from the iris centre a lower-lid edge is the lid
