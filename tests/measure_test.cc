@@ -146,6 +146,88 @@ TEST(Measure, LidConfidenceWeighsStrengthBothWaysAndScatterInPixels) {
   EXPECT_LT(measure::LidConfidence(q, 200), measure::kLowConfidence);
 }
 
+// The low-confidence warning names what pulled the confidence down: each
+// factor under 0.75, weakest first, and only those; the weakest two when no
+// factor is that weak (the product can still be low).
+TEST(Measure, ConfidenceWhyNamesTheWeakFactors) {
+  LidQuality q;
+  q.support = 0.46;
+  q.strength = 0.6;
+  q.fit_rms_r = 0.01;  // 0.5 px at R 50: fit 0.97
+  q.plausibility = 1;
+  const std::string why = measure::ConfidenceWhy(q, 50);
+  EXPECT_EQ(why,
+            "46 % of the columns near the tip carry a margin point (support 0.46); "
+            "the edge there is 0.60 of a typical margin edge, weak (0.60)");
+  q.strength = 2.5;  // as strong as a glare's edge: min(s, 1/s) 0.4
+  EXPECT_NE(measure::ConfidenceWhy(q, 50).find("strong as a glare's"), std::string::npos);
+  EXPECT_LT(measure::ConfidenceWhy(q, 50).find("glare"),
+            measure::ConfidenceWhy(q, 50).find("46 %"));
+  q = LidQuality{};
+  q.support = 0.8;
+  q.strength = 0.8;
+  q.fit_rms_r = 0.02;  // 1 px at R 50: fit 0.89
+  q.plausibility = 0.9;
+  const std::string two = measure::ConfidenceWhy(q, 50);
+  EXPECT_NE(two.find("support 0.80"), std::string::npos) << two;
+  EXPECT_NE(two.find("(0.80)"), std::string::npos) << two;
+  EXPECT_EQ(two.find("fit"), std::string::npos) << two;
+  EXPECT_EQ(two.find("plausibility"), std::string::npos) << two;
+}
+
+// A lid under MeasureOptions::low_confidence gets one warning, with its
+// reasons, and a lid over it none: at the default threshold and at 1 (every
+// lid).
+TEST(Measure, LowConfidenceLidsAreWarnedOfOnceWithTheirReasons) {
+  const Rendered& r = Session();
+  const calib::PlaneMm plane = TruthPlane(r);
+  MeasureOptions strict;
+  strict.low_confidence = 1;
+  for (const MeasureOptions& options : {MeasureOptions{}, strict}) {
+    const SessionMeasurement m = MeasureSession(r.photos, r.rois, &plane, options);
+    size_t lids = 0, low = 0;
+    for (const PhotoMeasurement& p : m.photos) {
+      for (size_t e = 0; e < 2; ++e) {
+        for (const LidMargin* lid : {&p.eyes[e].lids.upper, &p.eyes[e].lids.lower}) {
+          if (!p.eyes[e].found || !lid->found) continue;
+          ++lids;
+          const std::string head = p.file + ": the " + (e == 0 ? "right" : "left") + " eye's " +
+                                   (lid == &p.eyes[e].lids.upper ? "upper" : "lower") +
+                                   (lid->doubt.empty() ? " lid has a low confidence ("
+                                                       : " lid is doubtful (confidence ");
+          size_t n = 0;
+          for (const std::string& w : m.warnings) {
+            if (w.rfind(head, 0) != 0) continue;
+            ++n;
+            char under[32];
+            std::snprintf(under, sizeof under, ", under %.2f): ", options.low_confidence);
+            if (lid->confidence < options.low_confidence) {
+              EXPECT_NE(w.find(under), std::string::npos) << w;
+            }
+            EXPECT_NE(
+                w.find(lid->doubt.empty() ? ConfidenceWhy(lid->quality, p.eyes[e].iris.radius_px)
+                                          : lid->doubt),
+                std::string::npos)
+                << w;
+          }
+          const bool is_low = lid->confidence < options.low_confidence;
+          low += is_low;
+          EXPECT_EQ(n, is_low || !lid->doubt.empty() ? 1u : 0u) << head << lid->confidence;
+        }
+      }
+    }
+    EXPECT_EQ(lids, 4 * r.photos.size());
+    if (options.low_confidence == 1) {
+      EXPECT_EQ(low, lids);
+    }
+    EXPECT_EQ(MeasurementsToJson(m)["warnings"].size(), m.warnings.size());
+  }
+  strict.low_confidence = 1.5;
+  std::string why;
+  EXPECT_FALSE(strict.IsValid(&why));
+  EXPECT_EQ(why, "low_confidence: must be in [0, 1]");
+}
+
 TEST(Measure, TipsDisplacementsAndHeadShiftAgainstTruth) {
   const Rendered& r = Session();
   const calib::PlaneMm plane = TruthPlane(r);

@@ -183,7 +183,13 @@ std::string RenderReport(const fs::path& out_dir, const std::string& subject) {
   h << "</div>\n";
   for (const JsonView& w : cal_v.Get("warnings").Elements()) warnings.push_back(w.String());
 
-  // Photos.
+  // Photos. A lid under the measure's low_confidence (its provenance's, else
+  // the default) is marked low.
+  double low_confidence = measure::kLowConfidence;
+  if (meas.contains("provenance") && meas["provenance"].contains("options") &&
+      meas["provenance"]["options"].contains("low_confidence") &&
+      meas["provenance"]["options"]["low_confidence"].is_number())
+    low_confidence = meas["provenance"]["options"]["low_confidence"].get<double>();
   h << "<h2>Gaze photos</h2>\n<p>Eyes: " << Escape(meas_v.Get("eye_source").String())
     << ". Green: upper margin, yellow: lower margin, red ×: tips, white ◇: pupil-line points, "
        "magenta □: canthi, blue: iris and pupil, grey box: the eye's region. Click an eye to see "
@@ -218,11 +224,11 @@ std::string RenderReport(const fs::path& out_dir, const std::string& subject) {
           warnings.push_back(file + ": " + side + " " + lid +
                              " not measured: " + m.Get("reason").String());
         } else {
+          // (A low confidence's warning, with its reasons, comes with
+          // measurements.json's warnings below.)
           const double c = m.Get("confidence").Number();
           h << "; " << lid << " confidence " << Num(c, 2);
-          if (c < measure::kLowConfidence)
-            warnings.push_back(file + ": " + side + " " + lid + " lid: low confidence " +
-                               Num(c, 2));
+          if (c < low_confidence) h << " <span class=warn>(low)</span>";
         }
       }
       h << "</figcaption><details><summary>" << Img(crop, 320, false, std::string(side) + " eye")

@@ -181,6 +181,10 @@ bool MeasureOptions::IsValid(std::string* why) const {
     w = "must be in [1, 16]";
     return fail("max_upsample");
   }
+  if (!(low_confidence >= 0 && low_confidence <= 1)) {
+    w = "must be in [0, 1]";
+    return fail("low_confidence");
+  }
   return true;
 }
 
@@ -240,7 +244,8 @@ OrderedJson MeasureOptionsToJson(const MeasureOptions& o) {
           {"max_eye_distance_r", o.max_eye_distance_r},
           {"gaze_pupil_sigma_px", o.gaze_pupil_sigma_px},
           {"gaze_tolerance_deg", o.gaze_tolerance_deg},
-          {"level_roll_deg", o.level_roll_deg}};
+          {"level_roll_deg", o.level_roll_deg},
+          {"low_confidence", o.low_confidence}};
 }
 
 int TipsFound(const PhotoMeasurement& p) {
@@ -837,14 +842,26 @@ SessionMeasurement MeasureSession(const std::vector<SessionPhoto>& photos,
       if (p.eyes[e].found && !p.eyes[e].iris_source.empty())
         out.warnings.push_back(p.file + ": the " + EyeName(static_cast<EyeSide>(e)) +
                                " eye's iris was " + p.eyes[e].iris_source);
+      // One warning per lid: its doubt, or what pulled its confidence under
+      // options.low_confidence.
       for (size_t l = 0; l < 2; ++l) {
         const LidMargin& m = l == kUpper ? p.eyes[e].lids.upper : p.eyes[e].lids.lower;
-        if (!p.eyes[e].found || !m.found || m.doubt.empty()) continue;
-        char conf[32];
-        std::snprintf(conf, sizeof conf, "%.2f", m.confidence);
-        out.warnings.push_back(p.file + ": the " + EyeName(static_cast<EyeSide>(e)) + " eye's " +
-                               LidName(static_cast<LidSide>(l)) + " lid is doubtful (confidence " +
-                               conf + "): " + m.doubt);
+        if (!p.eyes[e].found || !m.found) continue;
+        const bool low = m.confidence < options.low_confidence;
+        if (m.doubt.empty() && !low) continue;
+        char conf[64];
+        if (low)
+          std::snprintf(conf, sizeof conf, "%.2f, under %.2f", m.confidence,
+                        options.low_confidence);
+        else
+          std::snprintf(conf, sizeof conf, "%.2f", m.confidence);
+        const std::string lid = p.file + ": the " + EyeName(static_cast<EyeSide>(e)) + " eye's " +
+                                LidName(static_cast<LidSide>(l)) + " lid ";
+        out.warnings.push_back(
+            !m.doubt.empty() ? lid + "is doubtful (confidence " + conf + "): " + m.doubt
+                             : lid + "has a low confidence (" + conf +
+                                   "): " + ConfidenceWhy(m.quality, p.eyes[e].iris.radius_px) +
+                                   "; check it on the overlay");
       }
     }
   if (!plane) return out;

@@ -267,6 +267,14 @@ struct EyeLids {
 // `iris_radius_px` is the iris radius in the photo's pixels.
 double LidConfidence(const LidQuality& quality, double iris_radius_px);
 
+// What pulls a lid's confidence down, in words, for its low-confidence warning:
+// each of LidConfidence's factors under 0.75, weakest first (when none is, the
+// weakest two), with its value, e.g. "only 46 % of the columns near the tip
+// carry a margin point (support 0.46); the edge there is 0.38 of a typical
+// margin edge (0.38)". The plausibility factor is named as such: its reason is
+// the lid's doubt.
+std::string ConfidenceWhy(const LidQuality& quality, double iris_radius_px);
+
 // `grey` is the 8-bit photo, `iris` a found iris of the eye in it. The search
 // window follows from the iris (see LidOptions) and is cut to the photo.
 // Throws std::invalid_argument for invalid options or an iris that was not found.

@@ -44,6 +44,11 @@ struct HeadMotionOptions {
   bool IsValid(std::string* why) const;
 };
 
+// The default MeasureOptions::low_confidence. The measure benches print how
+// often a warning at it fires on lids within 3 px of the truth and on lids off
+// by more than 6 px.
+inline constexpr double kLowConfidence = 0.3;
+
 struct MeasureOptions {
   EyeFinderOptions finder;
   IrisOptions iris;
@@ -86,6 +91,10 @@ struct MeasureOptions {
   // warning (it must also exceed twice its σ).
   double gaze_pupil_sigma_px = 0.5;
   double gaze_tolerance_deg = 2;
+  // A found lid whose confidence (LidMargin::confidence) is under this gets a
+  // warning that says which of its quality figures pulled it down
+  // (ConfidenceWhy), or why it is doubted (LidMargin::doubt).
+  double low_confidence = kLowConfidence;
   // Head roll (MeasureSession): the line through both pupils in the 0° photo
   // is the head's horizontal. Rolled by more than this, degrees, the session is
   // measured in the head's frame: each tip is the lid's extreme along the
@@ -97,11 +106,6 @@ struct MeasureOptions {
   bool IsValid(std::string* why) const;  // the message names the field
 };
 OrderedJson MeasureOptionsToJson(const MeasureOptions& options);
-
-// A lid whose confidence (LidMargin::confidence) is under this is reported
-// with a low-confidence warning (bench/measure_clinical prints how often that
-// fires on lids within 3 px of the truth and on lids off by more than 6 px).
-inline constexpr double kLowConfidence = 0.3;
 
 inline constexpr const char* kSideUnknown =
     "unknown: lidcal does not yet tell which eye a close-up shows; reported as the right eye "
