@@ -79,6 +79,41 @@ TEST_F(RunCli, SessionToRigWithReport) {
     std::snprintf(headline, sizeof headline, "horizontal %.3f mm", std::sqrt(ss_dx / n_dx));
     EXPECT_NE(html.find(headline), std::string::npos) << headline;
   }
+  // Each dy error sits beside its tolerance, twice the measured σ_y and the
+  // measure stage's 0.05 mm in quadrature, with a mark; the headline counts them.
+  const auto meas = nlohmann::json::parse(testing::ReadFile(P("out/measurements.json")));
+  int within = 0;
+  for (const auto& c : val["comparisons"]) {
+    const std::string source = c["source"].get<std::string>();  // "displacements[i]"
+    const size_t i = std::stoul(source.substr(source.find('[') + 1));
+    const double sigma =
+        meas["displacements"][i][c["muscle"].get<std::string>() + "_sigma_mm"][1].get<double>();
+    const double tol = 2 * std::sqrt(sigma * sigma + 0.05 * 0.05);
+    const double err = c["predicted_mm"][1].get<double>() - c["measured_mm"][1].get<double>();
+    within += std::abs(err) <= tol;
+    char row[160];
+    std::snprintf(row, sizeof row, "<td>%.3f</td><td>%.3f</td><td class=l><span class=%s", err,
+                  tol, std::abs(err) <= tol ? "ok>✓ within" : "warn>✗ look");
+    EXPECT_NE(html.find(row), std::string::npos) << row;
+  }
+  std::snprintf(headline, sizeof headline, "%d of %d dy errors within their tolerance", within, n);
+  EXPECT_NE(html.find(headline), std::string::npos) << headline;
+  // The board photo's fit RMS beside its 0.5 px tolerance; the fit's dy
+  // residual RMS (rig.json's residuals) apart from dx.
+  const auto cal = nlohmann::json::parse(testing::ReadFile(P("out/calibration.json")));
+  for (const auto& im : cal["images"]) {
+    char caption[120];
+    std::snprintf(caption, sizeof caption, "RMS %.3f px (tolerance 0.5 px) <span class=%s",
+                  im["reprojection_rms_px"].get<double>(),
+                  im["reprojection_rms_px"].get<double>() <= 0.5 ? "ok" : "warn");
+    EXPECT_NE(html.find(caption), std::string::npos) << caption;
+  }
+  double ss_res = 0;
+  for (const auto& res : rig["fit"]["residuals"])
+    ss_res += std::pow(res["residual_mm"][1].get<double>(), 2);
+  std::snprintf(headline, sizeof headline, "vertical <b>%.3f mm</b> (tolerance",
+                std::sqrt(ss_res / static_cast<double>(rig["fit"]["residuals"].size())));
+  EXPECT_NE(html.find(headline), std::string::npos) << headline;
   // The overlay legend names the colours drawn.
   EXPECT_NE(html.find("yellow: lower margin"), std::string::npos);
   EXPECT_NE(html.find("magenta □: canthi"), std::string::npos);

@@ -89,6 +89,24 @@ std::string Num(double v, int decimals) {
   return s.str();
 }
 
+// Tolerances the report's figures are marked against.
+// A board photo's corner fit: a corner found to a tenth of a pixel on a flat
+// board leaves an RMS well under this; more is a bent or blurred board or a
+// wrong corner.
+constexpr double kBoardRmsTolPx = 0.5;
+// The measure stage's displacement accuracy on rendered truth (its bench's bar:
+// a median error of at most 0.05 mm), added in quadrature to a measured
+// displacement's own 1σ; a figure within twice that passes.
+constexpr double kMeasureAccuracyMm = 0.05;
+double TolMm(double sigma_mm) {
+  return 2 * std::sqrt(sigma_mm * sigma_mm + kMeasureAccuracyMm * kMeasureAccuracyMm);
+}
+
+// The mark beside a figure: within its tolerance, or worth a look.
+std::string Mark(bool within) {
+  return within ? "<span class=ok>✓ within</span>" : "<span class=warn>✗ look</span>";
+}
+
 // k(θ) per muscle: the table's points with ±k_sigma bars and the piecewise
 // linear interpolation the deformer applies.
 std::string KPlot(const JsonView& muscle) {
@@ -178,7 +196,9 @@ std::string RenderReport(const fs::path& out_dir, const std::string& subject) {
                  (out_dir / "overlays" / (fs::path(file).stem().string() + "_board.png")).string()),
              640, false, file)
       << "<figcaption>" << Escape(file) << ": " << im.Get("inliers").Int() << " points, RMS "
-      << Num(im.Get("reprojection_rms_px").Number(), 3) << " px</figcaption></figure>";
+      << Num(im.Get("reprojection_rms_px").Number(), 3) << " px (tolerance "
+      << Num(kBoardRmsTolPx, 1) << " px) "
+      << Mark(im.Get("reprojection_rms_px").Number() <= kBoardRmsTolPx) << "</figcaption></figure>";
   }
   h << "</div>\n";
   for (const JsonView& w : cal_v.Get("warnings").Elements()) warnings.push_back(w.String());
@@ -241,7 +261,8 @@ std::string RenderReport(const fs::path& out_dir, const std::string& subject) {
 
   // Displacements.
   if (meas_v.Has("displacements")) {
-    h << "<h2>Displacements (mm, up positive)</h2>\n<table><tr><th>gaze</th><th class=l>role</th>";
+    h << "<h2>Displacements (mm, up positive, ± 1σ)</h2>\n<table><tr><th>gaze</th><th "
+         "class=l>role</th>";
     for (const char* m : kMuscles) h << "<th>" << m << " dy</th>";
     h << "</tr>\n";
     for (const JsonView& d : meas_v.Get("displacements").Elements()) {
@@ -250,7 +271,11 @@ std::string RenderReport(const fs::path& out_dir, const std::string& subject) {
         << "</td>";
       for (const char* m : kMuscles) {
         const JsonView v = d.Get(std::string(m) + "_mm");
-        h << "<td>" << (v.IsNull() ? std::string("—") : Num(v.Numbers(2)[1], 3)) << "</td>";
+        const std::string sigma_key = std::string(m) + "_sigma_mm";
+        h << "<td>" << (v.IsNull() ? std::string("—") : Num(v.Numbers(2)[1], 3));
+        if (!v.IsNull() && d.Has(sigma_key) && !d.Get(sigma_key).IsNull())
+          h << " ± " << Num(d.Get(sigma_key).Numbers(2)[1], 3);
+        h << "</td>";
       }
       h << "</tr>\n";
     }
@@ -266,11 +291,36 @@ std::string RenderReport(const fs::path& out_dir, const std::string& subject) {
   if (has_rig) {
     const Json rig = Load(out_dir / "rig.json");
     const JsonView rig_v(rig, (out_dir / "rig.json").string());
+    // The fit's residuals, dy (what the muscles drive) and dx apart; dy
+    // against the displacements' own tolerance (the largest σ_y fitted).
+    double ss_dy = 0, ss_dx = 0, sigma_y = 0;
+    int n = 0;
+    for (const JsonView& res : rig_v.Get("fit").Get("residuals").Elements()) {
+      const std::vector<double> v = res.Get("residual_mm").Numbers(2);
+      ss_dx += v[0] * v[0];
+      ss_dy += v[1] * v[1];
+      ++n;
+      const std::string source = res.Get("source").String();  // "displacements[i]"
+      const size_t open = source.find('['), close = source.find(']');
+      if (open == std::string::npos || close == std::string::npos ||
+          !meas.contains("displacements"))
+        continue;
+      const size_t i = std::stoul(source.substr(open + 1, close - open - 1));
+      const Json& d = meas["displacements"];
+      const std::string key = res.Get("muscle").String() + "_sigma_mm";
+      if (i < d.size() && d[i].contains(key) && d[i][key].is_array() && d[i][key][1].is_number())
+        sigma_y = std::max(sigma_y, d[i][key][1].get<double>());
+    }
+    const double rms_dy = n ? std::sqrt(ss_dy / n) : 0, rms_dx = n ? std::sqrt(ss_dx / n) : 0;
     h << "<h2>Rig: k(θ) per muscle</h2>\n<p>Red: fitted k with ±k_sigma; blue: the "
       << Escape(rig_v.Has("interpolation") ? rig_v.Get("interpolation").String() : "linear")
-      << " interpolation the deformer uses. Fit residual RMS "
-      << Num(rig_v.Get("fit").Get("residual_rms_mm").Number(), 3) << " mm over "
-      << rig_v.Get("fit").Get("observations").Int() << " observations.</p>\n<div class=grid>";
+      << " interpolation the deformer uses. Fit residual RMS over "
+      << rig_v.Get("fit").Get("observations").Int() << " observations: vertical <b>"
+      << Num(rms_dy, 3) << " mm</b> (tolerance " << Num(TolMm(sigma_y), 3) << " mm) "
+      << Mark(rms_dy <= TolMm(sigma_y)) << ", horizontal " << Num(rms_dx, 3)
+      << " mm (the muscles move a tip along its lid, so dx is only partly fitted; rig.json's "
+         "residual_rms_mm, both together: "
+      << Num(rig_v.Get("fit").Get("residual_rms_mm").Number(), 3) << " mm).</p>\n<div class=grid>";
     for (const JsonView& m : rig_v.Get("muscles").Elements()) {
       h << "<figure>" << KPlot(m) << "<figcaption>" << Escape(m.Get("name").String())
         << "</figcaption></figure>";
@@ -286,18 +336,35 @@ std::string RenderReport(const fs::path& out_dir, const std::string& subject) {
     const JsonView val_v(val, (out_dir / "validation.json").string());
     // The headline is computed from the table below it: vertical (dy, what
     // the muscles drive) and horizontal (dx) apart.
+    // Each dy error is marked against its tolerance, TolMm of the measured
+    // displacement's σ_y (measurements.json, the comparison's source).
     std::ostringstream rows;
     double ss_dy = 0, ss_dx = 0;
-    int n = 0, n_dx = 0;
+    int n = 0, n_dx = 0, n_within = 0;
     for (const JsonView& c : val_v.Get("comparisons").Elements()) {
       const JsonView me = c.Get("measured_mm");
       const std::vector<double> pr = c.Get("predicted_mm").Numbers(2);
       const double dy = me.At(1).Number();
       ss_dy += (pr[1] - dy) * (pr[1] - dy);
       ++n;
+      double sigma_y = 0;
+      const std::string source = c.Has("source") ? c.Get("source").String() : "";
+      const size_t open = source.find('['), close = source.find(']');
+      if (open != std::string::npos && close != std::string::npos && close > open + 1 &&
+          meas.contains("displacements")) {
+        const size_t i = std::stoul(source.substr(open + 1, close - open - 1));
+        const Json& d = meas["displacements"];
+        const std::string key = c.Get("muscle").String() + "_sigma_mm";
+        if (i < d.size() && d[i].contains(key) && d[i][key].is_array() && d[i][key][1].is_number())
+          sigma_y = d[i][key][1].get<double>();
+      }
+      const double tol = TolMm(sigma_y);
+      const bool within = std::abs(pr[1] - dy) <= tol;
+      n_within += within;
       rows << "<tr><td>" << Num(c.Get("gaze_deg").Number(), 1) << "°</td><td class=l>"
            << Escape(c.Get("muscle").String()) << "</td><td>" << Num(dy, 3) << "</td><td>"
-           << Num(pr[1], 3) << "</td><td>" << Num(pr[1] - dy, 3) << "</td>";
+           << Num(pr[1], 3) << "</td><td>" << Num(pr[1] - dy, 3) << "</td><td>" << Num(tol, 3)
+           << "</td><td class=l>" << Mark(within) << "</td>";
       if (me.At(0).IsNull()) {  // no horizontal measurement for this lid
         rows << "<td>-</td><td>" << Num(pr[0], 3) << "</td><td>-</td></tr>\n";
       } else {
@@ -315,8 +382,13 @@ std::string RenderReport(const fs::path& out_dir, const std::string& subject) {
       << " comparisons below: vertical <b>" << Num(n ? std::sqrt(ss_dy / n) : 0.0, 3)
       << " mm</b>, horizontal " << (n_dx ? Num(std::sqrt(ss_dx / n_dx), 3) + " mm" : "-")
       << " (the two together, validation.json's rms_error_mm: "
-      << Num(val_v.Get("rms_error_mm").Number(), 3) << " mm).</p>\n<table><tr><th>gaze</th>"
+      << Num(val_v.Get("rms_error_mm").Number(), 3) << " mm). " << n_within << " of " << n
+      << " dy errors within their tolerance " << Mark(n_within == n)
+      << ": twice the measured displacement's 1σ and the measure stage's accuracy on rendered "
+         "truth ("
+      << Num(kMeasureAccuracyMm, 2) << " mm) added in quadrature.</p>\n<table><tr><th>gaze</th>"
       << "<th class=l>muscle</th><th>measured dy</th><th>predicted dy</th><th>dy error mm</th>"
+      << "<th>tolerance mm</th><th class=l>dy</th>"
       << "<th>measured dx</th><th>predicted dx</th><th>dx error mm</th></tr>\n"
       << rows.str();
     h << "</table>\n";
