@@ -253,6 +253,15 @@ TEST(Measure, TipsDisplacementsAndHeadShiftAgainstTruth) {
                       mm_per_px);
       EXPECT_GT(lids.upper.confidence, 0.1);
       EXPECT_GT(lids.upper.contour_px.size(), 40u);
+      // Both contours run from canthus to canthus and no farther.
+      for (const LidMargin* lid : {&lids.upper, &lids.lower}) {
+        EXPECT_EQ(lid->contour_px.front(), lids.canthus_px[0]) << p.file;
+        EXPECT_EQ(lid->contour_px.back(), lids.canthus_px[1]) << p.file;
+        for (const cv::Point2d& q : lid->contour_px) {
+          EXPECT_GE(q.x, lids.canthus_px[0].x) << p.file;
+          EXPECT_LE(q.x, lids.canthus_px[1].x) << p.file;
+        }
+      }
     }
   }
   std::sort(upper.begin(), upper.end());

@@ -1009,6 +1009,15 @@ EyeLids FindLidsLevel(const cv::Mat& grey, const IrisResult& iris, const LidOpti
       const cv::Point2d b = e == 0 ? out.lower.contour_px.front() : out.lower.contour_px.back();
       out.canthus_px[static_cast<size_t>(e)] = 0.5 * (a + b);
     }
+    // The lids meet at the canthi: each contour is cut at them and ends on
+    // them (one margin's trace may run a few columns past the other's).
+    for (LidMargin* m : {&out.upper, &out.lower}) {
+      std::vector<cv::Point2d> cut{out.canthus_px[0]};
+      for (const cv::Point2d& p : m->contour_px)
+        if (p.x > out.canthus_px[0].x && p.x < out.canthus_px[1].x) cut.push_back(p);
+      cut.push_back(out.canthus_px[1]);
+      m->contour_px = std::move(cut);
+    }
   }
   for (LidMargin* m : {&out.upper, &out.lower})
     if (m->found) m->confidence = LidConfidence(m->quality, r);

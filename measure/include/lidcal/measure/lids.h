@@ -252,7 +252,9 @@ struct LidMargin {
 struct EyeLids {
   LidMargin upper, lower;
   // Where the two margins meet, image left and image right (the caller names
-  // them medial/lateral from the eye's side). Valid when both lids were found.
+  // them medial/lateral from the eye's side): the midpoint of their traces'
+  // ends. Valid when both lids were found; both contours then start and end
+  // on these points and lie between them.
   std::array<cv::Point2d, 2> canthus_px{};
 };
 
