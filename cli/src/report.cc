@@ -102,6 +102,26 @@ double TolMm(double sigma_mm) {
   return 2 * std::sqrt(sigma_mm * sigma_mm + kMeasureAccuracyMm * kMeasureAccuracyMm);
 }
 
+// The vertical 1σ of the displacement a fit residual or a validation
+// comparison names by its `source` ("displacements[i]") and muscle, from
+// measurements.json; 0 when it names none.
+double SigmaYMm(const Json& meas, const std::string& source, const std::string& muscle) {
+  const std::string head = "displacements[";
+  if (source.rfind(head, 0) != 0 || source.back() != ']' || !meas.contains("displacements"))
+    return 0;
+  const std::string digits = source.substr(head.size(), source.size() - head.size() - 1);
+  if (digits.empty() || digits.size() > 6 ||
+      digits.find_first_not_of("0123456789") != std::string::npos)
+    return 0;
+  const size_t i = std::stoul(digits);
+  const Json& d = meas["displacements"];
+  const std::string key = muscle + "_sigma_mm";
+  if (!d.is_array() || i >= d.size() || !d[i].contains(key) || !d[i][key].is_array() ||
+      d[i][key].size() != 2 || !d[i][key][1].is_number())
+    return 0;
+  return d[i][key][1].get<double>();
+}
+
 // The mark beside a figure: within its tolerance, or worth a look.
 std::string Mark(bool within) {
   return within ? "<span class=ok>✓ within</span>" : "<span class=warn>✗ look</span>";
@@ -300,16 +320,8 @@ std::string RenderReport(const fs::path& out_dir, const std::string& subject) {
       ss_dx += v[0] * v[0];
       ss_dy += v[1] * v[1];
       ++n;
-      const std::string source = res.Get("source").String();  // "displacements[i]"
-      const size_t open = source.find('['), close = source.find(']');
-      if (open == std::string::npos || close == std::string::npos ||
-          !meas.contains("displacements"))
-        continue;
-      const size_t i = std::stoul(source.substr(open + 1, close - open - 1));
-      const Json& d = meas["displacements"];
-      const std::string key = res.Get("muscle").String() + "_sigma_mm";
-      if (i < d.size() && d[i].contains(key) && d[i][key].is_array() && d[i][key][1].is_number())
-        sigma_y = std::max(sigma_y, d[i][key][1].get<double>());
+      sigma_y =
+          std::max(sigma_y, SigmaYMm(meas, res.Get("source").String(), res.Get("muscle").String()));
     }
     const double rms_dy = n ? std::sqrt(ss_dy / n) : 0, rms_dx = n ? std::sqrt(ss_dx / n) : 0;
     h << "<h2>Rig: k(θ) per muscle</h2>\n<p>Red: fitted k with ±k_sigma; blue: the "
@@ -347,18 +359,8 @@ std::string RenderReport(const fs::path& out_dir, const std::string& subject) {
       const double dy = me.At(1).Number();
       ss_dy += (pr[1] - dy) * (pr[1] - dy);
       ++n;
-      double sigma_y = 0;
-      const std::string source = c.Has("source") ? c.Get("source").String() : "";
-      const size_t open = source.find('['), close = source.find(']');
-      if (open != std::string::npos && close != std::string::npos && close > open + 1 &&
-          meas.contains("displacements")) {
-        const size_t i = std::stoul(source.substr(open + 1, close - open - 1));
-        const Json& d = meas["displacements"];
-        const std::string key = c.Get("muscle").String() + "_sigma_mm";
-        if (i < d.size() && d[i].contains(key) && d[i][key].is_array() && d[i][key][1].is_number())
-          sigma_y = d[i][key][1].get<double>();
-      }
-      const double tol = TolMm(sigma_y);
+      const double tol = TolMm(SigmaYMm(meas, c.Has("source") ? c.Get("source").String() : "",
+                                        c.Get("muscle").String()));
       const bool within = std::abs(pr[1] - dy) <= tol;
       n_within += within;
       rows << "<tr><td>" << Num(c.Get("gaze_deg").Number(), 1) << "°</td><td class=l>"
