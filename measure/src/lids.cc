@@ -104,16 +104,28 @@ bool LidOptions::IsValid(std::string* why) const {
   return true;
 }
 
-double LidConfidence(const LidQuality& f, double iris_radius_px) {
+namespace {
+
+// LidConfidence's factors (see lids.h); ConfidenceWhy names the weak ones.
+struct ConfidenceFactors {
+  double support, edge, fit, plausibility;
+};
+ConfidenceFactors FactorsOf(const LidQuality& f, double iris_radius_px) {
   const double rms_px = f.fit_rms_r * iris_radius_px;
   const double strength = std::max(1e-6, f.strength);
-  return f.support * std::min(strength, 1 / strength) * std::exp(-(rms_px / 3) * (rms_px / 3)) *
-         f.plausibility;
+  return {f.support, std::min(strength, 1 / strength), std::exp(-(rms_px / 3) * (rms_px / 3)),
+          f.plausibility};
+}
+
+}  // namespace
+
+double LidConfidence(const LidQuality& f, double iris_radius_px) {
+  const ConfidenceFactors k = FactorsOf(f, iris_radius_px);
+  return k.support * k.edge * k.fit * k.plausibility;
 }
 
 std::string ConfidenceWhy(const LidQuality& f, double iris_radius_px) {
-  const double rms_px = f.fit_rms_r * iris_radius_px;
-  const double strength = std::max(1e-6, f.strength);
+  const ConfidenceFactors k = FactorsOf(f, iris_radius_px);
   struct Factor {
     double value;
     std::string words;
@@ -123,18 +135,16 @@ std::string ConfidenceWhy(const LidQuality& f, double iris_radius_px) {
   std::snprintf(buf, sizeof buf,
                 "%.0f %% of the columns near the tip carry a margin point (support %.2f)",
                 100 * f.support, f.support);
-  factors.push_back({f.support, buf});
-  const double edge = std::min(strength, 1 / strength);
+  factors.push_back({k.support, buf});
   std::snprintf(buf, sizeof buf, "the edge there is %.2f of a typical margin edge, %s (%.2f)",
-                f.strength, f.strength < 1 ? "weak" : "strong as a glare's or a frame's", edge);
-  factors.push_back({edge, buf});
-  const double fit = std::exp(-(rms_px / 3) * (rms_px / 3));
+                f.strength, f.strength < 1 ? "weak" : "strong as a glare's or a frame's", k.edge);
+  factors.push_back({k.edge, buf});
   std::snprintf(buf, sizeof buf, "the margin scatters %.1f px rms about the tip's curve (fit %.2f)",
-                rms_px, fit);
-  factors.push_back({fit, buf});
+                f.fit_rms_r * iris_radius_px, k.fit);
+  factors.push_back({k.fit, buf});
   std::snprintf(buf, sizeof buf, "it lies beyond an open eye's limits (plausibility %.2f)",
-                f.plausibility);
-  factors.push_back({f.plausibility, buf});
+                k.plausibility);
+  factors.push_back({k.plausibility, buf});
   std::stable_sort(factors.begin(), factors.end(),
                    [](const Factor& a, const Factor& b) { return a.value < b.value; });
   constexpr double kWeak = 0.75;
