@@ -6,7 +6,7 @@ target_link_libraries(lidcal_apriltag PUBLIC opencv_core PRIVATE apriltag::april
 lidcal_warnings(lidcal_apriltag)
 
 # lidcal::calib — board detection, homography, scale, intrinsics.
-add_library(lidcal_calib src/calib.cc src/identify.cc src/tag_layout.cc)
+add_library(lidcal_calib src/calib.cc src/identify.cc src/tag_layout.cc src/board_extent.cc)
 add_library(lidcal::calib ALIAS lidcal_calib)
 target_include_directories(lidcal_calib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(lidcal_calib

@@ -408,23 +408,65 @@ TEST(Calib, AprilTagGridThatDoesNotMatchItsDeclarationIsRejected) {
 }
 
 // A row declared but never seen, where the board found puts it inside the
-// photo: the scale still comes out, with a warning naming the row.
-TEST(Calib, TagGridDeclaredWithARowTooManyWarns) {
+// photo: when the board's paper ends before it, the grid is declared too large
+// (exit 5 from calib, naming board.rows). A row of the right grid hidden by
+// something ends in no such edge: the scale still comes out, with a warning
+// naming the row.
+TEST(Calib, TagGridDeclaredWithARowTooManyIsRejectedAndAHiddenRowWarns) {
   render::SessionSpec spec = AprilSpec();
   spec.seed = 26;
-  const RenderedBoard b = Render(spec);
+  RenderedBoard b = Render(spec);
   BoardSpec declared = spec.board;
   declared.apriltag_grid.rows = 5;
-  const BoardDetection d = DetectBoard(b.grey, declared);
-  ASSERT_TRUE(d.found) << d.reason;
-  const Calibration c = Calibrate({d}, declared);
+  const BoardDetection wrong = DetectBoard(b.grey, declared);
+  EXPECT_FALSE(wrong.found);
+  EXPECT_NE(wrong.reason.find("board.rows: the board's paper ends"), std::string::npos)
+      << wrong.reason;
+  EXPECT_NE(wrong.reason.find("below row 4 (ids 18-23), where the declared row 5 (ids 24-29) "
+                              "would be: tags 0-23 seen in 6 columns and 4 rows; declared cols 6, "
+                              "rows 5"),
+            std::string::npos)
+      << wrong.reason;
+  const Calibration right = Calibrate({DetectBoard(b.grey, spec.board)}, spec.board);
+  ASSERT_TRUE(right.ok) << right.reason;
+  for (const std::string& w : right.warnings) EXPECT_EQ(w.find("was seen"), std::string::npos) << w;
+  // Row 4 of the right grid hidden by a lid-like shape (a curved, uneven
+  // edge): found, with a warning.
+  const auto corner = [&](int id, int c) {
+    for (const auto& t : b.truth["tags"])
+      if (t["id"].get<int>() == id)
+        return cv::Point2d(t["corners_px"][c][0].get<double>(),
+                           t["corners_px"][c][1].get<double>());
+    ADD_FAILURE() << "tag " << id << " not in the truth";
+    return cv::Point2d();
+  };
+  const cv::Point2d left = corner(18, 0), right_end = corner(23, 1);
+  const double side_px = cv::norm(corner(18, 1) - left), gap_px = 0.3 * side_px;
+  std::vector<cv::Point> lid;
+  for (int k = 0; k <= 40; ++k) {
+    const double f = k / 40.0;
+    const cv::Point2d p = left + f * (right_end - left);
+    const double wave =
+        -0.6 * gap_px + (0.6 * gap_px + 0.15 * side_px) * 0.5 * (1 + std::sin(9 * f));
+    lid.emplace_back(static_cast<int>(p.x + (f - 0.5) * 0.6 * side_px),
+                     static_cast<int>(p.y + wave));
+  }
+  lid.emplace_back(static_cast<int>(right_end.x + 0.3 * side_px),
+                   static_cast<int>(right_end.y + 3 * side_px));
+  lid.emplace_back(static_cast<int>(left.x - 0.3 * side_px),
+                   static_cast<int>(left.y + 3 * side_px));
+  cv::fillPoly(b.grey, std::vector<std::vector<cv::Point>>{lid}, cv::Scalar(150));
+  const BoardDetection hidden = DetectBoard(b.grey, spec.board);
+  ASSERT_TRUE(hidden.found) << hidden.reason;
+  EXPECT_EQ(
+      std::count_if(hidden.tag_ids.begin(), hidden.tag_ids.end(), [](int id) { return id >= 18; }),
+      0);
+  const Calibration c = Calibrate({hidden}, spec.board);
   ASSERT_TRUE(c.ok) << c.reason;
   bool named = false;
   for (const std::string& w : c.warnings)
-    named = named || w.find("row 5 (ids 24-29)") != std::string::npos;
+    named = named || w.find("row 4 (ids 18-23)") != std::string::npos;
   EXPECT_TRUE(named);
-  const Calibration right = Calibrate({DetectBoard(b.grey, spec.board)}, spec.board);
-  for (const std::string& w : right.warnings) EXPECT_EQ(w.find("was seen"), std::string::npos) << w;
 }
 
 TEST(Calib, CheckerboardHintNamesTheWholeGridSeen) {

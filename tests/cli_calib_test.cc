@@ -78,7 +78,10 @@ TEST_F(CalibCli, BoardNotMatchingItsDeclarationIsRejected) {
   };
   const std::pair<std::string, std::string> wrong[] = {
       {board("b75.json", 7, 5), "tags 0-23 seen in 6 columns and 4 rows; declared cols 7, rows 5"},
-      {board("b46.json", 4, 6), "tags 0-23 seen in 6 columns and 4 rows; declared cols 4, rows 6"}};
+      {board("b46.json", 4, 6), "tags 0-23 seen in 6 columns and 4 rows; declared cols 4, rows 6"},
+      {board("b65.json", 6, 5),
+       "board.rows: the board's paper ends 2.1 mm below row 4 (ids 18-23), where the declared row "
+       "5 (ids 24-29) would be: tags 0-23 seen in 6 columns and 4 rows; declared cols 6, rows 5"}};
   for (const auto& [file, message] : wrong) {
     r = RunBinary(bin, {"calib", "--board", file, P("tags/board.jpg"), "-o", P("w.json")});
     EXPECT_EQ(r.exit_code, 5) << r.err;

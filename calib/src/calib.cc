@@ -626,7 +626,11 @@ BoardDetection DetectAprilGrid(const cv::Mat& grey, const AprilTagGridSpec& spec
     d.reason = s.str();
     return d;
   }
-  d.found = true;
+  // A declared line no tag was seen in, off the board's paper: the grid is
+  // declared too large.
+  d.reason = detail::DeclaredLinesOffTheBoard(grey, spec, border_cells == 2, d.image_px, d.board_mm,
+                                              d.tag_ids);
+  d.found = d.reason.empty();
   return d;
 }
 
@@ -959,8 +963,9 @@ Calibration Calibrate(const std::vector<BoardDetection>& detections, const Board
                              "flatness and the lens distortion");
     }
     // Whole rows or columns of a tag grid never seen, though the fitted board
-    // puts them well inside the photo: a grid declared larger than it is (or
-    // that part hidden). The scale is still right, so a warning.
+    // puts them well inside the photo, and DetectBoard could not see the
+    // board's paper end before them: that part hidden (or a grid declared
+    // larger than it is). The scale is still right, so a warning.
     if (board.type == BoardSpec::Type::kAprilTagGrid) {
       const AprilTagGridSpec& g = board.apriltag_grid;
       std::set<int> ids(d.tag_ids.begin(), d.tag_ids.end());

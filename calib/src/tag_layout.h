@@ -54,3 +54,33 @@ GridSeen InferTagGrid(const std::vector<TagSeen>& tags);
 std::optional<cv::Size> VisibleCornerGrid(const cv::Mat& grey);
 
 }  // namespace lidcal::calib::detail
+
+namespace lidcal::calib::detail {
+
+// A declared grid's whole rows or columns with no tag seen, lying inside the
+// photo where the board found puts them, are either hidden or not on the board
+// at all (the grid declared too large). They are not on the board when the
+// board's paper visibly ends before them. Rays run out from the last line of
+// tags seen (three per tag), each sampling the photo until where the missing
+// line's tags would end; a ray ends where the grey drops clearly (8 % of the
+// tags' contrast) from the paper's level (the gaps between tags), unless a
+// tag shows there: black and then a white cell, or black from where the line's
+// tags would begin. The line is off the board when two thirds of the rays end,
+// all at one distance (within 0.04 of the grid's pitch, at least 1 px: one
+// straight edge parallel to the grid), before the middle of where its tags
+// would be, and no other ray shows paper going on past that edge. Something
+// hiding a line (a lid, a finger, a shadow) does not end in such an edge.
+// Empty when no declared line is missing, when the photo cannot tell, or when
+// a missing line may be hidden; otherwise the one-line reason, naming the field
+// (board.rows or board.cols), e.g. "board.rows: the board's paper ends 2.1 mm
+// below row 4 (ids 18-23), where the declared row 5 (ids 24-29) would be: tags
+// 0-23 seen in 6 columns and 4 rows; declared cols 6, rows 5".
+// `image_px` / `board_mm` / `tag_ids` are the detection's points (4 per tag);
+// `rows_from_bottom`: Kalibr's id order.
+std::string DeclaredLinesOffTheBoard(const cv::Mat& grey, const AprilTagGridSpec& spec,
+                                     bool rows_from_bottom,
+                                     const std::vector<cv::Point2d>& image_px,
+                                     const std::vector<cv::Point2d>& board_mm,
+                                     const std::vector<int>& tag_ids);
+
+}  // namespace lidcal::calib::detail
