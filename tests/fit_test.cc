@@ -289,6 +289,54 @@ std::string RigDefError(const std::string& muscle_json) {
   return "(no error)";
 }
 
+// The same rig in cm: k (a displacement) comes out in cm, the residuals in mm
+// as in mm; a head turned in the file (head_axes) maps [dx, dy] onto its axes.
+TEST(Fit, MeshUnitsAndHeadAxesCarryThrough) {
+  const RigDefinition mm = ThesisRig(MuscleModel::kEyeMuscle);
+  RigDefinition cm = mm;
+  cm.units = "cm";
+  for (MuscleDef& m : cm.muscles) {
+    MuscleGeometry& g = m.geometry;
+    g.v0 /= 10;
+    g.v1 /= 10;
+    g.center /= 10;
+    g.inner_radii /= 10;
+    g.outer_radii /= 10;
+    m.feature_point /= 10;
+  }
+  const FitResult a = FitRig(mm, Table42Observations()), b = FitRig(cm, Table42Observations());
+  ASSERT_TRUE(a.ok && b.ok) << a.reason << b.reason;
+  for (size_t m = 0; m < a.rig.muscles.size(); ++m)
+    for (size_t r = 0; r < a.rig.muscles[m].table.size(); ++r)
+      EXPECT_NEAR(b.rig.muscles[m].table[r].k, a.rig.muscles[m].table[r].k / 10, 1e-9);
+  EXPECT_NEAR(a.residual_rms_mm, b.residual_rms_mm, 1e-9);
+  EXPECT_EQ(b.rig.mm_per_unit, 10);
+  // Turned 20° about z: the head's up is the mesh's (sin 20°, cos 20°, 0) ...
+  const double t = 20 * 3.14159265358979 / 180;
+  Eigen::Matrix3d r;
+  r << std::cos(t), -std::sin(t), 0, std::sin(t), std::cos(t), 0, 0, 0, 1;
+  RigDefinition turned = mm;
+  for (MuscleDef& m : turned.muscles) {
+    MuscleGeometry& g = m.geometry;
+    g.v0 = r * g.v0;
+    g.v1 = r * g.v1;
+    g.center = r * g.center;
+    g.axes = g.axes * r.transpose();
+    m.feature_point = r * m.feature_point;
+  }
+  turned.head_axes = r.transpose();  // rows: the head's axes in the mesh frame
+  const FitResult c = FitRig(turned, Table42Observations());
+  ASSERT_TRUE(c.ok) << c.reason;
+  for (size_t m = 0; m < a.rig.muscles.size(); ++m)
+    for (size_t row = 0; row < a.rig.muscles[m].table.size(); ++row)
+      EXPECT_NEAR(c.rig.muscles[m].table[row].k, a.rig.muscles[m].table[row].k, 1e-6);
+  // ... and without head_axes the fit would read dy along the mesh's y.
+  turned.head_axes.setIdentity();
+  const FitResult d = FitRig(turned, Table42Observations());
+  ASSERT_TRUE(d.ok);
+  EXPECT_GT(std::abs(d.rig.muscles[0].table[0].k - a.rig.muscles[0].table[0].k), 1e-3);
+}
+
 TEST(RigDefinition, ClearErrors) {
   const std::string eye =
       R"({"name": "right_upper", "model": "eye_muscle", "v0": [0,0,0], "v1": [0,10,0], "center": [0,0,0],

@@ -197,7 +197,7 @@ ExitCode RunExport(const ExportCommand& command, std::ostream& out, std::ostream
     const std::vector<std::uint32_t> tri = Triangles(mesh, mesh_path);
     if (tri.empty()) throw InputError(mesh_path, "", "no faces: a glTF mesh needs triangles");
     const fit::Deformer deformer(rig, mesh.positions);
-    constexpr float kMetresPerMm = 0.001f;
+    const float kMetresPerUnit = static_cast<float>(0.001 * rig.mm_per_unit);
     tinygltf::Model model;
     model.asset.version = "2.0";
     model.asset.generator = std::string("lidcal ") + kVersion;
@@ -206,14 +206,14 @@ ExitCode RunExport(const ExportCommand& command, std::ostream& out, std::ostream
       tinygltf::Value::Object p;
       p["source_rig"] = tinygltf::Value(rig_name);
       p["source_rig_sha256"] = tinygltf::Value(Sha256Hex(rig_bytes));
-      p["units"] = tinygltf::Value(std::string("metres (the rig is in mm)"));
+      p["units"] = tinygltf::Value(std::string("metres (the rig is in " + rig.units + ")"));
       tinygltf::Value::Object extras;
       extras["lidcal"] = tinygltf::Value(p);
       model.asset.extras = tinygltf::Value(extras);
     }
     model.buffers.resize(1);
     std::vector<float> rest = mesh.positions;
-    for (float& v : rest) v *= kMetresPerMm;
+    for (float& v : rest) v *= kMetresPerUnit;
     tinygltf::Primitive prim;
     prim.mode = TINYGLTF_MODE_TRIANGLES;
     prim.attributes["POSITION"] = AddVec3Accessor(model, rest);
@@ -230,7 +230,7 @@ ExitCode RunExport(const ExportCommand& command, std::ostream& out, std::ostream
     std::vector<tinygltf::Value> names;
     for (const Target& t : targets) {
       std::vector<float> field = deformer.UnitField(t.muscle);
-      for (float& v : field) v *= static_cast<float>(kMetresPerMm * t.k_at_one);
+      for (float& v : field) v *= static_cast<float>(kMetresPerUnit * t.k_at_one);
       prim.targets.push_back({{"POSITION", AddVec3Accessor(model, field)}});
       gmesh.weights.push_back(0.0);
       names.emplace_back(t.name);

@@ -183,7 +183,7 @@ ExitCode RunValidate(const ValidateCommand& command, std::ostream& out, std::ost
     bool clamped = false;
     const double k = fit::Rig::K(*m, o.gaze_deg, &clamped);
     const Eigen::Vector2d predicted =
-        k * fit::MuscleField(m->def.geometry, m->def.feature_point).head<2>();
+        rig.ImagePlaneMm(k * fit::MuscleField(m->def.geometry, m->def.feature_point));
     Eigen::Vector2d error = predicted - o.d_mm;
     if (!o.has_x) error[0] = 0;
     rows.push_back(

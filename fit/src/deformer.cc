@@ -1,11 +1,11 @@
 #include "lidcal/fit/deformer.h"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <sstream>
-#include <algorithm>
 #include <stdexcept>
 
 #include "lidcal/core/error.h"
@@ -112,11 +112,13 @@ Deformer::Deformer(const Rig& rig, const std::vector<float>& rest_xyz,
   }
   for (const auto& eye : {rig_.right_eyeball, rig_.left_eyeball}) {
     if (!eye) continue;
-    const double shell = eye->radius_mm + options_.lid_thickness_mm;
+    // In the mesh's units.
+    const double shell = (eye->radius_mm + options_.lid_thickness_mm) / rig_.mm_per_unit;
+    const double tolerance = options_.shell_tolerance_mm / rig_.mm_per_unit;
     for (size_t v = 0; v < vertex_count(); ++v) {
       if (!moved[v]) continue;
       const Eigen::Vector3d p(rest_[3 * v], rest_[3 * v + 1], rest_[3 * v + 2]);
-      if (std::abs((p - eye->center).norm() - shell) > options_.shell_tolerance_mm) continue;
+      if (std::abs((p - eye->center).norm() - shell) > tolerance) continue;
       shell_.push_back({static_cast<std::uint32_t>(v), static_cast<float>(eye->center[0]),
                         static_cast<float>(eye->center[1]), static_cast<float>(eye->center[2]),
                         static_cast<float>(shell)});

@@ -135,9 +135,10 @@ FitResult FitRig(const RigDefinition& def, const std::vector<Observation>& obser
   std::map<std::pair<std::string, double>, std::vector<double>> blocks;
   std::map<std::string, Eigen::Vector2d> field_of;
   for (const MuscleDef& m : def.muscles) {
+    // In mm per unit of k (k, like the mesh, is in the mesh's units).
     const Eigen::Vector3d f = MuscleField(m.geometry, m.feature_point);
-    field_of[m.name] = f.head<2>();
-    if (std::abs(f[1]) < 1e-3 * f.norm()) {
+    field_of[m.name] = def.ImagePlaneMm(f);
+    if (std::abs(field_of[m.name][1]) < 1e-3 * f.norm() * def.MmPerUnit()) {
       result.warnings.push_back(
           m.name +
           ": the muscle barely moves its feature point vertically; k is poorly determined");
@@ -232,6 +233,9 @@ FitResult FitRig(const RigDefinition& def, const std::vector<Observation>& obser
     return std::make_pair(k, std::sqrt(std::max(0.0, g.dot(c * g))));
   };
 
+  result.rig.units = def.units;
+  result.rig.mm_per_unit = def.MmPerUnit();
+  result.rig.head_axes = def.head_axes;
   result.rig.right_eyeball = def.right_eyeball;
   result.rig.left_eyeball = def.left_eyeball;
   // Tables.
@@ -282,7 +286,7 @@ FitResult FitRig(const RigDefinition& def, const std::vector<Observation>& obser
 OrderedJson RigToJson(const FitResult& result, const FitOptions& options) {
   OrderedJson j;
   j["format"] = "lidcal.rig/1";
-  j["units"] = "mm";
+  j["units"] = result.rig.units;
   j["interpolation"] = "linear";
   j["extrapolation"] = "clamp";
   OrderedJson muscles = OrderedJson::array();
@@ -304,6 +308,11 @@ OrderedJson RigToJson(const FitResult& result, const FitOptions& options) {
     }
   }
   if (!eyes.empty()) j["eyeball"] = eyes;
+  if (!result.rig.head_axes.isIdentity(0)) {
+    const Eigen::Matrix3d& h = result.rig.head_axes;
+    j["head_axes"] = {
+        {h(0, 0), h(0, 1), h(0, 2)}, {h(1, 0), h(1, 1), h(1, 2)}, {h(2, 0), h(2, 1), h(2, 2)}};
+  }
   OrderedJson residuals = OrderedJson::array();
   for (const ObservationResidual& r : result.residuals) {
     residuals.push_back({{"muscle", r.muscle},

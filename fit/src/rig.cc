@@ -35,7 +35,8 @@ RigDefinition ParseRigDefinition(const JsonView& root,
   RigDefinition rig;
   if (auto u = root.Find("units")) {
     rig.units = u->String();
-    if (rig.units != "mm") u->Fail("only \"mm\" is supported, got \"" + rig.units + "\"");
+    if (rig.units != "mm" && rig.units != "cm" && rig.units != "m")
+      u->Fail("expected \"mm\", \"cm\" or \"m\" (the mesh's units), got \"" + rig.units + "\"");
   }
   if (auto m = root.Find("mesh")) rig.mesh = m->String();
   const JsonView muscles = root.Get("muscles");
@@ -106,6 +107,16 @@ RigDefinition ParseRigDefinition(const JsonView& root,
     }
     rig.muscles.push_back(m);
   }
+  if (auto h = root.Find("head_axes")) {
+    if (h->Size() != 3) h->Fail("expected three axes (x, up, forward)");
+    for (int i = 0; i < 3; ++i)
+      rig.head_axes.row(i) = Vec3(h->At(static_cast<size_t>(i))).transpose();
+    if ((rig.head_axes * rig.head_axes.transpose() - Eigen::Matrix3d::Identity())
+                .cwiseAbs()
+                .maxCoeff() > 1e-6 ||
+        rig.head_axes.determinant() < 0)
+      h->Fail("rows must be orthonormal unit vectors forming a right-handed frame");
+  }
   if (auto eyes = root.Find("eyeball")) {
     for (const char* side : {"right", "left"}) {
       if (auto e = eyes->Find(side)) {
@@ -171,6 +182,9 @@ Rig ParseRig(const JsonView& root) {
     if (i->String() != "linear") i->Fail("only \"linear\" is supported");
   }
   const RigDefinition def = ParseRigDefinition(root);
+  rig.units = def.units;
+  rig.mm_per_unit = def.MmPerUnit();
+  rig.head_axes = def.head_axes;
   rig.right_eyeball = def.right_eyeball;
   rig.left_eyeball = def.left_eyeball;
   const JsonView muscles = root.Get("muscles");

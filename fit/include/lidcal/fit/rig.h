@@ -26,10 +26,23 @@ struct Eyeball {
 };
 
 struct RigDefinition {
+  // The mesh's units, "mm", "cm" or "m": every position and radius of the
+  // muscles is in them, and so is k (a displacement at a = 1). The eyeballs'
+  // radius_mm and the measured displacements stay in mm.
   std::string units = "mm";
+  double MmPerUnit() const { return units == "cm" ? 10.0 : units == "m" ? 1000.0 : 1.0; }
   std::string mesh;  // as written (relative to the rig definition's folder)
   std::vector<MuscleDef> muscles;
   std::optional<Eyeball> right_eyeball, left_eyeball;
+  // The head's axes in the mesh frame, rows x (toward the subject's left), up,
+  // forward (toward the camera): a photo's [dx, dy] is the displacement along
+  // the first two. The identity (the default, DESIGN.md's mesh frame) unless
+  // the head is turned in the file ("head_axes", written by lidcal place).
+  Eigen::Matrix3d head_axes = Eigen::Matrix3d::Identity();
+  // A displacement in the mesh frame and units as the photo's [dx, dy] in mm.
+  Eigen::Vector2d ImagePlaneMm(const Eigen::Vector3d& d) const {
+    return (head_axes * d).head<2>() * MmPerUnit();
+  }
 };
 
 // Parses and validates a rig definition: known model names, finite numbers,
@@ -56,6 +69,12 @@ struct FittedMuscle {
 // How k(θ) is evaluated between and beyond the table's angles.
 struct Rig {
   std::vector<FittedMuscle> muscles;
+  std::string units = "mm";  // the mesh's (RigDefinition::units)
+  double mm_per_unit = 1;
+  Eigen::Matrix3d head_axes = Eigen::Matrix3d::Identity();  // RigDefinition::head_axes
+  Eigen::Vector2d ImagePlaneMm(const Eigen::Vector3d& d) const {
+    return (head_axes * d).head<2>() * mm_per_unit;
+  }
   std::optional<Eyeball> right_eyeball, left_eyeball;  // from the rig definition
   // MODEL.md §5: linear interpolation (3.10); outside the table, clamp.
   // k at `gaze_deg`; `clamped` (optional) says whether the angle was outside.
