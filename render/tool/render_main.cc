@@ -8,6 +8,7 @@
 #include "lidcal/core/error.h"
 #include "lidcal/core/file_io.h"
 #include "lidcal/core/json_io.h"
+#include "lidcal/render/face_mesh.h"
 #include "lidcal/render/render.h"
 #include "lidcal/render/sample_rig.h"
 
@@ -42,6 +43,23 @@ int main(int argc, char** argv) {
   app.add_flag(
       "--sample-rig", sample_rig,
       "Write the sample rig instead of a session: face.obj (30,000 vertices) and rig_def.json");
+  bool face_mesh = false;
+  lidcal::render::FaceMeshSpec mesh;
+  app.add_flag("--face-mesh", face_mesh,
+               "Write a face mesh with both eye openings instead of a session: face.obj, eyes.obj "
+               "(the eyeballs) and mesh_truth.json (canthi, margin vertices, tips, eyeballs)");
+  app.add_option("--mesh-vertices", mesh.vertices,
+                 "Face mesh: about this many vertices (default 20000)");
+  app.add_option("--mesh-eye-shape", mesh.eye_shape, "Face mesh: base, narrow, round or hooded")
+      ->check(CLI::IsMember({"base", "narrow", "round", "hooded"}));
+  app.add_flag("--mesh-triangles", mesh.triangles, "Face mesh: triangles instead of quads");
+  app.add_option("--mesh-units", mesh.units, "Face mesh: mm (default), cm or m")
+      ->check(CLI::IsMember({"mm", "cm", "m"}));
+  app.add_option("--mesh-yaw", mesh.yaw_deg, "Face mesh: head turned about y in the file, degrees");
+  app.add_option("--mesh-pitch", mesh.pitch_deg, "Face mesh: head turned about x, degrees");
+  app.add_option("--mesh-roll", mesh.roll_deg, "Face mesh: head turned about z, degrees");
+  app.add_flag("--mesh-closed", mesh.closed,
+               "Face mesh: the openings closed by caps in groups right_eye and left_eye");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -59,6 +77,24 @@ int main(int argc, char** argv) {
                 lidcal::DumpJson(rig.rig_definition));
       batch.Commit();
       std::cout << "wrote face.obj and rig_def.json to " << out_dir << "\n";
+      return 0;
+    }
+    if (face_mesh) {
+      std::string why;
+      if (!mesh.IsValid(&why)) {
+        std::cerr << "lidcal-render: " << why << "\n";
+        return static_cast<int>(ExitCode::kUsage);
+      }
+      std::error_code ec;
+      std::filesystem::create_directories(out_dir, ec);
+      const lidcal::render::FaceMesh m = lidcal::render::MakeFaceMesh(mesh);
+      lidcal::OutputBatch batch;
+      batch.Add(std::filesystem::path(out_dir) / "face.obj", m.face_obj);
+      batch.Add(std::filesystem::path(out_dir) / "eyes.obj", m.eyeballs_obj);
+      batch.Add(std::filesystem::path(out_dir) / "mesh_truth.json", lidcal::DumpJson(m.truth));
+      batch.Commit();
+      std::cout << "wrote face.obj (" << m.vertex_count
+                << " vertices), eyes.obj and mesh_truth.json to " << out_dir << "\n";
       return 0;
     }
     lidcal::render::SessionSpec spec;
