@@ -41,3 +41,7 @@ lidcal_warnings(measure_real)
 add_executable(measure_clinical measure_clinical.cc)
 target_link_libraries(measure_clinical PRIVATE lidcal::measure opencv_imgproc opencv_imgcodecs)
 lidcal_warnings(measure_clinical)
+
+add_executable(place_meshes place_meshes.cc)
+target_link_libraries(place_meshes PRIVATE lidcal::place lidcal::fit lidcal::render)
+lidcal_warnings(place_meshes)

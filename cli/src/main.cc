@@ -159,6 +159,22 @@ int main(int argc, char** argv) {
   fit_app->add_option("--default-sigma-mm", fit.options.default_sigma_mm,
                       "Displacement uncertainty where measurements give none (default 0.05)");
 
+  lidcal::cli::PlaceCommand place;
+  CLI::App* place_app = app.add_subcommand(
+      "place",
+      "Place the lid muscles on a face mesh: find both eye openings, their canthi and margins "
+      "and the eyeballs, and write the rig definition (rig_def.json) for fit.");
+  place_app->add_option("mesh", place.mesh, "Face mesh (.obj) with both eye openings")->required();
+  place_app->add_option("-o,--output", place.output, "Output rig_def.json")->required();
+  place_app->add_option("--eyeballs", place.eyeballs,
+                        "Eyeball mesh (.obj): both eyeballs, as objects, groups or separate parts");
+  place_app->add_option("--units", place.options.units, "The mesh's units: mm (default), cm or m")
+      ->check(CLI::IsMember({"mm", "cm", "m"}));
+  place_app
+      ->add_option("--model", place.options.model,
+                   "Muscle model: eye_muscle (default) or waters_linear")
+      ->check(CLI::IsMember({"eye_muscle", "waters_linear"}));
+
   lidcal::cli::DeformCommand deform;
   CLI::App* deform_app = app.add_subcommand(
       "deform",
@@ -245,6 +261,10 @@ int main(int argc, char** argv) {
   if (fit_app->parsed()) {
     return lidcal::cli::RunGuarded("fit", std::cerr,
                                    [&] { return lidcal::cli::RunFit(fit, std::cout, std::cerr); });
+  }
+  if (place_app->parsed()) {
+    return lidcal::cli::RunGuarded(
+        "place", std::cerr, [&] { return lidcal::cli::RunPlace(place, std::cout, std::cerr); });
   }
   if (deform_app->parsed()) {
     return lidcal::cli::RunGuarded(

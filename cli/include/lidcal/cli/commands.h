@@ -18,6 +18,7 @@
 #include "lidcal/fit/deformer.h"
 #include "lidcal/fit/fit.h"
 #include "lidcal/measure/measure.h"
+#include "lidcal/place/place.h"
 
 namespace lidcal::cli {
 
@@ -78,6 +79,20 @@ struct FitCommand {
   std::string gaze = "label";
 };
 ExitCode RunFit(const FitCommand& command, std::ostream& out, std::ostream& err);
+
+// lidcal place MESH.obj -o rig_def.json [--eyeballs EYES.obj] [--units mm|cm|m]
+//   [--model eye_muscle|waters_linear]
+// Finds both eye openings of the face mesh, their canthi and margins, the
+// eyeballs, and places the four lid muscles (place.h); writes the rig
+// definition, naming MESH.obj relative to its folder. No pair of openings:
+// exit 5 with the reason.
+struct PlaceCommand {
+  std::string mesh;
+  std::string eyeballs;
+  std::string output;
+  place::PlaceOptions options;
+};
+ExitCode RunPlace(const PlaceCommand& command, std::ostream& out, std::ostream& err);
 
 // lidcal deform rig.json MESH.obj --gaze-deg 7.5 -o out.obj
 struct DeformCommand {
