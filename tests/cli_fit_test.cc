@@ -41,6 +41,10 @@ TEST_F(FitCli, FitValidateDeform) {
   EXPECT_EQ(rig["muscles"][0]["table"].size(), 3u);
   EXPECT_EQ(rig["fit"]["observations"], 8);
   EXPECT_LT(rig["fit"]["residual_rms_mm"].get<double>(), 1e-9);
+  // dy and dx apart: every dy reproduced, the dx given (7 of 8, one is null) too here.
+  EXPECT_LT(rig["fit"]["residual_dy_rms_mm"].get<double>(), 1e-9);
+  EXPECT_EQ(rig["fit"]["observations_with_dx"].get<int>(), 7);
+  EXPECT_NE(r.out.find("residual RMS dy "), std::string::npos) << r.out;
   // Same inputs, same bytes.
   r = RunBinary(bin,
                 {"fit", P("meas.json"), "--rig-def", P("rig/rig_def.json"), "-o", P("rig2.json")});

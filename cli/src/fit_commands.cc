@@ -90,7 +90,9 @@ ExitCode RunFit(const FitCommand& command, std::ostream& out, std::ostream& err)
   WriteJsonFile(command.output, doc);
   std::ostringstream s;
   s << command.output << ": " << result.rig.muscles.size() << " muscles, " << result.observations
-    << " observations, residual RMS " << std::setprecision(3) << result.residual_rms_mm << " mm\n";
+    << " observations, residual RMS dy " << std::setprecision(3) << result.residual_dy_rms_mm
+    << " mm, dx " << result.residual_dx_rms_mm << " mm (" << result.observations_with_dx
+    << " with dx, weighted by its σ_x)\n";
   for (const fit::FittedMuscle& m : result.rig.muscles) {
     s << "  " << std::left << std::setw(14) << m.def.name;
     for (const fit::TableRow& r : m.table) {

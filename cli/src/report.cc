@@ -331,8 +331,7 @@ std::string RenderReport(const fs::path& out_dir, const std::string& subject) {
       << Num(rms_dy, 3) << " mm</b> (tolerance " << Num(TolMm(sigma_y), 3) << " mm) "
       << Mark(rms_dy <= TolMm(sigma_y)) << ", horizontal " << Num(rms_dx, 3)
       << " mm (the muscles move a tip along its lid, so dx is only partly fitted; rig.json's "
-         "residual_rms_mm, both together: "
-      << Num(rig_v.Get("fit").Get("residual_rms_mm").Number(), 3) << " mm).</p>\n<div class=grid>";
+         "fit block gives residual_dy_rms_mm and residual_dx_rms_mm apart).</p>\n<div class=grid>";
     for (const JsonView& m : rig_v.Get("muscles").Elements()) {
       h << "<figure>" << KPlot(m) << "<figcaption>" << Escape(m.Get("name").String())
         << "</figcaption></figure>";

@@ -256,8 +256,8 @@ FitResult FitRig(const RigDefinition& def, const std::vector<Observation>& obser
     result.rig.muscles.push_back(fm);
   }
   // Residuals per observation (predicted − measured).
-  double ss = 0;
-  int n = 0;
+  double ss = 0, ss_dy = 0, ss_dx = 0;
+  int n = 0, n_dx = 0;
   for (const Observation* o : used) {
     const FittedMuscle* fm = nullptr;
     for (const FittedMuscle& m : result.rig.muscles) {
@@ -274,11 +274,20 @@ FitResult FitRig(const RigDefinition& def, const std::vector<Observation>& obser
     res.residual_mm = k * field_of[o->muscle] - o->d_mm;
     if (!o->has_x || !options.use_x) res.residual_mm[0] = 0;
     ss += res.residual_mm.squaredNorm();
+    ss_dy += res.residual_mm[1] * res.residual_mm[1];
+    if (o->has_x && options.use_x) {
+      ss_dx += res.residual_mm[0] * res.residual_mm[0];
+      ++n_dx;
+    }
     n += (o->has_x && options.use_x) ? 2 : 1;
     result.residuals.push_back(res);
   }
   result.observations = static_cast<int>(used.size());
   result.residual_rms_mm = n ? std::sqrt(ss / n) : 0;
+  const int n_dy = static_cast<int>(result.residuals.size());
+  result.residual_dy_rms_mm = n_dy ? std::sqrt(ss_dy / n_dy) : 0;
+  result.residual_dx_rms_mm = n_dx ? std::sqrt(ss_dx / n_dx) : 0;
+  result.observations_with_dx = n_dx;
   result.ok = true;
   return result;
 }
@@ -321,6 +330,9 @@ OrderedJson RigToJson(const FitResult& result, const FitOptions& options) {
                          {"residual_mm", {r.residual_mm[0], r.residual_mm[1]}}});
   }
   j["fit"] = {{"residual_rms_mm", result.residual_rms_mm},
+              {"residual_dy_rms_mm", result.residual_dy_rms_mm},
+              {"residual_dx_rms_mm", result.residual_dx_rms_mm},
+              {"observations_with_dx", result.observations_with_dx},
               {"observations", result.observations},
               {"solver", result.solver},
               {"options", options.ToJson()},

@@ -69,7 +69,11 @@ struct FitResult {
   std::string reason;
   Rig rig;
   std::vector<ObservationResidual> residuals;
-  double residual_rms_mm = 0;
+  double residual_rms_mm = 0;  // both components of every observation together
+  // Apart: dy over every observation, dx over those that measure it (a flat
+  // lid's tip has an ill-defined x; its σ_x weights it in the fit).
+  double residual_dy_rms_mm = 0, residual_dx_rms_mm = 0;
+  int observations_with_dx = 0;
   int observations = 0;
   std::string solver;  // Ceres' brief report
   std::vector<std::string> warnings;
