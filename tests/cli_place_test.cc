@@ -97,6 +97,36 @@ TEST_F(PlaceCli, UnitsAndATurnedHeadCarryThroughTheFit) {
   EXPECT_NE(r.err.find("check --units"), std::string::npos) << r.err;
 }
 
+// A session that names a face mesh instead of a rig definition: run places
+// the muscles itself, then fits, validates and reports.
+TEST_F(PlaceCli, RunPlacesTheMusclesWhenTheSessionNamesAMesh) {
+  const std::string bin = testing::Env("LIDCAL_BIN");
+  RunResult r =
+      RunBinary(testing::Env("LIDCAL_RENDER_BIN"),
+                {"-o", P("s"), "--seed", "3", "--px-per-mm", "10", "--supersamples", "13"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  std::filesystem::copy_file(P("mm/face.obj"), P("s/face.obj"));
+  std::filesystem::copy_file(P("mm/eyes.obj"), P("s/eyes.obj"));
+  auto session = nlohmann::json::parse(testing::ReadFile(P("s/session.json")));
+  session["mesh"] = "face.obj";
+  session["eyeballs"] = "eyes.obj";
+  testing::WriteFile(dir_ / "s" / "session.json", session.dump(2));
+  r = RunBinary(bin, {"run", P("s"), "-o", P("out")});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto def = nlohmann::json::parse(testing::ReadFile(P("out/rig_def.json")));
+  EXPECT_EQ(def["muscles"].size(), 4u);
+  const auto rig = nlohmann::json::parse(testing::ReadFile(P("out/rig.json")));
+  EXPECT_EQ(rig["muscles"].size(), 4u);
+  EXPECT_LT(rig["fit"]["residual_dy_rms_mm"].get<double>(), 1e-6);
+  EXPECT_TRUE(std::filesystem::exists(P("out/validation.json")));
+  // Both a rig definition and a mesh: the manifest is refused, naming the field.
+  session["rig_definition"] = "../out/rig_def.json";
+  testing::WriteFile(dir_ / "s" / "session.json", session.dump(2));
+  r = RunBinary(bin, {"check", P("s/session.json")});
+  EXPECT_EQ(r.exit_code, 3) << r.err;
+  EXPECT_NE(r.err.find("mesh: give rig_definition or mesh, not both"), std::string::npos) << r.err;
+}
+
 TEST_F(PlaceCli, MeshesItCannotUseGiveOneLineAndNoOutput) {
   const std::string bin = testing::Env("LIDCAL_BIN");
   testing::WriteFile(dir_ / "flat.obj", "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf 1 2 3 4\n");

@@ -105,7 +105,11 @@ ExitCode RunCheck(const CheckCommand& command, std::ostream& final_out, std::ost
   }
   out << "eyes      right " << (s.eyes.right ? "roi " + DescribeRoi(*s.eyes.right) : "automatic")
       << ", left " << (s.eyes.left ? "roi " + DescribeRoi(*s.eyes.left) : "automatic") << "\n";
-  out << "rig       " << (s.rig_definition ? s.rig_definition->string() : "(none)") << "\n";
+  out << "rig       "
+      << (s.rig_definition ? s.rig_definition->string()
+          : s.mesh         ? "placed on the mesh " + s.mesh->string() + " (" + s.mesh_units + ")"
+                           : std::string("(none)"))
+      << "\n";
   out << "ok: the session is valid\n";
   final_out << out.str();
   return ExitCode::kOk;

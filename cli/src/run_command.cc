@@ -88,10 +88,23 @@ ExitCode RunSession(const RunCommand& command, fs::path manifest, const fs::path
   // 3. fit and export, when the manifest names a rig definition; 4. validate,
   //    when it has validation photos.
   bool fitted = false;
-  if (session.rig_definition) {
+  std::optional<fs::path> rig_definition = session.rig_definition;
+  if (!rig_definition && session.mesh) {
+    // 3a. place, when the manifest names a face mesh instead.
+    PlaceCommand place;
+    place.mesh = session.mesh->string();
+    if (session.eyeballs) place.eyeballs = session.eyeballs->string();
+    place.options.units = session.mesh_units;
+    place.output = (dir / "rig_def.json").string();
+    if (ExitCode rc = stage("place", [&](std::ostream& e) { return RunPlace(place, out, e); });
+        rc != ExitCode::kOk)
+      return rc;
+    rig_definition = place.output;
+  }
+  if (rig_definition) {
     FitCommand fit;
     fit.measurements = measure.output;
-    fit.rig_definition = session.rig_definition->string();
+    fit.rig_definition = rig_definition->string();
     fit.output = (dir / "rig.json").string();
     fit.options = command.fit;
     if (ExitCode rc = stage("fit", [&](std::ostream& e) { return RunFit(fit, out, e); });
@@ -106,13 +119,13 @@ ExitCode RunSession(const RunCommand& command, fs::path manifest, const fs::path
     const Json def =
         ParseJson(ReadFileBytes(fit.rig_definition, kMaxJsonBytes), fit.rig_definition);
     if (def.contains("mesh") && def["mesh"].is_string())
-      ex.mesh = (session.rig_definition->parent_path() / def["mesh"].get<std::string>()).string();
+      ex.mesh = (rig_definition->parent_path() / def["mesh"].get<std::string>()).string();
     if (ExitCode rc = stage("export", [&](std::ostream& e) { return RunExport(ex, out, e); });
         rc != ExitCode::kOk)
       return rc;
   } else {
     err << "note: " << manifest.string()
-        << ": no rig_definition in the manifest, so no fit (rig.json) and no validation\n";
+        << ": no rig_definition or mesh in the manifest, so no fit (rig.json) and no validation\n";
   }
   bool has_validation = false;
   for (const GazeEntry& g : session.images) has_validation |= g.role == ImageRole::kValidation;

@@ -195,7 +195,10 @@ Session LoadSession(const fs::path& path, const SessionLoadOptions& options) {
 
   Session s;
   s.manifest_path = path;
-  AddUnknown(root, {"format", "subject", "board", "images", "eyes", "rig_definition"}, &s.warnings);
+  AddUnknown(root,
+             {"format", "subject", "board", "images", "eyes", "rig_definition", "mesh", "eyeballs",
+              "mesh_units"},
+             &s.warnings);
   if (auto subject = root.Find("subject")) s.subject = subject->String();
 
   // Board.
@@ -301,6 +304,26 @@ Session LoadSession(const fs::path& path, const SessionLoadOptions& options) {
     std::error_code ec;
     if (!fs::is_regular_file(p, ec)) rig->Fail("file not found: " + p.string());
     s.rig_definition = p;
+  }
+  // Or a face mesh for `run` to place the muscles on.
+  if (auto mesh = root.Find("mesh")) {
+    if (s.rig_definition) mesh->Fail("give rig_definition or mesh, not both");
+    const fs::path p = ResolvePath(*mesh, base);
+    std::error_code ec;
+    if (!fs::is_regular_file(p, ec)) mesh->Fail("file not found: " + p.string());
+    s.mesh = p;
+  }
+  if (auto eyes = root.Find("eyeballs")) {
+    if (!s.mesh) eyes->Fail("needs \"mesh\" (the face mesh the eyeballs belong to)");
+    const fs::path p = ResolvePath(*eyes, base);
+    std::error_code ec;
+    if (!fs::is_regular_file(p, ec)) eyes->Fail("file not found: " + p.string());
+    s.eyeballs = p;
+  }
+  if (auto units = root.Find("mesh_units")) {
+    s.mesh_units = units->String();
+    if (s.mesh_units != "mm" && s.mesh_units != "cm" && s.mesh_units != "m")
+      units->Fail("expected \"mm\", \"cm\" or \"m\", got \"" + s.mesh_units + "\"");
   }
   return s;
 }

@@ -88,9 +88,12 @@ OrderedJson PlaceMuscle(const std::string& name, bool upper, const MeshTopology&
                               b_out, 1.1 * depth);
   // The pull: along the globe's surface at the centre, upward (downward), so
   // that the lid slides over the eyeball (the margin, below the centre, moves a
-  // little away from it, never into it); the attachment V1 lies that way,
+  // little away from it, never into it), in the head's sagittal plane (no
+  // sideways pull: the tip's field has no x, so the fit's k reproduces the
+  // measured dy exactly whatever dx is); the attachment V1 lies that way,
   // behind and above (below) the margin.
-  const Eigen::Vector3d pull = (sign_up - sign_up.dot(n) * n).normalized();
+  Eigen::Vector3d pull = sign_up - sign_up.dot(n) * n;
+  pull = (pull - pull.dot(head.x) * head.x).normalized();
   const Eigen::Vector3d v1 = center + rules.pull_length_w * w * pull;
   OrderedJson m = {{"name", name}, {"model", options.model}, {"v0", Vec(center)}, {"v1", Vec(v1)}};
   if (options.model == "eye_muscle") {

@@ -84,6 +84,10 @@ struct Session {
   std::vector<GazeEntry> images;  // in manifest order
   EyeRois eyes;
   std::optional<std::filesystem::path> rig_definition;
+  // Instead of a rig definition: the face mesh (and optionally its eyeballs)
+  // that `run` places the muscles on (lidcal place), in `mesh_units`.
+  std::optional<std::filesystem::path> mesh, eyeballs;
+  std::string mesh_units = "mm";
   int image_width = 0;  // common size of the gaze photos (after orientation)
   int image_height = 0;
   std::vector<std::string>
