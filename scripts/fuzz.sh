@@ -19,7 +19,7 @@ mkdir -p build-fuzz/artifacts
 export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1
 export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 status=0
-for target in manifest rig_definition measurements image; do
+for target in manifest rig_definition measurements image obj rig calibration; do
   work="build-fuzz/corpus_$target"
   mkdir -p "$work"
   echo "fuzz: $target for ${seconds}s"

@@ -212,6 +212,8 @@ PlaceResult PlaceMuscles(const MeshTopology& mesh, const MeshTopology* eyeballs,
         if (std::abs(p.dot(head.x) - mid_x) <= keep * half_w) margin.push_back(p);
       }
       centroid /= static_cast<double>(loop.vertices.size());
+      if (margin.size() < 4)  // a tiny or degenerate opening: all of it
+        for (const int v : loop.vertices) margin.push_back(mesh.vertices[static_cast<size_t>(v)]);
       if (!spheres.empty()) {
         const detail::Sphere& s =
             (spheres[0].center - centroid).norm() <= (spheres[1].center - centroid).norm()
