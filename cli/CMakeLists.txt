@@ -1,6 +1,6 @@
 # lidcal::cli — the subcommands (typed commands + Run functions) and the thin
 # `lidcal` executable.
-add_library(lidcal_cli src/check.cc src/calib_command.cc src/fit_commands.cc src/measure_command.cc src/run_command.cc src/init_command.cc src/export_command.cc src/place_command.cc
+add_library(lidcal_cli src/check.cc src/calib_command.cc src/fit_commands.cc src/measure_command.cc src/run_command.cc src/init_command.cc src/export_command.cc src/place_command.cc src/place_overlay.cc
             src/report.cc)
 add_library(lidcal::cli ALIAS lidcal_cli)
 target_include_directories(lidcal_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

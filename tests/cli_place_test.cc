@@ -40,11 +40,16 @@ class PlaceCli : public ::testing::Test {
 
 TEST_F(PlaceCli, PlacedRigFitsAndDeformsAndIsDeterministic) {
   const std::string bin = testing::Env("LIDCAL_BIN");
-  RunResult r = RunBinary(
-      bin, {"place", P("mm/face.obj"), "--eyeballs", P("mm/eyes.obj"), "-o", P("mm/rig_def.json")});
+  RunResult r = RunBinary(bin, {"place", P("mm/face.obj"), "--eyeballs", P("mm/eyes.obj"), "-o",
+                                P("mm/rig_def.json"), "--overlay", P("mm/overlay")});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.out.find("right eye (boundary loop)"), std::string::npos) << r.out;
   const std::string first = testing::ReadFile(P("mm/rig_def.json"));
+  for (const char* png : {"mm/overlay/place_right.png", "mm/overlay/place_left.png"}) {
+    const std::string bytes = testing::ReadFile(P(png));
+    EXPECT_GT(bytes.size(), 1000u) << png;
+    EXPECT_EQ(bytes.substr(1, 3), "PNG") << png;
+  }
   r = RunBinary(bin, {"place", P("mm/face.obj"), "--eyeballs", P("mm/eyes.obj"), "-o",
                       P("mm/rig_def2.json")});
   ASSERT_EQ(r.exit_code, 0) << r.err;

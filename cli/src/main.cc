@@ -174,6 +174,9 @@ int main(int argc, char** argv) {
       ->add_option("--model", place.options.model,
                    "Muscle model: eye_muscle (default) or waters_linear")
       ->check(CLI::IsMember({"eye_muscle", "waters_linear"}));
+  place_app->add_option("--overlay", place.overlay_dir,
+                        "Folder for PNGs of each eye: margins, canthi, ellipsoids, pulls, feature "
+                        "points");
 
   lidcal::cli::DeformCommand deform;
   CLI::App* deform_app = app.add_subcommand(

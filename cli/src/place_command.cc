@@ -2,11 +2,14 @@
 #include <filesystem>
 #include <ostream>
 
+#include <opencv2/imgcodecs.hpp>
+
 #include "lidcal/cli/commands.h"
 #include "lidcal/core/file_io.h"
 #include "lidcal/core/json_io.h"
 #include "lidcal/place/mesh_topology.h"
 #include "lidcal/place/place.h"
+#include "place_overlay.h"
 
 namespace lidcal::cli {
 namespace fs = std::filesystem;
@@ -30,7 +33,19 @@ ExitCode RunPlace(const PlaceCommand& command, std::ostream& out, std::ostream& 
     return ExitCode::kNotMeasurable;
   }
   for (const std::string& w : r.warnings) err << "warning: " << command.mesh << ": " << w << "\n";
-  WriteFileAtomic(command.output, DumpJson(r.rig_definition));
+  OutputBatch batch;
+  batch.Add(command.output, DumpJson(r.rig_definition));
+  if (!command.overlay_dir.empty()) {
+    std::error_code ec;
+    fs::create_directories(command.overlay_dir, ec);
+    for (const bool right : {true, false}) {
+      std::vector<unsigned char> png;
+      cv::imencode(".png", DrawPlacement(mesh, r, right), png);
+      batch.Add(fs::path(command.overlay_dir) / (right ? "place_right.png" : "place_left.png"),
+                std::string(png.begin(), png.end()));
+    }
+  }
+  batch.Commit();
   const auto eye = [&](const char* side, const place::PlacedEye& e) {
     out << "  " << side << " eye (" << e.opening << "): fissure "
         << e.fissure_width * command.options.MmPerUnit() << " mm, " << e.upper_margin.size()

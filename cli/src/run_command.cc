@@ -96,6 +96,7 @@ ExitCode RunSession(const RunCommand& command, fs::path manifest, const fs::path
     if (session.eyeballs) place.eyeballs = session.eyeballs->string();
     place.options.units = session.mesh_units;
     place.output = (dir / "rig_def.json").string();
+    place.overlay_dir = overlays;
     if (ExitCode rc = stage("place", [&](std::ostream& e) { return RunPlace(place, out, e); });
         rc != ExitCode::kOk)
       return rc;

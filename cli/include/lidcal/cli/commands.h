@@ -81,7 +81,7 @@ struct FitCommand {
 ExitCode RunFit(const FitCommand& command, std::ostream& out, std::ostream& err);
 
 // lidcal place MESH.obj -o rig_def.json [--eyeballs EYES.obj] [--units mm|cm|m]
-//   [--model eye_muscle|waters_linear]
+//   [--model eye_muscle|waters_linear] [--overlay DIR]
 // Finds both eye openings of the face mesh, their canthi and margins, the
 // eyeballs, and places the four lid muscles (place.h); writes the rig
 // definition, naming MESH.obj relative to its folder. No pair of openings:
@@ -90,6 +90,7 @@ struct PlaceCommand {
   std::string mesh;
   std::string eyeballs;
   std::string output;
+  std::string overlay_dir;  // PNGs of each eye's placement (place_right.png, place_left.png)
   place::PlaceOptions options;
 };
 ExitCode RunPlace(const PlaceCommand& command, std::ostream& out, std::ostream& err);
