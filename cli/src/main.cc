@@ -113,7 +113,8 @@ int main(int argc, char** argv) {
   lidcal::cli::RunCommand run;
   CLI::App* run_app = app.add_subcommand(
       "run",
-      "The main job: calib, measure, fit (when the manifest names a rig definition) and validate "
+      "The main job: calib, measure, place (when the manifest names a face mesh), fit (when it "
+      "names a rig definition or a mesh) and validate "
       "(when it has validation photos) a session folder, with overlays and report.html, into "
       "OUT_DIR.");
   run_app
