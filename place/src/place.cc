@@ -54,7 +54,7 @@ OrderedJson PlaceMuscle(const std::string& name, bool upper, const MeshTopology&
   const Eigen::Vector3d tip =
       mesh.vertices[static_cast<size_t>(upper ? eye.upper_tip : eye.lower_tip)];
   const Eigen::Vector3d sign_up = (upper ? 1.0 : -1.0) * head.up;
-  // The inner ellipsoid's centre: half a plate above (below) the tip, on the
+  // The inner ellipsoid's centre: 0.45 plate above (below) the tip, on the
   // shell through the tip around the eyeball's centre.
   const Eigen::Vector3d c0 = eye.eyeball_center;
   const double shell = (tip - c0).norm();

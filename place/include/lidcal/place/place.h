@@ -28,9 +28,9 @@
 //  5. Muscles, by fixed rules (MuscleRules) scaled by the fissure's width W
 //     (canthus to canthus) against a 30 mm reference, s = W / 30 (README
 //     "place"). The tarsal plate is 10·s mm tall on the upper lid and 4.5·s on
-//     the lower. Both ellipsoids are centred half a plate above (below) the
+//     the lower. Both ellipsoids are centred 0.45 plate above (below) the
 //     lid's tip, on the shell through the tip around the eyeball's centre; the
-//     inner one covers the plate's height (0.55 plate up and down, the tip just
+//     inner one covers the plate's height (half a plate up and down, the tip just
 //     inside) and a narrow middle across (0.05 W), so that the falloff runs
 //     evenly along the margin to the canthi; the outer one (the falloff zone)
 //     reaches across to 1.15 times the farther canthus (the canthi, held by
@@ -68,7 +68,7 @@ namespace lidcal::place {
 // tarsal plate's height (both in the mesh's units).
 struct MuscleRules {
   double upper_plate_mm = 10.0, lower_plate_mm = 4.5;  // at a 30 mm fissure
-  double center_above_tip_plates = 0.5;  // the ellipsoids' centre above (below) the tip
+  double center_above_tip_plates = 0.45;  // the ellipsoids' centre above (below) the tip
   // Inner ellipsoid: the part of the lid that moves as one, its half-width in
   // W and its half-height in plates beyond the centre's offset (so that the
   // tip is inside).
