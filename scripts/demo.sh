@@ -7,7 +7,8 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
-bash scripts/build.sh
+# Only what the demo runs: the lidcal executable (not the tests and benches).
+BUILD_TARGETS=lidcal bash scripts/build.sh
 lidcal=./build/cli/lidcal
 for session in sample_images/*/session.json; do
   name=$(basename "$(dirname "$session")")
@@ -30,4 +31,5 @@ JSON
 "$lidcal" fit out/rig/table42_measurements.json --rig-def sample_images/rig/rig_def.json -o out/rig/rig.json
 "$lidcal" validate out/rig/rig.json out/rig/table42_measurements.json -o out/rig/validation.json
 "$lidcal" deform out/rig/rig.json sample_images/rig/face.obj --gaze-deg 7.5 -o out/rig/face_up07.obj
-echo "done: outputs in out/; open out/*/report.html in a browser"
+echo "done: outputs in out/. The reports:"
+for report in out/*/report.html; do echo "  $(pwd)/$report"; done
