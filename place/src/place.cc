@@ -270,6 +270,7 @@ PlaceResult PlaceMuscles(const MeshTopology& mesh, const MeshTopology* eyeballs,
   if (turned)
     result.rig_definition["head_axes"] =
         OrderedJson::array({Vec(head.x), Vec(head.up), Vec(head.forward)});
+  result.rig_definition["warnings"] = result.warnings;  // as printed, in the file they concern
   result.ok = true;
   return result;
 }
