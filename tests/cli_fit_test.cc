@@ -45,6 +45,20 @@ TEST_F(FitCli, FitValidateDeform) {
   EXPECT_LT(rig["fit"]["residual_dy_rms_mm"].get<double>(), 1e-9);
   EXPECT_EQ(rig["fit"]["observations_with_dx"].get<int>(), 7);
   EXPECT_NE(r.out.find("residual RMS dy "), std::string::npos) << r.out;
+  EXPECT_EQ(r.err.find("no muscle"), std::string::npos) << r.err;
+  // rig.json names the mesh relative to itself (the rig definition names it
+  // relative to the definition), so export finds it from rig.json alone.
+  EXPECT_EQ(rig["mesh"], "rig/face.obj");
+  RunResult ex = RunBinary(bin, {"export", P("rig.json"), "-o", P("exp")});
+  EXPECT_EQ(ex.exit_code, 0) << ex.err;
+  // Several photos at an angle give "<muscle>_spread_mm": not a muscle.
+  auto spread = nlohmann::json::parse(testing::ReadFile(P("meas.json")));
+  spread["displacements"][0]["right_upper_spread_mm"] = {0.01, 0.02};
+  testing::WriteFile(dir_ / "spread.json", spread.dump());
+  ex = RunBinary(
+      bin, {"fit", P("spread.json"), "--rig-def", P("rig/rig_def.json"), "-o", P("rig3.json")});
+  EXPECT_EQ(ex.exit_code, 0) << ex.err;
+  EXPECT_EQ(ex.err.find("no muscle"), std::string::npos) << ex.err;
   // Same inputs, same bytes.
   r = RunBinary(bin,
                 {"fit", P("meas.json"), "--rig-def", P("rig/rig_def.json"), "-o", P("rig2.json")});

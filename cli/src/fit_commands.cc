@@ -86,7 +86,19 @@ ExitCode RunFit(const FitCommand& command, std::ostream& out, std::ostream& err)
   OrderedJson options = command.options.ToJson();
   options["gaze"] = command.gaze;
   doc["provenance"] = Provenance(hashes, options);
-  if (def_root.Has("mesh")) doc["mesh"] = def_root.Get("mesh").String();
+  if (def_root.Has("mesh")) {
+    // The rig definition names its mesh relative to itself; rig.json names it
+    // relative to rig.json (where export looks for it).
+    const fs::path mesh = def_root.Get("mesh").String();
+    const fs::path from_def = fs::path(command.rig_definition).parent_path() / mesh;
+    doc["mesh"] =
+        mesh.is_absolute()
+            ? mesh.generic_string()
+            : fs::absolute(from_def)
+                  .lexically_normal()
+                  .lexically_relative(fs::absolute(command.output).parent_path().lexically_normal())
+                  .generic_string();
+  }
   WriteJsonFile(command.output, doc);
   std::ostringstream s;
   s << command.output << ": " << result.rig.muscles.size() << " muscles, " << result.observations

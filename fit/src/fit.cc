@@ -93,8 +93,13 @@ std::vector<Observation> ReadObservations(const JsonView& root, bool validation,
     if ((role == "validation") != validation || gaze == 0) continue;
     for (auto it = entry.json().begin(); it != entry.json().end(); ++it) {
       const std::string key = it.key();
-      if (key.size() < 4 || key.compare(key.size() - 3, 3, "_mm") != 0 ||
-          key.find("_sigma_mm") != std::string::npos) {
+      // "<muscle>_mm"; not its "_sigma_mm" or "_spread_mm" (several photos at the angle).
+      const auto ends_with = [&](const char* s) {
+        const std::string e(s);
+        return key.size() >= e.size() && key.compare(key.size() - e.size(), e.size(), e) == 0;
+      };
+      if (key.size() < 4 || !ends_with("_mm") || ends_with("_sigma_mm") ||
+          ends_with("_spread_mm")) {
         continue;
       }
       const JsonView v = entry.Get(key);
