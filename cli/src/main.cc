@@ -77,9 +77,10 @@ int main(int argc, char** argv) {
                    "landmark annotations such as iBUG-68 put it)")
       ->check(CLI::IsMember({"globe", "lash"}));
   measure_app
-      ->add_option("--side", measure.options.finder.side,
-                   "With --image, a photo showing one eye: which eye it is, right or left "
-                   "(default: from the side its medial canthus is on)")
+      ->add_option(
+          "--side", measure.options.finder.side,
+          "With --image, a photo showing one eye: which eye it is, right or left "
+          "(default: reported as the right eye, with a warning that the side was not told)")
       ->check(CLI::IsMember({"right", "left"}));
 
   lidcal::cli::ExportCommand export_cmd;
