@@ -28,6 +28,8 @@ TEST(InitCli, ManifestFromFileNames) {
     if (e.path().extension() == ".jpg")
       std::filesystem::copy_file(e.path(), photos / e.path().filename());
   std::filesystem::copy_file(dir / "s" / "gaze_up15.jpg", photos / "Up_15_second.jpg");
+  // A decimal point written as a point: -7.5°, not -7°.
+  std::filesystem::copy_file(dir / "s" / "gaze_dn07p5.jpg", photos / "gaze_dn07.5_again.jpg");
   testing::WriteFile(dir / "board.json",
                      R"({"type": "checkerboard", "inner_corners": [9, 6], "square_mm": 4})");
 
@@ -35,6 +37,7 @@ TEST(InitCli, ManifestFromFileNames) {
   r = RunBinary(bin, {"init", photos.string(), "--board", (dir / "board.json").string()});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto m = nlohmann::json::parse(testing::ReadFile(photos / "session.json"));
+  EXPECT_EQ(m["subject"], "photos");
   EXPECT_EQ(m["board"]["image"], "board.jpg");
   EXPECT_EQ(m["board"]["square_mm"], 4.0);
   ASSERT_EQ(m["images"].size(), 5u);
@@ -42,9 +45,10 @@ TEST(InitCli, ManifestFromFileNames) {
   EXPECT_EQ(m["images"][0]["file"], "gaze_000.jpg");
   for (const auto& im : m["images"]) {
     const double g = im["gaze_deg"].get<double>();
-    if (g == 15.0) {
-      EXPECT_EQ(im["file"].size(), 2u);  // two photos at +15
+    if (g == 15.0 || g == -7.5) {
+      EXPECT_EQ(im["file"].size(), 2u) << g;  // two photos at +15 and at -7.5
     }
+    EXPECT_NE(g, -7.0);
     if (std::abs(g) == 7.5) {
       EXPECT_EQ(im["role"], "validation");
     }
@@ -60,11 +64,12 @@ TEST(InitCli, ManifestFromFileNames) {
   EXPECT_EQ(r.exit_code, 4);
   EXPECT_NE(r.err.find("--force"), std::string::npos) << r.err;
   std::filesystem::copy_file(dir / "s" / "gaze_000.jpg", photos / "IMG_0042.jpg");
-  r = RunBinary(bin, {"init", photos.string(), "--force"});
+  r = RunBinary(bin, {"init", (photos / ".").string(), "--force"});  // "DIR/." names it too
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.err.find("IMG_0042.jpg"), std::string::npos) << r.err;
   // The board photo's grid is detected; its size in mm is left to fill in.
   const auto forced = nlohmann::json::parse(testing::ReadFile(photos / "session.json"));
+  EXPECT_EQ(forced["subject"], "photos");
   EXPECT_EQ(forced["board"]["type"], "checkerboard");
   EXPECT_EQ(forced["board"]["inner_corners"], nlohmann::json::array({9, 6}));
   r = RunBinary(bin, {"check", (photos / "session.json").string()});

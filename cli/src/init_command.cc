@@ -41,8 +41,8 @@ bool IsBoard(const std::string& stem) {
 // The gaze angle a file name gives (InitCommand documents the patterns).
 std::optional<double> GazeFromName(const std::string& stem) {
   static const std::regex updown(
-      R"((?:^|[^a-z])(up|dn|down)[_-]?(\d+)(?:p(\d+))?(?:deg)?(?:[^0-9]|$))");
-  static const std::regex signed_deg(R"((?:^|[^0-9])([+-])(\d+)(?:p(\d+))?deg)");
+      R"((?:^|[^a-z])(up|dn|down)[_-]?(\d+)(?:[p.](\d+))?(?:deg)?(?:[^0-9]|$))");
+  static const std::regex signed_deg(R"((?:^|[^0-9])([+-])(\d+)(?:[p.](\d+))?deg)");
   static const std::regex zero(
       R"((?:^|[^a-z0-9])(0+|neutral|straight|centre|center|front)(?:deg)?(?:[^a-z0-9]|$))");
   std::smatch m;
@@ -165,7 +165,10 @@ ExitCode RunInit(const InitCommand& command, std::ostream& out, std::ostream& er
 
   OrderedJson doc;
   doc["format"] = "lidcal.session/1";
-  doc["subject"] = fs::absolute(dir).lexically_normal().filename().string();
+  // The folder's name ("DIR/." and "DIR/" too).
+  fs::path folder = fs::absolute(dir).lexically_normal();
+  if (folder.filename().empty()) folder = folder.parent_path();
+  doc["subject"] = folder.filename().string();
   OrderedJson board;
   if (!command.board_file.empty()) {
     const std::string bytes = ReadFileBytes(command.board_file, kMaxJsonBytes);

@@ -152,8 +152,8 @@ ExitCode RunRun(const RunCommand& command, std::ostream& out, std::ostream& err)
 // Writes a starter DIR/session.json for a folder of photos. File names give:
 //   the board photo(s): the name contains board, checker, apriltag, aprilgrid,
 //     chart or calib;
-//   the gaze angle: up15 / dn15 / down15 (also up_15, up15deg; p for a decimal
-//     point: up07p5 = +7.5), or +15deg / -7p5deg, or 0, 000, neutral,
+//   the gaze angle: up15 / dn15 / down15 (also up_15, up15deg; p or . for a
+//     decimal point: up07p5 = up07.5 = +7.5), or +15deg / -7p5deg, or 0, 000, neutral,
 //     straight, centre, front for 0 deg (case-insensitive).
 // Several photos at one angle become one entry with a file list. Roles: 0 deg
 // and the largest angles up and down are fit; angles in between are
