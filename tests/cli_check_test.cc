@@ -56,6 +56,9 @@ TEST_F(CheckCli, HelpAndUsage) {
   EXPECT_NE(r.out.find("--image"), std::string::npos);
   r = RunBinary(Bin(), {"--version"});
   EXPECT_EQ(r.exit_code, 0);
+  // The version, the commit built and the libraries' versions.
+  for (const char* part : {"lidcal 0.", "(commit ", "OpenCV 4.", "Ceres 2.", "AprilTag 3."})
+    EXPECT_NE(r.out.find(part), std::string::npos) << part << " in " << r.out;
   EXPECT_EQ(RunBinary(Bin(), {}).exit_code, 2);
   EXPECT_EQ(RunBinary(Bin(), {"check", "--no-such-flag"}).exit_code, 2);
   EXPECT_EQ(RunBinary(Bin(), {"frobnicate"}).exit_code, 2);

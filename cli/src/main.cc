@@ -14,7 +14,10 @@ int main(int argc, char** argv) {
                "measurement, muscle fit). Exit codes: 0 ok, 2 usage, 3 invalid input, 4 output "
                "failed, 5 not measurable, 70 internal error."};
   app.require_subcommand(1);
-  app.set_version_flag("--version", std::string(lidcal::kVersion));
+  app.set_version_flag("--version", std::string("lidcal ") + lidcal::kVersion + " (commit " +
+                                        lidcal::kGitCommit + "), OpenCV " + lidcal::kOpenCvVersion +
+                                        ", Ceres " + lidcal::kCeresVersion + ", AprilTag " +
+                                        lidcal::kAprilTagVersion);
 
   lidcal::cli::CheckCommand check;
   CLI::App* check_app = app.add_subcommand(
