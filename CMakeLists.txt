@@ -18,6 +18,7 @@ option(LIDCAL_WITH_DLIB
        ON)
 
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
+include(GNUInstallDirs)
 include(LidcalHelpers)
 
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs calib3d objdetect video)
@@ -47,6 +48,7 @@ add_subdirectory(place)
 add_subdirectory(measure)
 add_subdirectory(render)
 add_subdirectory(cli)
+include(LidcalInstall)
 
 if(LIDCAL_BUILD_TESTS)
   enable_testing()

@@ -6,7 +6,8 @@ add_library(lidcal_core
   src/json_io.cc
   src/session.cc)
 add_library(lidcal::core ALIAS lidcal_core)
-target_include_directories(lidcal_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_include_directories(lidcal_core PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+                                          $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(lidcal_core
   PUBLIC opencv_core nlohmann_json::nlohmann_json
   PRIVATE opencv_imgproc opencv_imgcodecs JPEG::JPEG)
@@ -27,4 +28,4 @@ foreach(head .git/HEAD .git/refs/heads/main .git/packed-refs)
 endforeach()
 configure_file(include/lidcal/core/version.h.in
                ${CMAKE_CURRENT_BINARY_DIR}/include/lidcal/core/version.h @ONLY)
-target_include_directories(lidcal_core PUBLIC ${CMAKE_CURRENT_BINARY_DIR}/include)
+target_include_directories(lidcal_core PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/include>)

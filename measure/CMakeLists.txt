@@ -2,7 +2,8 @@
 # displacements in mm (measurements.json).
 add_library(lidcal_measure src/contour.cc src/eyes.cc src/fissure.cc src/gaze.cc src/iris.cc src/lid_evidence.cc src/lids.cc src/limbus.cc src/margin_fit.cc src/path.cc src/measure.cc)
 add_library(lidcal::measure ALIAS lidcal_measure)
-target_include_directories(lidcal_measure PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_include_directories(lidcal_measure PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+                                          $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(lidcal_measure PUBLIC lidcal::core lidcal::calib opencv_core
                       PRIVATE opencv_imgproc opencv_objdetect opencv_video)
 lidcal_warnings(lidcal_measure)
