@@ -24,11 +24,10 @@ using namespace lidcal;
 
 namespace {
 
-const std::vector<std::pair<std::string, std::vector<std::pair<double, double>>>> kTable42 = {
-    {"right_upper", {{15, 2.1}, {-15, -3.0}}},
-    {"left_upper", {{15, 1.8}, {-15, -2.9}}},
-    {"right_lower", {{15, 0.8}, {-15, -1.4}}},
-    {"left_lower", {{15, 1.2}, {-15, -1.5}}}};
+const place::MeasuredDy kTable42 = {{"right_upper", {{15, 2.1}, {-15, -3.0}}},
+                                    {"left_upper", {{15, 1.8}, {-15, -2.9}}},
+                                    {"right_lower", {{15, 0.8}, {-15, -1.4}}},
+                                    {"left_lower", {{15, 1.2}, {-15, -1.5}}}};
 
 struct Row {
   render::FaceMeshSpec spec;
@@ -115,17 +114,7 @@ int main() {
         std::acos(std::min(1.0, r.head_up.dot(true_up))) * 180 / 3.14159265358979;
     const Json dj = Json::parse(DumpJson(r.rig_definition));
     const fit::RigDefinition def = fit::ParseRigDefinition(JsonView(dj, "rig_def.json"));
-    std::vector<fit::Observation> obs;
-    for (const auto& [muscle, table] : kTable42)
-      for (const auto& [gaze, dy] : table) {
-        fit::Observation o;
-        o.muscle = muscle;
-        o.gaze_deg = gaze;
-        o.d_mm = {0, dy};
-        o.has_x = false;
-        obs.push_back(o);
-      }
-    const fit::FitResult fitted = fit::FitRig(def, obs);
+    const fit::FitResult fitted = fit::FitRig(def, place::DyObservations(kTable42));
     if (!fitted.ok) {
       std::printf("| %s | %d | fit failed: %s |\n", name, m.vertex_count, fitted.reason.c_str());
       ++failures["fit failed"];

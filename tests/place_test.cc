@@ -20,25 +20,10 @@ namespace lidcal::place {
 namespace {
 
 // MODEL.md §6, Table 4.2: the thesis's measured tip dy, mm, at +15° and −15°.
-const std::vector<std::pair<std::string, std::vector<std::pair<double, double>>>> kTable42 = {
-    {"right_upper", {{15, 2.1}, {-15, -3.0}}},
-    {"left_upper", {{15, 1.8}, {-15, -2.9}}},
-    {"right_lower", {{15, 0.8}, {-15, -1.4}}},
-    {"left_lower", {{15, 1.2}, {-15, -1.5}}}};
-
-std::vector<fit::Observation> Observations() {
-  std::vector<fit::Observation> obs;
-  for (const auto& [muscle, rows] : kTable42)
-    for (const auto& [gaze, dy] : rows) {
-      fit::Observation o;
-      o.muscle = muscle;
-      o.gaze_deg = gaze;
-      o.d_mm = {0, dy};
-      o.has_x = false;
-      obs.push_back(o);
-    }
-  return obs;
-}
+const MeasuredDy kTable42 = {{"right_upper", {{15, 2.1}, {-15, -3.0}}},
+                             {"left_upper", {{15, 1.8}, {-15, -2.9}}},
+                             {"right_lower", {{15, 0.8}, {-15, -1.4}}},
+                             {"left_lower", {{15, 1.2}, {-15, -1.5}}}};
 
 struct Case {
   const char* name;
@@ -99,7 +84,7 @@ void CheckCase(const Case& c) {
   const Json def_json = Json::parse(DumpJson(r.rig_definition));
   const fit::RigDefinition def = fit::ParseRigDefinition(JsonView(def_json, "rig_def.json"));
   EXPECT_EQ(def.units, c.spec.units);
-  const fit::FitResult fitted = fit::FitRig(def, Observations());
+  const fit::FitResult fitted = fit::FitRig(def, DyObservations(kTable42));
   ASSERT_TRUE(fitted.ok) << fitted.reason;
   const PlacementCheck check = CheckPlacement(fitted.rig, mesh, r, kTable42);
   for (const LidCheck& l : check.lids) {

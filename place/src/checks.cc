@@ -8,10 +8,22 @@
 
 namespace lidcal::place {
 
-PlacementCheck CheckPlacement(
-    const fit::Rig& rig, const MeshTopology& mesh, const PlaceResult& placed,
-    const std::vector<std::pair<std::string, std::vector<std::pair<double, double>>>>&
-        measured_dy_mm) {
+std::vector<fit::Observation> DyObservations(const MeasuredDy& measured) {
+  std::vector<fit::Observation> obs;
+  for (const auto& [muscle, rows] : measured)
+    for (const auto& [gaze, dy] : rows) {
+      fit::Observation o;
+      o.muscle = muscle;
+      o.gaze_deg = gaze;
+      o.d_mm = {0, dy};
+      o.has_x = false;
+      obs.push_back(o);
+    }
+  return obs;
+}
+
+PlacementCheck CheckPlacement(const fit::Rig& rig, const MeshTopology& mesh,
+                              const PlaceResult& placed, const MeasuredDy& measured_dy_mm) {
   PlacementCheck out;
   const double mpu = rig.mm_per_unit;
   std::vector<float> rest;

@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "lidcal/fit/fit.h"
 #include "lidcal/fit/rig.h"
 #include "lidcal/place/place.h"
 
@@ -32,12 +33,16 @@ struct PlacementCheck {
   double gaze_lo_deg = 0, gaze_hi_deg = 0;
 };
 
+// Measured tip dy per muscle name: (gaze deg, dy mm) rows.
+using MeasuredDy = std::vector<std::pair<std::string, std::vector<std::pair<double, double>>>>;
+
+// The fit's observations of `measured`: dy only (no dx measured).
+std::vector<fit::Observation> DyObservations(const MeasuredDy& measured);
+
 // Drives `mesh` with `rig` (no eyeball projection) from the table's lowest to
 // highest angle in 1° steps. `measured_dy_mm` gives, per muscle name, the
 // measured dy at each table angle (gaze → dy) the fit was given.
-PlacementCheck CheckPlacement(
-    const fit::Rig& rig, const MeshTopology& mesh, const PlaceResult& placed,
-    const std::vector<std::pair<std::string, std::vector<std::pair<double, double>>>>&
-        measured_dy_mm);
+PlacementCheck CheckPlacement(const fit::Rig& rig, const MeshTopology& mesh,
+                              const PlaceResult& placed, const MeasuredDy& measured_dy_mm);
 
 }  // namespace lidcal::place
