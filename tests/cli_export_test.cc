@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 
+#include <algorithm>
 #include <cstring>
 
 #include "test_util.h"
@@ -141,6 +142,48 @@ TEST_F(ExportCli, MorphTargetsWeightedByTheDriverCurvesAreTheDeformer) {
                        P("ex/rig_morphs.glb")});
   EXPECT_EQ(val.exit_code, 0) << val.out << val.err;
   EXPECT_NE(val.out.find("\"errors\":0"), std::string::npos) << val.out;
+}
+
+// Where k changes sign between two rows, a 0..1 weight has a kink at k = 0:
+// the driver curve carries a key there, so that each target's weight,
+// interpolated linearly between its keys, is k / k_at_weight_1 clamped to 0..1.
+TEST_F(ExportCli, DriverCurvesKeyTheKinkWhereKChangesSign) {
+  nlohmann::json rig = nlohmann::json::parse(testing::ReadFile(P("rig.json")));
+  for (auto& m : rig["muscles"]) {
+    auto& t = m["table"];  // rows -15, 0, +15: k at -7.5 made of the other sign
+    const double k_dn = t[0]["k"];
+    t.insert(t.begin() + 1,
+             nlohmann::json::object({{"gaze_deg", -7.5}, {"k", -0.5 * k_dn}, {"k_sigma", 0.01}}));
+  }
+  testing::WriteFile(*dir_ / "rig_kink.json", rig.dump());
+  const RunResult r =
+      RunBinary(testing::Env("LIDCAL_BIN"), {"export", P("rig_kink.json"), "-o", P("ex_kink")});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto curves = nlohmann::json::parse(testing::ReadFile(P("ex_kink/driver_curves.json")));
+  ASSERT_EQ(curves["curves"].size(), 8u);
+  const auto k_of = [](const nlohmann::json& table, double g) {
+    for (size_t i = 0; i + 1 < table.size(); ++i) {
+      const double g0 = table[i]["gaze_deg"], g1 = table[i + 1]["gaze_deg"];
+      if (g0 <= g && g <= g1)
+        return table[i]["k"].get<double>() +
+               (table[i + 1]["k"].get<double>() - table[i]["k"].get<double>()) * (g - g0) /
+                   (g1 - g0);
+    }
+    return 0.0;
+  };
+  for (const auto& c : curves["curves"]) {
+    const nlohmann::json* table = nullptr;
+    for (const auto& m : rig["muscles"])
+      if (m["name"] == c["muscle"]) table = &m["table"];
+    ASSERT_NE(table, nullptr);
+    EXPECT_EQ(c["keys"].size(), 5u) << c["target"];  // 4 rows and the crossing at -10
+    nlohmann::json keys = nlohmann::json::array();   // the keys as (gaze_deg, k := weight) rows
+    for (const auto& key : c["keys"]) keys.push_back({{"gaze_deg", key[0]}, {"k", key[1]}});
+    for (double g : {-13.0, -12.0, -10.0, -9.0, -4.0, 7.0}) {
+      const double want = std::clamp(k_of(*table, g) / c["k_at_weight_1"].get<double>(), 0.0, 1.0);
+      EXPECT_NEAR(k_of(keys, g), want, 1e-9) << c["target"] << " at " << g;
+    }
+  }
 }
 
 TEST_F(ExportCli, CameraYamlReadsBack) {

@@ -90,6 +90,22 @@ std::string Number(double v) {
   return s.str();
 }
 
+// The table's angles plus, between two rows where k changes sign, the angle
+// where it is 0, in increasing order.
+std::vector<double> KeyAngles(const std::vector<fit::TableRow>& table) {
+  std::vector<double> out;
+  for (size_t i = 0; i < table.size(); ++i) {
+    if (i > 0) {
+      const fit::TableRow& a = table[i - 1];
+      const fit::TableRow& b = table[i];
+      if ((a.k < 0 && b.k > 0) || (a.k > 0 && b.k < 0))
+        out.push_back(a.gaze_deg + (b.gaze_deg - a.gaze_deg) * (0 - a.k) / (b.k - a.k));
+    }
+    out.push_back(table[i].gaze_deg);
+  }
+  return out;
+}
+
 }  // namespace
 
 ExitCode RunExport(const ExportCommand& command, std::ostream& out, std::ostream& err) {
@@ -145,17 +161,20 @@ ExitCode RunExport(const ExportCommand& command, std::ostream& out, std::ostream
     return by_k ? k : std::clamp(k / t.k_at_one, 0.0, 1.0) + 0.0;  // + 0.0: no "-0"
   };
 
-  // Driver curves: each target's weight against the gaze, JSON and CSV.
+  // Driver curves: each target's weight against the gaze, JSON and CSV. The
+  // keys are the table's rows plus, where k changes sign between two rows, the
+  // angle where it is 0: there a 0..1 weight has a kink, so that linear
+  // interpolation between the keys gives each weight exactly.
   OrderedJson curves = OrderedJson::array();
   std::vector<double> angles;
   for (const fit::FittedMuscle& m : rig.muscles)
-    for (const fit::TableRow& r : m.table) angles.push_back(r.gaze_deg);
+    for (double g : KeyAngles(m.table)) angles.push_back(g);
   std::sort(angles.begin(), angles.end());
   angles.erase(std::unique(angles.begin(), angles.end()), angles.end());
   for (const Target& t : targets) {
     OrderedJson keys = OrderedJson::array();
-    for (const fit::TableRow& r : rig.muscles[t.muscle].table)
-      keys.push_back({r.gaze_deg, weight(t, r.k)});
+    for (double g : KeyAngles(rig.muscles[t.muscle].table))
+      keys.push_back({g, weight(t, fit::Rig::K(rig.muscles[t.muscle], g))});
     OrderedJson c = {{"target", t.name}, {"muscle", rig.muscles[t.muscle].def.name}};
     if (!by_k) c["k_at_weight_1"] = t.k_at_one;
     c["keys"] = keys;
