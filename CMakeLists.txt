@@ -48,6 +48,7 @@ add_subdirectory(place)
 add_subdirectory(measure)
 add_subdirectory(render)
 add_subdirectory(cli)
+add_subdirectory(blender)
 include(LidcalInstall)
 
 if(LIDCAL_BUILD_TESTS)

@@ -4,8 +4,9 @@
 # as another user it uses sudo when there is one, and otherwise prints the
 # apt-get line to run and exits non-zero.
 # With --test it also installs clang and its runtimes (scripts/fuzz.sh) and tries
-# Debian's chromium (the report's headless-browser test); chromium is optional:
-# if it cannot be installed, that test skips.
+# Debian's chromium (the report's headless-browser test) and blender (the
+# add-on's test in real Blender); those two are optional: one that cannot be
+# installed makes its test skip.
 set -euo pipefail
 with_test_extras=0
 [ "${1:-}" = "--test" ] && with_test_extras=1
@@ -25,7 +26,7 @@ PACKAGES=(
 OPTIONAL=()
 if [ "$with_test_extras" -eq 1 ]; then
   PACKAGES+=(clang libclang-rt-14-dev)  # the libFuzzer targets (scripts/fuzz.sh)
-  OPTIONAL+=(chromium)
+  OPTIONAL+=(chromium blender)
 fi
 
 installed() { dpkg-query -W -f='${Status}' "$1" 2>/dev/null | grep -q "install ok installed"; }
@@ -59,9 +60,8 @@ if [ ${#missing[@]} -gt 0 ]; then
   # shellcheck disable=SC2086
   "${as_root[@]}" env DEBIAN_FRONTEND=noninteractive $line
 fi
-if [ ${#missing_optional[@]} -gt 0 ]; then
-  echo "setup: installing (optional) ${missing_optional[*]}"
+for p in "${missing_optional[@]}"; do
+  echo "setup: installing (optional) $p"
   "${as_root[@]}" env DEBIAN_FRONTEND=noninteractive apt-get install -y --no-install-recommends \
-    "${missing_optional[@]}" ||
-    echo "setup: could not install ${missing_optional[*]}; the tests that need it will skip" >&2
-fi
+    "$p" || echo "setup: could not install $p; the tests that need it will skip" >&2
+done
