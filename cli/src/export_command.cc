@@ -20,38 +20,6 @@ namespace lidcal::cli {
 namespace fs = std::filesystem;
 namespace {
 
-// Triangles of the OBJ's faces (fan-triangulated polygons; 1-based or negative
-// indices, "v/vt/vn" forms). Throws InputError for an index out of range.
-std::vector<std::uint32_t> Triangles(const fit::ObjMesh& mesh, const std::string& name) {
-  std::vector<std::uint32_t> tri;
-  const long n = static_cast<long>(mesh.vertex_count());
-  for (size_t li = 0; li < mesh.lines.size(); ++li) {
-    const std::string& line = mesh.lines[li];
-    if (line.size() < 2 || line[0] != 'f' || (line[1] != ' ' && line[1] != '\t')) continue;
-    std::istringstream s(line.substr(2));
-    std::vector<std::uint32_t> poly;
-    for (std::string tok; s >> tok;) {
-      long v = 0;
-      try {
-        v = std::stol(tok.substr(0, tok.find('/')));
-      } catch (const std::exception&) {
-        throw InputError(name, "line " + std::to_string(li + 1), "malformed face \"" + tok + "\"");
-      }
-      if (v < 0) v = n + v + 1;
-      if (v < 1 || v > n)
-        throw InputError(name, "line " + std::to_string(li + 1),
-                         "face index " + tok + " outside the " + std::to_string(n) + " vertices");
-      poly.push_back(static_cast<std::uint32_t>(v - 1));
-    }
-    for (size_t k = 1; k + 1 < poly.size(); ++k) {
-      tri.push_back(poly[0]);
-      tri.push_back(poly[k]);
-      tri.push_back(poly[k + 1]);
-    }
-  }
-  return tri;
-}
-
 // Appends `bytes` to the buffer (4-byte aligned) and returns its bufferView.
 int AddView(tinygltf::Model& model, const void* data, size_t bytes, int target) {
   std::vector<unsigned char>& buf = model.buffers[0].data;
@@ -213,7 +181,7 @@ ExitCode RunExport(const ExportCommand& command, std::ostream& out, std::ostream
     mesh_path = (fs::path(command.rig).parent_path() / rig_doc["mesh"].get<std::string>()).string();
   if (!mesh_path.empty()) {
     const fit::ObjMesh mesh = fit::ParseObj(ReadFileBytes(mesh_path, 1LL << 31), mesh_path);
-    const std::vector<std::uint32_t> tri = Triangles(mesh, mesh_path);
+    const std::vector<std::uint32_t> tri = fit::ObjTriangles(mesh, mesh_path);
     if (tri.empty()) throw InputError(mesh_path, "", "no faces: a glTF mesh needs triangles");
     const fit::Deformer deformer(rig, mesh.positions);
     const float kMetresPerUnit = static_cast<float>(0.001 * rig.mm_per_unit);

@@ -40,6 +40,36 @@ ObjMesh ParseObj(std::string_view text, const std::string& name) {
   return mesh;
 }
 
+std::vector<std::uint32_t> ObjTriangles(const ObjMesh& mesh, const std::string& name) {
+  std::vector<std::uint32_t> tri;
+  const long n = static_cast<long>(mesh.vertex_count());
+  for (size_t li = 0; li < mesh.lines.size(); ++li) {
+    const std::string& line = mesh.lines[li];
+    if (line.size() < 2 || line[0] != 'f' || (line[1] != ' ' && line[1] != '\t')) continue;
+    std::istringstream s(line.substr(2));
+    std::vector<std::uint32_t> poly;
+    for (std::string tok; s >> tok;) {
+      long v = 0;
+      try {
+        v = std::stol(tok.substr(0, tok.find('/')));
+      } catch (const std::exception&) {
+        throw InputError(name, "line " + std::to_string(li + 1), "malformed face \"" + tok + "\"");
+      }
+      if (v < 0) v = n + v + 1;
+      if (v < 1 || v > n)
+        throw InputError(name, "line " + std::to_string(li + 1),
+                         "face index " + tok + " outside the " + std::to_string(n) + " vertices");
+      poly.push_back(static_cast<std::uint32_t>(v - 1));
+    }
+    for (size_t k = 1; k + 1 < poly.size(); ++k) {
+      tri.push_back(poly[0]);
+      tri.push_back(poly[k]);
+      tri.push_back(poly[k + 1]);
+    }
+  }
+  return tri;
+}
+
 std::string WriteObj(const ObjMesh& mesh, const std::vector<float>& positions) {
   std::string out;
   out.reserve(mesh.lines.size() * 32);

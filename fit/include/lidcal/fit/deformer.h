@@ -28,6 +28,11 @@ struct ObjMesh {
 // Throws InputError(name, "line N", ...) for a malformed "v" line, and when
 // the file holds no vertex.
 ObjMesh ParseObj(std::string_view text, const std::string& name);
+// The mesh's faces as triangles, 3 vertex indices (0-based) each: polygons
+// fan-triangulated; 1-based or negative indices and the "v/vt/vn" forms read.
+// Throws InputError(name, "line N", ...) for a malformed face or an index out
+// of range.
+std::vector<std::uint32_t> ObjTriangles(const ObjMesh& mesh, const std::string& name);
 // The mesh with `positions` (3 per vertex) in place of its own; numbers are
 // printed with 7 significant digits (float precision), deterministically.
 std::string WriteObj(const ObjMesh& mesh, const std::vector<float>& positions);
