@@ -4,6 +4,7 @@ add_library(lidcal_render
   src/board.cc
   src/face.cc
   src/face_mesh.cc
+  src/mesh_view.cc
   src/raster.cc
   src/render.cc
   src/sample_rig.cc

@@ -33,3 +33,4 @@ lidcal_add_test(NAME cli/place SOURCES cli_place_test.cc LIBS nlohmann_json::nlo
 lidcal_add_test(NAME blender/addon SOURCES blender_addon_test.cc LIBS nlohmann_json::nlohmann_json)
 target_compile_definitions(test_blender_addon PRIVATE LIDCAL_ADDON_ZIP="${LIDCAL_ADDON_ZIP}")
 add_dependencies(test_blender_addon blender_addon)
+lidcal_add_test(NAME render/mesh_view SOURCES mesh_view_test.cc LIBS lidcal::render opencv_imgproc)
