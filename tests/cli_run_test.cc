@@ -5,6 +5,7 @@
 // screenshot must not be blank and the page must log no console error.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <csignal>
 #include <cstdio>
@@ -92,8 +93,8 @@ TEST_F(RunCli, SessionToRigWithReport) {
     const double err = c["predicted_mm"][1].get<double>() - c["measured_mm"][1].get<double>();
     within += std::abs(err) <= tol;
     char row[160];
-    std::snprintf(row, sizeof row, "<td>%.3f</td><td>%.3f</td><td class=l><span class=%s", err,
-                  tol, std::abs(err) <= tol ? "ok>✓ within" : "warn>✗ look");
+    std::snprintf(row, sizeof row, "<td>%.3f</td><td>%.3f</td><td class=l><span class=%s", err, tol,
+                  std::abs(err) <= tol ? "ok>✓ within" : "warn>✗ look");
     EXPECT_NE(html.find(row), std::string::npos) << row;
   }
   std::snprintf(headline, sizeof headline, "%d of %d dy errors within their tolerance", within, n);
@@ -137,6 +138,74 @@ TEST_F(RunCli, SessionToRigWithReport) {
   EXPECT_EQ(check.exit_code, 0) << check.err;
   const std::string png = testing::ReadFile(shot);
   EXPECT_GT(png.size(), 50'000u);  // a blank 1280x2400 PNG compresses to a few kB
+}
+
+// The report's CG eye beside every photo's eye, aligned by the board plane and
+// the 0° tips, with the head moving between shots: each predicted tip lies
+// from the measured one by the validation's dy error (and on it at 0°); and a
+// displacement-against-gaze plot per lid with the prediction and the
+// validation points.
+TEST_F(RunCli, ReportShowsTheCgEyeBesideEachPhoto) {
+  const RunResult rr =
+      RunBinary(testing::Env("LIDCAL_RENDER_BIN"),
+                {"-o", P("hm"), "--px-per-mm", "12", "--seed", "7", "--supersamples", "13",
+                 "--head-motion-mm", "0.6", "--rig-definition", "../rig/rig_def.json"});
+  ASSERT_EQ(rr.exit_code, 0) << rr.err;
+  const RunResult r = RunBinary(testing::Env("LIDCAL_BIN"), {"run", P("hm"), "-o", P("out_hm")});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::string html = testing::ReadFile(P("out_hm/report.html"));
+  const auto meas = nlohmann::json::parse(testing::ReadFile(P("out_hm/measurements.json")));
+  const auto val = nlohmann::json::parse(testing::ReadFile(P("out_hm/validation.json")));
+  const double mm_per_px =
+      nlohmann::json::parse(testing::ReadFile(P("out_hm/calibration.json")))["mm_per_px"];
+  const auto count = [&](const std::string& what) {
+    size_t n = 0;
+    for (size_t at = html.find(what); at != std::string::npos; at = html.find(what, at + 1)) ++n;
+    return n;
+  };
+  EXPECT_EQ(count("<div class=colhead>right eye: CG</div>"), 1u);
+  EXPECT_EQ(count(", CG\" src=\"data:image/jpeg;base64,"), 2 * meas["images"].size());
+  double largest_shift_px = 0;
+  for (const auto& im : meas["images"])
+    largest_shift_px = std::max(largest_shift_px, std::hypot(im["head_shift_px"][0].get<double>(),
+                                                             im["head_shift_px"][1].get<double>()));
+  EXPECT_GT(largest_shift_px * mm_per_px, 0.2) << "the head must move for this test";
+  size_t checked = 0;
+  for (const auto& im : meas["images"]) {
+    const double gaze = im["gaze_deg"];
+    for (const char* side : {"right", "left"}) {
+      const std::string key =
+          "data-photo=\"" + im["file"].get<std::string>() + "\" data-side=\"" + side + "\">";
+      const size_t at = html.find(key);
+      ASSERT_NE(at, std::string::npos) << key;
+      const size_t cap = html.find("<figcaption>", at), end = html.find("</figcaption>", at);
+      ASSERT_LT(cap, end) << key;
+      const std::string caption = html.substr(cap, end - cap);
+      for (const char* lid : {"upper", "lower"}) {
+        const std::string label = std::string(lid) + " tip: predicted − measured ";
+        const size_t l = caption.find(label);
+        ASSERT_NE(l, std::string::npos) << key << caption;
+        const double shown = std::stod(caption.substr(l + label.size()));
+        double want = 0;  // at 0°: the 0° tip itself
+        bool known = gaze == 0;
+        for (const auto& c : val["comparisons"]) {
+          if (c["gaze_deg"] == gaze && c["muscle"] == std::string(side) + "_" + lid) {
+            want = c["error_mm"][1];
+            known = true;
+          }
+        }
+        if (!known) continue;  // a fitted angle: its residual is not per photo
+        // Pixels to mm at the board centre's scale: within 0.002 mm and 3 %.
+        EXPECT_NEAR(shown, want, 0.002 + 0.03 * std::abs(want))
+            << im["file"] << " " << side << " " << lid;
+        ++checked;
+      }
+    }
+  }
+  EXPECT_EQ(checked, 4u * 3u);  // 0°, +7.5° and -7.5°, four lids each
+  // One displacement plot per lid, its prediction and its two validation points.
+  EXPECT_EQ(count("<polyline class=\"prediction\""), 4u);
+  EXPECT_EQ(count("<rect class=\"validation\""), 8u);
 }
 
 TEST_F(RunCli, ABrokenSessionStopsAtTheFailingStage) {

@@ -13,7 +13,11 @@
 #include "lidcal/core/error.h"
 #include "lidcal/core/file_io.h"
 #include "lidcal/core/json_io.h"
+#include "lidcal/fit/rig.h"
 #include "lidcal/measure/measure.h"
+#include "report_cg.h"
+#include "report_html.h"
+#include "report_plots.h"
 
 namespace lidcal::cli {
 namespace fs = std::filesystem;
@@ -25,29 +29,6 @@ const std::map<std::string, std::pair<double, double>> kTable42 = {{"right_upper
                                                                    {"right_lower", {0.8, -1.4}},
                                                                    {"left_lower", {1.2, -1.5}}};
 const char* kMuscles[] = {"right_upper", "right_lower", "left_upper", "left_lower"};
-
-std::string Escape(const std::string& s) {
-  std::string o;
-  for (char c : s) {
-    switch (c) {
-      case '<':
-        o += "&lt;";
-        break;
-      case '>':
-        o += "&gt;";
-        break;
-      case '&':
-        o += "&amp;";
-        break;
-      case '"':
-        o += "&quot;";
-        break;
-      default:
-        o += c;
-    }
-  }
-  return o;
-}
 
 std::string Base64(const std::vector<unsigned char>& in) {
   static const char* k = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
@@ -81,12 +62,6 @@ std::string Img(const cv::Mat& image, int max_width, bool png, const std::string
   }
   return "<img alt=\"" + Escape(alt) + "\" src=\"data:image/" + (png ? "png" : "jpeg") +
          ";base64," + Base64(bytes) + "\">";
-}
-
-std::string Num(double v, int decimals) {
-  std::ostringstream s;
-  s << std::fixed << std::setprecision(decimals) << v;
-  return s.str();
 }
 
 // Tolerances the report's figures are marked against.
@@ -127,58 +102,12 @@ std::string Mark(bool within) {
   return within ? "<span class=ok>✓ within</span>" : "<span class=warn>✗ look</span>";
 }
 
-// k(θ) per muscle: the table's points with ±k_sigma bars and the piecewise
-// linear interpolation the deformer applies.
-std::string KPlot(const JsonView& muscle) {
-  std::vector<double> g, k, ks;
-  for (const JsonView& row : muscle.Get("table").Elements()) {
-    g.push_back(row.Get("gaze_deg").Number());
-    k.push_back(row.Get("k").Number());
-    ks.push_back(row.Has("k_sigma") ? row.Get("k_sigma").Number() : 0.0);
-  }
-  if (g.empty()) return "";
-  double gmin = -20, gmax = 20, kmin = 0, kmax = 0;
-  for (size_t i = 0; i < g.size(); ++i) {
-    gmin = std::min(gmin, g[i] - 2);
-    gmax = std::max(gmax, g[i] + 2);
-    kmin = std::min(kmin, k[i] - ks[i]);
-    kmax = std::max(kmax, k[i] + ks[i]);
-  }
-  const double pad = 0.1 * std::max(0.5, kmax - kmin);
-  kmin -= pad;
-  kmax += pad;
-  const double w = 300, h = 180, l = 40, b = 25;
-  const auto X = [&](double v) { return l + (v - gmin) / (gmax - gmin) * (w - l - 5); };
-  const auto Y = [&](double v) { return 5 + (kmax - v) / (kmax - kmin) * (h - b - 5); };
-  std::ostringstream s;
-  s << "<svg viewBox=\"0 0 " << w << " " << h << "\" width=\"" << w << "\" height=\"" << h
-    << "\" role=\"img\"><rect x=\"" << l << "\" y=\"5\" width=\"" << (w - l - 5) << "\" height=\""
-    << (h - b - 5) << "\" fill=\"#fafafa\" stroke=\"#999\"/>";
-  s << "<line x1=\"" << l << "\" x2=\"" << (w - 5) << "\" y1=\"" << Y(0) << "\" y2=\"" << Y(0)
-    << "\" stroke=\"#ccc\"/>";
-  s << "<polyline fill=\"none\" stroke=\"#1565c0\" stroke-width=\"1.5\" points=\"";
-  for (size_t i = 0; i < g.size(); ++i) s << X(g[i]) << "," << Y(k[i]) << " ";
-  s << "\"/>";
-  for (size_t i = 0; i < g.size(); ++i) {
-    s << "<line x1=\"" << X(g[i]) << "\" x2=\"" << X(g[i]) << "\" y1=\"" << Y(k[i] - ks[i])
-      << "\" y2=\"" << Y(k[i] + ks[i]) << "\" stroke=\"#c62828\" stroke-width=\"2\"/>";
-    s << "<circle cx=\"" << X(g[i]) << "\" cy=\"" << Y(k[i]) << "\" r=\"3\" fill=\"#c62828\"/>";
-  }
-  for (double tick : {-15.0, 0.0, 15.0}) {
-    s << "<text x=\"" << X(tick) << "\" y=\"" << (h - 8) << "\" font-size=\"10\" "
-      << "text-anchor=\"middle\">" << Num(tick, 0) << "°</text>";
-  }
-  s << "<text x=\"2\" y=\"" << Y(kmax - pad) + 4 << "\" font-size=\"10\">" << Num(kmax - pad, 2)
-    << "</text><text x=\"2\" y=\"" << Y(kmin + pad) << "\" font-size=\"10\">" << Num(kmin + pad, 2)
-    << "</text></svg>";
-  return s.str();
-}
-
 Json Load(const fs::path& p) { return ParseJson(ReadFileBytes(p, kMaxJsonBytes), p.string()); }
 
 }  // namespace
 
-std::string RenderReport(const fs::path& out_dir, const std::string& subject) {
+std::string RenderReport(const fs::path& out_dir, const std::string& subject,
+                         const fs::path& photos_dir) {
   const Json cal = Load(out_dir / "calibration.json");
   const Json meas = Load(out_dir / "measurements.json");
   const JsonView cal_v(cal, (out_dir / "calibration.json").string());
@@ -196,7 +125,11 @@ std::string RenderReport(const fs::path& out_dir, const std::string& subject) {
     << "table{border-collapse:collapse;margin:.5em 0}td,th{border:1px solid #ccc;padding:3px 7px;"
     << "text-align:right}th{background:#f3f3f3}td.l,th.l{text-align:left}"
     << "img{max-width:100%;height:auto}.grid{display:flex;flex-wrap:wrap;gap:10px}"
-    << ".eye img{image-rendering:pixelated;width:320px}.eye details img{width:auto;max-width:none}"
+    << ".eyes{display:grid;gap:6px 8px;align-items:start}.colhead{font-weight:bold}"
+    << ".rowhead{font-size:.85em}.rowhead details img{width:auto;max-width:60vw}"
+    << ".eye img{width:100%}.eye details[open] img{width:auto;max-width:none}"
+    << ".eye summary{list-style:none;cursor:zoom-in}.eye "
+       "summary::-webkit-details-marker{display:none}"
     << ".warn{color:#b71c1c}.ok{color:#1b5e20}.missing{color:#b71c1c}figure{margin:0}"
     << "figcaption{font-size:.85em;color:#555}</style></head><body>\n";
   h << "<h1>lidcal report: " << Escape(subject) << "</h1>\n";
@@ -230,53 +163,106 @@ std::string RenderReport(const fs::path& out_dir, const std::string& subject) {
       meas["provenance"]["options"].contains("low_confidence") &&
       meas["provenance"]["options"]["low_confidence"].is_number())
     low_confidence = meas["provenance"]["options"]["low_confidence"].get<double>();
-  h << "<h2>Gaze photos</h2>\n<p>Eyes: " << Escape(meas_v.Get("eye_source").String())
-    << ". Green: upper margin, yellow: lower margin, red ×: tips, white ◇: pupil-line points, "
-       "magenta □: canthi, blue: iris and pupil, grey box: the eye's region. Click an eye to see "
-       "it at full size.</p>\n";
+  // One row per gaze photo, one column per eye: the photo's crop and, with a
+  // rig and its mesh, the CG eye (the deformed mesh drawn at the same pixels)
+  // beside it.
+  const CgViews cg(out_dir / "rig.json", photos_dir, cal, meas);
+  const bool with_cg = has_rig && cg.available();
+  h << "<h2>Gaze photos</h2>\n<p>Eyes: " << Escape(meas_v.Get("eye_source").String()) << ". ";
+  if (with_cg) {
+    h << "Beside each eye, the CG eye: the rig's mesh deformed at the photo's gaze, seen from the "
+         "camera (aligned by the board plane and the 0° lid tips). Over both: the measured "
+         "margins (green upper, yellow lower, ○ tips) and the predicted ones (magenta, + tips): "
+         "the 0° photo's margins moved by the rig. ";
+  } else if (has_rig) {
+    h << "(No CG eye: " << Escape(cg.why()) << ".) ";
+  }
+  h << "Click an eye (or \"whole photo\") for the measure overlay at full size. In the measure "
+       "overlay: green: upper margin, yellow: lower margin, red ×: tips, white ◇: pupil-line "
+       "points, magenta □: canthi, blue: iris and pupil, grey box: the eye's region.</p>\n";
+  const int eye_px = 260;
+  h << "<div class=eyes style=\"grid-template-columns:12em repeat(" << (with_cg ? 4 : 2) << ","
+    << eye_px << "px)\"><div></div>";
+  for (const char* side : {"right", "left"}) {
+    h << "<div class=colhead>" << side << " eye" << (with_cg ? ": photo" : "") << "</div>";
+    if (with_cg) h << "<div class=colhead>" << side << " eye: CG</div>";
+  }
+  size_t image_index = 0;
   for (const JsonView& im : meas_v.Get("images").Elements()) {
     const std::string file = im.Get("file").String();
     const cv::Mat overlay = cv::imread(
         (out_dir / "overlays" / (fs::path(file).stem().string() + "_lids.png")).string());
     const std::vector<double> shift = im.Get("head_shift_px").Numbers(2);
-    h << "<h3>" << Escape(file) << " — gaze " << Num(im.Get("gaze_deg").Number(), 1) << "° ("
-      << Escape(im.Get("role").String()) << "), head shift " << Num(shift[0], 2) << ", "
-      << Num(shift[1], 2) << " px</h3>\n<div class=grid>";
     const double shift_mm = std::hypot(shift[0], shift[1]) * mm_per_px;
     if (shift_mm > 0.5)
       warnings.push_back(file + ": large head motion, " + Num(shift_mm, 2) +
                          " mm from the 0° photo");
-    h << "<figure>" << Img(overlay, 560, false, file) << "</figure>";
-    for (const char* side : {"right", "left"}) {
+    h << "<div class=rowhead><b>" << Escape(file) << "</b><br>gaze "
+      << Num(im.Get("gaze_deg").Number(), 1) << "° (" << Escape(im.Get("role").String())
+      << ")<br>head shift " << Num(shift[0], 2) << ", " << Num(shift[1], 2) << " px"
+      << "<details><summary>whole photo</summary>" << Img(overlay, 1200, false, file)
+      << "</details></div>";
+    for (int side_index = 0; side_index < 2; ++side_index) {
+      const char* side = side_index == 0 ? "right" : "left";
       const JsonView eye = im.Get("eyes").Get(side);
       const std::vector<double> roi = eye.Get("roi").Numbers(4);
-      h << "<figure class=eye><figcaption>" << side << " eye";
-      cv::Mat crop;
-      const cv::Rect r(static_cast<int>(roi[0]), static_cast<int>(roi[1]), static_cast<int>(roi[2]),
-                       static_cast<int>(roi[3]));
-      if (!overlay.empty() && r.area() > 0)
-        crop = overlay(r & cv::Rect(0, 0, overlay.cols, overlay.rows));
+      std::ostringstream caption;
       for (const char* lid : {"upper", "lower"}) {
         const JsonView m = eye.Get(lid);
         if (m.Get("tip_px").IsNull()) {
-          h << "; <span class=warn>" << lid << ": " << Escape(m.Get("reason").String())
-            << "</span>";
+          caption << "<span class=warn>" << lid << ": " << Escape(m.Get("reason").String())
+                  << "</span><br>";
           warnings.push_back(file + ": " + side + " " + lid +
                              " not measured: " + m.Get("reason").String());
         } else {
           // (A low confidence's warning, with its reasons, comes with
           // measurements.json's warnings below.)
           const double c = m.Get("confidence").Number();
-          h << "; " << lid << " confidence " << Num(c, 2);
-          if (c < low_confidence) h << " <span class=warn>(low)</span>";
+          caption << lid << " confidence " << Num(c, 2);
+          if (c < low_confidence) caption << " <span class=warn>(low)</span>";
+          caption << "<br>";
         }
       }
-      h << "</figcaption><details><summary>" << Img(crop, 320, false, std::string(side) + " eye")
-        << "</summary>" << Img(crop, 1600, false, std::string(side) + " eye, full size")
-        << "</details></figure>";
+      cv::Mat crop;
+      const cv::Rect r(static_cast<int>(roi[0]), static_cast<int>(roi[1]), static_cast<int>(roi[2]),
+                       static_cast<int>(roi[3]));
+      if (!overlay.empty() && r.area() > 0)
+        crop = overlay(r & cv::Rect(0, 0, overlay.cols, overlay.rows));
+      const std::string alt = file + ", " + side + " eye";
+      const std::string full = Img(crop, 1600, false, alt + ", measure overlay, full size");
+      if (!with_cg) {
+        h << "<figure class=eye><details><summary>" << Img(crop, eye_px, false, alt) << "</summary>"
+          << full << "</details><figcaption>" << caption.str() << "</figcaption></figure>";
+        continue;
+      }
+      const CgEye views = cg.Eye(image_index, side_index, eye_px);
+      h << "<figure class=eye><details><summary>"
+        << (views.photo.empty() ? Img(crop, eye_px, false, alt)
+                                : Img(views.photo, eye_px, false, alt))
+        << "</summary>" << full << "</details><figcaption>" << caption.str()
+        << "</figcaption></figure><figure class=eye data-photo=\"" << Escape(file)
+        << "\" data-side=\"" << side << "\">";
+      if (views.cg.empty()) {
+        h << "<p class=missing>(no CG eye: " << Escape(views.note) << ")</p>";
+      } else {
+        h << Img(views.cg, eye_px, false, alt + ", CG");
+        std::ostringstream tips;
+        for (int lid = 0; lid < 2; ++lid) {
+          const cv::Point2d d = views.predicted_tip[lid] - views.measured_tip[lid];
+          if (!std::isfinite(d.x)) continue;
+          // Back to photo pixels, then mm, for the caption.
+          const double scale = static_cast<double>(views.cg.cols) / std::max(1.0, roi[2]);
+          const double up_mm = -d.y / scale * mm_per_px;
+          tips << (lid == 0 ? "upper" : "lower") << " tip: predicted − measured "
+               << Num(std::abs(up_mm) < 5e-4 ? 0.0 : up_mm, 3) << " mm up<br>";
+        }
+        h << "<figcaption>" << tips.str() << "</figcaption>";
+      }
+      h << "</figure>";
     }
-    h << "</div>\n";
+    ++image_index;
   }
+  h << "</div>\n";
   for (const JsonView& w : meas_v.Get("warnings").Elements()) warnings.push_back(w.String());
 
   // Displacements.
@@ -334,6 +320,37 @@ std::string RenderReport(const fs::path& out_dir, const std::string& subject) {
          "fit block gives residual_dy_rms_mm and residual_dx_rms_mm apart).</p>\n<div class=grid>";
     for (const JsonView& m : rig_v.Get("muscles").Elements()) {
       h << "<figure>" << KPlot(m) << "<figcaption>" << Escape(m.Get("name").String())
+        << "</figcaption></figure>";
+    }
+    h << "</div>\n";
+    // Each lid's displacement against the gaze: measured ±σ, the validation
+    // photos, and the rig's prediction (k(θ) times the muscle's field at its
+    // feature point, along the head's up).
+    const fit::Rig rig_model = fit::ParseRig(rig_v);
+    h << "<h2>Displacement against gaze per lid</h2>\n<p>Vertical tip displacement (mm, up "
+         "positive). Red ●: measured in the photos fitted, ±1σ; orange □: validation photos "
+         "(not fitted), ±1σ; blue: the rig's prediction, flat beyond its table (k clamped).</p>"
+         "\n<div class=grid>";
+    for (const fit::FittedMuscle& m : rig_model.muscles) {
+      std::vector<DisplacementPoint> points = {{0.0, 0.0, 0.0, false}};
+      if (meas_v.Has("displacements")) {
+        for (const JsonView& d : meas_v.Get("displacements").Elements()) {
+          const std::string key = m.def.name + "_mm", sigma_key = m.def.name + "_sigma_mm";
+          if (!d.Has(key) || d.Get(key).IsNull()) continue;
+          DisplacementPoint p;
+          p.gaze_deg = d.Get("gaze_deg").Number();
+          p.dy_mm = d.Get(key).At(1).Number();
+          if (d.Has(sigma_key) && !d.Get(sigma_key).IsNull())
+            p.sigma_mm = d.Get(sigma_key).At(1).Number();
+          p.validation = d.Has("role") && d.Get("role").String() == "validation";
+          points.push_back(p);
+        }
+      }
+      const double dy_per_k =
+          rig_model.ImagePlaneMm(fit::MuscleField(m.def.geometry, m.def.feature_point))[1];
+      std::vector<std::pair<double, double>> curve;
+      for (const fit::TableRow& r : m.table) curve.emplace_back(r.gaze_deg, r.k * dy_per_k);
+      h << "<figure>" << DisplacementPlot(points, curve) << "<figcaption>" << Escape(m.def.name)
         << "</figcaption></figure>";
     }
     h << "</div>\n";

@@ -10,8 +10,11 @@ namespace lidcal::cli {
 
 // Reads calibration.json, measurements.json and, when present, rig.json and
 // validation.json plus the overlay PNGs (eye crops come from the measure
-// overlays) from `out_dir`. Returns the HTML text (deterministic: no dates,
-// fixed ordering). Throws InputError when a file it needs is unreadable.
-std::string RenderReport(const std::filesystem::path& out_dir, const std::string& subject);
+// overlays) from `out_dir`, and the photos from `photos_dir` (for the CG eye
+// beside each photo's eye, report_cg.h). Returns the HTML text
+// (deterministic: no dates, fixed ordering). Throws InputError when a file it
+// needs is unreadable.
+std::string RenderReport(const std::filesystem::path& out_dir, const std::string& subject,
+                         const std::filesystem::path& photos_dir);
 
 }  // namespace lidcal::cli
