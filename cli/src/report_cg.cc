@@ -118,6 +118,19 @@ struct CgViews::State {
       if (m.def.name == name) return &m;
     return nullptr;
   }
+  // The depth (head mm) of the rest surface at head point `xy`: the skin, or
+  // where the mesh is open there (its fissure wider than the actor's), the
+  // lid's shell over the eyeball (its radius + 1 mm of lid).
+  std::optional<double> LiftZ(const cv::Point2d& xy, int side) const {
+    if (const auto hit = rest_depth->At(xy.x, xy.y)) return hit->z_mm;
+    const auto& ball = side == 0 ? rig.right_eyeball : rig.left_eyeball;
+    if (!ball) return std::nullopt;
+    const Eigen::Vector3d c = Head(ball->center);
+    const double r = ball->radius_mm + 1.0;
+    const double d2 = r * r - (xy.x - c[0]) * (xy.x - c[0]) - (xy.y - c[1]) * (xy.y - c[1]);
+    if (d2 < 0) return std::nullopt;
+    return c[2] + std::sqrt(d2);
+  }
   // A rest point (mesh units) moved by every muscle at `gaze_deg`.
   Eigen::Vector3d Moved(const Eigen::Vector3d& p, double gaze_deg) const {
     Eigen::Vector3d q = p;
@@ -335,9 +348,9 @@ CgEye CgViews::Eye(size_t image_index, int side, int max_width_px) const {
     std::vector<cv::Point2d> predicted;
     for (const cv::Point2d& p : ContourPx(ref, side, lid)) {
       const cv::Point2d head = s.FromPlane(s.plane->FromPx(p), side);
-      const auto hit = s.rest_depth->At(head.x, head.y);
-      if (!hit) continue;
-      const Eigen::Vector3d q = s.Head(s.Moved(s.Units({head.x, head.y, hit->z_mm}), gaze));
+      const std::optional<double> z = s.LiftZ(head, side);
+      if (!z) continue;
+      const Eigen::Vector3d q = s.Head(s.Moved(s.Units({head.x, head.y, *z}), gaze));
       predicted.push_back(plane_to_crop(s.ToPlane({q[0], q[1]}, side)));
     }
     // The predicted tip: the 0° tip moved by the rig's displacement of its
