@@ -133,6 +133,9 @@ bool SessionSpec::IsValid(std::string* why) const {
   };
   if (!(camera.px_per_mm >= 2 && camera.px_per_mm <= 100))
     return fail("camera.px_per_mm must be in [2, 100]");
+  if (!rig_definition.empty() && !mesh.empty())
+    return fail("rig_definition and mesh: name one (mesh has run place the muscles)");
+  if (!eyeballs.empty() && mesh.empty()) return fail("eyeballs needs mesh");
   if (!(camera.distance_mm >= 50 && camera.distance_mm <= 5000))
     return fail("camera.distance_mm must be in [50, 5000]");
   for (double t : {camera.tilt_x_deg, camera.tilt_y_deg, camera.roll_deg}) {
@@ -429,6 +432,10 @@ RenderedSession RenderSession(const SessionSpec& spec) {
   }
   if (!spec.rig_definition.empty() && !spec.board_only)
     manifest["rig_definition"] = spec.rig_definition;
+  if (!spec.mesh.empty() && !spec.board_only) {
+    manifest["mesh"] = spec.mesh;
+    if (!spec.eyeballs.empty()) manifest["eyeballs"] = spec.eyeballs;
+  }
   out.manifest = manifest;
   return out;
 }
@@ -493,6 +500,8 @@ SessionSpec SessionSpecFromJson(const JsonView& root) {
   num(root, "head_motion_mm", s.head_motion_mm);
   if (auto f = root.Find("write_rois")) s.write_rois = f->Bool();
   if (auto f = root.Find("rig_definition")) s.rig_definition = f->String();
+  if (auto f = root.Find("mesh")) s.mesh = f->String();
+  if (auto f = root.Find("eyeballs")) s.eyeballs = f->String();
   if (auto f = root.Find("supersamples")) s.supersamples = f->Int();
   std::string why;
   if (!s.IsValid(&why)) root.Fail(why);

@@ -40,6 +40,12 @@ int main(int argc, char** argv) {
   std::string rig_definition;
   app.add_option("--rig-definition", rig_definition,
                  "rig_definition to name in session.json (path relative to it)");
+  std::string session_mesh, session_eyeballs;
+  app.add_option("--mesh", session_mesh,
+                 "Face mesh to name in session.json instead of a rig_definition, so that lidcal "
+                 "run places the muscles (path relative to it)");
+  app.add_option("--eyeballs", session_eyeballs,
+                 "Eyeball mesh to name in session.json beside --mesh (path relative to it)");
   app.add_flag(
       "--sample-rig", sample_rig,
       "Write the sample rig instead of a session: face.obj (30,000 vertices) and rig_def.json");
@@ -113,6 +119,8 @@ int main(int argc, char** argv) {
     if (jpeg_quality >= 0) spec.effects.jpeg_quality = jpeg_quality;
     if (no_rois) spec.write_rois = false;
     if (!rig_definition.empty()) spec.rig_definition = rig_definition;
+    if (!session_mesh.empty()) spec.mesh = session_mesh;
+    if (!session_eyeballs.empty()) spec.eyeballs = session_eyeballs;
     std::string why;
     if (!spec.IsValid(&why)) {
       std::cerr << "lidcal-render: " << why << "\n";

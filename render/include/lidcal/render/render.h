@@ -114,6 +114,8 @@ struct SessionSpec {
   double head_motion_mm = 0.0;  // largest head shift between shots
   bool write_rois = true;       // put eye ROIs into session.json
   std::string rig_definition;   // session.json's rig_definition ("" = none), as written
+  std::string mesh;             // or session.json's mesh (lidcal run places the muscles), as written
+  std::string eyeballs;         // session.json's eyeballs beside mesh ("" = none), as written
   bool board_only = false;      // render only the board photo (no gaze photos, no manifest images)
   int supersamples = 89;        // samples in a pixel an edge crosses: 13, 21, 34, 55 or 89
 
