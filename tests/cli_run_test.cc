@@ -203,6 +203,16 @@ TEST_F(RunCli, ReportShowsTheCgEyeBesideEachPhoto) {
     }
   }
   EXPECT_EQ(checked, 4u * 3u);  // 0°, +7.5° and -7.5°, four lids each
+  // validation.json's predicted tip is in the validation photo's pixels (its
+  // head shift included): it lies from the measured tip by the dy error.
+  for (const auto& c : val["comparisons"]) {
+    ASSERT_TRUE(c.contains("predicted_tip_px") && c.contains("measured_tip_px")) << c;
+    const double up_mm =
+        -(c["predicted_tip_px"][1].get<double>() - c["measured_tip_px"][1].get<double>()) *
+        mm_per_px;
+    const double want = c["error_mm"][1];
+    EXPECT_NEAR(up_mm, want, 0.01 + 0.03 * std::abs(want)) << c["muscle"] << " " << c["gaze_deg"];
+  }
   // One displacement plot per lid, its prediction and its two validation points.
   EXPECT_EQ(count("<polyline class=\"prediction\""), 4u);
   EXPECT_EQ(count("<rect class=\"validation\""), 8u);

@@ -8,6 +8,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "head_frame.h"
 #include "lidcal/calib/calib.h"
 #include "lidcal/cli/commands.h"
 #include "lidcal/core/file_io.h"
@@ -173,6 +174,7 @@ ExitCode RunValidate(const ValidateCommand& command, std::ostream& out, std::ost
                      "needs --calibration to place the predicted tips in the photos");
   }
   const JsonView meas_root(meas.doc, command.measurements);
+  const HeadFrame head = plane ? HeadFrameOf(meas.doc, *plane) : HeadFrame{};
   struct Mark {
     cv::Point2d predicted;
     std::optional<cv::Point2d> measured;
@@ -211,9 +213,20 @@ ExitCode RunValidate(const ValidateCommand& command, std::ostream& out, std::ost
          {"clamped", clamped}});
     if (plane) {
       if (const auto tip0 = TipPx(meas_root, 0.0, o.muscle)) {
+        // In the 0° photo's frame: the displacement is along the head's axes.
         const cv::Point2d at0 = plane->FromPx(*tip0);
-        const cv::Point2d predicted_px = plane->ToPx(at0 + cv::Point2d(predicted[0], predicted[1]));
-        rows.back()["predicted_tip_px"] = {predicted_px.x, predicted_px.y};
+        const cv::Point2d predicted_px =
+            plane->ToPx(at0 + head.ToPlane({predicted[0], predicted[1]}));
+        // In the first photo at this angle (the measured tip's), which the
+        // head may have moved: px = 0° frame px + its head shift.
+        cv::Point2d shift(0, 0);
+        for (const JsonView& im : meas_root.Get("images").Elements()) {
+          if (im.Has("gaze_deg") && im.Get("gaze_deg").Number() == o.gaze_deg) {
+            shift = HeadShiftPx(im.json());
+            break;
+          }
+        }
+        rows.back()["predicted_tip_px"] = {predicted_px.x + shift.x, predicted_px.y + shift.y};
         const auto measured_px = TipPx(meas_root, o.gaze_deg, o.muscle);
         if (measured_px) rows.back()["measured_tip_px"] = {measured_px->x, measured_px->y};
         marks[o.gaze_deg].push_back({predicted_px, measured_px});
@@ -258,9 +271,11 @@ ExitCode RunValidate(const ValidateCommand& command, std::ostream& out, std::ost
       const fs::path file = photos / im.Get("file").String();
       cv::Mat bgr = LoadImage(file, image_options).bgr;
       const int s = std::max(4, bgr.cols / 300);
+      // The prediction moves with the head in this photo.
+      const cv::Point2d shift = HeadShiftPx(im.json());
       for (const Mark& m : marks[gaze]) {
-        const cv::Point p(static_cast<int>(std::lround(m.predicted.x)),
-                          static_cast<int>(std::lround(m.predicted.y)));
+        const cv::Point p(static_cast<int>(std::lround(m.predicted.x + shift.x)),
+                          static_cast<int>(std::lround(m.predicted.y + shift.y)));
         cv::drawMarker(bgr, p, cv::Scalar(0, 0, 255), cv::MARKER_CROSS, 3 * s, std::max(1, s / 3),
                        cv::LINE_AA);
         if (m.measured) {

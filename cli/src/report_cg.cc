@@ -11,6 +11,7 @@
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "head_frame.h"
 #include "lidcal/calib/calib.h"
 #include "lidcal/core/error.h"
 #include "lidcal/core/file_io.h"
@@ -92,7 +93,7 @@ struct CgViews::State {
   Json meas;
   fs::path photos;
   size_t ref = 0;                               // the 0° photo
-  double cos_r = 1, sin_r = 0;                  // the head's roll: plane mm = R · head mm
+  HeadFrame head;                               // plane mm = head.ToPlane(head mm)
   std::array<std::optional<cv::Point2d>, 2> t;  // per eye: head mm + t = aligned head mm
   std::array<std::string, 2> eye_why;
   std::unique_ptr<render::MeshDepth> rest_depth;  // head frame, mm
@@ -104,13 +105,11 @@ struct CgViews::State {
     return rig.head_axes.transpose() * head_mm / rig.mm_per_unit;
   }
   // Head-frame mm (aligned for eye `side`) to board-plane mm of the 0° photo.
-  cv::Point2d ToPlane(const cv::Point2d& head, int side) const {
-    const cv::Point2d h = head + *t[static_cast<size_t>(side)];
-    return {cos_r * h.x - sin_r * h.y, sin_r * h.x + cos_r * h.y};
+  cv::Point2d ToPlane(const cv::Point2d& h, int side) const {
+    return head.ToPlane(h + *t[static_cast<size_t>(side)]);
   }
   cv::Point2d FromPlane(const cv::Point2d& p, int side) const {
-    return cv::Point2d(cos_r * p.x + sin_r * p.y, -sin_r * p.x + cos_r * p.y) -
-           *t[static_cast<size_t>(side)];
+    return head.ToHead(p) - *t[static_cast<size_t>(side)];
   }
   const fit::FittedMuscle* Muscle(int side, int lid) const {
     const std::string name = std::string(kSides[side]) + "_" + kLids[lid];
@@ -188,20 +187,7 @@ CgViews::CgViews(const fs::path& rig_path, const fs::path& photos_dir, const Jso
   }
   const Json& ref = images[s->ref];
   // The head's roll, as measure took it (the pupils' line in the 0° photo).
-  const bool rolled = s->meas.contains("head_roll_deg") && s->meas["head_roll_deg"].is_number() &&
-                      s->meas["head_roll_deg"].get<double>() != 0;
-  if (rolled) {
-    const auto pr = Pt(Field(EyeOf(ref, 0), "pupil_px"));
-    const auto pl = Pt(Field(EyeOf(ref, 1), "pupil_px"));
-    if (pr && pl) {
-      const cv::Point2d d = s->plane->FromPx(*pl) - s->plane->FromPx(*pr);
-      const double n = cv::norm(d);
-      if (n > 0) {
-        s->cos_r = d.x / n;
-        s->sin_r = d.y / n;
-      }
-    }
-  }
+  s->head = HeadFrameOf(s->meas, *s->plane);
   // Each eye's alignment: the 0° tips' midpoint on the rest tips' midpoint.
   for (int side = 0; side < 2; ++side) {
     cv::Point2d measured(0, 0), mesh(0, 0);
@@ -210,8 +196,7 @@ CgViews::CgViews(const fs::path& rig_path, const fs::path& photos_dir, const Jso
       const fit::FittedMuscle* m = s->Muscle(side, lid);
       const auto tip = TipPx(ref, side, lid);
       if (!m || !tip) continue;
-      const cv::Point2d p = s->plane->FromPx(*tip);
-      measured += cv::Point2d(s->cos_r * p.x + s->sin_r * p.y, -s->sin_r * p.x + s->cos_r * p.y);
+      measured += s->head.ToHead(s->plane->FromPx(*tip));
       mesh += ToCv(s->Head(m->def.feature_point).head<2>());
       ++n;
     }
@@ -288,7 +273,7 @@ CgEye CgViews::Eye(size_t image_index, int side, int max_width_px) const {
   const cv::Size size(std::max(1, static_cast<int>(std::lround(roi.width * scale))),
                       std::max(1, static_cast<int>(std::lround(roi.height * scale))));
   cv::resize(photo(roi), out.photo, size, 0, 0, cv::INTER_AREA);
-  const cv::Point2d shift = Pt(Field(&image, "head_shift_px")).value_or(cv::Point2d(0, 0));
+  const cv::Point2d shift = HeadShiftPx(image);
   const Json gaze_json = Field(&image, "gaze_deg");
   if (!gaze_json.is_number()) {
     out.note = "no gaze angle";
@@ -361,9 +346,7 @@ CgEye CgViews::Eye(size_t image_index, int side, int max_width_px) const {
     if (m && tip0) {
       const Eigen::Vector2d d = s.rig.ImagePlaneMm(
           fit::Rig::K(*m, gaze) * fit::MuscleField(m->def.geometry, m->def.feature_point));
-      out.predicted_tip[lid] =
-          plane_to_crop(s.plane->FromPx(*tip0) + cv::Point2d(s.cos_r * d[0] - s.sin_r * d[1],
-                                                             s.sin_r * d[0] + s.cos_r * d[1]));
+      out.predicted_tip[lid] = plane_to_crop(s.plane->FromPx(*tip0) + s.head.ToPlane({d[0], d[1]}));
     }
     for (cv::Mat* img : {&out.photo, &out.cg}) {
       DrawLine(*img, measured, kMeasured[lid]);

@@ -147,9 +147,10 @@ ExitCode RunSession(const RunCommand& command, fs::path manifest, const fs::path
 
   // 5. report.html
   const std::string subject = session.subject.empty() ? manifest.string() : session.subject;
-  WriteFileAtomic(dir / "report.html",
-                  RenderReport(dir, subject,
-                               manifest.parent_path().empty() ? fs::path(".") : manifest.parent_path()));
+  WriteFileAtomic(
+      dir / "report.html",
+      RenderReport(dir, subject,
+                   manifest.parent_path().empty() ? fs::path(".") : manifest.parent_path()));
   out << (dir / "report.html").string() << ": the report; open it in a browser\n";
   return ExitCode::kOk;
 }
