@@ -14,6 +14,8 @@ if [ -d build/npm/node_modules ] && [ ! -e build-asan/npm ]; then ln -s ../build
 export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:strict_string_checks=1
 export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 # render/ground_truth checks the test renderer itself (not product code) and is
-# by far the slowest under ASan (3.6 min of 6): it runs in test.sh only.
-ctest --test-dir build-asan --output-on-failure -j"${JOBS:-2}" -E '^render/ground_truth$'
+# by far the slowest under ASan (3.6 min of 6); blender/addon checks the
+# Python add-on in Blender, where the sanitizers see only the test's own
+# harness. Both run in test.sh only.
+ctest --test-dir build-asan --output-on-failure -j"${JOBS:-2}" -E '^(render/ground_truth|blender/addon)$'
 
