@@ -251,8 +251,7 @@ std::string RenderReport(const fs::path& out_dir, const std::string& subject,
           const cv::Point2d d = views.predicted_tip[lid] - views.measured_tip[lid];
           if (!std::isfinite(d.x)) continue;
           // Back to photo pixels, then mm, for the caption.
-          const double scale = static_cast<double>(views.cg.cols) / std::max(1.0, roi[2]);
-          const double up_mm = -d.y / scale * mm_per_px;
+          const double up_mm = -d.y / views.scale * mm_per_px;
           tips << (lid == 0 ? "upper" : "lower") << " tip: predicted − measured "
                << Num(std::abs(up_mm) < 5e-4 ? 0.0 : up_mm, 3) << " mm up<br>";
         }

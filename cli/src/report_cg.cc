@@ -270,6 +270,7 @@ CgEye CgViews::Eye(size_t image_index, int side, int max_width_px) const {
     return out;
   }
   const double scale = std::min(1.0, static_cast<double>(max_width_px) / roi.width);
+  out.scale = scale;
   const cv::Size size(std::max(1, static_cast<int>(std::lround(roi.width * scale))),
                       std::max(1, static_cast<int>(std::lround(roi.height * scale))));
   cv::resize(photo(roi), out.photo, size, 0, 0, cv::INTER_AREA);

@@ -30,7 +30,8 @@ struct CgEye {
   cv::Mat photo;     // the photo's crop (BGR), margins drawn; empty when unavailable
   cv::Mat cg;        // the CG view of the same pixels, margins drawn; empty when unavailable
   std::string note;  // why a view is missing, else empty
-  // Measured and predicted tip, crop px at the returned scale; NaN when absent.
+  double scale = 1;  // crop px per photo px
+  // Measured and predicted tip, crop px at that scale; NaN when absent.
   cv::Point2d measured_tip[2], predicted_tip[2];  // [upper, lower]
 };
 
