@@ -112,18 +112,26 @@ def _add_shape_keys(obj, rig):
     return targets
 
 
+def _new_driver(owner, data_path, driver_type, var_name, var_type):
+    """A fresh driver on owner's data_path (any old one removed), without the
+    generator modifier driver_add puts on (our F-curves carry keys or an
+    expression instead), and its one variable; returns (fcurve, variable)."""
+    owner.driver_remove(data_path)
+    fcurve = owner.driver_add(data_path)
+    for mod in list(fcurve.modifiers):
+        fcurve.modifiers.remove(mod)
+    fcurve.driver.type = driver_type
+    var = fcurve.driver.variables.new()
+    var.name = var_name
+    var.type = var_type
+    return fcurve, var
+
+
 def _drive_key(obj, key_block, target):
     key_block.slider_min = min(0.0, min(w for _, w in target.keys())) if target.by_k else 0.0
     key_block.slider_max = max(1.0, max(w for _, w in target.keys())) if target.by_k else 1.0
-    key_block.driver_remove("value")
-    fcurve = key_block.driver_add("value")
-    for mod in list(fcurve.modifiers):  # driver_add adds a generator: the keys map instead
-        fcurve.modifiers.remove(mod)
-    driver = fcurve.driver
-    driver.type = "AVERAGE"
-    var = driver.variables.new()
-    var.name = "gaze_deg"
-    var.type = "SINGLE_PROP"
+    # The weight curve is the F-curve's keys, applied to the gaze property.
+    fcurve, var = _new_driver(key_block, "value", "AVERAGE", "gaze_deg", "SINGLE_PROP")
     var.targets[0].id_type = "OBJECT"
     var.targets[0].id = obj
     var.targets[0].data_path = '["%s"]' % GAZE_PROP
@@ -206,15 +214,7 @@ def drive_gaze_from_bone(obj, armature_name, bone_name, axis="X", invert=False):
     if bone_name not in arm.data.bones:
         raise ImportFailed("armature \"%s\" has no bone \"%s\"" % (armature_name, bone_name))
     data_path = '["%s"]' % GAZE_PROP
-    obj.driver_remove(data_path)
-    fcurve = obj.driver_add(data_path)
-    for mod in list(fcurve.modifiers):
-        fcurve.modifiers.remove(mod)
-    driver = fcurve.driver
-    driver.type = "SCRIPTED"
-    var = driver.variables.new()
-    var.name = "pitch"
-    var.type = "TRANSFORMS"
+    fcurve, var = _new_driver(obj, data_path, "SCRIPTED", "pitch", "TRANSFORMS")
     t = var.targets[0]
     t.id = arm
     t.bone_target = bone_name
@@ -222,5 +222,5 @@ def drive_gaze_from_bone(obj, armature_name, bone_name, axis="X", invert=False):
     t.transform_space = "LOCAL_SPACE"
     t.rotation_mode = "AUTO"
     # A simple expression: Blender evaluates it without Python.
-    driver.expression = ("-" if invert else "") + "degrees(pitch)"
+    fcurve.driver.expression = ("-" if invert else "") + "degrees(pitch)"
     obj.update_tag()
