@@ -1,6 +1,7 @@
 #include "report.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <iomanip>
 #include <map>
@@ -202,6 +203,8 @@ std::string RenderReport(const fs::path& out_dir, const std::string& subject,
       << ")<br>head shift " << Num(shift[0], 2) << ", " << Num(shift[1], 2) << " px"
       << "<details><summary>whole photo</summary>" << Img(overlay, 1200, false, file)
       << "</details></div>";
+    const std::array<CgEye, 2> cg_eyes =
+        with_cg ? cg.Eyes(image_index, eye_px) : std::array<CgEye, 2>{};
     for (int side_index = 0; side_index < 2; ++side_index) {
       const char* side = side_index == 0 ? "right" : "left";
       const JsonView eye = im.Get("eyes").Get(side);
@@ -235,7 +238,7 @@ std::string RenderReport(const fs::path& out_dir, const std::string& subject,
           << full << "</details><figcaption>" << caption.str() << "</figcaption></figure>";
         continue;
       }
-      const CgEye views = cg.Eye(image_index, side_index, eye_px);
+      const CgEye& views = cg_eyes[static_cast<size_t>(side_index)];
       h << "<figure class=eye><details><summary>"
         << (views.photo.empty() ? Img(crop, eye_px, false, alt)
                                 : Img(views.photo, eye_px, false, alt))

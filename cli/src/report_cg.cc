@@ -19,6 +19,7 @@
 #include "lidcal/fit/deformer.h"
 #include "lidcal/fit/rig.h"
 #include "lidcal/render/mesh_view.h"
+#include "measurements_view.h"
 
 namespace lidcal::cli {
 namespace fs = std::filesystem;
@@ -28,22 +29,9 @@ const char* kSides[2] = {"right", "left"};
 const char* kLids[2] = {"upper", "lower"};
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-std::optional<cv::Point2d> Pt(const Json& j) {
-  if (!j.is_array() || j.size() != 2 || !j[0].is_number() || !j[1].is_number()) return std::nullopt;
-  return cv::Point2d(j[0].get<double>(), j[1].get<double>());
-}
-
-// measurements.json images[i].eyes.<side>, or null.
-const Json* EyeOf(const Json& image, int side) {
-  if (!image.is_object() || !image.contains("eyes") || !image["eyes"].is_object() ||
-      !image["eyes"].contains(kSides[side]) || !image["eyes"][kSides[side]].is_object())
-    return nullptr;
-  return &image["eyes"][kSides[side]];
-}
-
 // measurements.json images[i].eyes.<side>.<lid>, or null.
 const Json* Lid(const Json& image, int side, int lid) {
-  const Json* eye = EyeOf(image, side);
+  const Json* eye = EyeOf(image, kSides[side]);
   if (!eye || !eye->contains(kLids[lid]) || !(*eye)[kLids[lid]].is_object()) return nullptr;
   return &(*eye)[kLids[lid]];
 }
@@ -55,7 +43,7 @@ Json Field(const Json* object, const char* key) {
 
 std::optional<cv::Point2d> TipPx(const Json& image, int side, int lid) {
   const Json* l = Lid(image, side, lid);
-  return l && l->contains("tip_px") ? Pt((*l)["tip_px"]) : std::nullopt;
+  return l && l->contains("tip_px") ? PointOf((*l)["tip_px"]) : std::nullopt;
 }
 
 std::vector<cv::Point2d> ContourPx(const Json& image, int side, int lid) {
@@ -63,7 +51,7 @@ std::vector<cv::Point2d> ContourPx(const Json& image, int side, int lid) {
   const Json* l = Lid(image, side, lid);
   if (!l || !l->contains("contour_px") || !(*l)["contour_px"].is_array()) return out;
   for (const Json& p : (*l)["contour_px"])
-    if (const auto q = Pt(p)) out.push_back(*q);
+    if (const auto q = PointOf(p)) out.push_back(*q);
   return out;
 }
 
@@ -218,23 +206,53 @@ CgViews::CgViews(const fs::path& rig_path, const fs::path& photos_dir, const Jso
   s_ = std::move(s);
 }
 
-CgEye CgViews::Eye(size_t image_index, int side, int max_width_px) const {
+std::array<CgEye, 2> CgViews::Eyes(size_t image_index, int max_width_px) const {
+  std::array<CgEye, 2> out;
+  for (CgEye& eye : out)
+    for (int lid = 0; lid < 2; ++lid)
+      eye.measured_tip[lid] = eye.predicted_tip[lid] = cv::Point2d(kNaN, kNaN);
+  const auto fail_both = [&](const std::string& note) {
+    for (CgEye& eye : out) eye.note = note;
+    return out;
+  };
+  if (!s_) return fail_both(why_);
+  const State& s = *s_;
+  const Json& images = s.meas["images"];
+  if (image_index >= images.size()) throw std::out_of_range("CgViews::Eyes: no such image");
+  const Json& image = images[image_index];
+  const Json gaze_json = Field(&image, "gaze_deg");
+  if (!gaze_json.is_number()) return fail_both("no gaze angle");
+  const double gaze = gaze_json.get<double>();
+  cv::Mat photo;
+  try {
+    photo = LoadImage(s.photos / image.value("file", std::string())).bgr;
+  } catch (const InputError& e) {
+    return fail_both(e.what());
+  }
+  // The mesh deformed at this gaze, head mm: once for both eyes.
+  std::vector<float> moved(s.rest.size());
+  s.deformer->Deform(gaze, moved.data());
+  std::vector<Eigen::Vector3d> moved_head;
+  moved_head.reserve(moved.size() / 3);
+  for (size_t v = 0; v + 2 < moved.size(); v += 3)
+    moved_head.push_back(s.Head(Eigen::Vector3d(moved[v], moved[v + 1], moved[v + 2])));
+  for (int side = 0; side < 2; ++side)
+    out[static_cast<size_t>(side)] = EyeIn(image, photo, moved_head, gaze, side, max_width_px);
+  return out;
+}
+
+CgEye CgViews::EyeIn(const Json& image, const cv::Mat& photo,
+                     const std::vector<Eigen::Vector3d>& moved_head, double gaze, int side,
+                     int max_width_px) const {
   CgEye out;
   for (int lid = 0; lid < 2; ++lid)
     out.measured_tip[lid] = out.predicted_tip[lid] = cv::Point2d(kNaN, kNaN);
-  if (!s_) {
-    out.note = why_;
-    return out;
-  }
   const State& s = *s_;
   if (!s.t[static_cast<size_t>(side)]) {
     out.note = s.eye_why[static_cast<size_t>(side)];
     return out;
   }
-  const Json& images = s.meas["images"];
-  if (image_index >= images.size()) throw std::out_of_range("CgViews::Eye: no such image");
-  const Json& image = images[image_index];
-  const Json roi_json = Field(EyeOf(image, side), "roi");
+  const Json roi_json = Field(EyeOf(image, kSides[side]), "roi");
   if (!roi_json.is_array() || roi_json.size() != 4) {
     out.note = "no region for this eye";
     return out;
@@ -248,22 +266,6 @@ CgEye CgViews::Eye(size_t image_index, int side, int max_width_px) const {
   cv::Rect roi(
       static_cast<int>(roi_json[0].get<double>()), static_cast<int>(roi_json[1].get<double>()),
       static_cast<int>(roi_json[2].get<double>()), static_cast<int>(roi_json[3].get<double>()));
-  // The photo, decoded once for both eyes.
-  if (cached_image_ != image_index) {
-    cached_photo_.release();
-    cached_why_.clear();
-    cached_image_ = image_index;
-    try {
-      cached_photo_ = LoadImage(s.photos / image.value("file", std::string())).bgr;
-    } catch (const InputError& e) {
-      cached_why_ = e.what();
-    }
-  }
-  if (cached_photo_.empty()) {
-    out.note = cached_why_;
-    return out;
-  }
-  const cv::Mat& photo = cached_photo_;
   roi &= cv::Rect(0, 0, photo.cols, photo.rows);
   if (roi.area() == 0) {
     out.note = "the eye's region lies outside the photo";
@@ -275,12 +277,6 @@ CgEye CgViews::Eye(size_t image_index, int side, int max_width_px) const {
                       std::max(1, static_cast<int>(std::lround(roi.height * scale))));
   cv::resize(photo(roi), out.photo, size, 0, 0, cv::INTER_AREA);
   const cv::Point2d shift = HeadShiftPx(image);
-  const Json gaze_json = Field(&image, "gaze_deg");
-  if (!gaze_json.is_number()) {
-    out.note = "no gaze angle";
-    return out;
-  }
-  const double gaze = gaze_json.get<double>();
   // Photo px to crop px, and the 0° photo's plane mm to crop px (the shift
   // moves the head, measure's convention: px_i = px_0 + shift).
   const auto crop = [&](const cv::Point2d& px) {
@@ -304,15 +300,46 @@ CgEye CgViews::Eye(size_t image_index, int side, int max_width_px) const {
     out.note = "the board plane does not map onto this eye's region";
     return out;
   }
-  // The deformed mesh in the plane frame.
-  std::vector<float> moved(s.rest.size());
-  s.deformer->Deform(gaze, moved.data());
+  // The deformed mesh in the plane frame, and the triangles that can show in
+  // the crop: those whose box in crop px meets it, and every triangle beside
+  // their vertices, so that their vertex normals are the whole mesh's.
+  const cv::Matx33d hm(h);
   std::vector<cv::Vec3d> verts;
-  verts.reserve(moved.size() / 3);
-  for (size_t v = 0; v + 2 < moved.size(); v += 3) {
-    const Eigen::Vector3d q = s.Head(Eigen::Vector3d(moved[v], moved[v + 1], moved[v + 2]));
+  std::vector<char> near(moved_head.size(), 0);
+  std::vector<cv::Point2d> in_crop;
+  verts.reserve(moved_head.size());
+  in_crop.reserve(moved_head.size());
+  for (const Eigen::Vector3d& q : moved_head) {
     const cv::Point2d p = s.ToPlane({q[0], q[1]}, side);
     verts.emplace_back(p.x, p.y, q[2]);
+    const cv::Vec3d c = hm * cv::Vec3d(p.x, p.y, 1);
+    in_crop.emplace_back(c[0] / c[2], c[1] / c[2]);
+  }
+  const auto vertex = [&](size_t t, int k) {
+    return static_cast<size_t>(s.tri[t + static_cast<size_t>(k)]);
+  };
+  for (size_t t = 0; t + 2 < s.tri.size(); t += 3) {
+    if (vertex(t, 0) >= verts.size() || vertex(t, 1) >= verts.size() ||
+        vertex(t, 2) >= verts.size())
+      continue;
+    double x0 = 1e300, y0 = 1e300, x1 = -1e300, y1 = -1e300;
+    for (int k = 0; k < 3; ++k) {
+      const cv::Point2d& c = in_crop[vertex(t, k)];
+      x0 = std::min(x0, c.x);
+      x1 = std::max(x1, c.x);
+      y0 = std::min(y0, c.y);
+      y1 = std::max(y1, c.y);
+    }
+    if (x1 < -1 || y1 < -1 || x0 > size.width + 1 || y0 > size.height + 1) continue;
+    for (int k = 0; k < 3; ++k) near[vertex(t, k)] = 1;
+  }
+  std::vector<std::uint32_t> tri;
+  for (size_t t = 0; t + 2 < s.tri.size(); t += 3) {
+    bool keep = false;
+    for (int k = 0; k < 3; ++k) keep = keep || (vertex(t, k) < near.size() && near[vertex(t, k)]);
+    if (keep)
+      tri.insert(tri.end(), s.tri.begin() + static_cast<long>(t),
+                 s.tri.begin() + static_cast<long>(t) + 3);
   }
   std::vector<render::MeshViewEye> eyes;
   const auto& ball = side == 0 ? s.rig.right_eyeball : s.rig.left_eyeball;
@@ -321,7 +348,7 @@ CgEye CgViews::Eye(size_t image_index, int side, int max_width_px) const {
     const cv::Point2d p = s.ToPlane({c[0], c[1]}, side);
     eyes.push_back({cv::Vec3d(p.x, p.y, c[2]), ball->radius_mm, gaze});
   }
-  const render::MeshDepth depth(std::move(verts), s.tri);
+  const render::MeshDepth depth(std::move(verts), tri);
   out.cg = render::RenderMeshView(depth, eyes, cv::Matx33d(h), size);
 
   const Json& ref = s.meas["images"][s.ref];

@@ -16,9 +16,13 @@
 // feature point, as validate predicts it.
 #pragma once
 
+#include <array>
 #include <filesystem>
 #include <memory>
 #include <string>
+#include <vector>
+
+#include <Eigen/Core>
 
 #include <opencv2/core.hpp>
 
@@ -45,18 +49,18 @@ class CgViews {
   ~CgViews();
   bool available() const;
   const std::string& why() const;  // when not available
-  // Eye `side` (0 right, 1 left) of measurements.json's images[image], drawn
-  // at most `max_width_px` wide. Not thread-safe: the last photo read is kept
-  // for the other eye.
-  CgEye Eye(size_t image, int side, int max_width_px) const;
+  // Both eyes ([0] right, [1] left) of measurements.json's images[image],
+  // each drawn at most `max_width_px` wide: the photo is read and the mesh
+  // deformed once for both.
+  std::array<CgEye, 2> Eyes(size_t image, int max_width_px) const;
 
  private:
   struct State;
+  CgEye EyeIn(const Json& image, const cv::Mat& photo,
+              const std::vector<Eigen::Vector3d>& moved_head, double gaze_deg, int side,
+              int max_width_px) const;
   std::unique_ptr<State> s_;
   std::string why_;
-  mutable size_t cached_image_ = static_cast<size_t>(-1);
-  mutable cv::Mat cached_photo_;
-  mutable std::string cached_why_;
 };
 
 }  // namespace lidcal::cli
