@@ -12,7 +12,7 @@ lidcal_add_test(NAME calib/board SOURCES calib_test.cc
 lidcal_add_test(NAME cli/calib SOURCES cli_calib_test.cc LIBS nlohmann_json::nlohmann_json)
 lidcal_add_test(NAME fit/muscle_fit_deform SOURCES fit_test.cc LIBS lidcal::fit Ceres::ceres)
 target_include_directories(test_fit_muscle_fit_deform PRIVATE ${PROJECT_SOURCE_DIR}/fit/src)
-lidcal_add_test(NAME cli/fit SOURCES cli_fit_test.cc LIBS nlohmann_json::nlohmann_json)
+lidcal_add_test(NAME cli/fit SOURCES cli_fit_test.cc LIBS nlohmann_json::nlohmann_json opencv_imgcodecs)
 lidcal_add_test(NAME measure/iris SOURCES measure_iris_test.cc LIBS lidcal::measure lidcal::render)
 lidcal_add_test(NAME measure/session SOURCES measure_test.cc LIBS lidcal::measure lidcal::render opencv_imgproc)
 lidcal_add_test(NAME cli/measure SOURCES cli_measure_test.cc LIBS nlohmann_json::nlohmann_json opencv_imgcodecs)

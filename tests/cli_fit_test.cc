@@ -1,7 +1,11 @@
 // `lidcal fit`, `validate` and `deform` through the real binary, on the sample rig.
+#include <algorithm>
+#include <filesystem>
+
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
 
 #include "test_util.h"
 
@@ -206,6 +210,54 @@ TEST(ValidateCli, PredictedTipsLandNearTheTrueTipsInTheValidationPhotos) {
                             "--overlay", P("ov2")})
                 .exit_code,
             3);
+
+  // A second photo at +7.5°, its head 24 px to the right: its overlay draws
+  // the tips measured in it, not the first photo's.
+  std::filesystem::copy_file(P("s/gaze_up07p5.jpg"), P("s/gaze_up07p5b.jpg"));
+  nlohmann::json twice = meas;
+  for (const auto& im : meas["images"]) {
+    if (im["file"] != "gaze_up07p5.jpg") continue;
+    nlohmann::json b = im;
+    b["file"] = "gaze_up07p5b.jpg";
+    b["head_shift_px"] = {24.0, 0.0};
+    for (auto& [side, eye] : b["eyes"].items())
+      for (auto& [lid, l] : eye.items()) l["tip_px"][0] = l["tip_px"][0].get<double>() + 24;
+    twice["images"].push_back(b);
+  }
+  testing::WriteFile(dir / "twice.json", twice.dump());
+  ASSERT_EQ(RunBinary(bin, {"validate", P("rig.json"), P("twice.json"), "-o", P("v3.json"),
+                            "--calibration", P("cal.json"), "--overlay", P("ov3"), "--photos",
+                            P("s")})
+                .exit_code,
+            0);
+  const cv::Mat first = cv::imread(P("ov3/gaze_up07p5_validation.png"));
+  const cv::Mat second = cv::imread(P("ov3/gaze_up07p5b_validation.png"));
+  ASSERT_FALSE(first.empty());
+  ASSERT_FALSE(second.empty());
+  // Green (the measured tips' circles) within a circle's reach of a point.
+  const auto green_near = [](const cv::Mat& img, double x, double y) {
+    const int reach = std::max(4, img.cols / 300) + 3;
+    int n = 0;
+    for (int v = static_cast<int>(y) - reach; v <= static_cast<int>(y) + reach; ++v) {
+      for (int u = static_cast<int>(x) - reach; u <= static_cast<int>(x) + reach; ++u) {
+        if (u < 0 || v < 0 || u >= img.cols || v >= img.rows) continue;
+        const cv::Vec3b p = img.at<cv::Vec3b>(v, u);
+        n += p[1] > 150 && p[0] < 90 && p[2] < 90;
+      }
+    }
+    return n;
+  };
+  for (const auto& im : meas["images"]) {
+    if (im["file"] != "gaze_up07p5.jpg") continue;
+    for (const auto& [side, eye] : im["eyes"].items()) {
+      for (const auto& [lid, l] : eye.items()) {
+        const double x = l["tip_px"][0].get<double>(), y = l["tip_px"][1].get<double>();
+        EXPECT_GT(green_near(first, x, y), 0) << side << " " << lid;
+        EXPECT_GT(green_near(second, x + 24, y), 0) << side << " " << lid;
+        EXPECT_EQ(green_near(second, x, y), 0) << side << " " << lid;
+      }
+    }
+  }
 }
 
 }  // namespace

@@ -30,22 +30,32 @@ LoadedJson LoadDocument(const std::string& path, std::string_view format) {
   return {ParseJsonDocument(bytes, path, format, 1), Sha256Hex(bytes)};
 }
 
-// images[].eyes.<side>.<lid>.tip_px of the first image with `gaze_deg`, if any.
-std::optional<cv::Point2d> TipPx(const JsonView& root, double gaze_deg, const std::string& muscle) {
-  const auto images = root.Find("images");
+// image.eyes.<side>.<lid>.tip_px for muscle "<side>_<lid>", if measured.
+std::optional<cv::Point2d> TipPxIn(const JsonView& image, const std::string& muscle) {
   const auto cut = muscle.find('_');
-  if (!images || cut == std::string::npos) return std::nullopt;
+  const auto eyes = image.Find("eyes");
+  if (cut == std::string::npos || !eyes) return std::nullopt;
   const std::string side = muscle.substr(0, cut), lid = muscle.substr(cut + 1);
-  for (const JsonView& im : images->Elements()) {
-    if (!im.Has("gaze_deg") || im.Get("gaze_deg").Number() != gaze_deg) continue;
-    const auto eyes = im.Find("eyes");
-    if (!eyes || !eyes->Has(side) || !eyes->Get(side).Has(lid)) continue;
-    const JsonView l = eyes->Get(side).Get(lid);
-    if (!l.Has("tip_px") || l.Get("tip_px").IsNull()) return std::nullopt;
-    const std::vector<double> t = l.Get("tip_px").Numbers(2);
-    return cv::Point2d(t[0], t[1]);
-  }
+  if (!eyes->Has(side) || !eyes->Get(side).Has(lid)) return std::nullopt;
+  const JsonView l = eyes->Get(side).Get(lid);
+  if (!l.Has("tip_px") || l.Get("tip_px").IsNull()) return std::nullopt;
+  const std::vector<double> t = l.Get("tip_px").Numbers(2);
+  return cv::Point2d(t[0], t[1]);
+}
+
+// The first image with `gaze_deg`, if any.
+std::optional<JsonView> FirstAt(const JsonView& root, double gaze_deg) {
+  const auto images = root.Find("images");
+  if (!images) return std::nullopt;
+  for (const JsonView& im : images->Elements())
+    if (im.Has("gaze_deg") && im.Get("gaze_deg").Number() == gaze_deg) return im;
   return std::nullopt;
+}
+
+// The tip of `muscle` in the first image with `gaze_deg`, if measured there.
+std::optional<cv::Point2d> TipPx(const JsonView& root, double gaze_deg, const std::string& muscle) {
+  const auto im = FirstAt(root, gaze_deg);
+  return im ? TipPxIn(*im, muscle) : std::nullopt;
 }
 
 }  // namespace
@@ -176,8 +186,8 @@ ExitCode RunValidate(const ValidateCommand& command, std::ostream& out, std::ost
   const JsonView meas_root(meas.doc, command.measurements);
   const HeadFrame head = plane ? HeadFrameOf(meas.doc, *plane) : HeadFrame{};
   struct Mark {
-    cv::Point2d predicted;
-    std::optional<cv::Point2d> measured;
+    cv::Point2d predicted;  // in the 0° photo's pixels
+    std::string muscle;
   };
   std::map<double, std::vector<Mark>> marks;  // per validation angle
   OrderedJson rows = OrderedJson::array();
@@ -219,17 +229,12 @@ ExitCode RunValidate(const ValidateCommand& command, std::ostream& out, std::ost
             plane->ToPx(at0 + head.ToPlane({predicted[0], predicted[1]}));
         // In the first photo at this angle (the measured tip's), which the
         // head may have moved: px = 0° frame px + its head shift.
-        cv::Point2d shift(0, 0);
-        for (const JsonView& im : meas_root.Get("images").Elements()) {
-          if (im.Has("gaze_deg") && im.Get("gaze_deg").Number() == o.gaze_deg) {
-            shift = HeadShiftPx(im.json());
-            break;
-          }
-        }
+        const auto first = FirstAt(meas_root, o.gaze_deg);
+        const cv::Point2d shift = first ? HeadShiftPx(first->json()) : cv::Point2d(0, 0);
         rows.back()["predicted_tip_px"] = {predicted_px.x + shift.x, predicted_px.y + shift.y};
         const auto measured_px = TipPx(meas_root, o.gaze_deg, o.muscle);
         if (measured_px) rows.back()["measured_tip_px"] = {measured_px->x, measured_px->y};
-        marks[o.gaze_deg].push_back({predicted_px, measured_px});
+        marks[o.gaze_deg].push_back({predicted_px, o.muscle});
       }
     }
     per_muscle[o.muscle].first += error.squaredNorm();
@@ -278,10 +283,11 @@ ExitCode RunValidate(const ValidateCommand& command, std::ostream& out, std::ost
                           static_cast<int>(std::lround(m.predicted.y + shift.y)));
         cv::drawMarker(bgr, p, cv::Scalar(0, 0, 255), cv::MARKER_CROSS, 3 * s, std::max(1, s / 3),
                        cv::LINE_AA);
-        if (m.measured) {
+        // The tip measured in this photo (each photo at an angle has its own).
+        if (const auto measured = TipPxIn(im, m.muscle)) {
           cv::circle(bgr,
-                     cv::Point(static_cast<int>(std::lround(m.measured->x)),
-                               static_cast<int>(std::lround(m.measured->y))),
+                     cv::Point(static_cast<int>(std::lround(measured->x)),
+                               static_cast<int>(std::lround(measured->y))),
                      s, cv::Scalar(0, 200, 0), std::max(1, s / 3), cv::LINE_AA);
         }
       }
