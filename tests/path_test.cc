@@ -1,5 +1,9 @@
 // The measure stage's lid-path search (path.h) on evidence whose best path is
 // known.
+#include <algorithm>
+#include <cstdlib>
+#include <functional>
+#include <random>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -58,6 +62,96 @@ TEST(LetAPathThrough, LeavesLimitsAPathCanMeetAlone) {
   LetAPathThrough(4, &up_lo, &up_hi);
   EXPECT_EQ(up_hi[2], 26);
   EXPECT_EQ(up_lo[2], 5);
+}
+
+// Σ score − penalty·|Δrow| − bending·max(0, |Δ²row| − 1) of a path: the
+// objective BestSmoothPath maximises.
+double Objective(const cv::Mat& s, const std::vector<int>& p, double penalty, double bending) {
+  double v = 0;
+  for (size_t j = 0; j < p.size(); ++j) {
+    v += s.at<float>(p[j], static_cast<int>(j));
+    if (j > 0) v -= penalty * std::abs(p[j] - p[j - 1]);
+    if (j > 1) {
+      const int bend = std::abs((p[j] - p[j - 1]) - (p[j - 1] - p[j - 2]));
+      v -= bending * std::max(0, bend - 1);
+    }
+  }
+  return v;
+}
+
+TEST(BestSmoothPath, FindsTheBestPathOfAllOnRandomEvidence) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<float> u(0, 1);
+  const int rows = 6, n = 6, max_jump = 2;
+  for (int trial = 0; trial < 20; ++trial) {
+    cv::Mat s(rows, n, CV_32F);
+    for (int r = 0; r < rows; ++r)
+      for (int j = 0; j < n; ++j) s.at<float>(r, j) = u(rng);
+    std::vector<int> lo(n, 0), hi(n, rows - 1);
+    lo[2] = 1;  // limits that differ by column
+    hi[4] = 3;
+    const double penalty = 0.1, bending = 0.3 * (trial % 4);
+    // Every path within the limits, by brute force.
+    double best = -1e9;
+    std::vector<int> p(n);
+    const std::function<void(int)> all = [&](int j) {
+      if (j == n) {
+        best = std::max(best, Objective(s, p, penalty, bending));
+        return;
+      }
+      for (int r = lo[j]; r <= hi[j]; ++r) {
+        if (j > 0 && std::abs(r - p[j - 1]) > max_jump) continue;
+        p[j] = r;
+        all(j + 1);
+      }
+    };
+    all(0);
+    const std::vector<int> got =
+        BestSmoothPath(s, std::vector<int>(n, 0), lo, hi, max_jump, penalty, bending);
+    ASSERT_EQ(got.size(), static_cast<size_t>(n)) << "trial " << trial;
+    for (int j = 0; j < n; ++j) {
+      EXPECT_GE(got[j], lo[j]);
+      EXPECT_LE(got[j], hi[j]);
+      if (j > 0) {
+        EXPECT_LE(std::abs(got[j] - got[j - 1]), max_jump);
+      }
+    }
+    EXPECT_NEAR(Objective(s, got, penalty, bending), best, 1e-5) << "trial " << trial;
+    if (bending == 0) {  // then it is BestPath's objective
+      const std::vector<int> first = BestPath(s, std::vector<int>(n, 0), lo, hi, max_jump, penalty);
+      EXPECT_NEAR(Objective(s, first, penalty, 0), best, 1e-5) << "trial " << trial;
+    }
+  }
+}
+
+TEST(BestSmoothPath, FollowsASlopedEdgeAtNoBendingCost) {
+  // Slope 0.25: the step changes between 0 and 1 rows, which is free.
+  const cv::Mat s = SlopedEdge(20);
+  const std::vector<int> lo(20, 0), hi(20, 39);
+  const std::vector<int> p = BestSmoothPath(s, std::vector<int>(20, 0), lo, hi, 2, 0.1, 5.0);
+  ASSERT_EQ(p.size(), 20u);
+  for (int j = 0; j < 20; ++j) EXPECT_EQ(p[static_cast<size_t>(j)], 10 + j / 4) << "column " << j;
+}
+
+TEST(BestSmoothPath, DoesNotZigzagOntoAOneColumnSpike) {
+  // A flat edge along row 10, and at column 6 a stronger spot 2 rows below.
+  cv::Mat s(30, 13, CV_32F, cv::Scalar(0));
+  for (int j = 0; j < 13; ++j) s.at<float>(10, j) = 1;
+  s.at<float>(12, 6) = 1.5;
+  const std::vector<int> cols(13, 0), lo(13, 0), hi(13, 29);
+  // First order: the detour gains 0.5 and costs 2·2·0.1 = 0.4.
+  EXPECT_EQ(BestPath(s, cols, lo, hi, 2, 0.1)[6], 12);
+  // Second order: its step changes by +2, −4 and +2 rows, 1 + 3 + 1 beyond the
+  // free one.
+  const std::vector<int> p = BestSmoothPath(s, cols, lo, hi, 2, 0.1, 0.6);
+  ASSERT_EQ(p.size(), 13u);
+  for (int j = 0; j < 13; ++j) EXPECT_EQ(p[static_cast<size_t>(j)], 10) << "column " << j;
+}
+
+TEST(BestSmoothPath, FindsNoPathThroughLimitsOutOfReach) {
+  const cv::Mat s = SlopedEdge(6);
+  const std::vector<int> lo{5, 5, 5, 20, 20, 20}, hi{8, 8, 8, 22, 22, 22};
+  EXPECT_TRUE(BestSmoothPath(s, std::vector<int>(6, 0), lo, hi, 3, 0.1, 0.6).empty());
 }
 
 }  // namespace

@@ -67,6 +67,8 @@ bool LidOptions::IsValid(std::string* why) const {
     return fail("smooth_sigma_r must be in [0, 0.2)");
   if (!(max_slope > 0.2 && max_slope <= 10)) return fail("max_slope must be in (0.2, 10]");
   if (!(slope_penalty >= 0 && slope_penalty < 10)) return fail("slope_penalty must be in [0, 10)");
+  if (!(lower_bending >= 0 && lower_bending < 100))
+    return fail("lower_bending must be in [0, 100)");
   if (!(min_edge_share > 0 && min_edge_share < 1)) return fail("min_edge_share must be in (0, 1)");
   if (!(tip_window_r > 0.1 && tip_window_r < 2)) return fail("tip_window_r must be in (0.1, 2)");
   if (!(tip_reach_r >= 0.5 && tip_reach_r <= 6)) return fail("tip_reach_r must be in [0.5, 6]");
@@ -476,8 +478,12 @@ EyeLids FindLidsLevel(const cv::Mat& grey, const IrisResult& iris, const LidOpti
     // path to pass; the fissure's ends are cut where the lids meet below.
     detail::LetAPathThrough(max_jump, &lo, &hi);
     cv::Mat sub = e.unit.colRange(static_cast<int>(first), static_cast<int>(last) + 1);
+    // The lower margin (traced below the upper one's rows) bends smoothly.
     const std::vector<int> path =
-        detail::BestPath(sub, sub_cols, lo, hi, max_jump, options.slope_penalty);
+        above && options.lower_bending > 0
+            ? detail::BestSmoothPath(sub, sub_cols, lo, hi, max_jump, options.slope_penalty,
+                                     options.lower_bending)
+            : detail::BestPath(sub, sub_cols, lo, hi, max_jump, options.slope_penalty);
     if (path.empty()) {
       t.reason = "no room for the lid between the search limits";
       return t;

@@ -213,6 +213,7 @@ OrderedJson MeasureOptionsToJson(const MeasureOptions& o) {
             {"smooth_sigma_r", o.lids.smooth_sigma_r},
             {"max_slope", o.lids.max_slope},
             {"slope_penalty", o.lids.slope_penalty},
+            {"lower_bending", o.lids.lower_bending},
             {"min_edge_share", o.lids.min_edge_share},
             {"hypotheses", o.lids.hypotheses},
             {"inner_support_share", o.lids.inner_support_share},

@@ -1,6 +1,7 @@
 #include "path.h"
 
 #include <algorithm>
+#include <cstdlib>
 
 namespace lidcal::measure::detail {
 
@@ -45,6 +46,89 @@ std::vector<int> BestPath(const cv::Mat& score, const std::vector<int>& cols,
   for (size_t j = n - 1; j > 0; --j) {
     path[j - 1] = from[j * rows + static_cast<size_t>(path[j])];
     if (path[j - 1] < 0) return {};
+  }
+  return path;
+}
+
+namespace {
+
+// For the steps' values w[0..m) (step d − max_jump at index d), the best
+// w[d'] − bending·max(0, |d − d'| − 1) for every d, and the d' it came from:
+// a dilation by one (the free change), then the L1 distance transform's two
+// linear passes.
+void BendSteps(const double* w, int m, double bending, double* out, int* arg) {
+  for (int d = 0; d < m; ++d) {
+    out[d] = w[d];
+    arg[d] = d;
+    if (d > 0 && w[d - 1] > out[d]) out[d] = w[d - 1], arg[d] = d - 1;
+    if (d + 1 < m && w[d + 1] > out[d]) out[d] = w[d + 1], arg[d] = d + 1;
+  }
+  for (int d = 1; d < m; ++d)
+    if (out[d - 1] - bending > out[d]) out[d] = out[d - 1] - bending, arg[d] = arg[d - 1];
+  for (int d = m - 2; d >= 0; --d)
+    if (out[d + 1] - bending > out[d]) out[d] = out[d + 1] - bending, arg[d] = arg[d + 1];
+}
+
+}  // namespace
+
+std::vector<int> BestSmoothPath(const cv::Mat& score, const std::vector<int>& cols,
+                                const std::vector<int>& lo, const std::vector<int>& hi,
+                                int max_jump, double penalty, double bending) {
+  constexpr double kNone = -1e30;
+  const size_t n = cols.size();
+  if (n == 0 || max_jump < 0) return {};
+  const size_t rows = static_cast<size_t>(score.rows);
+  const int m = 2 * max_jump + 1;  // steps −max_jump..max_jump
+  const size_t per_col = rows * static_cast<size_t>(m);
+  // value[(j·rows + r)·m + d]: the best path ending at row r of column j,
+  // reached by step d − max_jump; from[…]: the step index it came by.
+  std::vector<double> value(n * per_col, kNone);
+  std::vector<int> from(n * per_col, -1);
+  std::vector<double> bent(per_col, kNone);  // column j − 1, steps bent
+  std::vector<int> bent_arg(per_col, -1);
+  for (size_t j = 0; j < n; ++j) {
+    if (lo[j] > hi[j] || lo[j] < 0 || hi[j] >= score.rows) return {};
+    double* here = &value[j * per_col];
+    if (j > 0) {
+      const double* before = &value[(j - 1) * per_col];
+      for (int q = lo[j - 1]; q <= hi[j - 1]; ++q) {
+        const size_t at = static_cast<size_t>(q) * static_cast<size_t>(m);
+        BendSteps(before + at, m, bending, &bent[at], &bent_arg[at]);
+      }
+    }
+    int* link = &from[j * per_col];
+    for (int r = lo[j]; r <= hi[j]; ++r) {
+      const double s = score.at<float>(r, static_cast<int>(j));
+      double* cell = here + static_cast<size_t>(r) * static_cast<size_t>(m);
+      if (j == 0) {
+        std::fill(cell, cell + m, s);
+        continue;
+      }
+      for (int d = 0; d < m; ++d) {
+        const int q = r - (d - max_jump);
+        if (q < lo[j - 1] || q > hi[j - 1]) continue;
+        const size_t at = static_cast<size_t>(q) * static_cast<size_t>(m) + static_cast<size_t>(d);
+        if (bent[at] <= kNone / 2) continue;
+        cell[d] = bent[at] + s - penalty * std::abs(d - max_jump);
+        link[static_cast<size_t>(r) * static_cast<size_t>(m) + static_cast<size_t>(d)] =
+            bent_arg[at];
+      }
+    }
+  }
+  const double* last = &value[(n - 1) * per_col];
+  const size_t best = static_cast<size_t>(std::max_element(last, last + per_col) - last);
+  if (last[best] <= kNone / 2) return {};
+  std::vector<int> path(n, -1);
+  int r = static_cast<int>(best / static_cast<size_t>(m));
+  int d = static_cast<int>(best % static_cast<size_t>(m));
+  for (size_t j = n - 1;; --j) {
+    path[j] = r;
+    if (j == 0) break;
+    const int d_before =
+        from[(j * rows + static_cast<size_t>(r)) * static_cast<size_t>(m) + static_cast<size_t>(d)];
+    if (d_before < 0) return {};
+    r -= d - max_jump;
+    d = d_before;
   }
   return path;
 }

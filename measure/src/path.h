@@ -17,6 +17,16 @@ std::vector<int> BestPath(const cv::Mat& score, const std::vector<int>& cols,
                           const std::vector<int>& lo, const std::vector<int>& hi, int max_jump,
                           double penalty);
 
+// BestPath with a bending penalty as well: a second-order path whose state
+// is a column's row and the step that reached it. Between neighbouring
+// columns the step may change by one row for free (rows are integers, so a
+// sloped straight margin changes its step now and then); each row of change
+// beyond that costs `bending`. Maximises Σ score − penalty·|Δrow| −
+// bending·max(0, |Δ²row| − 1). The first column's step is free.
+std::vector<int> BestSmoothPath(const cv::Mat& score, const std::vector<int>& cols,
+                                const std::vector<int>& lo, const std::vector<int>& hi,
+                                int max_jump, double penalty, double bending);
+
 // Widens the row limits [lo[j], hi[j]] by the fewest rows that let a path
 // with |Δrow| ≤ max_jump through (each column keeps a row within reach of the
 // rows the path can have reached in the one before). Limits a path can meet

@@ -129,6 +129,12 @@ struct LidOptions {
   // Path penalty per pixel of vertical change, in units of a typical margin
   // edge's strength.
   double slope_penalty = 0.08;
+  // The lower margin's final trace also pays this, in the same units, per row
+  // its step changes beyond one between neighbouring columns (a second-order
+  // path): the lower lid is the flatter curve, and a first-order path steps
+  // between its wet line, rim and lash line. The upper margin has none: its
+  // path is held by the limbus crossings, and bending it was measured to hurt.
+  double lower_bending = 0.6;
   // A margin point is kept when its edge is at least this share of a typical
   // margin edge (the median column maximum within an iris radius of the iris
   // centre's column).
