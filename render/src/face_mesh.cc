@@ -13,7 +13,7 @@ namespace lidcal::render {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
-constexpr double kEyeX = 31.5, kEyeRadius = 12.0, kLidMm = 1.0;
+constexpr double kEyeX = 31.5, kEyeRadius = 12.0;
 constexpr double kFaceX = 55, kFaceBottom = -25, kFaceTop = 30;
 
 struct P2 {
