@@ -13,6 +13,8 @@ option(LIDCAL_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(LIDCAL_BUILD_BENCH "Build the benchmarks in bench/" ON)
 option(LIDCAL_BUILD_FUZZERS "Build the libFuzzer targets in fuzz/ (clang)" OFF)
 option(LIDCAL_WARNINGS_AS_ERRORS "Treat compiler warnings as errors" OFF)
+set(LIDCAL_RENDERER_FLAGS "" CACHE STRING
+    "Extra compile options for the session renderer's own sources (test tooling, not the product)")
 option(LIDCAL_WITH_DLIB
        "dlib's 68-point face landmarks as an optional eye locator (its model: non-commercial use)"
        ON)
