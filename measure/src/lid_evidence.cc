@@ -21,6 +21,55 @@ bool DarkBandBelow(const cv::Mat& gy, int x, int y, float strength, int reach, i
          below(x + side, y - 1, y + reach + 2);
 }
 
+bool BrightEdgeBelow(const cv::Mat& gy, int x, int y, float strength, int reach) {
+  bool left = false;  // past the first edge's blur
+  for (int k = y + 1; k <= std::min(gy.rows - 1, y + reach); ++k) {
+    const float g = gy.at<float>(k, x);
+    if (!left) {
+      left = g > -0.5f * strength;
+      continue;
+    }
+    if (g <= -0.2f * strength) return true;
+  }
+  return false;
+}
+
+std::vector<char> PupilTopHidden(const cv::Mat& gy, const std::vector<int>& cols,
+                                 cv::Point2d centre, double radius, double sigma) {
+  std::vector<char> hidden(cols.size(), 0);
+  const int reach = static_cast<int>(std::ceil(sigma)) + 1;
+  // The strongest edge of sign `sign` within reach of row y in column x.
+  const auto edge = [&](int x, double y, float sign) {
+    float best = 0;
+    const int y0 = static_cast<int>(std::lround(y));
+    for (int k = std::max(0, y0 - reach); k <= std::min(gy.rows - 1, y0 + reach); ++k)
+      best = std::max(best, sign * gy.at<float>(k, x));
+    return best;
+  };
+  std::vector<float> bottom, top(cols.size(), 0);
+  for (size_t j = 0; j < cols.size(); ++j) {
+    const double dx = cols[j] - centre.x;
+    if (std::abs(dx) >= radius || cols[j] < 0 || cols[j] >= gy.cols) continue;
+    // The outline's y-gradient there is its contrast times the share h / radius
+    // of its normal that points along y: divided out, and not read where the
+    // outline is steep (over 60° from the top).
+    const double h = std::sqrt(radius * radius - dx * dx);
+    const float along_y = static_cast<float>(h / radius);
+    if (along_y >= 0.5f) top[j] = edge(cols[j], centre.y - h, -1.0f) / along_y;
+    if (std::abs(dx) < 0.5 * radius) bottom.push_back(edge(cols[j], centre.y + h, 1.0f) / along_y);
+  }
+  if (bottom.empty()) return hidden;
+  std::nth_element(bottom.begin(), bottom.begin() + static_cast<long>(bottom.size() / 2),
+                   bottom.end());
+  const float ref = bottom[bottom.size() / 2];
+  if (!(ref > 0)) return hidden;
+  for (size_t j = 0; j < cols.size(); ++j) {
+    const double dx = cols[j] - centre.x;
+    hidden[j] = std::abs(dx) < std::sqrt(0.75) * radius && top[j] < 0.5f * ref;
+  }
+  return hidden;
+}
+
 float LidNotLimbus(float gx, float gy, double dx, double dy) {
   const double radial = std::atan2(std::abs(dx), std::max(1e-9, dy));
   const double edge = std::atan2(std::abs(gx), std::max(1e-9, static_cast<double>(gy)));

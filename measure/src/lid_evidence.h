@@ -2,6 +2,8 @@
 // as a lid's evidence.
 #pragma once
 
+#include <vector>
+
 #include <opencv2/core.hpp>
 
 namespace lidcal::measure::detail {
@@ -12,6 +14,23 @@ namespace lidcal::measure::detail {
 // a lash band's lower edge runs along the lid, where a catchlight's top or an
 // iris crypt's is a short one.
 bool DarkBandBelow(const cv::Mat& gy, int x, int y, float strength, int reach, int side);
+
+// Whether a second bright-above edge (negative y-gradient) of at least 0.2
+// `strength` lies within `reach` rows below the one at row y in column x of
+// `gy` (past the rows where the gradient first rises back over half that
+// strength: the first edge's own blur): over a dark pupil, lid skin, the lash
+// band and the pupil step down in turn, and the upper one is the band's top.
+bool BrightEdgeBelow(const cv::Mat& gy, int x, int y, float strength, int reach);
+
+// Per column x of `cols` (patch coordinates, as `centre`), whether the top of
+// the seen pupil's outline (radius px) is hidden there: its bright-above edge
+// (within sigma + 1 rows of the circle, divided by the share of the
+// outline's normal along y there) is under half the median strength of the
+// outline's dark-above bottom over its middle half (so divided too). 0 outside
+// the pupil, where its outline is steeper than 60° from the top (it says
+// little about y there), and everywhere when the bottom cannot be read.
+std::vector<char> PupilTopHidden(const cv::Mat& gy, const std::vector<int>& cols,
+                                 cv::Point2d centre, double radius, double sigma);
 
 // Inside the iris's lower part, how much a dark-above edge with gradient
 // (gx, gy) at (dx, dy) from the iris centre looks like the lid cutting the

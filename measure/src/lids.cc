@@ -22,12 +22,14 @@ namespace {
 
 enum class Lid { kUpper, kLower };
 
+using detail::BrightEdgeBelow;
 using detail::DarkBandBelow;
 using detail::FitQuadratic;
 using detail::HighlightMask;
 using detail::LidNotLimbus;
 using detail::Median;
 using detail::PeakNear;
+using detail::PupilTopHidden;
 using detail::Quadratic;
 using detail::RetraceOverIris;
 using detail::Sample;
@@ -259,8 +261,14 @@ EyeLids FindLidsLevel(const cv::Mat& grey, const IrisResult& iris, const LidOpti
   // there (HighlightMask); the pupil's lower side and a catchlight's top are
   // dark-above edges, left out.
   const bool lid_over_pupil = !iris.pupil_found && options.hypotheses > 1;
+  // A seen pupil's disc is opened the same way, for the retrace over the iris
+  // only, when the lid covers its top (pupil_top_hidden; see below).
+  std::vector<char> pupil_top_hidden;  // per sampled column
+  if (iris.pupil_found && options.hypotheses > 1)
+    pupil_top_hidden =
+        PupilTopHidden(gy, cols, iris.pupil_center_px - origin, iris.pupil_radius_px, sigma);
   cv::Mat highlight;
-  if (lid_over_pupil) {
+  if (options.hypotheses > 1) {
     const cv::Point2d pc = c - origin;
     const int half = static_cast<int>(std::ceil(upper_pupil_r));
     highlight = HighlightMask(
@@ -285,7 +293,7 @@ EyeLids FindLidsLevel(const cv::Mat& grey, const IrisResult& iris, const LidOpti
   // only a bright-above edge with no dark-above one of a fifth of its strength
   // within band_reach below, also band_side to either side, can be the upper
   // margin (lid skin brighter than the iris, no lash line).
-  const auto evidence = [&](Lid lid, bool inside) {
+  const auto evidence = [&](Lid lid, bool inside, bool pupil_open = false) {
     cv::Mat s(gy.rows, static_cast<int>(cols.size()), CV_32F);
     for (int y = 0; y < gy.rows; ++y) {
       const float* g = gy.ptr<float>(y);
@@ -296,7 +304,17 @@ EyeLids FindLidsLevel(const cv::Mat& grey, const IrisResult& iris, const LidOpti
         const double d = std::sqrt((x + origin.x - c.x) * (x + origin.x - c.x) + dy * dy);
         float v;
         if (lid == Lid::kUpper && d < upper_pupil_r) {
-          v = lid_over_pupil && g[x] < 0 && !highlight.at<unsigned char>(y, x) ? -g[x] : 0.0f;
+          if (pupil_open && pupil_top_hidden[j])
+            // Lid skin, the lash band and the pupil step down in turn: of two
+            // bright-above edges the lower one is the margin, and a
+            // bright-above edge over a darker band is the band's top.
+            v = g[x] < 0 && !highlight.at<unsigned char>(y, x) &&
+                        !BrightEdgeBelow(gy, x, y, -g[x], band_reach) &&
+                        !DarkBandBelow(gy, x, y, -g[x], band_reach, band_side)
+                    ? -g[x]
+                    : 0.0f;
+          else
+            v = lid_over_pupil && g[x] < 0 && !highlight.at<unsigned char>(y, x) ? -g[x] : 0.0f;
         } else if (lid == Lid::kLower && d < pupil_r) {
           v = 0;
         } else if (lid == Lid::kUpper) {
@@ -347,6 +365,7 @@ EyeLids FindLidsLevel(const cv::Mat& grey, const IrisResult& iris, const LidOpti
   struct LidEvidence {
     cv::Mat unit;
     std::vector<int> lo, hi;
+    double norm = 0;     // the typical margin edge, in the score's units
     std::string reason;  // when the evidence is no use
   };
   const auto prepare = [&](Lid lid, const cv::Mat& score) {
@@ -371,6 +390,7 @@ EyeLids FindLidsLevel(const cv::Mat& grey, const IrisResult& iris, const LidOpti
       return e;
     }
     e.unit = score / norm;
+    e.norm = norm;
     return e;
   };
   // The lid's path, chosen among hypotheses: the best path, then the best with
@@ -592,9 +612,32 @@ EyeLids FindLidsLevel(const cv::Mat& grey, const IrisResult& iris, const LidOpti
   if (first > last) return not_found("lids not found: no fissure fits the lids' edges");
   Trace up = trace(up_e, guide_up, first, last, nullptr, up_anchors);
   if (!up.ok) return not_found("upper lid: " + up.reason);
-  if (options.hypotheses > 1)  // the strongest path only on a small iris (measure.h)
-    RetraceOverIris(up_e.unit, cols, origin, c, r, upper_pupil_r, max_jump, options.slope_penalty,
-                    suppress, options.hypotheses + 1, options.min_edge_share, &up);
+  // The strongest path only on a small iris (measure.h).
+  if (options.hypotheses > 1) {
+    // A low lid that covers a seen pupil's top: the trace beside the pupil
+    // (within 0.2 R of its outline) lies below the pupil's top, and the top of
+    // the outline is hidden in some columns. The retrace then reads the lid's
+    // edge over the pupil too (evidence above, in the same units) and may run
+    // down to the iris centre's row.
+    bool covers = false;
+    if (std::find(pupil_top_hidden.begin(), pupil_top_hidden.end(), 1) != pupil_top_hidden.end()) {
+      const cv::Point2d pp = iris.pupil_center_px;
+      const double pr = iris.pupil_radius_px;
+      int beside = 0, below = 0;  // samples there, and those below the pupil's top
+      for (size_t j = up.first; j <= up.last; ++j) {
+        const double dx = std::abs(up.samples[j].x - pp.x);
+        if (dx < pr || dx > pr + 0.2 * r) continue;
+        ++beside;
+        below += up.samples[j].y > pp.y - pr;
+      }
+      covers = beside >= 4 && 2 * below > beside;  // the median lies below
+    }
+    const cv::Mat open =
+        covers ? cv::Mat(evidence(Lid::kUpper, false, true) / up_e.norm) : up_e.unit;
+    RetraceOverIris(open, cols, origin, c, r, covers ? 0.0 : upper_pupil_r, max_jump,
+                    options.slope_penalty, suppress, options.hypotheses + 1, options.min_edge_share,
+                    &up);
+  }
   std::vector<int> up_rows(cols.size());
   for (size_t j = 0; j < cols.size(); ++j)
     up_rows[j] = static_cast<int>(std::lround(up.samples[j].y - origin.y));

@@ -60,7 +60,11 @@
 //     (0.85-2 R out, on the sclera) wins. Over the
 //     iris the lash band's top is often a stronger edge than a low lid's
 //     margin, and the tear meniscus's highlights and the pupil's top lie
-//     below it; the lid is one smooth curve.
+//     below it; the lid is one smooth curve. When a low lid covers a seen
+//     pupil's top (the trace beside the pupil lies below it, and the top of
+//     its outline is hidden in some columns), this retrace also reads the
+//     lid's edge over the pupil (the lower of two stacked bright-above edges)
+//     and may reach the iris centre's row.
 //     On the lower lid, a point found inside the limbus is on the iris's edge
 //     against the lid: the margin itself (unless the offset fitted below exceeds
 //     0.12 R: then those points were a blurred limbus over sclera showing under

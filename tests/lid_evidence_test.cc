@@ -1,0 +1,67 @@
+// The measure stage's private evidence rules for the upper lid over the
+// pupil, on drawn eyes whose geometry is exact.
+#include <vector>
+
+#include <gtest/gtest.h>
+#include <opencv2/imgproc.hpp>
+
+#include "lid_evidence.h"
+
+namespace lidcal::measure::detail {
+namespace {
+
+// Sclera 200, iris 60 (radius 40 px at (200, 150)), pupil 10 (radius 15 px,
+// concentric); lid skin 120 over the rows above lid_row, with a lash band of
+// grey `band` over its lowest band_rows rows. Blurred by 1 px, as a photo.
+cv::Mat DrawnPupil(int lid_row, int band_rows = 0, double band = 50) {
+  cv::Mat img(300, 400, CV_32F, cv::Scalar(200));
+  cv::circle(img, {200, 150}, 40, 60, -1, cv::LINE_AA);
+  cv::circle(img, {200, 150}, 15, 10, -1, cv::LINE_AA);
+  img.rowRange(0, lid_row).setTo(120);
+  if (band_rows > 0) img.rowRange(lid_row - band_rows, lid_row).setTo(band);
+  cv::GaussianBlur(img, img, cv::Size(0, 0), 1.0);
+  return img;
+}
+
+// The y-gradient as FindLids takes it: intensity per px, y down.
+cv::Mat Gy(const cv::Mat& img) {
+  cv::Mat gy;
+  cv::Sobel(img, gy, CV_32F, 0, 1, 3, 1.0 / 8.0);
+  return gy;
+}
+
+TEST(PupilTopHidden, WhereTheLidCoversThePupilsTop) {
+  // The lid's edge at row 145, 5 px above the centre: it covers the pupil's
+  // outline where that lies above row 145, |dx| < sqrt(15² − 5²) = 14.1.
+  const std::vector<int> cols = {170, 186, 192, 200, 208, 214, 230};
+  const std::vector<char> hidden = PupilTopHidden(Gy(DrawnPupil(145)), cols, {200, 150}, 15, 1);
+  EXPECT_EQ(hidden, (std::vector<char>{0, 0, 1, 1, 1, 0, 0}));
+}
+
+TEST(PupilTopHidden, NoneWhenTheLidClearsThePupil) {
+  const std::vector<int> cols = {186, 192, 200, 208, 214};
+  const std::vector<char> hidden = PupilTopHidden(Gy(DrawnPupil(115)), cols, {200, 150}, 15, 1);
+  EXPECT_EQ(hidden, (std::vector<char>{0, 0, 0, 0, 0}));
+}
+
+TEST(BrightEdgeBelow, TheLashBandsTopOverThePupilIsNotTheMargin) {
+  // Skin 120, a 6-row lash band 50, then the pupil 10 from row 145: two
+  // bright-above edges in the pupil's column, at rows 138.5 and 144.5.
+  const cv::Mat gy = Gy(DrawnPupil(145, 6));
+  const int x = 200;
+  const auto strongest = [&](int from, int to) {
+    int best = from;
+    for (int y = from; y <= to; ++y)
+      if (gy.at<float>(y, x) < gy.at<float>(best, x)) best = y;
+    return best;
+  };
+  const int top = strongest(134, 141), margin = strongest(142, 148);
+  EXPECT_TRUE(BrightEdgeBelow(gy, x, top, -gy.at<float>(top, x), 10));
+  EXPECT_FALSE(BrightEdgeBelow(gy, x, margin, -gy.at<float>(margin, x), 10));
+  // Without the band, the lid's one edge over the pupil is the margin.
+  const cv::Mat bare = Gy(DrawnPupil(145));
+  EXPECT_FALSE(BrightEdgeBelow(bare, x, 144, -bare.at<float>(144, x), 10));
+}
+
+}  // namespace
+}  // namespace lidcal::measure::detail
