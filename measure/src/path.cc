@@ -76,56 +76,63 @@ std::vector<int> BestSmoothPath(const cv::Mat& score, const std::vector<int>& co
                                 int max_jump, double penalty, double bending) {
   constexpr double kNone = -1e30;
   const size_t n = cols.size();
-  if (n == 0 || max_jump < 0) return {};
-  const size_t rows = static_cast<size_t>(score.rows);
+  if (n == 0 || max_jump < 0 || lo.size() < n || hi.size() < n) return {};
   const int m = 2 * max_jump + 1;  // steps −max_jump..max_jump
-  const size_t per_col = rows * static_cast<size_t>(m);
-  // value[(j·rows + r)·m + d]: the best path ending at row r of column j,
-  // reached by step d − max_jump; from[…]: the step index it came by.
-  std::vector<double> value(n * per_col, kNone);
-  std::vector<int> from(n * per_col, -1);
-  std::vector<double> bent(per_col, kNone);  // column j − 1, steps bent
-  std::vector<int> bent_arg(per_col, -1);
+  // Only the rows within each column's limits are kept: column j's cells
+  // start at offset[j], row r's at offset[j] + (r − lo[j])·m, one per step.
+  std::vector<size_t> offset(n + 1, 0);
   for (size_t j = 0; j < n; ++j) {
     if (lo[j] > hi[j] || lo[j] < 0 || hi[j] >= score.rows) return {};
-    double* here = &value[j * per_col];
+    offset[j + 1] = offset[j] + static_cast<size_t>(hi[j] - lo[j] + 1) * static_cast<size_t>(m);
+  }
+  const auto cell = [&](size_t j, int r) {
+    return offset[j] + static_cast<size_t>(r - lo[j]) * static_cast<size_t>(m);
+  };
+  // value[cell(j, r) + d]: the best path ending at row r of column j, reached
+  // by step d − max_jump; from[…]: the step index it came by.
+  std::vector<double> value(offset[n], kNone);
+  std::vector<int> from(offset[n], -1);
+  std::vector<double> bent;  // column j − 1's values, steps bent
+  std::vector<int> bent_arg;
+  for (size_t j = 0; j < n; ++j) {
     if (j > 0) {
-      const double* before = &value[(j - 1) * per_col];
+      bent.assign(offset[j] - offset[j - 1], kNone);
+      bent_arg.assign(offset[j] - offset[j - 1], -1);
       for (int q = lo[j - 1]; q <= hi[j - 1]; ++q) {
-        const size_t at = static_cast<size_t>(q) * static_cast<size_t>(m);
-        BendSteps(before + at, m, bending, &bent[at], &bent_arg[at]);
+        const size_t at = cell(j - 1, q);
+        BendSteps(&value[at], m, bending, &bent[at - offset[j - 1]],
+                  &bent_arg[at - offset[j - 1]]);
       }
     }
-    int* link = &from[j * per_col];
     for (int r = lo[j]; r <= hi[j]; ++r) {
       const double s = score.at<float>(r, static_cast<int>(j));
-      double* cell = here + static_cast<size_t>(r) * static_cast<size_t>(m);
+      const size_t here = cell(j, r);
       if (j == 0) {
-        std::fill(cell, cell + m, s);
+        std::fill(value.begin() + static_cast<long>(here),
+                  value.begin() + static_cast<long>(here) + m, s);
         continue;
       }
       for (int d = 0; d < m; ++d) {
         const int q = r - (d - max_jump);
         if (q < lo[j - 1] || q > hi[j - 1]) continue;
-        const size_t at = static_cast<size_t>(q) * static_cast<size_t>(m) + static_cast<size_t>(d);
+        const size_t at = cell(j - 1, q) - offset[j - 1] + static_cast<size_t>(d);
         if (bent[at] <= kNone / 2) continue;
-        cell[d] = bent[at] + s - penalty * std::abs(d - max_jump);
-        link[static_cast<size_t>(r) * static_cast<size_t>(m) + static_cast<size_t>(d)] =
-            bent_arg[at];
+        value[here + static_cast<size_t>(d)] = bent[at] + s - penalty * std::abs(d - max_jump);
+        from[here + static_cast<size_t>(d)] = bent_arg[at];
       }
     }
   }
-  const double* last = &value[(n - 1) * per_col];
-  const size_t best = static_cast<size_t>(std::max_element(last, last + per_col) - last);
-  if (last[best] <= kNone / 2) return {};
+  const auto last = value.begin() + static_cast<long>(offset[n - 1]);
+  const auto best = std::max_element(last, value.end());
+  if (best == value.end() || *best <= kNone / 2) return {};
+  const size_t k = static_cast<size_t>(best - last);
   std::vector<int> path(n, -1);
-  int r = static_cast<int>(best / static_cast<size_t>(m));
-  int d = static_cast<int>(best % static_cast<size_t>(m));
+  int r = lo[n - 1] + static_cast<int>(k / static_cast<size_t>(m));
+  int d = static_cast<int>(k % static_cast<size_t>(m));
   for (size_t j = n - 1;; --j) {
     path[j] = r;
     if (j == 0) break;
-    const int d_before =
-        from[(j * rows + static_cast<size_t>(r)) * static_cast<size_t>(m) + static_cast<size_t>(d)];
+    const int d_before = from[cell(j, r) + static_cast<size_t>(d)];
     if (d_before < 0) return {};
     r -= d - max_jump;
     d = d_before;
