@@ -225,11 +225,11 @@ TEST(ValidateCli, PredictedTipsLandNearTheTrueTipsInTheValidationPhotos) {
     twice["images"].push_back(b);
   }
   testing::WriteFile(dir / "twice.json", twice.dump());
-  ASSERT_EQ(RunBinary(bin, {"validate", P("rig.json"), P("twice.json"), "-o", P("v3.json"),
-                            "--calibration", P("cal.json"), "--overlay", P("ov3"), "--photos",
-                            P("s")})
-                .exit_code,
-            0);
+  ASSERT_EQ(
+      RunBinary(bin, {"validate", P("rig.json"), P("twice.json"), "-o", P("v3.json"),
+                      "--calibration", P("cal.json"), "--overlay", P("ov3"), "--photos", P("s")})
+          .exit_code,
+      0);
   const cv::Mat first = cv::imread(P("ov3/gaze_up07p5_validation.png"));
   const cv::Mat second = cv::imread(P("ov3/gaze_up07p5b_validation.png"));
   ASSERT_FALSE(first.empty());

@@ -100,8 +100,7 @@ std::vector<int> BestSmoothPath(const cv::Mat& score, const std::vector<int>& co
       bent_arg.assign(offset[j] - offset[j - 1], -1);
       for (int q = lo[j - 1]; q <= hi[j - 1]; ++q) {
         const size_t at = cell(j - 1, q);
-        BendSteps(&value[at], m, bending, &bent[at - offset[j - 1]],
-                  &bent_arg[at - offset[j - 1]]);
+        BendSteps(&value[at], m, bending, &bent[at - offset[j - 1]], &bent_arg[at - offset[j - 1]]);
       }
     }
     for (int r = lo[j]; r <= hi[j]; ++r) {
