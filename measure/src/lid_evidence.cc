@@ -46,7 +46,8 @@ std::vector<char> PupilTopHidden(const cv::Mat& gy, const std::vector<int>& cols
       best = std::max(best, sign * gy.at<float>(k, x));
     return best;
   };
-  std::vector<float> bottom, top(cols.size(), 0);
+  std::vector<double> bottom;
+  std::vector<float> top(cols.size(), 0);
   for (size_t j = 0; j < cols.size(); ++j) {
     const double dx = cols[j] - centre.x;
     if (std::abs(dx) >= radius || cols[j] < 0 || cols[j] >= gy.cols) continue;
@@ -58,14 +59,11 @@ std::vector<char> PupilTopHidden(const cv::Mat& gy, const std::vector<int>& cols
     if (along_y >= 0.5f) top[j] = edge(cols[j], centre.y - h, -1.0f) / along_y;
     if (std::abs(dx) < 0.5 * radius) bottom.push_back(edge(cols[j], centre.y + h, 1.0f) / along_y);
   }
-  if (bottom.empty()) return hidden;
-  std::nth_element(bottom.begin(), bottom.begin() + static_cast<long>(bottom.size() / 2),
-                   bottom.end());
-  const float ref = bottom[bottom.size() / 2];
+  const double ref = Median(bottom);  // NAN when there is none
   if (!(ref > 0)) return hidden;
   for (size_t j = 0; j < cols.size(); ++j) {
     const double dx = cols[j] - centre.x;
-    hidden[j] = std::abs(dx) < std::sqrt(0.75) * radius && top[j] < 0.5f * ref;
+    hidden[j] = std::abs(dx) < std::sqrt(0.75) * radius && top[j] < 0.5 * ref;
   }
   return hidden;
 }

@@ -267,8 +267,10 @@ EyeLids FindLidsLevel(const cv::Mat& grey, const IrisResult& iris, const LidOpti
   if (iris.pupil_found && options.hypotheses > 1)
     pupil_top_hidden =
         PupilTopHidden(gy, cols, iris.pupil_center_px - origin, iris.pupil_radius_px, sigma);
-  cv::Mat highlight;
-  if (options.hypotheses > 1) {
+  const bool top_hidden_somewhere =
+      std::find(pupil_top_hidden.begin(), pupil_top_hidden.end(), 1) != pupil_top_hidden.end();
+  cv::Mat highlight;  // read only where the pupil's disc can be opened
+  if (lid_over_pupil || top_hidden_somewhere) {
     const cv::Point2d pc = c - origin;
     const int half = static_cast<int>(std::ceil(upper_pupil_r));
     highlight = HighlightMask(
@@ -304,17 +306,16 @@ EyeLids FindLidsLevel(const cv::Mat& grey, const IrisResult& iris, const LidOpti
         const double d = std::sqrt((x + origin.x - c.x) * (x + origin.x - c.x) + dy * dy);
         float v;
         if (lid == Lid::kUpper && d < upper_pupil_r) {
-          if (pupil_open && pupil_top_hidden[j])
-            // Lid skin, the lash band and the pupil step down in turn: of two
-            // bright-above edges the lower one is the margin, and a
-            // bright-above edge over a darker band is the band's top.
-            v = g[x] < 0 && !highlight.at<unsigned char>(y, x) &&
-                        !BrightEdgeBelow(gy, x, y, -g[x], band_reach) &&
-                        !DarkBandBelow(gy, x, y, -g[x], band_reach, band_side)
-                    ? -g[x]
-                    : 0.0f;
-          else
-            v = lid_over_pupil && g[x] < 0 && !highlight.at<unsigned char>(y, x) ? -g[x] : 0.0f;
+          const bool opened = pupil_open && pupil_top_hidden[j];
+          const bool lid_edge =
+              (opened || lid_over_pupil) && g[x] < 0 && !highlight.at<unsigned char>(y, x);
+          // Opened, lid skin, the lash band and the pupil step down in turn: of
+          // two bright-above edges the lower one is the margin, and a
+          // bright-above edge over a darker band is the band's top.
+          v = lid_edge && !(opened && (BrightEdgeBelow(gy, x, y, -g[x], band_reach) ||
+                                       DarkBandBelow(gy, x, y, -g[x], band_reach, band_side)))
+                  ? -g[x]
+                  : 0.0f;
         } else if (lid == Lid::kLower && d < pupil_r) {
           v = 0;
         } else if (lid == Lid::kUpper) {
@@ -620,7 +621,7 @@ EyeLids FindLidsLevel(const cv::Mat& grey, const IrisResult& iris, const LidOpti
     // edge over the pupil too (evidence above, in the same units) and may run
     // down to the iris centre's row.
     bool covers = false;
-    if (std::find(pupil_top_hidden.begin(), pupil_top_hidden.end(), 1) != pupil_top_hidden.end()) {
+    if (top_hidden_somewhere) {
       const cv::Point2d pp = iris.pupil_center_px;
       const double pr = iris.pupil_radius_px;
       int beside = 0, below = 0;  // samples there, and those below the pupil's top
