@@ -27,7 +27,6 @@ namespace {
 
 const char* kSides[2] = {"right", "left"};
 const char* kLids[2] = {"upper", "lower"};
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 // measurements.json images[i].eyes.<side>.<lid>, or null.
 const Json* Lid(const Json& image, int side, int lid) {
@@ -208,9 +207,6 @@ CgViews::CgViews(const fs::path& rig_path, const fs::path& photos_dir, const Jso
 
 std::array<CgEye, 2> CgViews::Eyes(size_t image_index, int max_width_px) const {
   std::array<CgEye, 2> out;
-  for (CgEye& eye : out)
-    for (int lid = 0; lid < 2; ++lid)
-      eye.measured_tip[lid] = eye.predicted_tip[lid] = cv::Point2d(kNaN, kNaN);
   const auto fail_both = [&](const std::string& note) {
     for (CgEye& eye : out) eye.note = note;
     return out;
@@ -245,8 +241,6 @@ CgEye CgViews::EyeIn(const Json& image, const cv::Mat& photo,
                      const std::vector<Eigen::Vector3d>& moved_head, double gaze, int side,
                      int max_width_px) const {
   CgEye out;
-  for (int lid = 0; lid < 2; ++lid)
-    out.measured_tip[lid] = out.predicted_tip[lid] = cv::Point2d(kNaN, kNaN);
   const State& s = *s_;
   if (!s.t[static_cast<size_t>(side)]) {
     out.note = s.eye_why[static_cast<size_t>(side)];

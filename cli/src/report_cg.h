@@ -18,6 +18,7 @@
 
 #include <array>
 #include <filesystem>
+#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
@@ -36,7 +37,9 @@ struct CgEye {
   std::string note;  // why a view is missing, else empty
   double scale = 1;  // crop px per photo px
   // Measured and predicted tip, crop px at that scale; NaN when absent.
-  cv::Point2d measured_tip[2], predicted_tip[2];  // [upper, lower]
+  static constexpr double kAbsent = std::numeric_limits<double>::quiet_NaN();
+  cv::Point2d measured_tip[2] = {{kAbsent, kAbsent}, {kAbsent, kAbsent}};  // [upper, lower]
+  cv::Point2d predicted_tip[2] = {{kAbsent, kAbsent}, {kAbsent, kAbsent}};
 };
 
 class CgViews {
