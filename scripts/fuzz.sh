@@ -9,9 +9,10 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 build=build-fuzz
+targets="manifest rig_definition measurements image obj rig calibration"
 if [ "${1:-}" = "--build-dir" ]; then
   build=${2:?fuzz: --build-dir needs a folder}
-  for target in manifest rig_definition measurements image obj rig calibration; do
+  for target in $targets; do
     [ -x "$build/fuzz/fuzz_$target" ] || { echo "fuzz: $build/fuzz/fuzz_$target not built (scripts/sanitize.sh builds it)" >&2; exit 1; }
   done
 fi
@@ -30,7 +31,7 @@ mkdir -p "$build/artifacts"
 export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1
 export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 status=0
-for target in manifest rig_definition measurements image obj rig calibration; do
+for target in $targets; do
   work="$build/corpus_$target"
   mkdir -p "$work"
   echo "fuzz: $target for ${seconds}s"
