@@ -12,6 +12,7 @@
 #include "contour.h"
 #include "fissure.h"
 #include "lid_evidence.h"
+#include "lid_plausibility.h"
 #include "limbus.h"
 #include "margin_fit.h"
 #include "median.h"
@@ -42,126 +43,6 @@ using detail::Trace;
 // edge's polarity flips between the iris and the sclera), as the lower one's
 // often does.
 constexpr double kEdgeGapFromR = 1.15;
-
-// How fast a lid found beyond an open eye's limits (max_upper_above_r,
-// max_fissure_r, or their retracted values) loses plausibility: one spread is
-// a tenth of the limit, the uncertainty of the iris radius found on a small or
-// blurred eye (half a pixel on a 5 px radius), by which both ratios scale.
-constexpr double kLimitSpread = 0.1;
-
-std::string Fixed2(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.2f", v);
-  return buf;
-}
-
-}  // namespace
-
-bool LidOptions::IsValid(std::string* why) const {
-  const auto fail = [why](const char* m) {
-    if (why) *why = m;
-    return false;
-  };
-  if (!(half_width_r > 1 && half_width_r < 6)) return fail("half_width_r must be in (1, 6)");
-  if (!(upper_from_r < upper_to_r) || !(lower_from_r < lower_to_r))
-    return fail("each search range needs from_r < to_r");
-  if (!(smooth_sigma_r >= 0 && smooth_sigma_r < 0.2))
-    return fail("smooth_sigma_r must be in [0, 0.2)");
-  if (!(max_slope > 0.2 && max_slope <= 10)) return fail("max_slope must be in (0.2, 10]");
-  if (!(slope_penalty >= 0 && slope_penalty < 10)) return fail("slope_penalty must be in [0, 10)");
-  if (!(lower_bending >= 0 && lower_bending < 100))
-    return fail("lower_bending must be in [0, 100)");
-  if (!(min_edge_share > 0 && min_edge_share < 1)) return fail("min_edge_share must be in (0, 1)");
-  if (!(tip_window_r > 0.1 && tip_window_r < 2)) return fail("tip_window_r must be in (0.1, 2)");
-  if (!(tip_reach_r >= 0.5 && tip_reach_r <= 6)) return fail("tip_reach_r must be in [0.5, 6]");
-  if (!(min_fissure_r >= 0 && min_fissure_r < 2)) return fail("min_fissure_r must be in [0, 2)");
-  if (!(max_fissure_r > min_fissure_r && max_fissure_r <= 4))
-    return fail("max_fissure_r must be in (min_fissure_r, 4]");
-  if (hypotheses < 1 || hypotheses > 8) return fail("hypotheses must be in [1, 8]");
-  if (!(upper_typical_r > -2 && upper_typical_r < 1))
-    return fail("upper_typical_r must be in (-2, 1)");
-  if (!(upper_spread_r > 0.05 && upper_spread_r < 5))
-    return fail("upper_spread_r must be in (0.05, 5)");
-  if (!(upper_ptotic_r >= upper_typical_r && upper_ptotic_r < 1))
-    return fail("upper_ptotic_r must be in [upper_typical_r, 1)");
-  if (!(lower_typical_r > -1 && lower_typical_r < 2))
-    return fail("lower_typical_r must be in (-1, 2)");
-  if (!(lower_spread_r > 0.05 && lower_spread_r < 5))
-    return fail("lower_spread_r must be in (0.05, 5)");
-  if (!(upper_smooth_r >= 0 && upper_smooth_r < 2) || !(lower_smooth_r >= 0 && lower_smooth_r < 2))
-    return fail("upper_smooth_r and lower_smooth_r must be in [0, 2)");
-  if (!(inner_support_share > 0 && inner_support_share <= 1))
-    return fail("inner_support_share must be in (0, 1]");
-  if (!(max_upper_above_r >= 0.5 && max_upper_above_r <= 4))
-    return fail("max_upper_above_r must be in [0.5, 4]");
-  if (!(retracted_upper_above_r >= max_upper_above_r && retracted_upper_above_r <= 4))
-    return fail("retracted_upper_above_r must be in [max_upper_above_r, 4]");
-  if (!(retracted_fissure_r >= max_fissure_r && retracted_fissure_r <= 5))
-    return fail("retracted_fissure_r must be in [max_fissure_r, 5]");
-  if (!(template_band_r > 0.01 && template_band_r < 1))
-    return fail("template_band_r must be in (0.01, 1)");
-  if (!(fissure_edge_cost >= 0 && fissure_edge_cost < 5))
-    return fail("fissure_edge_cost must be in [0, 5)");
-  if (!(lower_band_px < 1e4)) return fail("lower_band_px must be a number under 10000");
-  if (!(std::abs(head_roll_deg) <= 45)) return fail("head_roll_deg must be in [-45, 45]");
-  if (margin != "globe" && margin != "lash") return fail("margin must be \"globe\" or \"lash\"");
-  return true;
-}
-
-namespace {
-
-// LidConfidence's factors (see lids.h); ConfidenceWhy names the weak ones.
-struct ConfidenceFactors {
-  double support, edge, fit, plausibility;
-};
-ConfidenceFactors FactorsOf(const LidQuality& f, double iris_radius_px) {
-  const double rms_px = f.fit_rms_r * iris_radius_px;
-  const double strength = std::max(1e-6, f.strength);
-  return {f.support, std::min(strength, 1 / strength), std::exp(-(rms_px / 3) * (rms_px / 3)),
-          f.plausibility};
-}
-
-}  // namespace
-
-double LidConfidence(const LidQuality& f, double iris_radius_px) {
-  const ConfidenceFactors k = FactorsOf(f, iris_radius_px);
-  return k.support * k.edge * k.fit * k.plausibility;
-}
-
-std::string ConfidenceWhy(const LidQuality& f, double iris_radius_px) {
-  const ConfidenceFactors k = FactorsOf(f, iris_radius_px);
-  struct Factor {
-    double value;
-    std::string words;
-  };
-  std::vector<Factor> factors;
-  char buf[200];
-  std::snprintf(buf, sizeof buf,
-                "%.0f %% of the columns near the tip carry a margin point (support %.2f)",
-                100 * f.support, f.support);
-  factors.push_back({k.support, buf});
-  std::snprintf(buf, sizeof buf, "the edge there is %.2f of a typical margin edge, %s (%.2f)",
-                f.strength, f.strength < 1 ? "weak" : "strong as a glare's or a frame's", k.edge);
-  factors.push_back({k.edge, buf});
-  std::snprintf(buf, sizeof buf, "the margin scatters %.1f px rms about the tip's curve (fit %.2f)",
-                f.fit_rms_r * iris_radius_px, k.fit);
-  factors.push_back({k.fit, buf});
-  std::snprintf(buf, sizeof buf, "it lies beyond an open eye's limits (plausibility %.2f)",
-                k.plausibility);
-  factors.push_back({k.plausibility, buf});
-  std::stable_sort(factors.begin(), factors.end(),
-                   [](const Factor& a, const Factor& b) { return a.value < b.value; });
-  constexpr double kWeak = 0.75;
-  std::string out;
-  for (size_t i = 0; i < factors.size(); ++i) {
-    const bool weak = factors[i].value < kWeak;
-    if (!weak && (i >= 2 || factors[0].value < kWeak)) break;
-    out += (out.empty() ? "" : "; ") + factors[i].words;
-  }
-  return out;
-}
-
-namespace {
 
 // FindLids in a photo whose head is level (options.head_roll_deg ignored).
 EyeLids FindLidsLevel(const cv::Mat& grey, const IrisResult& iris, const LidOptions& options) {
@@ -960,111 +841,10 @@ EyeLids FindLidsLevel(const cv::Mat& grey, const IrisResult& iris, const LidOpti
         (out.lower.pupil_line_px.y - out.upper.pupil_line_px.y) / r;
   for (LidMargin* m : {&out.upper, &out.lower})
     if (m->found) m->confidence = LidConfidence(m->quality, r);
-  // Sclera between the limbus and a lid found beyond it (at the pupil line,
-  // 0.25 R either side): its mean grey more than 8 levels over the iris's
-  // own (the median of its ring 0.55-0.85 R out, within 0.5 R of the
-  // centre's row), and that ring itself 8 levels over the pupil (the darkest
-  // tenth within 0.25 R of the centre): a pupil taken for the iris has the
-  // true iris around it, as bright as sclera against the pupil, and no ring
-  // brighter than its centre.
-  // False when the gap is under 2 rows.
-  const auto sclera_shows = [&](const LidMargin& m, bool above) {
-    const int margin_px = static_cast<int>(std::ceil(2 * sigma)) + 2;
-    const double limbus_y = above ? c.y - r : c.y + r;
-    const double lid_y = m.pupil_line_px.y;
-    const int y0 = static_cast<int>(std::lround(above ? lid_y + margin_px : limbus_y + margin_px));
-    const int y1 = static_cast<int>(std::lround(above ? limbus_y - margin_px : lid_y - margin_px));
-    if (y1 - y0 < 1) return false;
-    double gap = 0;
-    int n_gap = 0;
-    std::vector<double> ring, centre;
-    const int x0 = std::max(0, static_cast<int>(std::floor(c.x - r)));
-    const int x1 = std::min(grey.cols - 1, static_cast<int>(std::ceil(c.x + r)));
-    const int g0 = std::max(0, static_cast<int>(std::ceil(c.x - 0.25 * r)));
-    const int g1 = std::min(grey.cols - 1, static_cast<int>(std::floor(c.x + 0.25 * r)));
-    for (int y = std::max(0, y0); y <= std::min(grey.rows - 1, y1); ++y)
-      for (int x = g0; x <= g1; ++x) gap += grey.at<unsigned char>(y, x), ++n_gap;
-    for (int y = std::max(0, static_cast<int>(c.y - 0.5 * r));
-         y <= std::min(grey.rows - 1, static_cast<int>(c.y + 0.5 * r)); ++y) {
-      for (int x = x0; x <= x1; ++x) {
-        const double d = std::hypot(x - c.x, y - c.y);
-        if (d > 0.55 * r && d < 0.85 * r) ring.push_back(grey.at<unsigned char>(y, x));
-        if (d < 0.25 * r) centre.push_back(grey.at<unsigned char>(y, x));
-      }
-    }
-    if (n_gap == 0 || ring.size() < 10 || centre.size() < 10) return false;
-    // The ring's median and the centre's darkest tenth: a catchlight or a
-    // glasses' reflection across the eye brightens parts of both, not the
-    // pupil's darkest part.
-    std::nth_element(centre.begin(), centre.begin() + static_cast<long>(centre.size() / 10),
-                     centre.end());
-    const double ring_grey = Median(ring), pupil_grey = centre[centre.size() / 10];
-    return gap / n_gap > ring_grey + 8 && ring_grey > pupil_grey + 8;
-  };
-  const bool upper_retracted =
-      out.upper.found && out.upper.pupil_line_px.y < c.y - r && sclera_shows(out.upper, true);
-  const bool lower_retracted =
-      out.lower.found && out.lower.pupil_line_px.y > c.y + r && sclera_shows(out.lower, false);
-  const double upper_limit =
-      upper_retracted ? options.retracted_upper_above_r : options.max_upper_above_r;
-  // Beyond an open eye's limits the lids are kept but doubted (LidMargin::doubt,
-  // LidQuality::plausibility): on a small or blurred real eye the iris found is
-  // often too small, and the lids right.
-  const auto doubt = [](LidMargin* m, double z, const std::string& why) {
-    m->quality.plausibility *= std::exp(-0.5 * z * z);
-    m->doubt = m->doubt.empty() ? why : m->doubt + "; " + why;
-  };
-  if (out.upper.found && out.upper.pupil_line_px.y < c.y - upper_limit * r) {
-    const double above_r = (c.y - out.upper.pupil_line_px.y) / r;
-    char buf[240];
-    std::snprintf(
-        buf, sizeof buf,
-        "the upper lid found lies %.3f iris radii above the iris centre (over %s), so "
-        "it or the iris found may be wrong",
-        above_r,
-        (upper_retracted
-             ? "retracted_upper_above_r " + Fixed2(upper_limit) + ", sclera above the iris"
-             : "max_upper_above_r " + Fixed2(upper_limit) + ", no sclera above the iris")
-            .c_str());
-    doubt(&out.upper, (above_r / upper_limit - 1) / kLimitSpread, buf);
-  }
+  if (const std::string closed = detail::DoubtBeyondAnOpenEye(grey, c, r, sigma, options, &out);
+      !closed.empty())
+    return not_found(closed);
   if (out.upper.found && out.lower.found) {
-    const double fissure = out.lower.pupil_line_px.y - out.upper.pupil_line_px.y;
-    if (fissure < options.min_fissure_r * r) {
-      char buf[160];
-      std::snprintf(buf, sizeof buf,
-                    "eye closed or nearly closed: fissure %.1f px at the pupil line (under %.2f "
-                    "iris radii)",
-                    fissure, options.min_fissure_r);
-      return not_found(buf);
-    }
-    const bool retracted = upper_retracted || lower_retracted;
-    const double fissure_limit = retracted ? options.retracted_fissure_r : options.max_fissure_r;
-    if (fissure > fissure_limit * r) {
-      char buf[240];
-      std::snprintf(
-          buf, sizeof buf,
-          "the fissure found is %.3f iris radii tall at the pupil line (over %s), so "
-          "the lids or the iris found may be wrong",
-          fissure / r,
-          (retracted ? "retracted_fissure_r " + Fixed2(fissure_limit) + ", sclera beyond the iris"
-                     : "max_fissure_r " + Fixed2(fissure_limit) + ", no sclera beyond the iris")
-              .c_str());
-      const double z = (fissure / (fissure_limit * r) - 1) / kLimitSpread;
-      doubt(&out.upper, z, buf);
-      doubt(&out.lower, z, buf);
-    }
-    if (out.upper.pupil_line_px.y > c.y) {
-      // Lower than the pupil's centre in severe ptosis, or a lid found on
-      // the iris's lower edge: doubted in tenths of an iris radius below it.
-      const double below_r = (out.upper.pupil_line_px.y - c.y) / r;
-      char buf[200];
-      std::snprintf(buf, sizeof buf,
-                    "the upper lid found lies %.3f iris radii below the iris centre, so the eye "
-                    "is half-closed or the lid or the iris found may be wrong",
-                    below_r);
-      doubt(&out.upper, below_r / kLimitSpread, buf);
-    }
     for (int e = 0; e < 2; ++e) {
       const cv::Point2d a = e == 0 ? out.upper.contour_px.front() : out.upper.contour_px.back();
       const cv::Point2d b = e == 0 ? out.lower.contour_px.front() : out.lower.contour_px.back();

@@ -1,0 +1,66 @@
+// A lid's confidence from its quality figures, and the words that say why
+// it is low (lids.h).
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "lidcal/measure/lids.h"
+
+namespace lidcal::measure {
+
+namespace {
+
+// LidConfidence's factors (see lids.h); ConfidenceWhy names the weak ones.
+struct ConfidenceFactors {
+  double support, edge, fit, plausibility;
+};
+ConfidenceFactors FactorsOf(const LidQuality& f, double iris_radius_px) {
+  const double rms_px = f.fit_rms_r * iris_radius_px;
+  const double strength = std::max(1e-6, f.strength);
+  return {f.support, std::min(strength, 1 / strength), std::exp(-(rms_px / 3) * (rms_px / 3)),
+          f.plausibility};
+}
+
+}  // namespace
+
+double LidConfidence(const LidQuality& f, double iris_radius_px) {
+  const ConfidenceFactors k = FactorsOf(f, iris_radius_px);
+  return k.support * k.edge * k.fit * k.plausibility;
+}
+
+std::string ConfidenceWhy(const LidQuality& f, double iris_radius_px) {
+  const ConfidenceFactors k = FactorsOf(f, iris_radius_px);
+  struct Factor {
+    double value;
+    std::string words;
+  };
+  std::vector<Factor> factors;
+  char buf[200];
+  std::snprintf(buf, sizeof buf,
+                "%.0f %% of the columns near the tip carry a margin point (support %.2f)",
+                100 * f.support, f.support);
+  factors.push_back({k.support, buf});
+  std::snprintf(buf, sizeof buf, "the edge there is %.2f of a typical margin edge, %s (%.2f)",
+                f.strength, f.strength < 1 ? "weak" : "strong as a glare's or a frame's", k.edge);
+  factors.push_back({k.edge, buf});
+  std::snprintf(buf, sizeof buf, "the margin scatters %.1f px rms about the tip's curve (fit %.2f)",
+                f.fit_rms_r * iris_radius_px, k.fit);
+  factors.push_back({k.fit, buf});
+  std::snprintf(buf, sizeof buf, "it lies beyond an open eye's limits (plausibility %.2f)",
+                k.plausibility);
+  factors.push_back({k.plausibility, buf});
+  std::stable_sort(factors.begin(), factors.end(),
+                   [](const Factor& a, const Factor& b) { return a.value < b.value; });
+  constexpr double kWeak = 0.75;
+  std::string out;
+  for (size_t i = 0; i < factors.size(); ++i) {
+    const bool weak = factors[i].value < kWeak;
+    if (!weak && (i >= 2 || factors[0].value < kWeak)) break;
+    out += (out.empty() ? "" : "; ") + factors[i].words;
+  }
+  return out;
+}
+
+}  // namespace lidcal::measure
