@@ -14,7 +14,7 @@ bool DarkBandBelow(const cv::Mat& gy, int x, int y, float strength, int reach, i
   const auto below = [&](int xx, int from, int to) {
     xx = std::clamp(xx, 0, gy.cols - 1);
     for (int k = std::max(0, from); k <= std::min(gy.rows - 1, to); ++k)
-      if (gy.at<float>(k, xx) >= strength) return true;
+      if (gy.at<float>(k, xx) >= 0.2f * strength) return true;
     return false;
   };
   return below(x, y + 1, y + reach) && below(x - side, y - 1, y + reach + 2) &&

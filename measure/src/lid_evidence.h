@@ -8,15 +8,11 @@
 
 namespace lidcal::measure::detail {
 
-// Whether a dark-above edge (positive y-gradient) at least as strong as the
-// bright-above one at row y (`strength`) lies within `reach` rows below it in
-// column x of `gy`, and in the columns `side` to either side of it too (within
-// a row above to two rows more below): a lash band's lower edge runs along the
-// lid, where a catchlight's top or an iris crypt's is a short one. As strong:
-// the band is then as much darker than what lies below it as than the skin
-// above, a band of its own. A weaker lower edge is the band merging into a dark
-// iris (or the iris's own pattern under the margin), and the top is where the
-// eye seen begins: there clinical graders put the margin.
+// Whether a dark-above edge (positive y-gradient) of at least 0.2 `strength`
+// lies within `reach` rows below row y in column x of `gy`, and in the columns
+// `side` to either side of it too (within a row above to two rows more below):
+// a lash band's lower edge runs along the lid, where a catchlight's top or an
+// iris crypt's is a short one.
 bool DarkBandBelow(const cv::Mat& gy, int x, int y, float strength, int reach, int side);
 
 // Whether a second bright-above edge (negative y-gradient) of at least 0.2

@@ -173,10 +173,9 @@ EyeLids FindLidsLevel(const cv::Mat& grey, const IrisResult& iris, const LidOpti
   const int band_side = std::max(1, static_cast<int>(std::lround(0.05 * r)));
   // Signed evidence for one lid at the sampled columns (one matrix column per
   // sample): positive where the edge has the lid's polarity. Over the iris
-  // only a bright-above edge with no dark-above one as strong within
-  // band_reach below, also band_side to either side, can be the upper margin
-  // (lid skin brighter than the iris, or a lash line merging into a dark iris;
-  // DarkBandBelow).
+  // only a bright-above edge with no dark-above one of a fifth of its strength
+  // within band_reach below, also band_side to either side, can be the upper
+  // margin (lid skin brighter than the iris, no lash line).
   const auto evidence = [&](Lid lid, bool inside, bool pupil_open = false) {
     cv::Mat s(gy.rows, static_cast<int>(cols.size()), CV_32F);
     for (int y = 0; y < gy.rows; ++y) {
