@@ -1,5 +1,5 @@
 // The measure stage's private evidence rules for the upper lid over the
-// pupil, on drawn eyes whose geometry is exact.
+// pupil and the iris, on drawn eyes whose geometry is exact.
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -10,12 +10,13 @@
 namespace lidcal::measure::detail {
 namespace {
 
-// Sclera 200, iris 60 (radius 40 px at (200, 150)), pupil 10 (radius 15 px,
-// concentric); lid skin 120 over the rows above lid_row, with a lash band of
-// grey `band` over its lowest band_rows rows. Blurred by 1 px, as a photo.
-cv::Mat DrawnPupil(int lid_row, int band_rows = 0, double band = 50) {
+// Sclera 200, iris `iris` (radius 40 px at (200, 150)), pupil 10 (radius
+// 15 px, concentric); lid skin 120 over the rows above lid_row, with a lash
+// band of grey `band` over its lowest band_rows rows. Blurred by 1 px, as a
+// photo.
+cv::Mat DrawnPupil(int lid_row, int band_rows = 0, double band = 50, double iris = 60) {
   cv::Mat img(300, 400, CV_32F, cv::Scalar(200));
-  cv::circle(img, {200, 150}, 40, 60, -1, cv::LINE_AA);
+  cv::circle(img, {200, 150}, 40, iris, -1, cv::LINE_AA);
   cv::circle(img, {200, 150}, 15, 10, -1, cv::LINE_AA);
   img.rowRange(0, lid_row).setTo(120);
   if (band_rows > 0) img.rowRange(lid_row - band_rows, lid_row).setTo(band);
@@ -61,6 +62,30 @@ TEST(BrightEdgeBelow, TheLashBandsTopOverThePupilIsNotTheMargin) {
   // Without the band, the lid's one edge over the pupil is the margin.
   const cv::Mat bare = Gy(DrawnPupil(145));
   EXPECT_FALSE(BrightEdgeBelow(bare, x, 144, -bare.at<float>(144, x), 10));
+}
+
+TEST(DarkBandBelow, TheTopOfALashBandOverTheIrisIsNotTheMargin) {
+  // The lid at row 125, over the iris beside the pupil (column 180); a 6-row
+  // lash band over its lowest rows, its top at row 118.5.
+  const int x = 180, top = 119;
+  // A band of 30 over a light iris (160) or a dark one (60): its lower side
+  // steps up by at least a fifth of its top's step down (from the skin's 120).
+  for (double iris : {160.0, 60.0}) {
+    const cv::Mat gy = Gy(DrawnPupil(125, 6, 30, iris));
+    EXPECT_TRUE(DarkBandBelow(gy, x, top, -gy.at<float>(top, x), 10, 2)) << iris;
+  }
+  // A band of 50 over an iris of 60: the step up (10) is a seventh of the top's
+  // (70), the band merging into the iris, and its top may be the margin.
+  const cv::Mat merged = Gy(DrawnPupil(125, 6, 50, 60));
+  EXPECT_FALSE(DarkBandBelow(merged, x, top, -merged.at<float>(top, x), 10, 2));
+  // The band's lower edge must run along the lid: a short bright spot under the
+  // top in one column alone is no band.
+  cv::Mat spot = DrawnPupil(125, 6, 50, 60);
+  cv::circle(spot, {x, 123}, 1, 200, -1);
+  const cv::Mat spot_gy = Gy(spot);
+  const float strength = -spot_gy.at<float>(top, x);
+  EXPECT_TRUE(DarkBandBelow(spot_gy, x, top, strength, 10, 0));  // its own column alone
+  EXPECT_FALSE(DarkBandBelow(spot_gy, x, top, strength, 10, 4));
 }
 
 }  // namespace
