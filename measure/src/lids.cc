@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -838,8 +837,6 @@ EyeLids FindLidsLevel(const cv::Mat& grey, const IrisResult& iris, const LidOpti
   if (out.upper.found && out.lower.found)
     out.upper.quality.fissure_r = out.lower.quality.fissure_r =
         (out.lower.pupil_line_px.y - out.upper.pupil_line_px.y) / r;
-  for (LidMargin* m : {&out.upper, &out.lower})
-    if (m->found) m->confidence = LidConfidence(m->quality, r);
   if (const std::string closed = detail::DoubtBeyondAnOpenEye(grey, c, r, sigma, options, &out);
       !closed.empty())
     return not_found(closed);
