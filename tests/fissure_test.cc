@@ -75,6 +75,29 @@ TEST(LimbusCrossings, BrightLidSkinAboveTheLashLineDoesNotMoveTheCrossingUp) {
   ExpectCrossingRows(FindLimbusCrossings(img, {200, 150}, 40), 138, 4.0);
 }
 
+TEST(LimbusCrossings, TheLashLineEndsTheSeenOutlineWhereTheContrastStaysUp) {
+  // The lid 20 px above the centre (0.5 R), cutting the circle at
+  // x = 200 ± 34.6. Its skin (170) is nearly as bright as the sclera (200),
+  // and inside the circle, for 12 px above the margin, lashes lie on the
+  // covered iris (30), so the contrast across the circle stays over half its
+  // value at the sides (140 there, 90 across the lash line, against 140 at
+  // the sides) until the skin covers the inside ring too (at y 118). The lash
+  // line along the margin, a strip 2 px tall and grey 150 outside the circle,
+  // is where the outside ring is darkest: the crossing. (Without that rule
+  // the crossing was the top of the lashes, 12 px up.)
+  cv::Mat img = DrawnEye(130, 200);
+  PaintIrisRows(&img, 0, 118, 170);
+  PaintIrisRows(&img, 118, 130, 30);
+  cv::Mat outside(img.size(), CV_8U, cv::Scalar(255));
+  cv::circle(outside, {200, 150}, 40, 0, -1, cv::LINE_8);
+  outside.rowRange(130, outside.rows).setTo(0);
+  img.setTo(170, outside);
+  outside.rowRange(0, 128).setTo(0);
+  img.setTo(150, outside);
+  cv::GaussianBlur(img, img, cv::Size(0, 0), 1.0);
+  ExpectCrossingsAt(FindLimbusCrossings(img, {200, 150}, 40), 34.6, 130);
+}
+
 TEST(LimbusCrossings, ALidBelowTheIrisSideIsFoundBelowIt) {
   // A ptotic lid 12 px below the centre (0.3 R): the sclera shows only below
   // the iris's sides, and the lid cuts the circle at x = 200 ± 38.2, y = 162.

@@ -125,7 +125,24 @@ LimbusCrossings FindLimbusCrossings(const cv::Mat& smoothed, cv::Point2d center,
       // Interpolated to the half-contrast angle between the last seen degree and this one.
       const double prev = at(a - dir);
       const double f = prev > v ? std::clamp((prev - level) / (prev - v), 0.0, 1.0) : 1.0;
-      const double deg = (a - dir) + dir * f;
+      double deg = (a - dir) + dir * f;
+      // The lash line crossing the outside ring: where, between the walk's
+      // start and here, that ring is darkest, when it is darker than the
+      // sclera at the start by kCoveredShare of the seen contrast. The lid
+      // covers the outside ring before the inside one (it slopes down toward
+      // the canthus), and where its skin is brighter than the iris the
+      // contrast across the circle stays up past the margin.
+      const double sclera = median_at(outside, start);
+      double darkest = sclera;
+      int k_dark = k;
+      for (int m = from; m < k; ++m) {
+        const double o = outside[Degree(side + dir * m)];
+        if (o < darkest) {
+          darkest = o;
+          k_dark = m;
+        }
+      }
+      if (sclera - darkest >= kCoveredShare * best) deg = side + dir * k_dark;
       const double t = deg * kPi / 180;
       out.found[index] = true;
       out.px[index] = cv::Point2d(center.x + radius * std::cos(t), center.y - radius * std::sin(t));

@@ -12,12 +12,17 @@
 // at half of that. It does so only when the outside ring at the side is darker
 // than there by a quarter of that contrast (the lid is darker than the
 // sclera); a glare or a highlight across the iris also lowers the contrast at
-// the side, but leaves the sclera outside it. Clinical graders mark these
-// points (the margin's crossings of the limbus); the upper lid's contour must
-// pass through them. On the clinical left eyes whose iris is found right (388
-// crossings), the distance to the graders' points has a median 9.4 px and a
-// 90th percentile 28 px, 3 not found (always from the side: 11.0 and 35 px,
-// 11 not found).
+// the side, but leaves the sclera outside it. Where the lid's skin is about
+// as bright as the sclera and the lashes inside the circle are dark, the
+// contrast stays up past the margin: the crossing is then where, between the
+// walk's start and the drop, the ring just outside the circle is darkest (the
+// lash line along the margin crossing it), when that is darker than the
+// sclera at the start by a quarter of the seen contrast. Clinical graders
+// mark these points (the margin's crossings of the limbus); the upper lid's
+// contour must pass through them. On the clinical left eyes whose iris is
+// found right (384 crossings), the crossing's elevation on the circle differs
+// from the graders' by a median 3.6° (90th percentile 10.3°, 15 over 15°,
+// 4 not found); without the lash line's rule, 4.0° (12.6°, 23).
 //
 // Not for the lower lid: the wet line and the tear meniscus along it are as
 // bright as the sclera, so the contrast across the circle stays up where the
