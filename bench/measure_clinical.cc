@@ -327,10 +327,20 @@ int main(int argc, char** argv) {
         if (quality && rec.found && !rec.err.empty()) {
           std::vector<double> abs_err;
           for (double e : rec.err) abs_err.push_back(std::abs(e));
-          std::fprintf(stderr, "quality clinical %s %s %s median_abs_px %.2f points %zu %s\n",
+          // The fissure's ends found and the graders' (points 1 and 5), in iris
+          // radii beside the iris centre (image left negative).
+          const double xc = eye->iris.center_px.x, rr = eye->iris.radius_px;
+          const double found_l = std::min(eye->medial_canthus_px.x, eye->lateral_canthus_px.x);
+          const double found_r = std::max(eye->medial_canthus_px.x, eye->lateral_canthus_px.x);
+          const double graded_l = std::min(a.part[1].x, a.part[5].x);
+          const double graded_r = std::max(a.part[1].x, a.part[5].x);
+          std::fprintf(stderr,
+                       "quality clinical %s %s %s median_abs_px %.2f points %zu %s canthi_r %.2f "
+                       "%.2f graded_canthi_r %.2f %.2f\n",
                        a.file.c_str(), k == 1 ? "lash" : "globe", l == 0 ? "upper" : "lower",
                        Q(abs_err, 0.5), abs_err.size(),
-                       bench::QualityLine(*lm, eye->iris.radius_px).c_str());
+                       bench::QualityLine(*lm, eye->iris.radius_px).c_str(), (found_l - xc) / rr,
+                       (found_r - xc) / rr, (graded_l - xc) / rr, (graded_r - xc) / rr);
         }
         run.lids.push_back(rec);
       }
