@@ -21,7 +21,9 @@
 // (a low lid hides the limbus's top, so this is the iris's own check); and
 // how the eyes were found (PhotoMeasurement::eye_source), with the photos
 // whose iris is right for each; and the lower lid split by whether the
-// graders' three lower points can lie on one lid curve (LowerPointsFormAV). The photo is measured
+// graders' three lower points can lie on one lid curve (LowerPointsFormAV); and, on the eyes
+// whose iris is right, how far the upper lid's limbus crossings found lie from the graders'
+// points 2 and 4, as elevations on the iris circle. The photo is measured
 // as `lidcal measure --image` does (MeasurePhoto, eyes found automatically), and again with
 // --margin lash.
 //
@@ -116,7 +118,17 @@ struct Run {
   std::array<int, 2> v_photos{0, 0};                              // [0] one lid curve, [1] V
   std::array<std::vector<double>, 2> v_lower_abs_px;              // lower lid, by the same split
   std::array<int, 2> v_points{0, 0};
+  // The upper lid's limbus crossings on eyes whose iris is right: the
+  // elevation found minus the graders' (points 2 and 4), degrees; not found.
+  std::vector<double> crossing_deg;
+  int crossings_missing = 0;
 };
+
+// The elevation of p on the circle about c, degrees above its centre's row.
+double ElevationDeg(cv::Point2d p, cv::Point2d c) {
+  const double d = cv::norm(p - c);
+  return d > 0 ? std::asin(std::clamp((c.y - p.y) / d, -1.0, 1.0)) * 180 / CV_PI : 0;
+}
 
 // Whether the graders' three lower points form a V that no lid passes
 // through: point 7 lies below the chord from 6 to 8 by over half of that
@@ -198,6 +210,16 @@ void Print(const Run& r) {
                 v == 0 ? "on one lid curve" : "a V: 6 and 8 on the limbus, 7 on the lid below",
                 r.v_photos[v], r.v_lower_abs_px[v].size(), r.v_points[v],
                 Q(r.v_lower_abs_px[v], 0.5), Q(r.v_lower_abs_px[v], 0.9));
+  std::vector<double> crossing_abs;
+  for (double e : r.crossing_deg) crossing_abs.push_back(std::abs(e));
+  std::printf(
+      "\n| upper lid's limbus crossings (iris right) | found | not found | elevation - graders' "
+      "(points 2, 4): signed median, median abs / 90th deg | over 15 deg |\n|---|---|---|---|---|\n"
+      "| | %zu | %d | %+.1f, %.1f / %.1f | %zu |\n",
+      r.crossing_deg.size(), r.crossings_missing, Q(r.crossing_deg, 0.5), Q(crossing_abs, 0.5),
+      Q(crossing_abs, 0.9),
+      static_cast<size_t>(std::count_if(crossing_abs.begin(), crossing_abs.end(),
+                                        [](double e) { return e > 15; })));
   std::printf("\n| eyes found by | photos | iris right |\n|---|---|---|\n");
   for (const auto& [source, n] : r.by_source)
     std::printf("| %s | %d | %d |\n", source.c_str(), n[0], n[1]);
@@ -269,6 +291,21 @@ int main(int argc, char** argv) {
                            eye->iris.radius_px);
         iris_wrong = q < 0.1 ? 0 : 1;
         ++run.iris_photos[iris_wrong];
+      }
+      if (eye && iris_wrong == 0) {
+        // Points 2 and 4, image left then right, against the crossings found.
+        const std::array<cv::Point2d, 2> graded =
+            a.part[2].x < a.part[4].x ? std::array<cv::Point2d, 2>{a.part[2], a.part[4]}
+                                      : std::array<cv::Point2d, 2>{a.part[4], a.part[2]};
+        for (size_t side = 0; side < 2; ++side) {
+          if (!eye->lids.crossing_found[side]) {
+            ++run.crossings_missing;
+            continue;
+          }
+          run.crossing_deg.push_back(
+              ElevationDeg(eye->lids.limbus_crossing_px[side], eye->iris.center_px) -
+              ElevationDeg(graded[side], eye->iris.center_px));
+        }
       }
       const size_t v_shape = LowerPointsFormAV(a) ? 1 : 0;
       ++run.v_photos[v_shape];

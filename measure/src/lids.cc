@@ -104,6 +104,8 @@ EyeLids FindLidsLevel(const cv::Mat& grey, const IrisResult& iris, const LidOpti
     const int near = std::max(2, static_cast<int>(std::lround(0.04 * r)));
     for (size_t k = 0; k < x.found.size(); ++k) {
       if (!x.found[k]) continue;
+      out.crossing_found[k] = true;
+      out.limbus_crossing_px[k] = x.px[k] + origin;
       size_t best = 0;
       for (size_t j = 0; j < cols.size(); ++j)
         if (std::abs(cols[j] - x.px[k].x) < std::abs(cols[best] - x.px[k].x)) best = j;
@@ -906,6 +908,7 @@ EyeLids FindLids(const cv::Mat& grey, const IrisResult& iris, const LidOptions& 
     m->pupil_line_px = to_photo(m->pupil_line_px);
   }
   for (cv::Point2d& p : out.canthus_px) p = to_photo(p);
+  for (cv::Point2d& p : out.limbus_crossing_px) p = to_photo(p);
   return out;
 }
 

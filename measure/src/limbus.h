@@ -20,9 +20,10 @@
 // sclera at the start by a quarter of the seen contrast. Clinical graders
 // mark these points (the margin's crossings of the limbus); the upper lid's
 // contour must pass through them. On the clinical left eyes whose iris is
-// found right (384 crossings), the crossing's elevation on the circle differs
-// from the graders' by a median 3.6° (90th percentile 10.3°, 15 over 15°,
-// 4 not found); without the lash line's rule, 4.0° (12.6°, 23).
+// found right (bench/measure_clinical: 392 crossings, 4 not found), the
+// crossing's elevation on the circle differs from the graders' by a median
+// 3.6° (90th percentile 10.7°, 17 over 15°); without the lash line's rule,
+// 4.1° (12.8°, 24).
 //
 // Not for the lower lid: the wet line and the tear meniscus along it are as
 // bright as the sclera, so the contrast across the circle stays up where the

@@ -434,6 +434,7 @@ void MeasureEye(const cv::Mat& grey, size_t e, const MeasureOptions& options, do
     if (m->found) m->confidence = LidConfidence(m->quality, iris.radius_px);  // photo pixels
   }
   for (cv::Point2d& p : lids.canthus_px) p = back(p);
+  for (cv::Point2d& p : lids.limbus_crossing_px) p = back(p);
   // Too small an eye: its fissure measured under min_fissure_px, or (when a lid
   // is missing) an iris so small that even a wide-open fissure, about 2.1 iris
   // radii (12 mm), would be.

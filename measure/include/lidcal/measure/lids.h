@@ -266,6 +266,10 @@ struct EyeLids {
   // ends. Valid when both lids were found; both contours then start and end
   // on these points and lie between them.
   std::array<cv::Point2d, 2> canthus_px{};
+  // Where the upper lid was seen to cut the limbus (its path passes there),
+  // image left and image right; `crossing_found` says which were seen.
+  std::array<cv::Point2d, 2> limbus_crossing_px{};
+  std::array<bool, 2> crossing_found{};
 };
 
 // A lid's confidence, 0..1, from its quality figures: the share of the tip
