@@ -128,10 +128,11 @@ LimbusCrossings FindLimbusCrossings(const cv::Mat& smoothed, cv::Point2d center,
       double deg = (a - dir) + dir * f;
       // The lash line crossing the outside ring: where, between the walk's
       // start and here, that ring is darkest, when it is darker than the
-      // sclera at the start by kCoveredShare of the seen contrast. The lid
-      // covers the outside ring before the inside one (it slopes down toward
-      // the canthus), and where its skin is brighter than the iris the
-      // contrast across the circle stays up past the margin.
+      // sclera at the start by kCoveredShare of the seen contrast. Where the
+      // lid's skin is brighter than the iris and lashes lie dark inside the
+      // circle, the contrast across it stays up past the margin. (The ring's
+      // distance hardly matters: rings 0.5-1 to 2-2.5 d outside the circle
+      // gave median errors of 3.5-3.7° against the clinical graders'.)
       const double sclera = median_at(outside, start);
       double darkest = sclera;
       int k_dark = k;
