@@ -367,8 +367,7 @@ int main(int argc, char** argv) {
           // The fissure's ends found and the graders' (points 1 and 5), in iris
           // radii beside the iris centre (image left negative).
           const double xc = eye->iris.center_px.x, rr = eye->iris.radius_px;
-          const double found_l = std::min(eye->medial_canthus_px.x, eye->lateral_canthus_px.x);
-          const double found_r = std::max(eye->medial_canthus_px.x, eye->lateral_canthus_px.x);
+          const double found_l = eye->lids.canthus_px[0].x, found_r = eye->lids.canthus_px[1].x;
           const double graded_l = std::min(a.part[1].x, a.part[5].x);
           const double graded_r = std::max(a.part[1].x, a.part[5].x);
           std::fprintf(stderr,
