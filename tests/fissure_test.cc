@@ -130,6 +130,20 @@ TEST(LimbusCrossings, NoneWhenNoSclerShowsBesideTheIris) {
   for (bool f : x.found) EXPECT_FALSE(f);
 }
 
+TEST(BottomLimbusShare, SeenWhereTheLowerLidLiesBelowTheIris) {
+  // The lower lid 10 px below the iris's bottom: sclera under all of it.
+  EXPECT_GT(BottomLimbusShare(DrawnEye(110, 200), {200, 150}, 40), 0.9);
+}
+
+TEST(BottomLimbusShare, HiddenWhereTheLowerLidCutsTheIris) {
+  // The lid 35 px below the centre (0.875 R): the bottom rays' step lies on
+  // the lid, 35 / cos(a) from the centre, within 2 px of the circle only
+  // between 23 and 30 degrees from straight down.
+  EXPECT_LT(BottomLimbusShare(DrawnEye(110, 185), {200, 150}, 40), 0.5);
+  // Halfway up the iris's lower half: no step near the circle at all.
+  EXPECT_LT(BottomLimbusShare(DrawnEye(110, 170), {200, 150}, 40), 0.1);
+}
+
 // Evidence peaking at 1 along two parabolic arcs meeting at (60, 100) and (340, 100),
 // and a distractor edge that runs on from the upper arc's right end to the
 // patch's edge (a crease past the canthus).

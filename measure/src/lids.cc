@@ -162,6 +162,17 @@ EyeLids FindLidsLevel(const cv::Mat& grey, const IrisResult& iris, const LidOpti
         pc, r, sigma);
   }
   const double limbus_band = 3 * sigma + 2;
+  // The limbus seen below the iris on most of its bottom rays (limbus.h): the
+  // lower lid touches the iris there at most, and no edge farther inside the
+  // circle than those rays' tolerance and the blur's reach is its margin (the
+  // iris pattern's and the catchlight's edges lie there). Not on an iris too
+  // small for hypotheses: there the rays' 2 px tolerance is a fifth of the
+  // radius or more, and a lid cutting the iris near its bottom passes it (on
+  // the shared faces, irises of 12-25 px, the rule moved lower lids off).
+  const double lower_inside_max =
+      options.hypotheses > 1 && detail::BottomLimbusShare(patch, c - origin, r) > 0.5
+          ? r - std::max(2.0, 0.04 * r) - limbus_band
+          : 0.0;
   // Inside this distance from the iris centre a lower-lid edge is the lid
   // cutting the iris, not the limbus (whose blur reaches a few pixels in, more
   // on an upsampled or defocused eye).
@@ -198,7 +209,7 @@ EyeLids FindLidsLevel(const cv::Mat& grey, const IrisResult& iris, const LidOpti
                                        DarkBandBelow(gy, x, y, -g[x], band_reach, band_side)))
                   ? -g[x]
                   : 0.0f;
-        } else if (lid == Lid::kLower && d < pupil_r) {
+        } else if (lid == Lid::kLower && (d < pupil_r || d < lower_inside_max)) {
           v = 0;
         } else if (lid == Lid::kUpper) {
           // The iris's lower limbus is a dark-above edge too, and so are the

@@ -42,7 +42,42 @@ double RadialMean(const cv::Mat& img, cv::Point2d c, double theta, double r0, do
   return n > 0 ? sum / n : NAN;
 }
 
+// Bilinear sample of a CV_32F image, NAN off it.
+double Bilinear(const cv::Mat& img, double x, double y) {
+  const int x0 = static_cast<int>(std::floor(x)), y0 = static_cast<int>(std::floor(y));
+  if (x0 < 0 || y0 < 0 || x0 + 1 >= img.cols || y0 + 1 >= img.rows) return NAN;
+  const double fx = x - x0, fy = y - y0;
+  const float* a = img.ptr<float>(y0);
+  const float* b = img.ptr<float>(y0 + 1);
+  return (1 - fy) * ((1 - fx) * a[x0] + fx * a[x0 + 1]) + fy * ((1 - fx) * b[x0] + fx * b[x0 + 1]);
+}
+
 }  // namespace
+
+double BottomLimbusShare(const cv::Mat& smoothed, cv::Point2d center, double radius) {
+  const double h = std::max(1.0, radius / 40);
+  const double near = std::max(2.0, 0.04 * radius);
+  int rays = 0, on = 0;
+  for (int a = 60; a <= 120; ++a) {  // y down: 90 is straight down
+    const double t = a * kPi / 180;
+    const cv::Point2d u(std::cos(t), std::sin(t));
+    ++rays;
+    double best_g = 0, best_s = -1;
+    for (double s = 0.75 * radius; s <= 1.25 * radius; s += 0.5) {
+      const cv::Point2d q = center + s * u;
+      const double g = Bilinear(smoothed, q.x + h * u.x, q.y + h * u.y) -
+                       Bilinear(smoothed, q.x - h * u.x, q.y - h * u.y);
+      if (std::isnan(g)) break;
+      if (g > best_g) {
+        best_g = g;
+        best_s = s;
+      }
+    }
+    // Under 2 grey levels, as FindIris's rays: no step at all.
+    if (best_s >= 0 && best_g >= 2 && std::abs(best_s - radius) <= near) ++on;
+  }
+  return static_cast<double>(on) / rays;
+}
 
 LimbusCrossings FindLimbusCrossings(const cv::Mat& smoothed, cv::Point2d center, double radius) {
   LimbusCrossings out;
