@@ -14,6 +14,11 @@ std::vector<int> BestPath(const cv::Mat& score, const std::vector<int>& cols,
   // for every hypothesis of every lid.
   std::vector<double> value(n * rows, -1e30);
   std::vector<int> from(n * rows, -1);
+  // The penalty of a step of d rows, d = -max_jump..max_jump (the same
+  // products as penalty * |d|, once).
+  std::vector<double> step_cost(static_cast<size_t>(2 * std::max(0, max_jump) + 1));
+  for (int d = -max_jump; d <= max_jump; ++d)
+    step_cost[static_cast<size_t>(d + max_jump)] = penalty * std::abs(d);
   for (size_t j = 0; j < n; ++j) {
     if (lo[j] > hi[j]) return {};
     double* here = &value[j * rows];
@@ -27,12 +32,14 @@ std::vector<int> BestPath(const cv::Mat& score, const std::vector<int>& cols,
       }
       double best = -1e30;
       int best_r = -1;
+      // Branch-free (the first best on a tie): which predecessor wins depends
+      // on the evidence, and a mispredicted branch per candidate cost more
+      // than the comparison (measure_speed).
       for (int q = std::max(lo[j - 1], r - max_jump); q <= std::min(hi[j - 1], r + max_jump); ++q) {
-        const double v = before[q] - penalty * std::abs(r - q);
-        if (v > best) {
-          best = v;
-          best_r = q;
-        }
+        const double v = before[q] - step_cost[static_cast<size_t>(r - q + max_jump)];
+        const bool better = v > best;
+        best = better ? v : best;
+        best_r = better ? q : best_r;
       }
       if (best_r < 0) continue;
       here[r] = best + s;
