@@ -1,5 +1,6 @@
 // The measure stage's private fissure pieces: the limbus crossings and the
 // fissure template, on drawn eyes and evidence whose geometry is exact.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 
@@ -130,18 +131,45 @@ TEST(LimbusCrossings, NoneWhenNoSclerShowsBesideTheIris) {
   for (bool f : x.found) EXPECT_FALSE(f);
 }
 
-TEST(BottomLimbusShare, SeenWhereTheLowerLidLiesBelowTheIris) {
-  // The lower lid 10 px below the iris's bottom: sclera under all of it.
-  EXPECT_GT(BottomLimbusShare(DrawnEye(110, 200), {200, 150}, 40), 0.9);
+// How many rays of LimbusSeenBelow within 30° of straight down see the limbus.
+int SeenAtBottom(const cv::Mat& img) {
+  const std::array<bool, 181> seen = LimbusSeenBelow(img, {200, 150}, 40);
+  return static_cast<int>(std::count(seen.begin() + 60, seen.begin() + 121, true));
 }
 
-TEST(BottomLimbusShare, HiddenWhereTheLowerLidCutsTheIris) {
+TEST(LimbusSeenBelow, SeenWhereTheLowerLidLiesBelowTheIris) {
+  // The lower lid 10 px below the iris's bottom: sclera under all of it.
+  EXPECT_GE(SeenAtBottom(DrawnEye(110, 200)), 55);
+}
+
+TEST(LimbusSeenBelow, HiddenWhereTheLowerLidCutsTheIris) {
   // The lid 35 px below the centre (0.875 R): the bottom rays' step lies on
   // the lid, 35 / cos(a) from the centre, within 2 px of the circle only
   // between 23 and 30 degrees from straight down.
-  EXPECT_LT(BottomLimbusShare(DrawnEye(110, 185), {200, 150}, 40), 0.5);
+  EXPECT_LE(SeenAtBottom(DrawnEye(110, 185)), 20);
   // Halfway up the iris's lower half: no step near the circle at all.
-  EXPECT_LT(BottomLimbusShare(DrawnEye(110, 170), {200, 150}, 40), 0.1);
+  EXPECT_EQ(SeenAtBottom(DrawnEye(110, 170)), 0);
+}
+
+TEST(LimbusSeenBelow, SeenOnlyWhereASlantedLidLeavesTheIris) {
+  // A lid slanting down to the image right: it cuts the circle's left half
+  // and runs below its right half, where the rays see the limbus.
+  cv::Mat img(300, 400, CV_32F, cv::Scalar(120));
+  cv::Mat open(img.size(), CV_8U, cv::Scalar(0));
+  for (int x = 0; x < 400; ++x) {
+    const int y_lower = static_cast<int>(std::lround(175 + 0.5 * (x - 200)));
+    open.col(x).rowRange(110, std::clamp(y_lower, 110, 300)).setTo(255);
+  }
+  img.setTo(200, open);
+  cv::Mat iris(img.size(), CV_8U, cv::Scalar(0));
+  cv::circle(iris, {200, 150}, 40, 255, -1, cv::LINE_8);
+  img.setTo(60, iris & open);
+  cv::GaussianBlur(img, img, cv::Size(0, 0), 1.0);
+  const std::array<bool, 181> seen = LimbusSeenBelow(img, {200, 150}, 40);
+  // Image right (a 25-40 deg): the lid is 14-26 px below the circle.
+  for (int a = 25; a <= 40; ++a) EXPECT_TRUE(seen[static_cast<size_t>(a)]) << a;
+  // Image left (a near 150 deg): the lid cuts the iris above the circle.
+  for (int a = 120; a <= 160; ++a) EXPECT_FALSE(seen[static_cast<size_t>(a)]) << a;
 }
 
 // Evidence peaking at 1 along two parabolic arcs meeting at (60, 100) and (340, 100),

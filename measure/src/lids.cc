@@ -43,6 +43,8 @@ using detail::Trace;
 // often does.
 constexpr double kEdgeGapFromR = 1.15;
 
+constexpr double kPi = 3.14159265358979323846;
+
 // FindLids in a photo whose head is level (options.head_roll_deg ignored).
 EyeLids FindLidsLevel(const cv::Mat& grey, const IrisResult& iris, const LidOptions& options) {
   EyeLids out;
@@ -162,17 +164,31 @@ EyeLids FindLidsLevel(const cv::Mat& grey, const IrisResult& iris, const LidOpti
         pc, r, sigma);
   }
   const double limbus_band = 3 * sigma + 2;
-  // The limbus seen below the iris on most of its bottom rays (limbus.h): the
-  // lower lid touches the iris there at most, and no edge farther inside the
-  // circle than those rays' tolerance and the blur's reach is its margin (the
-  // iris pattern's and the catchlight's edges lie there). Not on an iris too
-  // small for hypotheses: there the rays' 2 px tolerance is a fifth of the
-  // radius or more, and a lid cutting the iris near its bottom passes it (on
-  // the shared faces, irises of 12-25 px, the rule moved lower lids off).
-  const double lower_inside_max =
-      options.hypotheses > 1 && detail::BottomLimbusShare(patch, c - origin, r) > 0.5
-          ? r - std::max(2.0, 0.04 * r) - limbus_band
-          : 0.0;
+  // Where the limbus is seen below the iris (limbus.h), the lower lid lies
+  // below it: in those columns no edge farther inside the circle than the
+  // rays' tolerance and the blur's reach is its margin (the iris pattern's
+  // and the catchlight's edges lie there). A column counts when the five rays
+  // nearest it all see the limbus, and every column over the iris when most
+  // rays within 30° of straight down do: then the lid at most touches the
+  // iris. Not on an iris too small for hypotheses: there the rays' 2 px
+  // tolerance is a fifth of the radius or more, and a lid cutting the iris
+  // near its bottom passes it (on the shared faces, irises of 12-25 px, the
+  // rule moved lower lids off).
+  std::vector<char> seen_below(cols.size(), 0);
+  if (options.hypotheses > 1) {
+    const std::array<bool, 181> seen = detail::LimbusSeenBelow(patch, c - origin, r);
+    const bool bottom_seen = 2 * std::count(seen.begin() + 60, seen.begin() + 121, true) > 61;
+    for (size_t j = 0; j < cols.size(); ++j) {
+      const double dx = cols[j] + origin.x - c.x;
+      if (std::abs(dx) >= r) continue;
+      const int a = static_cast<int>(std::lround(std::acos(dx / r) * 180 / kPi));
+      bool all = true;
+      for (int k = a - 2; k <= a + 2; ++k)
+        all = all && k >= 0 && k <= 180 && seen[static_cast<size_t>(k)];
+      seen_below[j] = bottom_seen || all;
+    }
+  }
+  const double seen_inside_max = r - std::max(2.0, 0.04 * r) - limbus_band;
   // Inside this distance from the iris centre a lower-lid edge is the lid
   // cutting the iris, not the limbus (whose blur reaches a few pixels in, more
   // on an upsampled or defocused eye).
@@ -209,7 +225,7 @@ EyeLids FindLidsLevel(const cv::Mat& grey, const IrisResult& iris, const LidOpti
                                        DarkBandBelow(gy, x, y, -g[x], band_reach, band_side)))
                   ? -g[x]
                   : 0.0f;
-        } else if (lid == Lid::kLower && (d < pupil_r || d < lower_inside_max)) {
+        } else if (lid == Lid::kLower && (d < pupil_r || (seen_below[j] && d < seen_inside_max))) {
           v = 0;
         } else if (lid == Lid::kUpper) {
           // The iris's lower limbus is a dark-above edge too, and so are the

@@ -54,15 +54,15 @@ double Bilinear(const cv::Mat& img, double x, double y) {
 
 }  // namespace
 
-double BottomLimbusShare(const cv::Mat& smoothed, cv::Point2d center, double radius) {
+std::array<bool, 181> LimbusSeenBelow(const cv::Mat& smoothed, cv::Point2d center, double radius) {
   const double h = std::max(1.0, radius / 40);
   const double near = std::max(2.0, 0.04 * radius);
-  int rays = 0, on = 0;
-  for (int a = 60; a <= 120; ++a) {  // y down: 90 is straight down
+  // The strongest dark-inside step on the ray at angle a (y down), and where.
+  const auto step_on = [&](int a, double* where) {
     const double t = a * kPi / 180;
     const cv::Point2d u(std::cos(t), std::sin(t));
-    ++rays;
-    double best_g = 0, best_s = -1;
+    double best_g = 0;
+    *where = -1;
     for (double s = 0.75 * radius; s <= 1.25 * radius; s += 0.5) {
       const cv::Point2d q = center + s * u;
       const double g = Bilinear(smoothed, q.x + h * u.x, q.y + h * u.y) -
@@ -70,13 +70,29 @@ double BottomLimbusShare(const cv::Mat& smoothed, cv::Point2d center, double rad
       if (std::isnan(g)) break;
       if (g > best_g) {
         best_g = g;
-        best_s = s;
+        *where = s;
       }
     }
-    // Under 2 grey levels, as FindIris's rays: no step at all.
-    if (best_s >= 0 && best_g >= 2 && std::abs(best_s - radius) <= near) ++on;
+    return best_g;
+  };
+  std::vector<double> sides;
+  for (int a = -15; a <= 15; ++a) {
+    double where;
+    for (int side : {0, 180}) {
+      const double g = step_on(side + a, &where);
+      if (where >= 0) sides.push_back(g);
+    }
   }
-  return static_cast<double>(on) / rays;
+  std::array<bool, 181> out{};
+  if (sides.empty()) return out;
+  std::nth_element(sides.begin(), sides.begin() + static_cast<long>(sides.size() / 2), sides.end());
+  const double floor = std::max(2.0, 0.3 * sides[sides.size() / 2]);
+  for (int a = 0; a <= 180; ++a) {
+    double where;
+    const double g = step_on(a, &where);
+    out[static_cast<size_t>(a)] = where >= 0 && g >= floor && std::abs(where - radius) <= near;
+  }
+  return out;
 }
 
 LimbusCrossings FindLimbusCrossings(const cv::Mat& smoothed, cv::Point2d center, double radius) {

@@ -53,16 +53,20 @@ struct LimbusCrossings {
 // the iris), or when the circle leaves the patch.
 LimbusCrossings FindLimbusCrossings(const cv::Mat& smoothed, cv::Point2d center, double radius);
 
-// How much of the limbus is seen below the iris: the share of rays within 30°
-// of straight down from `center` (one per degree) whose strongest dark-inside
-// step between 0.75 and 1.25 radii (a difference across ±max(1, R/40) px, as
-// FindIris reads the sides) lies within max(2 px, 0.04 R) of the circle, the
-// tolerance the upper lid's pins use. FindIris fits the circle on the sides
-// only, so the bottom is independent evidence. A lower lid that cuts the iris
-// puts the rays' step on its own edge, off the circle except where it
-// touches it. On the clinical left eyes whose iris is found right, the share
-// is over 0.5 on none of the 108 lids the graders mark inside the circle
-// (point 7 over 0.1 R inside it) and on 60 of the 91 they mark at or below it.
-double BottomLimbusShare(const cv::Mat& smoothed, cv::Point2d center, double radius);
+// Where the limbus is seen below the iris: per degree a of its lower half (y
+// down: a = 0 image right, 90 straight down, 180 image left), whether the ray
+// there finds the limbus on the circle. Its strongest dark-inside step
+// between 0.75 and 1.25 radii (a difference across ±max(1, R/40) px, as
+// FindIris reads the sides) lies within max(2 px, 0.04 R) of the circle (the
+// tolerance the upper lid's pins use) and is at least 0.3 of the median step
+// on the rays through the iris's sides (FindIris's floor for a limbus point).
+// FindIris fits the circle on the sides only, so the rest is independent
+// evidence. A lower lid that cuts the iris puts the rays' step on its own
+// edge, off the circle except where it touches it; where a ray sees the
+// limbus, the lower lid lies below that point. On the clinical left eyes
+// whose iris is found right, most rays within 30° of straight down see it on
+// none of the 108 lids the graders mark inside the circle (point 7 over
+// 0.1 R inside it) and on 60 of the 91 they mark at or below it.
+std::array<bool, 181> LimbusSeenBelow(const cv::Mat& smoothed, cv::Point2d center, double radius);
 
 }  // namespace lidcal::measure::detail

@@ -65,11 +65,12 @@
 //     its outline is hidden in some columns), this retrace also reads the
 //     lid's edge over the pupil (the lower of two stacked bright-above edges)
 //     and may reach the iris centre's row.
-//     When most rays within 30° of straight down find the limbus on the
-//     circle (FindIris fits it on the iris's sides only), the lower lid at most
-//     touches the iris, and its evidence inside the circle (beyond that
-//     tolerance and the blur's reach) is left out; not on an iris too small
-//     for hypotheses.
+//     Where rays from the iris centre find the limbus on the circle below
+//     the iris (FindIris fits it on the iris's sides only), the lower lid lies
+//     below it: in a column whose five nearest rays all see it, and in every
+//     column when most rays within 30° of straight down do, the lower lid's
+//     evidence inside the circle (beyond the rays' tolerance and the blur's
+//     reach) is left out; not on an iris too small for hypotheses.
 //     On the lower lid, a point found inside the limbus is on the iris's edge
 //     against the lid: the margin itself (unless the offset fitted below exceeds
 //     0.12 R: then those points were a blurred limbus over sclera showing under
