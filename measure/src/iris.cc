@@ -6,20 +6,14 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "bilinear.h"
+
 namespace lidcal::measure {
+using detail::Bilinear;
+
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
-
-float Bilinear(const cv::Mat& img, double x, double y) {
-  if (x < 0 || y < 0 || x > img.cols - 1.001 || y > img.rows - 1.001) return NAN;
-  const int x0 = static_cast<int>(x), y0 = static_cast<int>(y);
-  const float fx = static_cast<float>(x - x0), fy = static_cast<float>(y - y0);
-  const float* r0 = img.ptr<float>(y0);
-  const float* r1 = img.ptr<float>(y0 + 1);
-  return (r0[x0] * (1 - fx) + r0[x0 + 1] * fx) * (1 - fy) +
-         (r1[x0] * (1 - fx) + r1[x0 + 1] * fx) * fy;
-}
 
 // A fixed-seed linear congruential generator: RANSAC's samples, and so its
 // results, are the same on every run and machine.

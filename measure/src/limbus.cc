@@ -4,6 +4,9 @@
 #include <cmath>
 #include <vector>
 
+#include "bilinear.h"
+#include "median.h"
+
 namespace lidcal::measure::detail {
 namespace {
 
@@ -42,16 +45,6 @@ double RadialMean(const cv::Mat& img, cv::Point2d c, double theta, double r0, do
   return n > 0 ? sum / n : NAN;
 }
 
-// Bilinear sample of a CV_32F image, NAN off it.
-double Bilinear(const cv::Mat& img, double x, double y) {
-  const int x0 = static_cast<int>(std::floor(x)), y0 = static_cast<int>(std::floor(y));
-  if (x0 < 0 || y0 < 0 || x0 + 1 >= img.cols || y0 + 1 >= img.rows) return NAN;
-  const double fx = x - x0, fy = y - y0;
-  const float* a = img.ptr<float>(y0);
-  const float* b = img.ptr<float>(y0 + 1);
-  return (1 - fy) * ((1 - fx) * a[x0] + fx * a[x0 + 1]) + fy * ((1 - fx) * b[x0] + fx * b[x0 + 1]);
-}
-
 }  // namespace
 
 std::array<bool, 181> LimbusSeenBelow(const cv::Mat& smoothed, cv::Point2d center, double radius) {
@@ -85,8 +78,7 @@ std::array<bool, 181> LimbusSeenBelow(const cv::Mat& smoothed, cv::Point2d cente
   }
   std::array<bool, 181> out{};
   if (sides.empty()) return out;
-  std::nth_element(sides.begin(), sides.begin() + static_cast<long>(sides.size() / 2), sides.end());
-  const double floor = std::max(2.0, 0.3 * sides[sides.size() / 2]);
+  const double floor = std::max(2.0, 0.3 * Median(sides));
   for (int a = 0; a <= 180; ++a) {
     double where;
     const double g = step_on(a, &where);
