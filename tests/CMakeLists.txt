@@ -24,6 +24,8 @@ lidcal_add_test(NAME measure/fissure SOURCES fissure_test.cc LIBS lidcal::measur
 lidcal_add_test(NAME measure/lid_evidence SOURCES lid_evidence_test.cc LIBS lidcal::measure opencv_imgproc)
 lidcal_add_test(NAME measure/contour SOURCES contour_test.cc LIBS lidcal::measure)
 lidcal_add_test(NAME measure/path SOURCES path_test.cc LIBS lidcal::measure)
+lidcal_add_test(NAME measure/margin_fit SOURCES margin_fit_test.cc LIBS lidcal::measure opencv_imgproc)
+target_include_directories(test_measure_margin_fit PRIVATE ${PROJECT_SOURCE_DIR}/measure/src)
 target_include_directories(test_measure_path PRIVATE ${PROJECT_SOURCE_DIR}/measure/src)
 target_include_directories(test_measure_contour PRIVATE ${PROJECT_SOURCE_DIR}/measure/src)
 target_include_directories(test_measure_fissure PRIVATE ${PROJECT_SOURCE_DIR}/measure/src)

@@ -27,6 +27,7 @@ using detail::DarkBandBelow;
 using detail::FitQuadratic;
 using detail::HighlightMask;
 using detail::LidNotLimbus;
+using detail::LowerOverDarkIris;
 using detail::Median;
 using detail::PeakNear;
 using detail::PupilTopHidden;
@@ -547,6 +548,8 @@ EyeLids FindLidsLevel(const cv::Mat& grey, const IrisResult& iris, const LidOpti
     RetraceOverIris(open, cols, origin, c, r, covers ? 0.0 : upper_pupil_r, max_jump,
                     options.slope_penalty, suppress, options.hypotheses + 1, options.min_edge_share,
                     &up);
+    // Over an iris as dark as the lash band, the edge found is the band's top.
+    LowerOverDarkIris(gy, cols, origin, c, r, band_reach, &up);
   }
   std::vector<int> up_rows(cols.size());
   for (size_t j = 0; j < cols.size(); ++j)

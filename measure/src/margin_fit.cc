@@ -208,4 +208,49 @@ void RetraceOverIris(const cv::Mat& unit, const std::vector<int>& cols, const cv
   }
 }
 
+double LowerOverDarkIris(const cv::Mat& gy, const std::vector<int>& cols, const cv::Point2d& origin,
+                         const cv::Point2d& c, double r, int reach, Trace* trace) {
+  std::vector<Sample>& up = trace->samples;
+  const auto row = [&](const Sample& s) {
+    return std::clamp(static_cast<int>(std::lround(s.y - origin.y)), 1, gy.rows - 2);
+  };
+  std::vector<double> thickness;
+  for (size_t j = trace->first; j <= trace->last && j < up.size(); ++j) {
+    const Sample& s = up[j];
+    const double d = std::abs(s.x - c.x);
+    if (!s.kept || d < 0.9 * r || d > 1.8 * r) continue;
+    const int y = row(s);
+    const float margin = gy.at<float>(y, cols[j]);
+    if (!(margin > 0)) continue;
+    // The strongest bright-above edge (a local minimum of gy) within `reach`
+    // above: the band's top.
+    int best = -1;
+    float best_g = 0;
+    for (int k = y - 1; k >= std::max(1, y - reach); --k) {
+      const float g = gy.at<float>(k, cols[j]);
+      if (g < best_g && g <= gy.at<float>(k - 1, cols[j]) && g <= gy.at<float>(k + 1, cols[j])) {
+        best_g = g;
+        best = k;
+      }
+    }
+    if (best < 0) continue;
+    const double gm = gy.at<float>(best - 1, cols[j]), gp = gy.at<float>(best + 1, cols[j]);
+    const double den = gm - 2.0 * best_g + gp;
+    const double top = best + (den > 0 ? std::clamp(0.5 * (gm - gp) / den, -0.5, 0.5) : 0.0);
+    thickness.push_back(s.y - origin.y - top);
+  }
+  if (thickness.size() < 6) return NAN;
+  const double t = Median(thickness);
+  const double tolerance = std::max(1.5, 0.15 * t);
+  const auto near = std::count_if(thickness.begin(), thickness.end(),
+                                  [&](double v) { return std::abs(v - t) <= tolerance; });
+  if (static_cast<double>(near) < 0.6 * static_cast<double>(thickness.size())) return NAN;
+  for (size_t j = trace->first; j <= trace->last && j < up.size(); ++j) {
+    Sample& s = up[j];
+    if (!s.kept || std::abs(s.x - c.x) >= 0.85 * r || s.y >= c.y) continue;
+    if (gy.at<float>(row(s), cols[j]) < 0) s.y += t;
+  }
+  return t;
+}
+
 }  // namespace lidcal::measure::detail

@@ -75,4 +75,18 @@ void RetraceOverIris(const cv::Mat& unit, const std::vector<int>& cols, const cv
                      const cv::Point2d& c, double r, double pupil_r, int max_jump, double penalty,
                      int suppress, int hypotheses, double min_edge_share, Trace* trace);
 
+// The upper margin over a dark iris that hides the lash band's lower side.
+// Beside the iris (0.9-1.8 R from its centre) the band lies between the lid
+// skin and the sclera: in each column, its thickness is the distance from the
+// margin (a dark-above edge) up to the strongest bright-above edge within
+// `reach` rows, the band's top. When
+// at least 6 columns give one and at least 60 % of them lie within
+// max(1.5 px, 0.15 t) of their median t (a band of one thickness, not lashes
+// or creases, which scatter), the band runs on over the iris: there a sample
+// on a bright-above edge (skin above, darker below: no lower side seen) is the
+// band's top, and moves down by t. Returns t, px (NAN, nothing moved, when no
+// such band was measured).
+double LowerOverDarkIris(const cv::Mat& gy, const std::vector<int>& cols, const cv::Point2d& origin,
+                         const cv::Point2d& c, double r, int reach, Trace* trace);
+
 }  // namespace lidcal::measure::detail

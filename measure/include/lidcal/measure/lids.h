@@ -65,6 +65,11 @@
 //     its outline is hidden in some columns), this retrace also reads the
 //     lid's edge over the pupil (the lower of two stacked bright-above edges)
 //     and may reach the iris centre's row.
+//     Over an iris as dark as the lash band, the band's lower side is not
+//     seen and the edge found there is the band's top (skin above, dark
+//     below). Where the band beside the iris (0.9-1.8 R out) has one
+//     thickness (60 % of its columns within max(1.5 px, 0.15 t) of the
+//     median t), such samples over the iris move down by t.
 //     Where rays from the iris centre find the limbus on the circle below
 //     the iris (FindIris fits it on the iris's sides only), the lower lid lies
 //     below it: in a column whose five nearest rays all see it, and in every

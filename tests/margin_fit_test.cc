@@ -1,0 +1,90 @@
+// The measure stage's private margin rules (margin_fit.h) on drawn eyes whose
+// geometry is exact: the upper margin over an iris as dark as the lash band.
+#include <cmath>
+#include <vector>
+
+#include <gtest/gtest.h>
+#include <opencv2/imgproc.hpp>
+
+#include "margin_fit.h"
+
+namespace lidcal::measure::detail {
+namespace {
+
+const cv::Point2d kCentre(200, 150);
+constexpr double kRadius = 40;
+constexpr int kLidRow = 125;  // first sclera row under the flat lid
+
+// Sclera 200, an iris of grey `iris` (radius 40 px at (200, 150)), lid skin 150
+// over the rows above kLidRow, with a lash band of grey 20 over its lowest
+// rows: `band_rows(x)` of them in column x. Blurred by 1 px, as a photo.
+template <typename BandRows>
+cv::Mat DrawnLid(double iris, BandRows band_rows) {
+  cv::Mat img(300, 400, CV_32F, cv::Scalar(200));
+  cv::circle(img, {200, 150}, 40, iris, -1, cv::LINE_AA);
+  for (int x = 0; x < img.cols; ++x) {
+    img.col(x).rowRange(0, kLidRow).setTo(150);
+    img.col(x).rowRange(kLidRow - band_rows(x), kLidRow).setTo(20);
+  }
+  cv::GaussianBlur(img, img, cv::Size(0, 0), 1.0);
+  return img;
+}
+
+cv::Mat Gy(const cv::Mat& img) {
+  cv::Mat gy;
+  cv::Sobel(img, gy, CV_32F, 0, 1, 3, 1.0 / 8.0);
+  return gy;
+}
+
+// The upper margin's trace every 2 px: on the band's lower side beside the
+// iris, and at row `over_iris_y` within 0.85 R of the iris centre.
+Trace DrawnTrace(std::vector<int>* cols, double over_iris_y) {
+  Trace t;
+  for (int x = 100; x <= 300; x += 2) {
+    cols->push_back(x);
+    Sample s;
+    s.x = x;
+    s.y = std::abs(x - kCentre.x) < 0.85 * kRadius ? over_iris_y : kLidRow - 0.5;
+    s.strength = 1;
+    s.kept = true;
+    t.samples.push_back(s);
+  }
+  t.first = 0;
+  t.last = t.samples.size() - 1;
+  t.ok = true;
+  return t;
+}
+
+TEST(LowerOverDarkIris, TheBandsTopOverADarkIrisMovesDownByTheBandBesideIt) {
+  const cv::Mat gy = Gy(DrawnLid(20, [](int) { return 8; }));
+  std::vector<int> cols;
+  Trace t = DrawnTrace(&cols, kLidRow - 8.5);  // the band's top: the only edge over the iris
+  const double moved = LowerOverDarkIris(gy, cols, {0, 0}, kCentre, kRadius, 12, &t);
+  EXPECT_NEAR(moved, 8.0, 0.5);
+  for (const Sample& s : t.samples) EXPECT_NEAR(s.y, kLidRow - 0.5, 0.5) << "x " << s.x;
+}
+
+TEST(LowerOverDarkIris, NothingMovesWhereTheBandsLowerSideIsSeenOverTheIris) {
+  // A lighter iris: over it the trace is on the band's lower side already.
+  const cv::Mat gy = Gy(DrawnLid(90, [](int) { return 8; }));
+  std::vector<int> cols;
+  Trace t = DrawnTrace(&cols, kLidRow - 0.5);
+  LowerOverDarkIris(gy, cols, {0, 0}, kCentre, kRadius, 12, &t);
+  for (const Sample& s : t.samples) EXPECT_DOUBLE_EQ(s.y, kLidRow - 0.5) << "x " << s.x;
+}
+
+TEST(LowerOverDarkIris, NothingMovesWhereTheBandsThicknessScatters) {
+  // Lashes, not a band: from column to column the dark rows run 3 to 11 px up.
+  const cv::Mat gy = Gy(DrawnLid(20, [](int x) { return 3 + 2 * ((x / 2) % 5); }));
+  std::vector<int> cols;
+  Trace t = DrawnTrace(&cols, kLidRow - 8.5);
+  EXPECT_TRUE(std::isnan(LowerOverDarkIris(gy, cols, {0, 0}, kCentre, kRadius, 12, &t)));
+  for (const Sample& s : t.samples) {
+    if (std::abs(s.x - kCentre.x) < 0.85 * kRadius) {
+      EXPECT_DOUBLE_EQ(s.y, kLidRow - 8.5);
+    }
+  }
+}
+
+}  // namespace
+}  // namespace lidcal::measure::detail
