@@ -64,6 +64,25 @@ TEST(LetAPathThrough, LeavesLimitsAPathCanMeetAlone) {
   EXPECT_EQ(up_lo[2], 5);
 }
 
+TEST(HoldThrough, OpensACorridorFromAPinOutsideTheBand) {
+  // A band at rows 20-22 and a pin at rows 5-6 in column 3; 3 rows a column.
+  std::vector<int> lo(7, 20), hi(7, 22);
+  HoldThrough(3, 3, 5, 6, &lo, &hi);
+  EXPECT_EQ(lo, (std::vector<int>{15, 12, 9, 5, 9, 12, 15}));
+  EXPECT_EQ(hi, (std::vector<int>{22, 22, 22, 6, 22, 22, 22}));
+  // A path through the pin exists, and it passes the pin.
+  const std::vector<int> p =
+      BestPath(cv::Mat::zeros(30, 7, CV_32F), std::vector<int>(7, 0), lo, hi, 3, 0.1);
+  ASSERT_EQ(p.size(), 7u);
+  EXPECT_GE(p[3], 5);
+  EXPECT_LE(p[3], 6);
+  // A pin within reach of the band's rows changes only its own column.
+  std::vector<int> lo2(5, 20), hi2(5, 22);
+  HoldThrough(3, 2, 17, 18, &lo2, &hi2);
+  EXPECT_EQ(lo2, (std::vector<int>{20, 20, 17, 20, 20}));
+  EXPECT_EQ(hi2, (std::vector<int>{22, 22, 18, 22, 22}));
+}
+
 // Σ score − penalty·|Δrow| − bending·max(0, |Δ²row| − 1) of a path: the
 // objective BestSmoothPath maximises.
 double Objective(const cv::Mat& s, const std::vector<int>& p, double penalty, double bending) {

@@ -49,6 +49,8 @@ bool LidOptions::IsValid(std::string* why) const {
     return fail("retracted_fissure_r must be in [max_fissure_r, 5]");
   if (!(template_band_r > 0.01 && template_band_r < 1))
     return fail("template_band_r must be in (0.01, 1)");
+  if (!(hold_pins_min_iris_confidence >= 0 && hold_pins_min_iris_confidence <= 1))
+    return fail("hold_pins_min_iris_confidence must be in [0, 1]");
   if (!(fissure_edge_cost >= 0 && fissure_edge_cost < 5))
     return fail("fissure_edge_cost must be in [0, 5)");
   if (!(lower_band_px < 1e4)) return fail("lower_band_px must be a number under 10000");

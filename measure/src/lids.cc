@@ -403,6 +403,20 @@ EyeLids FindLidsLevel(const cv::Mat& grey, const IrisResult& iris, const LidOpti
       }
     }
     pin(anchors, first, &lo, &hi);
+    // A pin the template's band misses still holds (the template is a smooth
+    // fit and may follow a long edge past the crossing: a glare's), on a
+    // circle clear enough to trust its crossings over the template. Not on
+    // an iris too small for hypotheses, where the pins' 2 px tolerance is a
+    // large share of the radius (on the shared faces the margins moved off).
+    if (options.hypotheses > 1 && iris.confidence >= options.hold_pins_min_iris_confidence) {
+      for (const Anchor& a : anchors) {
+        if (a.j < first || a.j - first >= lo.size()) continue;
+        const size_t i = a.j - first;
+        if (a.hi < lo[i] || a.lo > hi[i])
+          detail::HoldThrough(max_jump, i, std::max(a.lo, e.lo[a.j]), std::min(a.hi, e.hi[a.j]),
+                              &lo, &hi);
+      }
+    }
     // Where the lower lid's rows follow the upper margin's trace (whose
     // sub-pixel rows may step by more than max_jump), or a pin lies out of
     // the template band's reach, the limits are widened just enough for the

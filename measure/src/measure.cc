@@ -219,6 +219,7 @@ OrderedJson MeasureOptionsToJson(const MeasureOptions& o) {
             {"inner_support_share", o.lids.inner_support_share},
             {"fissure_edge_cost", o.lids.fissure_edge_cost},
             {"template_band_r", o.lids.template_band_r},
+            {"hold_pins_min_iris_confidence", o.lids.hold_pins_min_iris_confidence},
             {"upper_typical_r", o.lids.upper_typical_r},
             {"upper_spread_r", o.lids.upper_spread_r},
             {"upper_ptotic_r", o.lids.upper_ptotic_r},

@@ -165,4 +165,26 @@ void LetAPathThrough(int max_jump, std::vector<int>* lo, std::vector<int>* hi) {
   }
 }
 
+void HoldThrough(int max_jump, size_t at, int pin_lo, int pin_hi, std::vector<int>* lo,
+                 std::vector<int>* hi) {
+  const size_t n = std::min(lo->size(), hi->size());
+  if (at >= n || pin_lo > pin_hi) return;
+  (*lo)[at] = pin_lo;
+  (*hi)[at] = pin_hi;
+  for (int dir : {-1, 1}) {
+    long reach = 0;
+    for (long j = static_cast<long>(at) + dir; j >= 0 && j < static_cast<long>(n); j += dir) {
+      reach += max_jump;
+      int& l = (*lo)[static_cast<size_t>(j)];
+      int& h = (*hi)[static_cast<size_t>(j)];
+      const long r_lo = pin_lo - reach, r_hi = pin_hi + reach;
+      if (r_hi >= l && r_lo <= h) break;  // the pin is within reach of these rows
+      if (r_hi < l)
+        l = static_cast<int>(r_hi);
+      else
+        h = static_cast<int>(r_lo);
+    }
+  }
+}
+
 }  // namespace lidcal::measure::detail

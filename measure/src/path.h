@@ -33,4 +33,11 @@ std::vector<int> BestSmoothPath(const cv::Mat& score, const std::vector<int>& co
 // are left as they are; so is everything from a column with lo > hi on.
 void LetAPathThrough(int max_jump, std::vector<int>* lo, std::vector<int>* hi);
 
+// Holds column `at` to the rows [pin_lo, pin_hi] and opens a corridor to it:
+// walking away from it on both sides, each column's limits are widened to the
+// nearest row a path with |Δrow| ≤ max_jump from the pin can have, until they
+// meet the rows it can have. A pin outside a template's band then still holds.
+void HoldThrough(int max_jump, size_t at, int pin_lo, int pin_hi, std::vector<int>* lo,
+                 std::vector<int>* hi);
+
 }  // namespace lidcal::measure::detail

@@ -50,7 +50,11 @@
 //     both margins' edges fade, not where a crease or the lower lid's skin
 //     edge runs on past a canthus), with the anatomical prior and the limbus
 //     crossings as soft terms. Each margin is then traced again (as in 3)
-//     within template_band_r·R of its arc, between the template's canthi.
+//     within template_band_r·R of its arc, between the template's canthi;
+//     a limbus crossing that band misses still holds the upper path (a
+//     corridor to it is opened) when the iris's circle is clear
+//     (hold_pins_min_iris_confidence) and large enough for hypotheses: a
+//     template can follow a long edge past the crossing, a glare's.
 //  5. Sub-pixel: in every column the gradient peak nearest the path, refined by
 //     a parabola through the three samples around it.
 //     The upper margin within 0.6 R of the iris centre's column is traced
@@ -179,6 +183,12 @@ struct LidOptions {
   // margin's path may stray.
   double fissure_edge_cost = 0.15;
   double template_band_r = 0.15;
+  // The upper lid's limbus crossings hold even where the template's band
+  // misses them (a path is let through to them) when the iris's share of
+  // rays on its circle (IrisResult::confidence) is at least this: a clear
+  // limbus, as IrisOptions::alternate_min_confidence calls one. A weaker
+  // circle may be the wrong one, and its crossings with it.
+  double hold_pins_min_iris_confidence = 0.45;
   // Half-width of the smoothing of each reported contour (a locally weighted
   // quadratic, robust to outliers), in iris radii; 0 leaves the trace as it
   // is. The tips and the pupil line come from their own quadratic fits and do
