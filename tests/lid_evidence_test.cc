@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
 
+#include "drawn_gradient.h"
 #include "lid_evidence.h"
 
 namespace lidcal::measure::detail {
@@ -24,12 +25,7 @@ cv::Mat DrawnPupil(int lid_row, int band_rows = 0, double band = 50, double iris
   return img;
 }
 
-// The y-gradient as FindLids takes it: intensity per px, y down.
-cv::Mat Gy(const cv::Mat& img) {
-  cv::Mat gy;
-  cv::Sobel(img, gy, CV_32F, 0, 1, 3, 1.0 / 8.0);
-  return gy;
-}
+using lidcal::testing::Gy;
 
 TEST(PupilTopHidden, WhereTheLidCoversThePupilsTop) {
   // The lid's edge at row 145, 5 px above the centre: it covers the pupil's

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
 
+#include "drawn_gradient.h"
 #include "margin_fit.h"
 
 namespace lidcal::measure::detail {
@@ -30,11 +31,7 @@ cv::Mat DrawnLid(double iris, BandRows band_rows) {
   return img;
 }
 
-cv::Mat Gy(const cv::Mat& img) {
-  cv::Mat gy;
-  cv::Sobel(img, gy, CV_32F, 0, 1, 3, 1.0 / 8.0);
-  return gy;
-}
+using lidcal::testing::Gy;
 
 // The upper margin's trace every 2 px: on the band's lower side beside the
 // iris, and at row `over_iris_y` within 0.85 R of the iris centre.
