@@ -110,22 +110,37 @@ double ScleraOffset(const std::vector<Sample>& lower, const std::vector<double>&
   return offset;
 }
 
-bool PeakNear(const cv::Mat& unit, int jc, int row, double* y, float* value) {
+namespace {
+
+// The strongest local maximum of sign·m in column jc over the rows from `from`
+// to `to` (walked in that order, either way, and kept within 1..rows − 2; the
+// first of equal ones), at a sub-pixel row by a parabola through the three
+// samples around it; false when none is above 0.
+bool StrongestPeak(const cv::Mat& m, int jc, int from, int to, float sign, double* y,
+                   float* value) {
+  const int dir = to >= from ? 1 : -1;
   int best = -1;
   float best_v = 0;
-  for (int q = std::max(1, row - 2); q <= std::min(unit.rows - 2, row + 2); ++q) {
-    const float v = unit.at<float>(q, jc);
-    if (v > best_v && v >= unit.at<float>(q - 1, jc) && v >= unit.at<float>(q + 1, jc)) {
+  for (int q = from; dir * (to - q) >= 0; q += dir) {
+    if (q < 1 || q > m.rows - 2) continue;
+    const float v = sign * m.at<float>(q, jc);
+    if (v > best_v && v >= sign * m.at<float>(q - 1, jc) && v >= sign * m.at<float>(q + 1, jc)) {
       best_v = v;
       best = q;
     }
   }
   if (best < 0) return false;
-  const double gm = unit.at<float>(best - 1, jc), gp = unit.at<float>(best + 1, jc);
+  const double gm = sign * m.at<float>(best - 1, jc), gp = sign * m.at<float>(best + 1, jc);
   const double den = gm - 2 * best_v + gp;
   *y = best + (den < 0 ? std::clamp(0.5 * (gm - gp) / den, -0.5, 0.5) : 0.0);
   *value = best_v;
   return true;
+}
+
+}  // namespace
+
+bool PeakNear(const cv::Mat& unit, int jc, int row, double* y, float* value) {
+  return StrongestPeak(unit, jc, row - 2, row + 2, 1.0f, y, value);
 }
 
 void RetraceOverIris(const cv::Mat& unit, const std::vector<int>& cols, const cv::Point2d& origin,
@@ -224,20 +239,10 @@ double LowerOverDarkIris(const cv::Mat& gy, const std::vector<int>& cols, const 
     if (!(margin > 0)) continue;
     // The strongest bright-above edge (a local minimum of gy) within `reach`
     // above: the band's top.
-    int best = -1;
-    float best_g = 0;
-    for (int k = y - 1; k >= std::max(1, y - reach); --k) {
-      const float g = gy.at<float>(k, cols[j]);
-      if (g < best_g && g <= gy.at<float>(k - 1, cols[j]) && g <= gy.at<float>(k + 1, cols[j])) {
-        best_g = g;
-        best = k;
-      }
-    }
-    if (best < 0) continue;
-    const double gm = gy.at<float>(best - 1, cols[j]), gp = gy.at<float>(best + 1, cols[j]);
-    const double den = gm - 2.0 * best_g + gp;
-    const double top = best + (den > 0 ? std::clamp(0.5 * (gm - gp) / den, -0.5, 0.5) : 0.0);
-    thickness.push_back(s.y - origin.y - top);
+    double top;
+    float strength;
+    if (StrongestPeak(gy, cols[j], y - 1, std::max(1, y - reach), -1.0f, &top, &strength))
+      thickness.push_back(s.y - origin.y - top);
   }
   if (thickness.size() < 6) return NAN;
   const double t = Median(thickness);
