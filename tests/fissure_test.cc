@@ -131,6 +131,44 @@ TEST(LimbusCrossings, NoneWhenNoSclerShowsBesideTheIris) {
   for (bool f : x.found) EXPECT_FALSE(f);
 }
 
+// A drawn pupil: iris 100 round a pupil 15 (radius 25 px at (200, 150)), a
+// low lid of grey 40 over the rows above y_lid (0 for none), blurred by 1 px.
+cv::Mat DrawnPupil(int y_lid) {
+  cv::Mat img(300, 400, CV_32F, cv::Scalar(100));
+  cv::circle(img, {200, 150}, 25, 15, -1, cv::LINE_AA);
+  if (y_lid > 0) img.rowRange(0, y_lid).setTo(40);
+  return img;
+}
+
+TEST(PupilCrossings, ALowLidCutsThePupilWhereItCoversIt) {
+  // The lid 10 px above the pupil's centre cuts its outline at
+  // x = 200 ± sqrt(25² − 10²) = 200 ± 22.9, y = 140.
+  cv::Mat img = DrawnPupil(140);
+  cv::GaussianBlur(img, img, cv::Size(0, 0), 1.0);
+  const LimbusCrossings x = FindPupilCrossings(img, {200, 150}, 25);
+  ASSERT_TRUE(x.found[0]);
+  ASSERT_TRUE(x.found[1]);
+  EXPECT_NEAR(x.px[0].x, 200 - 22.9, 2.5);
+  EXPECT_NEAR(x.px[1].x, 200 + 22.9, 2.5);
+  EXPECT_NEAR(x.px[0].y, 140, 2.5);
+  EXPECT_NEAR(x.px[1].y, 140, 2.5);
+}
+
+TEST(PupilCrossings, ACatchlightOnThePupilsRimIsNoLid) {
+  // No lid over the pupil, and a catchlight (grey 250, radius 6 px) on its
+  // rim at 10:30: across it the contrast falls as at a lid, so the walk from
+  // 9 o'clock stops there, but the iris beyond it is as bright as below the
+  // pupil. The lid found on the other side is none either: the outline is
+  // seen up to 12 o'clock.
+  cv::Mat img = DrawnPupil(0);
+  cv::circle(img, {182, 132}, 6, 250, -1, cv::LINE_AA);
+  cv::GaussianBlur(img, img, cv::Size(0, 0), 1.0);
+  ASSERT_TRUE(FindLimbusCrossings(img, {200, 150}, 25).found[0]);
+  const LimbusCrossings x = FindPupilCrossings(img, {200, 150}, 25);
+  EXPECT_FALSE(x.found[0]);
+  EXPECT_FALSE(x.found[1]);
+}
+
 // How many rays of LimbusSeenBelow within 30° of straight down see the limbus.
 int SeenAtBottom(const cv::Mat& img) {
   const std::array<bool, 181> seen = LimbusSeenBelow(img, {200, 150}, 40);

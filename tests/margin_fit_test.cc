@@ -83,5 +83,39 @@ TEST(LowerOverDarkIris, NothingMovesWhereTheBandsThicknessScatters) {
   }
 }
 
+// A low lid's trace across a pupil (centre column 200): the parabola
+// y = 140 + 0.002 (x − 200)² every 2 px from x = 100 to 300, lifted 8 px onto
+// lash tips between x = 180 and 220.
+Trace LidOverPupil() {
+  Trace t;
+  for (int x = 100; x <= 300; x += 2) {
+    Sample s;
+    s.x = x;
+    s.y = 140 + 0.002 * (x - 200) * (x - 200) - (x > 180 && x < 220 ? 8 : 0);
+    s.kept = true;
+    t.samples.push_back(s);
+  }
+  t.first = 0;
+  t.last = t.samples.size() - 1;
+  t.ok = true;
+  return t;
+}
+
+TEST(BridgePupil, TheLidAcrossThePupilIsTheCurveThroughItsCrossings) {
+  Trace t = LidOverPupil();
+  ASSERT_TRUE(BridgePupil({180, 140.8}, {220, 140.8}, 200, 48, &t));
+  for (const Sample& s : t.samples) {
+    EXPECT_TRUE(s.kept);
+    EXPECT_NEAR(s.y, 140 + 0.002 * (s.x - 200) * (s.x - 200), 0.05) << "x " << s.x;
+  }
+}
+
+TEST(BridgePupil, NothingBetweenTheCrossingsLeavesTheTrace) {
+  Trace t = LidOverPupil();
+  const Trace before = t;
+  EXPECT_FALSE(BridgePupil({198, 140}, {200, 140}, 200, 48, &t));
+  for (size_t j = 0; j < t.samples.size(); ++j) EXPECT_EQ(t.samples[j].y, before.samples[j].y);
+}
+
 }  // namespace
 }  // namespace lidcal::measure::detail

@@ -22,6 +22,7 @@ namespace {
 
 enum class Lid { kUpper, kLower };
 
+using detail::BridgePupil;
 using detail::BrightEdgeBelow;
 using detail::DarkBandBelow;
 using detail::FitQuadratic;
@@ -564,6 +565,15 @@ EyeLids FindLidsLevel(const cv::Mat& grey, const IrisResult& iris, const LidOpti
                     &up);
     // Over an iris as dark as the lash band, the edge found is the band's top.
     LowerOverDarkIris(gy, cols, origin, c, r, band_reach, &up);
+    // A lid that covers the pupil's top: across the pupil it is the smooth
+    // curve through its crossings of the pupil's outline (margin_fit.h).
+    if (covers && iris.pupil_radius_px >= 4) {
+      const detail::LimbusCrossings x =
+          detail::FindPupilCrossings(patch, iris.pupil_center_px - origin, iris.pupil_radius_px);
+      if (x.found[0] && x.found[1])
+        BridgePupil(x.px[0] + origin, x.px[1] + origin, iris.pupil_center_px.x,
+                    options.tip_window_r * r, &up);
+    }
   }
   std::vector<int> up_rows(cols.size());
   for (size_t j = 0; j < cols.size(); ++j)

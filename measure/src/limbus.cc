@@ -198,4 +198,36 @@ LimbusCrossings FindLimbusCrossings(const cv::Mat& smoothed, cv::Point2d center,
   return out;
 }
 
+LimbusCrossings FindPupilCrossings(const cv::Mat& smoothed, cv::Point2d center, double radius) {
+  LimbusCrossings out = FindLimbusCrossings(smoothed, center, radius);
+  const double d = std::max(2.0, 0.05 * radius);
+  // The ring outside and the contrast across the circle at angle a (degrees, y up).
+  const auto ring = [&](int a) {
+    return RadialMean(smoothed, center, a * kPi / 180, radius + 0.5 * d, radius + 2 * d);
+  };
+  const auto across = [&](int a) {
+    return ring(a) - RadialMean(smoothed, center, a * kPi / 180, radius - 2 * d, radius - 0.5 * d);
+  };
+  const auto median_over = [](const auto& f, int a0, int half) {
+    std::vector<double> v;
+    for (int k = -half; k <= half; ++k) {
+      const double x = f(a0 + k);
+      if (!std::isnan(x)) v.push_back(x);
+    }
+    return v.empty() ? NAN : Median(v);
+  };
+  // The iris below the pupil (within 60° of straight down), which no upper lid covers.
+  const double below = median_over(ring, 270, 60), seen = median_over(across, 270, 60);
+  for (size_t k = 0; k < out.found.size(); ++k) {
+    if (!out.found[k]) continue;
+    const cv::Point2d u = out.px[k] - center;
+    const int at = static_cast<int>(std::lround(std::atan2(-u.y, u.x) * 180 / kPi));
+    const int up = k == 0 ? -1 : 1;  // toward 12 o'clock
+    double darkest = INFINITY;
+    for (int m = 1; m <= 11; ++m) darkest = std::min(darkest, ring(at + up * m));
+    if (!(darkest < below - kCoveredShare * seen)) out.found[k] = false;
+  }
+  return out;
+}
+
 }  // namespace lidcal::measure::detail

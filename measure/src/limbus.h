@@ -53,6 +53,17 @@ struct LimbusCrossings {
 // the iris), or when the circle leaves the patch.
 LimbusCrossings FindLimbusCrossings(const cv::Mat& smoothed, cv::Point2d center, double radius);
 
+// Where a low upper lid cuts the pupil's outline: FindLimbusCrossings on the
+// pupil's circle (the iris outside it is brighter than the pupil, as the
+// sclera is than the iris at the limbus). A crossing counts only where the
+// ring just outside the pupil is darker somewhere in the 11° beyond it
+// (toward 12 o'clock: the lash line) than below the pupil (the median over
+// ±60° round 6 o'clock, where no upper lid reaches) by a quarter of the
+// outline's contrast there. A catchlight on the pupil's rim also lowers the
+// contrast across it, by brightening the inside, but leaves the iris outside
+// it as bright (or brightens it too, straddling the rim).
+LimbusCrossings FindPupilCrossings(const cv::Mat& smoothed, cv::Point2d center, double radius);
+
 // Where the limbus is seen below the iris: per degree a of its lower half (y
 // down: a = 0 image right, 90 straight down, 180 image left), whether the ray
 // there finds the limbus on the circle. Its strongest dark-inside step

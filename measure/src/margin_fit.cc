@@ -258,4 +258,32 @@ double LowerOverDarkIris(const cv::Mat& gy, const std::vector<int>& cols, const 
   return t;
 }
 
+bool BridgePupil(const cv::Point2d& a, const cv::Point2d& b, double pupil_x, double half_width,
+                 Trace* trace) {
+  std::vector<Sample>& s = trace->samples;
+  if (s.empty() || trace->last >= s.size() || trace->first > trace->last) return false;
+  const auto nearest = [&](double x) {
+    size_t best = trace->first;
+    for (size_t j = trace->first; j <= trace->last; ++j)
+      if (std::abs(s[j].x - x) < std::abs(s[best].x - x)) best = j;
+    return best;
+  };
+  const size_t ja = nearest(std::min(a.x, b.x)), jb = nearest(std::max(a.x, b.x));
+  if (ja + 1 >= jb) return false;
+  std::vector<Sample> bridged = s;
+  for (size_t j = ja + 1; j < jb; ++j) bridged[j].kept = false;
+  bridged[ja].y = a.x < b.x ? a.y : b.y;
+  bridged[jb].y = a.x < b.x ? b.y : a.y;
+  bridged[ja].kept = bridged[jb].kept = true;
+  const Quadratic q = FitQuadratic(bridged, pupil_x, half_width);
+  if (!q.ok) return false;
+  for (size_t j = ja + 1; j < jb; ++j) {
+    const double u = bridged[j].x - q.x0;
+    bridged[j].y = (q.a * u + q.b) * u + q.c;
+    bridged[j].kept = true;
+  }
+  s.swap(bridged);
+  return true;
+}
+
 }  // namespace lidcal::measure::detail

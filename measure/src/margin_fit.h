@@ -89,4 +89,16 @@ void RetraceOverIris(const cv::Mat& unit, const std::vector<int>& cols, const cv
 double LowerOverDarkIris(const cv::Mat& gy, const std::vector<int>& cols, const cv::Point2d& origin,
                          const cv::Point2d& c, double r, int reach, Trace* trace);
 
+// The upper margin across a pupil it covers, between the lid's crossings of
+// the pupil's outline `a` and `b` (FindPupilCrossings). Inside the pupil the
+// lid's lashes and shadow are as dark as the pupil, so the trace there
+// follows lash tips or noise. The samples nearest a and b take their rows;
+// those between take the quadratic (FitQuadratic) through the trace within
+// `half_width` px of the pupil's centre column `pupil_x`, with the samples
+// between left out: the lid is one smooth curve through both crossings and
+// the margin beside the pupil. Returns false, the trace unchanged, when no
+// sample lies between a and b or the quadratic cannot be fitted.
+bool BridgePupil(const cv::Point2d& a, const cv::Point2d& b, double pupil_x, double half_width,
+                 Trace* trace);
+
 }  // namespace lidcal::measure::detail
