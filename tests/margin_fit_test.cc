@@ -56,7 +56,7 @@ TEST(LowerOverDarkIris, TheBandsTopOverADarkIrisMovesDownByTheBandBesideIt) {
   const cv::Mat gy = Gy(DrawnLid(20, [](int) { return 8; }));
   std::vector<int> cols;
   Trace t = DrawnTrace(&cols, kLidRow - 8.5);  // the band's top: the only edge over the iris
-  const double moved = LowerOverDarkIris(gy, cols, {0, 0}, kCentre, kRadius, 12, &t);
+  const double moved = LowerOverDarkIris(gy, cols, {0, 0}, kCentre, kRadius, 12, -1, &t);
   EXPECT_NEAR(moved, 8.0, 0.5);
   for (const Sample& s : t.samples) EXPECT_NEAR(s.y, kLidRow - 0.5, 0.5) << "x " << s.x;
 }
@@ -66,7 +66,7 @@ TEST(LowerOverDarkIris, NothingMovesWhereTheBandsLowerSideIsSeenOverTheIris) {
   const cv::Mat gy = Gy(DrawnLid(90, [](int) { return 8; }));
   std::vector<int> cols;
   Trace t = DrawnTrace(&cols, kLidRow - 0.5);
-  LowerOverDarkIris(gy, cols, {0, 0}, kCentre, kRadius, 12, &t);
+  LowerOverDarkIris(gy, cols, {0, 0}, kCentre, kRadius, 12, -1, &t);
   for (const Sample& s : t.samples) EXPECT_DOUBLE_EQ(s.y, kLidRow - 0.5) << "x " << s.x;
 }
 
@@ -75,12 +75,25 @@ TEST(LowerOverDarkIris, NothingMovesWhereTheBandsThicknessScatters) {
   const cv::Mat gy = Gy(DrawnLid(20, [](int x) { return 3 + 2 * ((x / 2) % 5); }));
   std::vector<int> cols;
   Trace t = DrawnTrace(&cols, kLidRow - 8.5);
-  EXPECT_TRUE(std::isnan(LowerOverDarkIris(gy, cols, {0, 0}, kCentre, kRadius, 12, &t)));
+  EXPECT_TRUE(std::isnan(LowerOverDarkIris(gy, cols, {0, 0}, kCentre, kRadius, 12, -1, &t)));
   for (const Sample& s : t.samples) {
     if (std::abs(s.x - kCentre.x) < 0.85 * kRadius) {
       EXPECT_DOUBLE_EQ(s.y, kLidRow - 8.5);
     }
   }
+}
+
+TEST(LowerOverDarkIris, AnotherPhotosBandStandsInWhereThisOnesScatters) {
+  // Lashes scatter the band's thickness beside the iris, but over it the band
+  // is the one another photo of the eye measured, 8 px thick: its top moves
+  // down by that.
+  const cv::Mat gy = Gy(DrawnLid(20, [](int x) {
+    return std::abs(x - kCentre.x) < 0.85 * kRadius ? 8 : 3 + 2 * ((x / 2) % 5);
+  }));
+  std::vector<int> cols;
+  Trace t = DrawnTrace(&cols, kLidRow - 8.5);
+  EXPECT_TRUE(std::isnan(LowerOverDarkIris(gy, cols, {0, 0}, kCentre, kRadius, 12, 8.0, &t)));
+  for (const Sample& s : t.samples) EXPECT_NEAR(s.y, kLidRow - 0.5, 0.5) << "x " << s.x;
 }
 
 // A low lid's trace across a pupil (centre column 200): the parabola

@@ -54,6 +54,7 @@ bool LidOptions::IsValid(std::string* why) const {
   if (!(fissure_edge_cost >= 0 && fissure_edge_cost < 5))
     return fail("fissure_edge_cost must be in [0, 5)");
   if (!(lower_band_px < 1e4)) return fail("lower_band_px must be a number under 10000");
+  if (!(upper_band_px < 1e4)) return fail("upper_band_px must be a number under 10000");
   if (!(std::abs(head_roll_deg) <= 45)) return fail("head_roll_deg must be in [-45, 45]");
   if (margin != "globe" && margin != "lash") return fail("margin must be \"globe\" or \"lash\"");
   return true;

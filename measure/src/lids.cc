@@ -564,7 +564,8 @@ EyeLids FindLidsLevel(const cv::Mat& grey, const IrisResult& iris, const LidOpti
                     options.slope_penalty, suppress, options.hypotheses + 1, options.min_edge_share,
                     &up);
     // Over an iris as dark as the lash band, the edge found is the band's top.
-    LowerOverDarkIris(gy, cols, origin, c, r, band_reach, &up);
+    out.upper_band_px =
+        LowerOverDarkIris(gy, cols, origin, c, r, band_reach, options.upper_band_px, &up);
     // A lid that covers the pupil's top: across the pupil it is the smooth
     // curve through its crossings of the pupil's outline (margin_fit.h).
     if (covers && iris.pupil_radius_px >= 4) {

@@ -224,7 +224,7 @@ void RetraceOverIris(const cv::Mat& unit, const std::vector<int>& cols, const cv
 }
 
 double LowerOverDarkIris(const cv::Mat& gy, const std::vector<int>& cols, const cv::Point2d& origin,
-                         const cv::Point2d& c, double r, int reach, Trace* trace) {
+                         const cv::Point2d& c, double r, int reach, double known_t, Trace* trace) {
   std::vector<Sample>& up = trace->samples;
   const auto row = [&](const Sample& s) {
     return std::clamp(static_cast<int>(std::lround(s.y - origin.y)), 1, gy.rows - 2);
@@ -244,16 +244,20 @@ double LowerOverDarkIris(const cv::Mat& gy, const std::vector<int>& cols, const 
     if (StrongestPeak(gy, cols[j], y - 1, std::max(1, y - reach), -1.0f, &top, &strength))
       thickness.push_back(s.y - origin.y - top);
   }
-  if (thickness.size() < 6) return NAN;
-  const double t = Median(thickness);
-  const double tolerance = std::max(1.5, 0.15 * t);
-  const auto near = std::count_if(thickness.begin(), thickness.end(),
-                                  [&](double v) { return std::abs(v - t) <= tolerance; });
-  if (static_cast<double>(near) < 0.6 * static_cast<double>(thickness.size())) return NAN;
+  double t = NAN;
+  if (thickness.size() >= 6) {
+    const double m = Median(thickness);
+    const double tolerance = std::max(1.5, 0.15 * m);
+    const auto near = std::count_if(thickness.begin(), thickness.end(),
+                                    [&](double v) { return std::abs(v - m) <= tolerance; });
+    if (static_cast<double>(near) >= 0.6 * static_cast<double>(thickness.size())) t = m;
+  }
+  const double shift = std::isnan(t) ? known_t : t;
+  if (!(shift > 0)) return t;
   for (size_t j = trace->first; j <= trace->last && j < up.size(); ++j) {
     Sample& s = up[j];
     if (!s.kept || std::abs(s.x - c.x) >= 0.85 * r || s.y >= c.y) continue;
-    if (gy.at<float>(row(s), cols[j]) < 0) s.y += t;
+    if (gy.at<float>(row(s), cols[j]) < 0) s.y += shift;
   }
   return t;
 }

@@ -84,10 +84,11 @@ void RetraceOverIris(const cv::Mat& unit, const std::vector<int>& cols, const cv
 // max(1.5 px, 0.15 t) of their median t (a band of one thickness, not lashes
 // or creases, which scatter), the band runs on over the iris: there a sample
 // on a bright-above edge (skin above, darker below: no lower side seen) is the
-// band's top, and moves down by t. Returns t, px (NAN, nothing moved, when no
-// such band was measured).
+// band's top, and moves down by t. When the columns do not agree, a
+// `known_t` > 0 (the same band measured in another photo of the eye) stands
+// for t. Returns the t measured here, px (NAN when none was).
 double LowerOverDarkIris(const cv::Mat& gy, const std::vector<int>& cols, const cv::Point2d& origin,
-                         const cv::Point2d& c, double r, int reach, Trace* trace);
+                         const cv::Point2d& c, double r, int reach, double known_t, Trace* trace);
 
 // The upper margin across a pupil it covers, between the lid's crossings of
 // the pupil's outline `a` and `b` (FindPupilCrossings). Inside the pupil the

@@ -312,7 +312,7 @@ constexpr double kCoarseIrisWidthPx = 240;
 // every result is mapped back to photo pixels. `hint_in` (or null) is the iris's
 // expected size: a close-up's as the locator found it (with its centre and
 // share of rays, EyeLocation::close_up_*), or the other eye's.
-void MeasureEye(const cv::Mat& grey, size_t e, const MeasureOptions& options, double band_hint_px,
+void MeasureEye(const cv::Mat& grey, size_t e, const MeasureOptions& options, BandHint band_hint,
                 EyeMeasurement* eye, const IrisHint* hint_in = nullptr) {
   const double radius_hint_px = hint_in ? hint_in->radius_px : 0;
   const cv::Rect roi = eye->roi;
@@ -415,7 +415,8 @@ void MeasureEye(const cv::Mat& grey, size_t e, const MeasureOptions& options, do
     return;
   }
   LidOptions lid_options = options.lids;
-  lid_options.lower_band_px = band_hint_px >= 0 ? band_hint_px * f : -1;
+  lid_options.lower_band_px = band_hint.lower_px >= 0 ? band_hint.lower_px * f : -1;
+  lid_options.upper_band_px = band_hint.upper_px >= 0 ? band_hint.upper_px * f : -1;
   // Too few photo pixels for the lid's structures (lash band, skin edge) to be
   // apart: one path, the strongest.
   if (iris.radius_px / f < options.min_hypotheses_iris_px) lid_options.hypotheses = 1;
@@ -434,6 +435,7 @@ void MeasureEye(const cv::Mat& grey, size_t e, const MeasureOptions& options, do
     m->band_px /= f;
     if (m->found) m->confidence = LidConfidence(m->quality, iris.radius_px);  // photo pixels
   }
+  lids.upper_band_px /= f;
   for (cv::Point2d& p : lids.canthus_px) p = back(p);
   for (cv::Point2d& p : lids.limbus_crossing_px) p = back(p);
   // Too small an eye: its fissure measured under min_fissure_px, or (when a lid
@@ -460,7 +462,7 @@ void MeasureEye(const cv::Mat& grey, size_t e, const MeasureOptions& options, do
       m->found = false;
       m->confidence = 0;
     }
-    lids.lower.band_px = NAN;  // no hint for the other photos either
+    lids.lower.band_px = lids.upper_band_px = NAN;  // no hint for the other photos either
   }
   eye->iris = iris;
   eye->lids = lids;
@@ -482,7 +484,7 @@ void MeasureEye(const cv::Mat& grey, size_t e, const MeasureOptions& options, do
 // implausible is dropped; both when the distance does not tell them apart
 // (such a pair measured both ways lets a circle on a hand pass for the iris).
 void CheckIrisPair(const cv::Mat& grey, const MeasureOptions& options,
-                   const std::array<double, 2>& band_hint_px, std::array<EyeMeasurement, 2>* eyes) {
+                   const std::array<BandHint, 2>& band_hint, std::array<EyeMeasurement, 2>* eyes) {
   EyeMeasurement& a = (*eyes)[0];
   EyeMeasurement& b = (*eyes)[1];
   if (!a.found || !b.found) return;
@@ -502,7 +504,7 @@ void CheckIrisPair(const cv::Mat& grey, const MeasureOptions& options,
     hint.radius_px = (*eyes)[1 - e].iris.radius_px;
     EyeMeasurement again;
     again.roi = (*eyes)[e].roi;
-    MeasureEye(grey, e, options, band_hint_px[e], &again, &hint);
+    MeasureEye(grey, e, options, band_hint[e], &again, &hint);
     const double r_again = again.iris.radius_px;
     if (again.found && std::max(r_again, hint.radius_px) / std::min(r_again, hint.radius_px) <=
                            options.max_iris_ratio) {
@@ -536,7 +538,7 @@ void CheckIrisPair(const cv::Mat& grey, const MeasureOptions& options,
 // preferred at the size `located` gives it (see MeasureEye), named by
 // EyeFinderOptions::side, else reported as the right eye (kSideUnknown).
 void MeasureOneEye(const cv::Mat& grey, const cv::Rect& roi, const EyeLocation& located,
-                   const MeasureOptions& options, const std::array<double, 2>& band_hint_px,
+                   const MeasureOptions& options, const std::array<BandHint, 2>& band_hint,
                    PhotoMeasurement* m) {
   EyeMeasurement eye;
   eye.roi = roi;
@@ -545,7 +547,7 @@ void MeasureOneEye(const cv::Mat& grey, const cv::Rect& roi, const EyeLocation& 
   hint.has_center = true;
   hint.center_px = located.close_up_center_px;
   hint.confidence = located.close_up_confidence;
-  MeasureEye(grey, kRight, options, band_hint_px[0], &eye, &hint);  // named below
+  MeasureEye(grey, kRight, options, band_hint[0], &eye, &hint);  // named below
   EyeSide side = kRight;
   if (!options.finder.side.empty()) {
     side = options.finder.side == "left" ? kLeft : kRight;
@@ -563,7 +565,7 @@ void MeasureOneEye(const cv::Mat& grey, const cv::Rect& roi, const EyeLocation& 
 
 PhotoMeasurement MeasurePhoto(const cv::Mat& grey, const std::array<cv::Rect, 2>& rois,
                               const MeasureOptions& options,
-                              const std::array<double, 2>& band_hint_px) {
+                              const std::array<BandHint, 2>& band_hint) {
   std::string why;
   if (!options.IsValid(&why)) throw std::invalid_argument("MeasureOptions: " + why);
   if (grey.empty() || grey.type() != CV_8UC1)
@@ -576,7 +578,7 @@ PhotoMeasurement MeasurePhoto(const cv::Mat& grey, const std::array<cv::Rect, 2>
     loc = LocateEyes(grey, options.finder);
     m.eye_source = loc.found ? loc.method : "not found: " + loc.reason;
     if (loc.found && loc.one_eye && use[0].area() == 0 && use[1].area() == 0) {
-      MeasureOneEye(grey, loc.roi[0], loc, options, band_hint_px, &m);
+      MeasureOneEye(grey, loc.roi[0], loc, options, band_hint, &m);
       return m;
     }
     for (size_t e = 0; e < 2; ++e) {
@@ -596,11 +598,11 @@ PhotoMeasurement MeasurePhoto(const cv::Mat& grey, const std::array<cv::Rect, 2>
             eye.reason = locate_reason;
             continue;
           }
-          MeasureEye(grey, e, options, band_hint_px[e], &eye);
+          MeasureEye(grey, e, options, band_hint[e], &eye);
         }
       },
       2);
-  CheckIrisPair(grey, options, band_hint_px, &m.eyes);
+  CheckIrisPair(grey, options, band_hint, &m.eyes);
   // A pair with one iris confirmed may as well be a close-up of that one eye,
   // and so may a confirmed pair when no face was seen (LocateEyes'
   // close_up_roi): the reading that measures more lids wins; on a tie, the
@@ -610,7 +612,7 @@ PhotoMeasurement MeasurePhoto(const cv::Mat& grey, const std::array<cv::Rect, 2>
   if (loc.close_up_roi.area() > 0 && use[0] == loc.roi[0] && use[1] == loc.roi[1]) {
     PhotoMeasurement one;
     one.eye_source = m.eye_source;
-    MeasureOneEye(grey, loc.close_up_roi, loc, options, band_hint_px, &one);
+    MeasureOneEye(grey, loc.close_up_roi, loc, options, band_hint, &one);
     const int a = TipsFound(one), b = TipsFound(m);
     if (a > b || (a == b && a > 0 && !loc.face_seen && loc.close_up_holds_pair)) return one;
   }
@@ -757,18 +759,18 @@ SessionMeasurement MeasureSession(const std::vector<SessionPhoto>& photos,
       all_hinted = false;
   }
 
-  // 2. The 0° photo, then the others with their head shift and the 0° lower-lid
-  //    band offsets as hints.
+  // 2. The 0° photo, then the others with their head shift and the 0° photo's
+  //    lid bands (BandHint) as hints.
   MeasureOptions rolled = options;  // with the head's roll, once measured
   const auto measure_at = [&](size_t i, const std::array<cv::Rect, 2>& r,
-                              const std::array<double, 2>& hints) {
+                              const std::array<BandHint, 2>& hints) {
     PhotoMeasurement pm = MeasurePhoto(photos[i].grey, r, rolled, hints);
     pm.file = photos[i].file;
     pm.gaze_deg = photos[i].gaze_deg;
     pm.role = photos[i].role;
     return pm;
   };
-  out.photos[ref] = measure_at(ref, ref_rois, {-1, -1});
+  out.photos[ref] = measure_at(ref, ref_rois, {});
   // The head's roll: the line through both pupils at 0° is its horizontal.
   // Rolled, the 0° photo is measured again in the head's frame, and so are the
   // others.
@@ -780,7 +782,7 @@ SessionMeasurement MeasureSession(const std::vector<SessionPhoto>& photos,
       if (std::abs(roll_deg) > options.level_roll_deg && std::abs(roll_deg) <= 45) {
         rolled.lids.head_roll_deg = roll_deg;
         out.head_roll_deg = roll_deg;
-        out.photos[ref] = measure_at(ref, ref_rois, {-1, -1});
+        out.photos[ref] = measure_at(ref, ref_rois, {});
       }
     }
   }
@@ -788,10 +790,11 @@ SessionMeasurement MeasureSession(const std::vector<SessionPhoto>& photos,
   if (!all_hinted && (rois[0] || rois[1])) out.eye_source = "manifest ROI + " + out.eye_source;
   std::array<cv::Rect, 2> found_rois;
   for (size_t e = 0; e < 2; ++e) found_rois[e] = out.photos[ref].eyes[e].roi;
-  std::array<double, 2> hints = {-1, -1};
+  std::array<BandHint, 2> hints;
   for (size_t e = 0; e < 2; ++e) {
-    const double b = out.photos[ref].eyes[e].lids.lower.band_px;
-    if (!std::isnan(b)) hints[e] = b;
+    const EyeLids& lids = out.photos[ref].eyes[e].lids;
+    if (!std::isnan(lids.lower.band_px)) hints[e].lower_px = lids.lower.band_px;
+    if (!std::isnan(lids.upper_band_px)) hints[e].upper_px = lids.upper_band_px;
   }
   std::vector<Shift> shifts(photos.size());
   for (size_t i = 0; i < photos.size(); ++i) {
@@ -821,14 +824,15 @@ SessionMeasurement MeasureSession(const std::vector<SessionPhoto>& photos,
   // When the 0° photo could not measure a band offset, take the median of the
   // others' and measure again the photos that had none.
   for (size_t e = 0; e < 2; ++e) {
-    if (hints[e] >= 0) continue;
+    if (hints[e].lower_px >= 0) continue;
     std::vector<double> bands;
     for (const PhotoMeasurement& p : out.photos) {
       if (!std::isnan(p.eyes[e].lids.lower.band_px)) bands.push_back(p.eyes[e].lids.lower.band_px);
     }
     if (bands.empty()) continue;
-    std::array<double, 2> h = {-1, -1};
-    h[e] = Median(bands);
+    std::array<BandHint, 2> h;
+    h[e] = hints[e];
+    h[e].lower_px = Median(bands);
     for (size_t i = 0; i < photos.size(); ++i) {
       if (!out.photos[i].eyes[e].found || !std::isnan(out.photos[i].eyes[e].lids.lower.band_px))
         continue;

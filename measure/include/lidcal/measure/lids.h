@@ -224,6 +224,12 @@ struct LidOptions {
   // in which too few of its columns cross the iris to measure it (see
   // FindLids); negative: unknown, the band's lower side is taken as the margin.
   double lower_band_px = -1;
+  // The upper lid's lash band thickness beside the iris (another photo's
+  // EyeLids::upper_band_px), px, for photos in which the band's columns
+  // beside the iris do not agree on one (lashes scatter them, see
+  // LowerOverDarkIris): over an iris as dark as the band, the band's top
+  // found there moves down by it. Negative: unknown.
+  double upper_band_px = -1;
   // The head's roll in the photo, degrees: the angle from the image's x axis to
   // the head's horizontal (the line through both pupils at 0° gaze), positive
   // when the subject's left eye (image right) lies lower in the image (y down).
@@ -282,6 +288,10 @@ struct LidMargin {
 
 struct EyeLids {
   LidMargin upper, lower;
+  // The upper lid's lash band thickness beside the iris, px, where its columns
+  // there agree on one (NAN otherwise): a hint for the same eye's other photos
+  // (LidOptions::upper_band_px).
+  double upper_band_px = NAN;
   // Where the two margins meet, image left and image right (the caller names
   // them medial/lateral from the eye's side): the midpoint of their traces'
   // ends. Valid when both lids were found; both contours then start and end

@@ -158,12 +158,20 @@ struct PhotoMeasurement {
 // Lid tips measured in one photo (0 to 4; 2 at most for a one-eye close-up).
 int TipsFound(const PhotoMeasurement& p);
 
+// What another photo of the same eye measured of its lids' bands, px
+// (negative: unknown): the lower lid's band offset over the sclera
+// (LidMargin::band_px; LidOptions::lower_band_px) and the upper lid's lash
+// band thickness beside the iris (EyeLids::upper_band_px;
+// LidOptions::upper_band_px).
+struct BandHint {
+  double lower_px = -1, upper_px = -1;
+};
+
 // One photo; `rois[e]` empty (area 0) means "find it" (LocateEyes on this photo).
-// `band_hint_px` passes each eye's lower-lid band offset over the sclera
-// (LidMargin::band_px of another photo; LidOptions::lower_band_px).
+// `band_hints` passes each eye's bands as another photo measured them.
 PhotoMeasurement MeasurePhoto(const cv::Mat& grey, const std::array<cv::Rect, 2>& rois,
                               const MeasureOptions& options,
-                              const std::array<double, 2>& band_hint_px = {-1, -1});
+                              const std::array<BandHint, 2>& band_hints = {});
 
 struct SessionPhoto {
   std::string file;  // as written to measurements.json
