@@ -33,15 +33,16 @@ cv::Mat DrawnLid(double iris, BandRows band_rows) {
 
 using lidcal::testing::Gy;
 
-// The upper margin's trace every 2 px: on the band's lower side beside the
-// iris, and at row `over_iris_y` within 0.85 R of the iris centre.
-Trace DrawnTrace(std::vector<int>* cols, double over_iris_y) {
+// A trace every 2 px from x = 100 to 300, every sample kept, at row_at(x); the
+// sampled columns go to `cols` when given.
+template <typename RowAt>
+Trace TraceOf(RowAt row_at, std::vector<int>* cols = nullptr) {
   Trace t;
   for (int x = 100; x <= 300; x += 2) {
-    cols->push_back(x);
+    if (cols) cols->push_back(x);
     Sample s;
     s.x = x;
-    s.y = std::abs(x - kCentre.x) < 0.85 * kRadius ? over_iris_y : kLidRow - 0.5;
+    s.y = row_at(x);
     s.strength = 1;
     s.kept = true;
     t.samples.push_back(s);
@@ -50,6 +51,14 @@ Trace DrawnTrace(std::vector<int>* cols, double over_iris_y) {
   t.last = t.samples.size() - 1;
   t.ok = true;
   return t;
+}
+
+// The upper margin's trace: on the band's lower side beside the iris, and at
+// row `over_iris_y` within 0.85 R of the iris centre.
+Trace DrawnTrace(std::vector<int>* cols, double over_iris_y) {
+  return TraceOf(
+      [&](int x) { return std::abs(x - kCentre.x) < 0.85 * kRadius ? over_iris_y : kLidRow - 0.5; },
+      cols);
 }
 
 TEST(LowerOverDarkIris, TheBandsTopOverADarkIrisMovesDownByTheBandBesideIt) {
@@ -97,21 +106,10 @@ TEST(LowerOverDarkIris, AnotherPhotosBandStandsInWhereThisOnesScatters) {
 }
 
 // A low lid's trace across a pupil (centre column 200): the parabola
-// y = 140 + 0.002 (x − 200)² every 2 px from x = 100 to 300, lifted 8 px onto
-// lash tips between x = 180 and 220.
+// y = 140 + 0.002 (x − 200)², lifted 8 px onto lash tips between x = 180 and 220.
 Trace LidOverPupil() {
-  Trace t;
-  for (int x = 100; x <= 300; x += 2) {
-    Sample s;
-    s.x = x;
-    s.y = 140 + 0.002 * (x - 200) * (x - 200) - (x > 180 && x < 220 ? 8 : 0);
-    s.kept = true;
-    t.samples.push_back(s);
-  }
-  t.first = 0;
-  t.last = t.samples.size() - 1;
-  t.ok = true;
-  return t;
+  return TraceOf(
+      [](int x) { return 140 + 0.002 * (x - 200) * (x - 200) - (x > 180 && x < 220 ? 8 : 0); });
 }
 
 TEST(BridgePupil, TheLidAcrossThePupilIsTheCurveThroughItsCrossings) {
