@@ -375,8 +375,19 @@ void MeasureEye(const cv::Mat& grey, size_t e, const MeasureOptions& options, Ba
     around.min_radius_frac = hint / kHintTolerance / work_roi.width;
     around.max_radius_frac = std::min(0.49, hint * kHintTolerance / work_roi.width);
     if (around.IsValid(nullptr)) {
-      IrisResult sized = FindIris(work, work_roi, around);
-      if (!sized.found && work_roi.width > kCoarseIrisWidthPx) sized = coarse_iris(around);
+      // FindIris refines its circle from the coarse vote's radius, and may
+      // leave the band it was given (to a pupil, or the lid's outline): a
+      // circle outside it is not the close-up's iris sought. (At the other
+      // eye's size such a circle stays, and CheckIrisPair judges the pair.)
+      const auto of_the_size = [&](IrisResult found) {
+        if (hint_in->has_center && found.found &&
+            std::abs(std::log(found.radius_px / hint)) > std::log(kHintTolerance))
+          found.found = false;
+        return found;
+      };
+      IrisResult sized = of_the_size(FindIris(work, work_roi, around));
+      if (!sized.found && work_roi.width > kCoarseIrisWidthPx)
+        sized = of_the_size(coarse_iris(around));
       if (sized.found) {
         iris = sized;
       } else {
