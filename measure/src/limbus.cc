@@ -45,6 +45,19 @@ double RadialMean(const cv::Mat& img, cv::Point2d c, double theta, double r0, do
   return n > 0 ? sum / n : NAN;
 }
 
+// The rings' unit d for an outline of radius r, px.
+double RingUnit(double r) { return std::max(2.0, 0.05 * r); }
+
+// The mean grey just outside and just inside a circle of radius r along angle
+// θ (y up): over [r + d/2, r + 2d] and [r − 2d, r − d/2], the rings whose
+// difference is the outline's contrast. NAN off the patch.
+double RingOutside(const cv::Mat& img, cv::Point2d c, double theta, double r, double d) {
+  return RadialMean(img, c, theta, r + 0.5 * d, r + 2 * d);
+}
+double RingInside(const cv::Mat& img, cv::Point2d c, double theta, double r, double d) {
+  return RadialMean(img, c, theta, r - 2 * d, r - 0.5 * d);
+}
+
 }  // namespace
 
 std::array<bool, 181> LimbusSeenBelow(const cv::Mat& smoothed, cv::Point2d center, double radius) {
@@ -89,16 +102,15 @@ std::array<bool, 181> LimbusSeenBelow(const cv::Mat& smoothed, cv::Point2d cente
 
 LimbusCrossings FindLimbusCrossings(const cv::Mat& smoothed, cv::Point2d center, double radius) {
   LimbusCrossings out;
-  const double d = std::max(2.0, 0.05 * radius);
+  const double d = RingUnit(radius);
   // At each degree, the contrast across the circle (outside minus inside) and
   // the outside ring's own grey, each smoothed over ±3°.
   std::vector<double> raw(360), raw_out(360), contrast(360), outside(360);
   for (int a = 0; a < 360; ++a) {
     const double t = a * kPi / 180;
-    raw_out[static_cast<size_t>(a)] =
-        RadialMean(smoothed, center, t, radius + 0.5 * d, radius + 2 * d);
-    raw[static_cast<size_t>(a)] = raw_out[static_cast<size_t>(a)] -
-                                  RadialMean(smoothed, center, t, radius - 2 * d, radius - 0.5 * d);
+    raw_out[static_cast<size_t>(a)] = RingOutside(smoothed, center, t, radius, d);
+    raw[static_cast<size_t>(a)] =
+        raw_out[static_cast<size_t>(a)] - RingInside(smoothed, center, t, radius, d);
   }
   const auto smooth = [](const std::vector<double>& in, std::vector<double>* res) {
     for (int a = 0; a < 360; ++a) {
@@ -200,13 +212,11 @@ LimbusCrossings FindLimbusCrossings(const cv::Mat& smoothed, cv::Point2d center,
 
 LimbusCrossings FindPupilCrossings(const cv::Mat& smoothed, cv::Point2d center, double radius) {
   LimbusCrossings out = FindLimbusCrossings(smoothed, center, radius);
-  const double d = std::max(2.0, 0.05 * radius);
+  const double d = RingUnit(radius);
   // The ring outside and the contrast across the circle at angle a (degrees, y up).
-  const auto ring = [&](int a) {
-    return RadialMean(smoothed, center, a * kPi / 180, radius + 0.5 * d, radius + 2 * d);
-  };
+  const auto ring = [&](int a) { return RingOutside(smoothed, center, a * kPi / 180, radius, d); };
   const auto across = [&](int a) {
-    return ring(a) - RadialMean(smoothed, center, a * kPi / 180, radius - 2 * d, radius - 0.5 * d);
+    return ring(a) - RingInside(smoothed, center, a * kPi / 180, radius, d);
   };
   const auto median_over = [](const auto& f, int a0, int half) {
     std::vector<double> v;
