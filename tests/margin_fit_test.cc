@@ -61,6 +61,19 @@ Trace DrawnTrace(std::vector<int>* cols, double over_iris_y) {
       cols);
 }
 
+TEST(LashBandThickness, ABandOfOneThicknessBesideTheIrisIsMeasuredAndNoneIsNot) {
+  std::vector<int> cols;
+  const Trace t = DrawnTrace(&cols, kLidRow - 0.5);
+  EXPECT_NEAR(LashBandThickness(Gy(DrawnLid(90, [](int) { return 8; })), cols, {0, 0}, kCentre,
+                                kRadius, 12, t),
+              8.0, 0.5);
+  // Dark rows over the iris only (the lid's shadow on it): beside the iris the
+  // skin meets the sclera, and no band is seen.
+  const cv::Mat shadow =
+      Gy(DrawnLid(90, [](int x) { return std::abs(x - kCentre.x) < 0.85 * kRadius ? 8 : 0; }));
+  EXPECT_TRUE(std::isnan(LashBandThickness(shadow, cols, {0, 0}, kCentre, kRadius, 12, t)));
+}
+
 TEST(LowerOverDarkIris, TheBandsTopOverADarkIrisMovesDownByTheBandBesideIt) {
   const cv::Mat gy = Gy(DrawnLid(20, [](int) { return 8; }));
   std::vector<int> cols;

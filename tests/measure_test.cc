@@ -967,6 +967,50 @@ TEST(Measure, AnUpperLidOverThePupilIsFoundThere) {
   EXPECT_LT(low.upper.quality.plausibility, 0.7);
 }
 
+// An open eye drawn to scale (iris radius 60 px at (240, 180)): the upper
+// margin 0.6 R above the iris centre, lid skin (165) above it. With
+// `lash_band`, an 8 px lash band (40) lies between the skin and the globe
+// across the lid; without it, the lid's shadow darkens the iris's top (8 px,
+// 40) under the margin, and beside the iris the skin meets the sclera.
+cv::Mat ShadowedIrisEye(bool lash_band) {
+  constexpr double kR = 60, kCx = 240, kCy = 180;
+  cv::Mat img(360, 480, CV_32F);
+  for (int y = 0; y < img.rows; ++y) {
+    for (int x = 0; x < img.cols; ++x) {
+      const double u = x - kCx;
+      const double upper = kCy - 0.6 * kR + 0.0008 * u * u;
+      const double lower = kCy + kR - 0.001484 * u * u - 0.1 * kR * u * u / 28900;
+      const double d = std::hypot(u, y - kCy);
+      float v = 165;  // skin
+      if (lash_band && y >= upper - 8 && y < upper) v = 40;
+      if (y >= upper && y <= lower) v = d < 0.2 * kR ? 30.0f : d < kR ? 90.0f : 215.0f;
+      if (!lash_band && y >= upper && y < upper + 8 && d < kR) v = 40;
+      img.at<float>(y, x) = v;
+    }
+  }
+  cv::GaussianBlur(img, img, cv::Size(0, 0), 1.5);
+  cv::Mat grey;
+  img.convertTo(grey, CV_8U);
+  return grey;
+}
+
+// Over the iris a bright-above edge with a dark band below is the top of the
+// lash band when that band is seen beside the iris, and the margin itself when
+// it is not (the iris's top in the lid's shadow): both lids' margins are at
+// 144 px on the pupil line.
+TEST(Measure, TheTopOfADarkBandOverTheIrisIsTheMarginOnlyWithNoLashBandBesideIt) {
+  IrisResult iris;
+  iris.found = true;
+  iris.center_px = cv::Point2d(240, 180);
+  iris.radius_px = 60;
+  for (bool lash_band : {false, true}) {
+    SCOPED_TRACE(lash_band ? "lash band" : "shadowed iris");
+    const EyeLids lids = FindLids(ShadowedIrisEye(lash_band), iris);
+    ASSERT_TRUE(lids.upper.found) << lids.upper.reason;
+    EXPECT_NEAR(lids.upper.pupil_line_px.y, 144, 1.5);
+  }
+}
+
 TEST(Measure, LidsBeyondAnOpenEyesLimitsAreDoubted) {
   // With the true iris the lids are found, and not doubted. With an iris a
   // third as big (as a tiny or blurred real eye can give), the upper lid found

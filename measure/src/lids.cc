@@ -27,6 +27,7 @@ using detail::BrightEdgeBelow;
 using detail::DarkBandBelow;
 using detail::FitQuadratic;
 using detail::HighlightMask;
+using detail::LashBandThickness;
 using detail::LidNotLimbus;
 using detail::LowerOverDarkIris;
 using detail::Median;
@@ -205,8 +206,10 @@ EyeLids FindLidsLevel(const cv::Mat& grey, const IrisResult& iris, const LidOpti
   // sample): positive where the edge has the lid's polarity. Over the iris
   // only a bright-above edge with no dark-above one of a fifth of its strength
   // within band_reach below, also band_side to either side, can be the upper
-  // margin (lid skin brighter than the iris, no lash line).
-  const auto evidence = [&](Lid lid, bool inside, bool pupil_open = false) {
+  // margin (lid skin brighter than the iris, no lash line). With `band_tops`
+  // such an edge counts too: the dark band below it is the lash band (its top
+  // is not the margin) or the iris's top in the lid's shadow (where it is).
+  const auto evidence = [&](Lid lid, bool inside, bool pupil_open = false, bool band_tops = false) {
     cv::Mat s(gy.rows, static_cast<int>(cols.size()), CV_32F);
     for (int y = 0; y < gy.rows; ++y) {
       const float* g = gy.ptr<float>(y);
@@ -241,8 +244,9 @@ EyeLids FindLidsLevel(const cv::Mat& grey, const IrisResult& iris, const LidOpti
           if (iris_below || (dy > 0 && on_limbus))
             v = 0;
           else if (dy < 0 && d < r - limbus_band)
-            v = g[x] >= 0 || !DarkBandBelow(gy, x, y, -g[x], band_reach, band_side) ? std::abs(g[x])
-                                                                                    : 0.0f;
+            v = g[x] >= 0 || band_tops || !DarkBandBelow(gy, x, y, -g[x], band_reach, band_side)
+                    ? std::abs(g[x])
+                    : 0.0f;
           else
             v = std::max(0.0f, g[x]);
         } else {
@@ -466,6 +470,14 @@ EyeLids FindLidsLevel(const cv::Mat& grey, const IrisResult& iris, const LidOpti
 
   const LidEvidence up_e = prepare(Lid::kUpper, evidence(Lid::kUpper, false));
   if (!up_e.reason.empty()) return not_found("upper lid: " + up_e.reason);
+  // The upper margin's trace and its retrace over the iris also read the
+  // band tops over the iris (see evidence): the smooth lid through its trace
+  // beside the iris chooses between a band's top and its foot there. The
+  // hypotheses and the fissure template do not: over the lid's whole width a
+  // band's top, as strong as the margin, moved the template's lower arc too
+  // (on the clinical close-ups the lower lids got worse).
+  const LidEvidence up_t = prepare(Lid::kUpper, evidence(Lid::kUpper, false, false, true));
+  if (!up_t.reason.empty()) return not_found("upper lid: " + up_t.reason);
   const LidEvidence lo_e = prepare(Lid::kLower, evidence(Lid::kLower, true));
   if (!lo_e.reason.empty()) return not_found("lower lid: " + lo_e.reason);
   // The fissure template (fissure.h), seeded by the two chosen paths.
@@ -538,6 +550,17 @@ EyeLids FindLidsLevel(const cv::Mat& grey, const IrisResult& iris, const LidOpti
   if (first > last) return not_found("lids not found: no fissure fits the lids' edges");
   Trace up = trace(up_e, guide_up, first, last, nullptr, up_anchors);
   if (!up.ok) return not_found("upper lid: " + up.reason);
+  // A lash band of one thickness beside the iris (here, or in the eye's other
+  // photos) runs on over it, and a band's top there is not the margin. Where
+  // none is seen, the dark band over the iris may as well be its top in the
+  // lid's shadow: the band tops count for the margin over the iris too.
+  const bool band_beside =
+      LashBandThickness(gy, cols, origin, c, r, band_reach, up) > 0 || options.upper_band_px > 0;
+  const LidEvidence& up_over = band_beside ? up_e : up_t;
+  if (!band_beside) {
+    up = trace(up_t, guide_up, first, last, nullptr, up_anchors);
+    if (!up.ok) return not_found("upper lid: " + up.reason);
+  }
   // The strongest path only on a small iris (measure.h).
   if (options.hypotheses > 1) {
     // A low lid that covers a seen pupil's top: the trace beside the pupil
@@ -559,7 +582,8 @@ EyeLids FindLidsLevel(const cv::Mat& grey, const IrisResult& iris, const LidOpti
       covers = beside >= 4 && 2 * below > beside;  // the median lies below
     }
     const cv::Mat open =
-        covers ? cv::Mat(evidence(Lid::kUpper, false, true) / up_e.norm) : up_e.unit;
+        covers ? cv::Mat(evidence(Lid::kUpper, false, true, !band_beside) / up_over.norm)
+               : up_over.unit;
     RetraceOverIris(open, cols, origin, c, r, covers ? 0.0 : upper_pupil_r, max_jump,
                     options.slope_penalty, suppress, options.hypotheses + 1, options.min_edge_share,
                     &up);

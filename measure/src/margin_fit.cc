@@ -223,18 +223,15 @@ void RetraceOverIris(const cv::Mat& unit, const std::vector<int>& cols, const cv
   }
 }
 
-double LowerOverDarkIris(const cv::Mat& gy, const std::vector<int>& cols, const cv::Point2d& origin,
-                         const cv::Point2d& c, double r, int reach, double known_t, Trace* trace) {
-  std::vector<Sample>& up = trace->samples;
-  const auto row = [&](const Sample& s) {
-    return std::clamp(static_cast<int>(std::lround(s.y - origin.y)), 1, gy.rows - 2);
-  };
+double LashBandThickness(const cv::Mat& gy, const std::vector<int>& cols, const cv::Point2d& origin,
+                         const cv::Point2d& c, double r, int reach, const Trace& trace) {
+  const std::vector<Sample>& up = trace.samples;
   std::vector<double> thickness;
-  for (size_t j = trace->first; j <= trace->last && j < up.size(); ++j) {
+  for (size_t j = trace.first; j <= trace.last && j < up.size() && j < cols.size(); ++j) {
     const Sample& s = up[j];
     const double d = std::abs(s.x - c.x);
     if (!s.kept || d < 0.9 * r || d > 1.8 * r) continue;
-    const int y = row(s);
+    const int y = std::clamp(static_cast<int>(std::lround(s.y - origin.y)), 1, gy.rows - 2);
     const float margin = gy.at<float>(y, cols[j]);
     if (!(margin > 0)) continue;
     // The strongest bright-above edge (a local minimum of gy) within `reach`
@@ -244,14 +241,21 @@ double LowerOverDarkIris(const cv::Mat& gy, const std::vector<int>& cols, const 
     if (StrongestPeak(gy, cols[j], y - 1, std::max(1, y - reach), -1.0f, &top, &strength))
       thickness.push_back(s.y - origin.y - top);
   }
-  double t = NAN;
-  if (thickness.size() >= 6) {
-    const double m = Median(thickness);
-    const double tolerance = std::max(1.5, 0.15 * m);
-    const auto near = std::count_if(thickness.begin(), thickness.end(),
-                                    [&](double v) { return std::abs(v - m) <= tolerance; });
-    if (static_cast<double>(near) >= 0.6 * static_cast<double>(thickness.size())) t = m;
-  }
+  if (thickness.size() < 6) return NAN;
+  const double m = Median(thickness);
+  const double tolerance = std::max(1.5, 0.15 * m);
+  const auto near = std::count_if(thickness.begin(), thickness.end(),
+                                  [&](double v) { return std::abs(v - m) <= tolerance; });
+  return static_cast<double>(near) >= 0.6 * static_cast<double>(thickness.size()) ? m : NAN;
+}
+
+double LowerOverDarkIris(const cv::Mat& gy, const std::vector<int>& cols, const cv::Point2d& origin,
+                         const cv::Point2d& c, double r, int reach, double known_t, Trace* trace) {
+  std::vector<Sample>& up = trace->samples;
+  const auto row = [&](const Sample& s) {
+    return std::clamp(static_cast<int>(std::lround(s.y - origin.y)), 1, gy.rows - 2);
+  };
+  const double t = LashBandThickness(gy, cols, origin, c, r, reach, *trace);
   const double shift = std::isnan(t) ? known_t : t;
   if (!(shift > 0)) return t;
   for (size_t j = trace->first; j <= trace->last && j < up.size(); ++j) {

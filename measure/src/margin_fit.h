@@ -75,18 +75,23 @@ void RetraceOverIris(const cv::Mat& unit, const std::vector<int>& cols, const cv
                      const cv::Point2d& c, double r, double pupil_r, int max_jump, double penalty,
                      int suppress, int hypotheses, double min_edge_share, Trace* trace);
 
-// The upper margin over a dark iris that hides the lash band's lower side.
-// Beside the iris (0.9-1.8 R from its centre) the band lies between the lid
-// skin and the sclera: in each column, its thickness is the distance from the
-// margin (a dark-above edge) up to the strongest bright-above edge within
-// `reach` rows, the band's top. When
-// at least 6 columns give one and at least 60 % of them lie within
+// The upper lid's lash band beside the iris (0.9-1.8 R from its centre), where
+// it lies between the lid skin and the sclera: in each column of `trace`, its
+// thickness is the distance from the margin (a dark-above edge) up to the
+// strongest bright-above edge within `reach` rows, the band's top. When at
+// least 6 columns give one and at least 60 % of them lie within
 // max(1.5 px, 0.15 t) of their median t (a band of one thickness, not lashes
-// or creases, which scatter), the band runs on over the iris: there a sample
-// on a bright-above edge (skin above, darker below: no lower side seen) is the
-// band's top, and moves down by t. When the columns do not agree, a
-// `known_t` > 0 (the same band measured in another photo of the eye) stands
-// for t. Returns the t measured here, px (NAN when none was).
+// or creases, which scatter), returns t, px; NAN otherwise.
+double LashBandThickness(const cv::Mat& gy, const std::vector<int>& cols, const cv::Point2d& origin,
+                         const cv::Point2d& c, double r, int reach, const Trace& trace);
+
+// The upper margin over a dark iris that hides the lash band's lower side.
+// When the band beside the iris has one thickness t (LashBandThickness), it
+// runs on over the iris: there a sample on a bright-above edge (skin above,
+// darker below: no lower side seen) is the band's top, and moves down by t.
+// When the columns do not agree, a `known_t` > 0 (the same band measured in
+// another photo of the eye) stands for t. Returns the t measured here, px
+// (NAN when none was).
 double LowerOverDarkIris(const cv::Mat& gy, const std::vector<int>& cols, const cv::Point2d& origin,
                          const cv::Point2d& c, double r, int reach, double known_t, Trace* trace);
 
