@@ -240,6 +240,9 @@ int main(int argc, char** argv) {
   c = Config{"hanging lashes 30%"};
   c.face.lash_hang_fraction = 0.3;
   configs.push_back(c);
+  c = Config{"no lash line"};  // pale lash roots: the lid skin meets the globe
+  c.face.lash_line = 0;
+  configs.push_back(c);
   c = Config{"lid shadow 0.5"};
   c.face.lid_shadow = 0.5;
   configs.push_back(c);

@@ -291,7 +291,8 @@ TEST(Render, TrueLidTipsLieOnTheVisibleEdgeOfThePhoto) {
 // Liner, creases, a soft limbus, glare, a hood or near-infrared light change
 // how the lids look, not where their edge is. (Not a dark iris under a dark
 // lash line: there the margin has almost no contrast, as on real eyes, and
-// another edge is the strongest.)
+// another edge is the strongest; nor with no lash line, face.lash_line 0,
+// where the strongest edge can be the lid's shadow on the globe below it.)
 TEST(Render, TrueLidTipsLieOnTheVisibleEdgeWhateverTheAppearance) {
   SessionSpec made_up;  // 14 px/mm: the lash band's top lies beyond the ±4 px searched
   made_up.seed = 21;
@@ -419,6 +420,10 @@ TEST(Render, SpecValidation) {
   spec.face.eyeliner = 1.5;
   EXPECT_FALSE(spec.IsValid(&why));
   EXPECT_NE(why.find("face.eyeliner"), std::string::npos);
+  spec = SessionSpec();
+  spec.face.lash_line = 1.5;
+  EXPECT_FALSE(spec.IsValid(&why));
+  EXPECT_NE(why.find("face.lash_line"), std::string::npos);
   spec = SessionSpec();
   spec.face.iris_colour = "violet";
   EXPECT_FALSE(spec.IsValid(&why));

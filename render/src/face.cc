@@ -449,7 +449,8 @@ cv::Vec3f FaceScene::SkinColor(const cv::Vec2d& f) const {
       const double d = v - up;
       const double liner = look.eyeliner;
       const double dark = std::min(1.0, (0.95 + 0.05 * liner) * w) *
-                          (1.0 - SmoothStep(0.35 + 0.8 * liner, 0.75 + 1.0 * liner, d));
+                          (1.0 - SmoothStep(0.35 + 0.8 * liner, 0.75 + 1.0 * liner, d)) *
+                          std::max(face_.lash_line, liner);
       c = Mix(c, cv::Vec3f(0.04f, 0.03f, 0.025f) * static_cast<float>(1.0 - 0.5 * liner), dark);
     } else if (v <= lo) {
       // Lower lid: pink rim, with the bright wet line just below the globe.

@@ -162,6 +162,8 @@ bool SessionSpec::IsValid(std::string* why) const {
     return fail("face.lash_hang_fraction must be in [0, 1]");
   if (!(face.lid_shadow >= 0 && face.lid_shadow < 1))
     return fail("face.lid_shadow must be in [0, 1)");
+  if (!(face.lash_line >= 0 && face.lash_line <= 1))
+    return fail("face.lash_line must be in [0, 1]");
   if (!face.skin_tone.empty() && face.skin_tone != "light" && face.skin_tone != "medium" &&
       face.skin_tone != "tan" && face.skin_tone != "dark") {
     return fail("face.skin_tone must be light, medium, tan or dark");
@@ -479,6 +481,7 @@ SessionSpec SessionSpecFromJson(const JsonView& root) {
     num(*f, "lash_length_mm", s.face.lash_length_mm);
     num(*f, "lash_hang_fraction", s.face.lash_hang_fraction);
     num(*f, "lid_shadow", s.face.lid_shadow);
+    num(*f, "lash_line", s.face.lash_line);
     if (auto b = f->Find("brows")) s.face.brows = b->Bool();
     if (auto t = f->Find("eye_shape")) s.face.eye_shape = t->String();
     if (auto t = f->Find("iris_colour")) s.face.iris_colour = t->String();

@@ -67,6 +67,10 @@ struct FaceOptions {
   double lash_length_mm = 7.0;       // upper lash length
   double lash_hang_fraction = 0.0;   // share of upper lashes hanging over the globe
   double lid_shadow = 0.25;          // darkening of the globe just below the upper lid
+  // Darkness of the lash roots' band along the upper margin, 0..1: 0 pale
+  // lashes and no band, the lid skin meeting the globe (beside the iris the
+  // sclera, over it the iris's top in the lid's shadow).
+  double lash_line = 1.0;
   bool brows = true;
   // Appearance variations (the eyes people have). The defaults draw the base
   // look; none of them moves the truth, which stays the analytic geometry.
