@@ -882,12 +882,13 @@ TEST(Measure, AnIrisWithNoLimbusOfTheOtherEyesSizeIsTheDarkestDisc) {
   EXPECT_LT(0.5 * (err[1] + err[2]), 1.5);
 }
 
-// A ptotic eye drawn to scale: the upper margin (with its lash line)
-// `upper_r` (0.3) iris radii above the iris centre, just over a pupil of
-// `pupil_r` (0.15) radii, and a lid crease 0.95 R above the centre (a 4 px
-// line of `crease_grey` on skin of 165).
-cv::Mat PtoticEye(double crease_grey, double upper_r = 0.3, double pupil_r = 0.15,
-                  bool lash_line = true) {
+// An eye drawn to scale, iris radius 60 px at (240, 180), blurred by 1.5 px:
+// `grey(y, upper, lower, d, u)` gives each pixel's grey from its row, the
+// upper margin's row `upper_r` iris radii above the centre (a parabola), the
+// lower margin's row, its distance from the iris centre and its column from
+// the centre's.
+template <typename Grey>
+cv::Mat DrawnEyeOf(double upper_r, Grey grey_at) {
   constexpr double kR = 60, kCx = 240, kCy = 180;
   cv::Mat img(360, 480, CV_32F);
   for (int y = 0; y < img.rows; ++y) {
@@ -895,13 +896,8 @@ cv::Mat PtoticEye(double crease_grey, double upper_r = 0.3, double pupil_r = 0.1
       const double u = x - kCx;
       const double upper = kCy - upper_r * kR + 0.0008 * u * u;
       const double lower = kCy + kR - 0.001484 * u * u - 0.1 * kR * u * u / 28900;
-      const double crease = kCy - 0.95 * kR + 0.0008 * u * u;
-      const double d = std::hypot(u, y - kCy);
-      float v = 165;  // skin
-      if (std::abs(y - crease) < 2) v = static_cast<float>(crease_grey);
-      if (lash_line && y >= upper - 4 && y < upper) v = 60;
-      if (y >= upper && y <= lower) v = d < pupil_r * kR ? 30.0f : d < kR ? 90.0f : 215.0f;
-      img.at<float>(y, x) = v;
+      img.at<float>(y, x) =
+          static_cast<float>(grey_at(y, upper, lower, std::hypot(u, y - kCy) / kR, u));
     }
   }
   cv::GaussianBlur(img, img, cv::Size(0, 0), 1.5);
@@ -910,15 +906,37 @@ cv::Mat PtoticEye(double crease_grey, double upper_r = 0.3, double pupil_r = 0.1
   return grey;
 }
 
+// The iris DrawnEyeOf draws, as found.
+IrisResult DrawnIris() {
+  IrisResult iris;
+  iris.found = true;
+  iris.center_px = cv::Point2d(240, 180);
+  iris.radius_px = 60;
+  return iris;
+}
+
+// A ptotic eye: the upper margin (with its lash line) `upper_r` (0.3) iris
+// radii above the iris centre, just over a pupil of `pupil_r` (0.15) radii,
+// and a lid crease 0.95 R above the centre (a 4 px line of `crease_grey` on
+// skin of 165).
+cv::Mat PtoticEye(double crease_grey, double upper_r = 0.3, double pupil_r = 0.15,
+                  bool lash_line = true) {
+  return DrawnEyeOf(upper_r, [&](int y, double upper, double lower, double d_r, double u) {
+    const double crease = 180 - 0.95 * 60 + 0.0008 * u * u;
+    double v = 165;  // skin
+    if (std::abs(y - crease) < 2) v = crease_grey;
+    if (lash_line && y >= upper - 4 && y < upper) v = 60;
+    if (y >= upper && y <= lower) v = d_r < pupil_r ? 30 : d_r < 1 ? 90 : 215;
+    return v;
+  });
+}
+
 // The upper margin's height prior is flat from the typical lid
 // (upper_typical_r) down to upper_ptotic_r: a ptotic lid is found below its
 // crease, and its height is reported as typical (height_z 0), where a prior
 // centred on the typical lid alone puts it a spread off.
 TEST(Measure, APtoticUpperLidIsFoundBelowItsCrease) {
-  IrisResult iris;
-  iris.found = true;
-  iris.center_px = cv::Point2d(240, 180);
-  iris.radius_px = 60;
+  const IrisResult iris = DrawnIris();
   const cv::Mat grey = PtoticEye(140);
   const EyeLids lids = FindLids(grey, iris);
   ASSERT_TRUE(lids.upper.found) << lids.upper.reason;
@@ -941,10 +959,7 @@ TEST(Measure, APtoticUpperLidIsFoundBelowItsCrease) {
 // (severe ptosis: on the clinical photos one lid in twenty lies within 0.1 R of
 // the centre or below it) is doubted, not refused.
 TEST(Measure, AnUpperLidOverThePupilIsFoundThere) {
-  IrisResult iris;
-  iris.found = true;
-  iris.center_px = cv::Point2d(240, 180);
-  iris.radius_px = 60;
+  const IrisResult iris = DrawnIris();
   for (double upper_r : {0.15, 0.05}) {
     for (bool catchlight : {false, true}) {
       SCOPED_TRACE(::testing::Message() << upper_r << (catchlight ? " with a catchlight" : ""));
@@ -967,31 +982,19 @@ TEST(Measure, AnUpperLidOverThePupilIsFoundThere) {
   EXPECT_LT(low.upper.quality.plausibility, 0.7);
 }
 
-// An open eye drawn to scale (iris radius 60 px at (240, 180)): the upper
-// margin 0.6 R above the iris centre, lid skin (165) above it. With
-// `lash_band`, an 8 px lash band (40) lies between the skin and the globe
-// across the lid; without it, the lid's shadow darkens the iris's top (8 px,
-// 40) under the margin, and beside the iris the skin meets the sclera.
+// An open eye: the upper margin 0.6 R above the iris centre, lid skin (165)
+// above it. With `lash_band`, an 8 px lash band (40) lies between the skin and
+// the globe across the lid; without it, the lid's shadow darkens the iris's
+// top (8 px, 40) under the margin, and beside the iris the skin meets the
+// sclera.
 cv::Mat ShadowedIrisEye(bool lash_band) {
-  constexpr double kR = 60, kCx = 240, kCy = 180;
-  cv::Mat img(360, 480, CV_32F);
-  for (int y = 0; y < img.rows; ++y) {
-    for (int x = 0; x < img.cols; ++x) {
-      const double u = x - kCx;
-      const double upper = kCy - 0.6 * kR + 0.0008 * u * u;
-      const double lower = kCy + kR - 0.001484 * u * u - 0.1 * kR * u * u / 28900;
-      const double d = std::hypot(u, y - kCy);
-      float v = 165;  // skin
-      if (lash_band && y >= upper - 8 && y < upper) v = 40;
-      if (y >= upper && y <= lower) v = d < 0.2 * kR ? 30.0f : d < kR ? 90.0f : 215.0f;
-      if (!lash_band && y >= upper && y < upper + 8 && d < kR) v = 40;
-      img.at<float>(y, x) = v;
-    }
-  }
-  cv::GaussianBlur(img, img, cv::Size(0, 0), 1.5);
-  cv::Mat grey;
-  img.convertTo(grey, CV_8U);
-  return grey;
+  return DrawnEyeOf(0.6, [&](int y, double upper, double lower, double d_r, double) {
+    double v = 165;  // skin
+    if (lash_band && y >= upper - 8 && y < upper) v = 40;
+    if (y >= upper && y <= lower) v = d_r < 0.2 ? 30 : d_r < 1 ? 90 : 215;
+    if (!lash_band && y >= upper && y < upper + 8 && d_r < 1) v = 40;
+    return v;
+  });
 }
 
 // Over the iris a bright-above edge with a dark band below is the top of the
@@ -999,10 +1002,7 @@ cv::Mat ShadowedIrisEye(bool lash_band) {
 // it is not (the iris's top in the lid's shadow): both lids' margins are at
 // 144 px on the pupil line.
 TEST(Measure, TheTopOfADarkBandOverTheIrisIsTheMarginOnlyWithNoLashBandBesideIt) {
-  IrisResult iris;
-  iris.found = true;
-  iris.center_px = cv::Point2d(240, 180);
-  iris.radius_px = 60;
+  const IrisResult iris = DrawnIris();
   for (bool lash_band : {false, true}) {
     SCOPED_TRACE(lash_band ? "lash band" : "shadowed iris");
     const EyeLids lids = FindLids(ShadowedIrisEye(lash_band), iris);
