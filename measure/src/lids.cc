@@ -470,14 +470,6 @@ EyeLids FindLidsLevel(const cv::Mat& grey, const IrisResult& iris, const LidOpti
 
   const LidEvidence up_e = prepare(Lid::kUpper, evidence(Lid::kUpper, false));
   if (!up_e.reason.empty()) return not_found("upper lid: " + up_e.reason);
-  // The upper margin's trace and its retrace over the iris also read the
-  // band tops over the iris (see evidence): the smooth lid through its trace
-  // beside the iris chooses between a band's top and its foot there. The
-  // hypotheses and the fissure template do not: over the lid's whole width a
-  // band's top, as strong as the margin, moved the template's lower arc too
-  // (on the clinical close-ups the lower lids got worse).
-  const LidEvidence up_t = prepare(Lid::kUpper, evidence(Lid::kUpper, false, false, true));
-  if (!up_t.reason.empty()) return not_found("upper lid: " + up_t.reason);
   const LidEvidence lo_e = prepare(Lid::kLower, evidence(Lid::kLower, true));
   if (!lo_e.reason.empty()) return not_found("lower lid: " + lo_e.reason);
   // The fissure template (fissure.h), seeded by the two chosen paths.
@@ -553,14 +545,22 @@ EyeLids FindLidsLevel(const cv::Mat& grey, const IrisResult& iris, const LidOpti
   // A lash band of one thickness beside the iris (here, or in the eye's other
   // photos) runs on over it, and a band's top there is not the margin. Where
   // none is seen, the dark band over the iris may as well be its top in the
-  // lid's shadow: the band tops count for the margin over the iris too.
+  // lid's shadow: the upper margin is traced again, and retraced over the
+  // iris, with the band tops counted (see evidence); the smooth lid through
+  // its trace beside the iris chooses between a band's top and its foot. The
+  // hypotheses and the fissure template do not count them: over the lid's
+  // whole width a band's top, as strong as the margin, moved the template's
+  // lower arc too (on the clinical close-ups the lower lids got worse).
   const bool band_beside =
       LashBandThickness(gy, cols, origin, c, r, band_reach, up) > 0 || options.upper_band_px > 0;
-  const LidEvidence& up_over = band_beside ? up_e : up_t;
+  LidEvidence up_tops;
   if (!band_beside) {
-    up = trace(up_t, guide_up, first, last, nullptr, up_anchors);
+    up_tops = prepare(Lid::kUpper, evidence(Lid::kUpper, false, false, true));
+    if (!up_tops.reason.empty()) return not_found("upper lid: " + up_tops.reason);
+    up = trace(up_tops, guide_up, first, last, nullptr, up_anchors);
     if (!up.ok) return not_found("upper lid: " + up.reason);
   }
+  const LidEvidence& up_over = band_beside ? up_e : up_tops;
   // The strongest path only on a small iris (measure.h).
   if (options.hypotheses > 1) {
     // A low lid that covers a seen pupil's top: the trace beside the pupil
