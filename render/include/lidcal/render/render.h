@@ -69,7 +69,8 @@ struct FaceOptions {
   double lid_shadow = 0.25;          // darkening of the globe just below the upper lid
   // Darkness of the lash roots' band along the upper margin, 0..1: 0 pale
   // lashes and no band, the lid skin meeting the globe (beside the iris the
-  // sclera, over it the iris's top in the lid's shadow).
+  // sclera, over it the iris's top in the lid's shadow). Eyeliner draws its
+  // band at least as dark as its own amount.
   double lash_line = 1.0;
   bool brows = true;
   // Appearance variations (the eyes people have). The defaults draw the base
