@@ -13,10 +13,15 @@
 // median ≤ 0.05 mm; pupil ≤ 0.5 px. Each row at 10-40 px/mm says which of the
 // tip, displacement and missing-lid bars it misses (the sweep's summary alone
 // hides a failing row), and the count of rows meeting them all follows.
+// LIDCAL_BENCH_ONLY=TEXT runs only the rows whose label contains it;
+// LIDCAL_BENCH_DETAIL=1 prints every lid's error on stderr; LIDCAL_BENCH_WRITE=DIR
+// writes each rendered session to DIR/<config>_<seed>/, for lidcal measure.
 #include <algorithm>
+#include <cctype>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <filesystem>
 #include <map>
 #include <string>
 #include <vector>
@@ -118,6 +123,16 @@ Errors Run(const Config& c, std::uint64_t seed) {
   spec.effects = c.effects;
   spec.head_motion_mm = c.head_mm;
   const render::RenderedSession s = render::RenderSession(spec);
+  if (const char* dir = std::getenv("LIDCAL_BENCH_WRITE")) {
+    // Keep the session for a look with lidcal measure: DIR/<config>_<seed>/.
+    std::string name = c.name;
+    for (char& ch : name)
+      if (!std::isalnum(static_cast<unsigned char>(ch))) ch = '_';
+    const std::filesystem::path out =
+        std::filesystem::path(dir) / (name + "_" + std::to_string(seed));
+    std::filesystem::create_directories(out);
+    render::WriteSession(s, out.string());
+  }
   const auto image = [&](const std::string& name) {
     for (const auto& f : s.images)
       if (f.name == name) return ToGrey(DecodeImage(f.bytes, f.name));
