@@ -1,5 +1,5 @@
-// The measure stage's private evidence rules for the upper lid over the
-// pupil and the iris, on drawn eyes whose geometry is exact.
+// The measure stage's private evidence rules for the lids over the pupil and
+// the iris, on drawn eyes whose geometry is exact.
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -39,6 +39,39 @@ TEST(PupilTopHidden, NoneWhenTheLidClearsThePupil) {
   const std::vector<int> cols = {186, 192, 200, 208, 214};
   const std::vector<char> hidden = PupilTopHidden(Gy(DrawnPupil(115)), cols, {200, 150}, 15, 1);
   EXPECT_EQ(hidden, (std::vector<char>{0, 0, 0, 0, 0}));
+}
+
+// DrawnPupil's iris and pupil under a lower lid of grey `lid` over the rows
+// from lid_row down.
+cv::Mat DrawnLowerLid(int lid_row, double lid) {
+  cv::Mat img(300, 400, CV_32F, cv::Scalar(200));
+  cv::circle(img, {200, 150}, 40, 60, -1, cv::LINE_AA);
+  cv::circle(img, {200, 150}, 15, 10, -1, cv::LINE_AA);
+  img.rowRange(lid_row, img.rows).setTo(lid);
+  cv::GaussianBlur(img, img, cv::Size(0, 0), 1.0);
+  return img;
+}
+
+TEST(PupilBottomHidden, WhereABrightLidTouchesThePupilsBottom) {
+  // Lid skin 120 from row 164: where the outline's bottom lies below it
+  // (|dx| < 5.4) the pupil meets the lid there, an edge twice the iris's.
+  const std::vector<int> cols = {188, 197, 200, 203, 212};
+  EXPECT_EQ(PupilBottomHidden(Gy(DrawnLowerLid(164, 120)), cols, {200, 150}, 15, 1),
+            (std::vector<char>{0, 1, 1, 1, 0}));
+}
+
+TEST(PupilBottomHidden, WhereADarkLidCoversThePupilsBottom) {
+  // A lid of grey 30 (darker than the iris) from row 156 covers the outline's
+  // bottom wherever it is read (|dx| < 13): no edge, or a faint one, there.
+  const std::vector<int> cols = {180, 188, 200, 212, 220};
+  EXPECT_EQ(PupilBottomHidden(Gy(DrawnLowerLid(156, 30)), cols, {200, 150}, 15, 1),
+            (std::vector<char>{0, 1, 1, 1, 0}));
+}
+
+TEST(PupilBottomHidden, NoneWhenTheLidClearsThePupil) {
+  const std::vector<int> cols = {188, 197, 200, 203, 212};
+  EXPECT_EQ(PupilBottomHidden(Gy(DrawnLowerLid(200, 120)), cols, {200, 150}, 15, 1),
+            (std::vector<char>{0, 0, 0, 0, 0}));
 }
 
 TEST(BrightEdgeBelow, TheLashBandsTopOverThePupilIsNotTheMargin) {

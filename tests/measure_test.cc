@@ -1108,6 +1108,26 @@ TEST(Measure, ATallFissureIsKeptWhenAReflectionCrossesThePupil) {
   EXPECT_NEAR(lids.lower.tip_px.y, lower, 0.25 * 14);
 }
 
+// A narrow eye at −15° (seed 501): the lower lid covers the left pupil's
+// bottom. The pupil's disc keeps the lid's edge there; left out, the margin
+// left the lid for the iris's pattern beside the pupil, 5.4 px (0.38 mm) high
+// at the tip.
+TEST(Measure, ANarrowEyesLowerLidOverThePupilAtDownGaze) {
+  render::SessionSpec spec;
+  spec.seed = 501;
+  spec.face.eye_shape = "narrow";
+  spec.head_motion_mm = 0.3;  // as bench/measure_accuracy renders it
+  const Rendered r = Render(spec);
+  size_t i = 0;
+  while (i < r.photos.size() && r.photos[i].gaze_deg != -15) ++i;
+  ASSERT_LT(i, r.photos.size());
+  const OrderedJson& te = r.s.truth["images"][i]["eyes"]["left"];
+  const SessionMeasurement m = MeasureSession(r.photos, r.rois, nullptr);
+  const EyeLids& lids = m.photos[i].eyes[kLeft].lids;
+  ASSERT_TRUE(lids.lower.found) << lids.lower.reason;
+  EXPECT_NEAR(lids.lower.tip_px.y, te["lower"]["tip_px"][1].get<double>(), 0.1 * 14);
+}
+
 // The optional dlib locator on a real annotated face (../shared/data, research-
 // only terms, read in place): its eye ROIs hold the annotated eye corners'
 // midpoints. Without dlib built in, "dlib" says so.

@@ -34,8 +34,11 @@ bool BrightEdgeBelow(const cv::Mat& gy, int x, int y, float strength, int reach)
   return false;
 }
 
-std::vector<char> PupilTopHidden(const cv::Mat& gy, const std::vector<int>& cols,
-                                 cv::Point2d centre, double radius, double sigma) {
+namespace {
+
+// PupilTopHidden, or its mirror for the outline's bottom (`top` false).
+std::vector<char> PupilOutlineHidden(const cv::Mat& gy, const std::vector<int>& cols,
+                                     cv::Point2d centre, double radius, double sigma, bool top) {
   std::vector<char> hidden(cols.size(), 0);
   const int reach = static_cast<int>(std::ceil(sigma)) + 1;
   // The strongest edge of sign `sign` within reach of row y in column x.
@@ -46,26 +49,43 @@ std::vector<char> PupilTopHidden(const cv::Mat& gy, const std::vector<int>& cols
       best = std::max(best, sign * gy.at<float>(k, x));
     return best;
   };
-  std::vector<double> bottom;
-  std::vector<float> top(cols.size(), 0);
+  // The side read (top: bright iris above the dark pupil, a negative
+  // y-gradient) and the other side, the reference (its sign the opposite).
+  const double side = top ? -1.0 : 1.0;
+  std::vector<double> reference;
+  std::vector<float> read(cols.size(), 0);
   for (size_t j = 0; j < cols.size(); ++j) {
     const double dx = cols[j] - centre.x;
     if (std::abs(dx) >= radius || cols[j] < 0 || cols[j] >= gy.cols) continue;
     // The outline's y-gradient there is its contrast times the share h / radius
     // of its normal that points along y: divided out, and not read where the
-    // outline is steep (over 60° from the top).
+    // outline is steep (over 60° from the top or bottom).
     const double h = std::sqrt(radius * radius - dx * dx);
     const float along_y = static_cast<float>(h / radius);
-    if (along_y >= 0.5f) top[j] = edge(cols[j], centre.y - h, -1.0f) / along_y;
-    if (std::abs(dx) < 0.5 * radius) bottom.push_back(edge(cols[j], centre.y + h, 1.0f) / along_y);
+    if (along_y >= 0.5f)
+      read[j] = edge(cols[j], centre.y + side * h, static_cast<float>(side)) / along_y;
+    if (std::abs(dx) < 0.5 * radius)
+      reference.push_back(edge(cols[j], centre.y - side * h, static_cast<float>(-side)) / along_y);
   }
-  const double ref = Median(bottom);  // NAN when there is none
-  if (!(ref > 0)) return hidden;
+  const double ref = Median(reference);  // NAN when there is none
   for (size_t j = 0; j < cols.size(); ++j) {
     const double dx = cols[j] - centre.x;
-    hidden[j] = std::abs(dx) < std::sqrt(0.75) * radius && top[j] < 0.5 * ref;
+    hidden[j] = std::abs(dx) < std::sqrt(0.75) * radius &&
+                (read[j] < 0.5 * ref || (!top && read[j] > 1.5 * ref));
   }
   return hidden;
+}
+
+}  // namespace
+
+std::vector<char> PupilTopHidden(const cv::Mat& gy, const std::vector<int>& cols,
+                                 cv::Point2d centre, double radius, double sigma) {
+  return PupilOutlineHidden(gy, cols, centre, radius, sigma, true);
+}
+
+std::vector<char> PupilBottomHidden(const cv::Mat& gy, const std::vector<int>& cols,
+                                    cv::Point2d centre, double radius, double sigma) {
+  return PupilOutlineHidden(gy, cols, centre, radius, sigma, false);
 }
 
 float LidNotLimbus(float gx, float gy, double dx, double dy) {

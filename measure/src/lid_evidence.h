@@ -32,6 +32,12 @@ bool BrightEdgeBelow(const cv::Mat& gy, int x, int y, float strength, int reach)
 std::vector<char> PupilTopHidden(const cv::Mat& gy, const std::vector<int>& cols,
                                  cv::Point2d centre, double radius, double sigma);
 
+// The same for the outline's bottom (a lower lid that high, at down gaze or
+// in a narrow eye, covers it):
+// its dark-above edge against the median of the bright-above top's.
+std::vector<char> PupilBottomHidden(const cv::Mat& gy, const std::vector<int>& cols,
+                                    cv::Point2d centre, double radius, double sigma);
+
 // Inside the iris's lower part, how much a dark-above edge with gradient
 // (gx, gy) at (dx, dy) from the iris centre looks like the lid cutting the
 // iris rather than the limbus (whose blur reaches inside the circle on a soft

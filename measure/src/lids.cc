@@ -32,6 +32,7 @@ using detail::LidNotLimbus;
 using detail::LowerOverDarkIris;
 using detail::Median;
 using detail::PeakNear;
+using detail::PupilBottomHidden;
 using detail::PupilTopHidden;
 using detail::Quadratic;
 using detail::RetraceOverIris;
@@ -156,8 +157,18 @@ EyeLids FindLidsLevel(const cv::Mat& grey, const IrisResult& iris, const LidOpti
         PupilTopHidden(gy, cols, iris.pupil_center_px - origin, iris.pupil_radius_px, sigma);
   const bool top_hidden_somewhere =
       std::find(pupil_top_hidden.begin(), pupil_top_hidden.end(), 1) != pupil_top_hidden.end();
+  // Likewise for the lower lid, where it covers a seen pupil's bottom (at down
+  // gaze, in a narrow eye): there its dark-above edge (the pupil above, the
+  // wet line or the lid skin below) is the margin, off the catchlight.
+  std::vector<char> pupil_bottom_hidden(cols.size(), 0);
+  if (iris.pupil_found && options.hypotheses > 1)
+    pupil_bottom_hidden =
+        PupilBottomHidden(gy, cols, iris.pupil_center_px - origin, iris.pupil_radius_px, sigma);
+  const bool bottom_hidden_somewhere =
+      std::find(pupil_bottom_hidden.begin(), pupil_bottom_hidden.end(), 1) !=
+      pupil_bottom_hidden.end();
   cv::Mat highlight;  // read only where the pupil's disc can be opened
-  if (lid_over_pupil || top_hidden_somewhere) {
+  if (lid_over_pupil || top_hidden_somewhere || bottom_hidden_somewhere) {
     const cv::Point2d pc = c - origin;
     const int half = static_cast<int>(std::ceil(upper_pupil_r));
     highlight = HighlightMask(
@@ -230,7 +241,12 @@ EyeLids FindLidsLevel(const cv::Mat& grey, const IrisResult& iris, const LidOpti
                                        DarkBandBelow(gy, x, y, -g[x], band_reach, band_side)))
                   ? -g[x]
                   : 0.0f;
-        } else if (lid == Lid::kLower && (d < pupil_r || (seen_below[j] && d < seen_inside_max))) {
+        } else if (lid == Lid::kLower && d < pupil_r) {
+          v = inside && pupil_bottom_hidden[j] && dy >= 0.2 * r && g[x] > 0 &&
+                      !highlight.at<unsigned char>(y, x)
+                  ? g[x]
+                  : 0.0f;
+        } else if (lid == Lid::kLower && seen_below[j] && d < seen_inside_max) {
           v = 0;
         } else if (lid == Lid::kUpper) {
           // The iris's lower limbus is a dark-above edge too, and so are the
