@@ -298,6 +298,40 @@ TEST(FissureTemplate, DoesNotCloseAroundTheIris) {
   EXPECT_GE(s.x_right, 200 + 1.1 * 40);
 }
 
+// At side gaze the iris moves toward one canthus, and the other can lie past
+// the search's reach: there the lids are still apart at the window's edge.
+// The template's canthus may then lie beyond the sampled columns, so its arcs
+// follow both lids out to the edge instead of closing them on the sclera.
+TEST(FissureTemplate, FollowsLidsStillOpenAtTheWindowsEdge) {
+  FissureEvidence e = ArcEvidence();
+  const int cut = 30;  // columns from x = 80: the left canthus (x = 60) lies 0.5 R outside
+  e.x.erase(e.x.begin(), e.x.begin() + cut);
+  e.upper = e.upper.colRange(cut, e.upper.cols).clone();
+  e.lower = e.lower.colRange(cut, e.lower.cols).clone();
+  FissureShape start;
+  start.x_left = 128;
+  start.x_right = 290;
+  start.y_left = start.y_right = 110;
+  start.upper_h = 110 - 57;
+  start.lower_h = 128 - 110;
+  // The drawn arcs at x = 84 (t = 0.086 along them): rows 85.9 and 109.4.
+  const double t = (84.0 - 60) / 280, b = 4 * t * (1 - t);
+  e.past_left = true;  // the columns end at the search's reach
+  const FissureShape s = FitFissure(e, {start});
+  ASSERT_GT(s.score, 0);
+  EXPECT_LT(s.x_left, 80);
+  // Within 0.15 R (the pattern search stops a little short of the canthus;
+  // measured 67.8, with the upper arc 4.9 px low at x = 84).
+  EXPECT_NEAR(s.UpperAt(84), 100 - 45 * b, 6);
+  EXPECT_NEAR(s.LowerAt(84), 100 + 30 * b, 6);
+  // Where the columns end at the photo's edge, the canthus stays inside.
+  e.past_left = false;
+  const FissureShape inside = FitFissure(e, {start});
+  ASSERT_GT(inside.score, 0);
+  EXPECT_GE(inside.x_left, 80);
+  EXPECT_GT(inside.UpperAt(84) - (100 - 45 * b), 12);  // closing: 17.7 px low
+}
+
 TEST(FissureTemplate, NoStartsNoShape) { EXPECT_LE(FitFissure(ArcEvidence(), {}).score, -1e29); }
 
 TEST(FindLids, NoLowerLidEdgeIsAReasonNotACrash) {

@@ -1128,6 +1128,27 @@ TEST(Measure, ANarrowEyesLowerLidOverThePupilAtDownGaze) {
   EXPECT_NEAR(lids.lower.tip_px.y, te["lower"]["tip_px"][1].get<double>(), 0.1 * 14);
 }
 
+// At 20° side gaze and +7.5° (seed 501) the right iris lies 3.3 R from the
+// lateral canthus, past the search's reach (3.2 R): the fissure template's
+// canthus may lie past it. Held inside, the template closed both lids on the
+// sclera 1.7 R out, and the lower tip, cut short there, came out 5.8 px
+// (0.42 mm) high.
+TEST(Measure, AtSideGazeTheFarCanthusMayLiePastTheSearchsReach) {
+  render::SessionSpec spec;
+  spec.seed = 501;
+  spec.face.side_gaze_deg = 20;
+  spec.head_motion_mm = 0.3;  // as bench/measure_accuracy renders it
+  const Rendered r = Render(spec);
+  size_t i = 0;
+  while (i < r.photos.size() && r.photos[i].gaze_deg != 7.5) ++i;
+  ASSERT_LT(i, r.photos.size());
+  const OrderedJson& te = r.s.truth["images"][i]["eyes"]["right"];
+  const SessionMeasurement m = MeasureSession(r.photos, r.rois, nullptr);
+  const EyeLids& lids = m.photos[i].eyes[kRight].lids;
+  ASSERT_TRUE(lids.lower.found) << lids.lower.reason;
+  EXPECT_NEAR(lids.lower.tip_px.y, te["lower"]["tip_px"][1].get<double>(), 0.1 * 14);
+}
+
 // The optional dlib locator on a real annotated face (../shared/data, research-
 // only terms, read in place): its eye ROIs hold the annotated eye corners'
 // midpoints. Without dlib built in, "dlib" says so.

@@ -13,6 +13,12 @@ namespace {
 // radii: beyond the limbus by 0.1 R (about 0.6 mm of sclera or caruncle; the
 // clinical graders' fissure ends lie at least 1.2 R out).
 constexpr double kCanthusFromR = 1.1;
+// How far a canthus may lie beyond the sampled columns (FissureEvidence::
+// past_left, past_right), in iris radii: at side gaze the iris moves toward
+// one canthus and the other can lie past the search's reach, with the lids
+// still apart at its edge; held inside it, the template closed them on the
+// sclera instead (a rendered eye at 20° side gaze, 7.5° up).
+constexpr double kCanthusPastR = 1.0;
 
 double Bump(double t, double skew, double full) {
   const double b = 4 * t * (1 - t);
@@ -62,6 +68,10 @@ class Objective {
       : e_(e), upper_(upper), lower_(lower), cols_(std::move(cols)) {
     for (int j : cols_)
       if (std::abs(e_.x[static_cast<size_t>(j)] - e_.center.x) <= e_.radius) ++iris_cols_;
+    if (cols_.size() > 1)
+      col_spacing_ =
+          (e_.x[static_cast<size_t>(cols_.back())] - e_.x[static_cast<size_t>(cols_.front())]) /
+          static_cast<double>(cols_.size() - 1);
   }
 
   double operator()(const FissureShape& s) const {
@@ -69,7 +79,9 @@ class Objective {
     const double x_lo = e_.x.front(), x_hi = e_.x.back();
     // The iris lies inside the fissure, with sclera (or the caruncle) beside it:
     // each canthus at least kCanthusFromR iris radii beside the iris centre.
-    if (!(s.x_left >= x_lo && s.x_right <= x_hi && s.x_left <= e_.center.x - kCanthusFromR * r &&
+    if (!(s.x_left >= x_lo - (e_.past_left ? kCanthusPastR * r : 0) &&
+          s.x_right <= x_hi + (e_.past_right ? kCanthusPastR * r : 0) &&
+          s.x_left <= e_.center.x - kCanthusFromR * r &&
           s.x_right >= e_.center.x + kCanthusFromR * r))
       return -1e30;
     if (!(s.upper_h >= 0.05 * r && s.lower_h >= 0.05 * r)) return -1e30;
@@ -93,6 +105,9 @@ class Objective {
                             : 0.0;
       sum += eu + el - 2 * e_.edge_cost;
     }
+    // Past the window the arcs cost as columns with no edge would.
+    const double past = std::max(0.0, x_lo - s.x_left) + std::max(0.0, s.x_right - x_hi);
+    sum -= 2 * e_.edge_cost * past / col_spacing_;
     const double zu = UpperHeightZ((s.UpperAt(e_.center.x) - e_.center.y) / r, e_.upper_typical_r,
                                    e_.upper_ptotic_r, e_.upper_spread_r);
     const double zl =
@@ -114,6 +129,7 @@ class Objective {
   const cv::Mat& lower_;
   std::vector<int> cols_;
   int iris_cols_ = 0;
+  double col_spacing_ = 1;  // px between the sampled columns
 };
 
 // Compass search: try ± each parameter's step, move to the best improvement,

@@ -74,6 +74,12 @@ struct FissureEvidence {
   // Rows each margin may take (patch rows, inclusive).
   int upper_row_min = 0, upper_row_max = 0, lower_row_min = 0, lower_row_max = 0;
   double edge_cost = 0.15;  // evidence a sampled column must bring to be in the fissure
+  // Whether a canthus may lie past the first (last) sampled column, up to an
+  // iris radius, each such column costing edge_cost as one with no edge: where
+  // the columns end at the search's reach, not at the photo's edge (at side
+  // gaze the far canthus can lie past the reach; a photo of an eye shows its
+  // corners).
+  bool past_left = false, past_right = false;
   // Rows the upper margin must pass through at a column (where it cuts the
   // limbus; limbus.h): outside [lo, hi] each costs like a 1σ height deviation
   // per `pin_px` of miss.

@@ -90,6 +90,13 @@ EyeLids FindLidsLevel(const cv::Mat& grey, const IrisResult& iris, const LidOpti
       std::max(pad, static_cast<int>(std::ceil(c.x - options.half_width_r * r - origin.x)));
   const int col_hi = std::min(
       win.width - 1 - pad, static_cast<int>(std::floor(c.x + options.half_width_r * r - origin.x)));
+  // Whether each side of the window is the search's own reach (then a canthus
+  // may lie past it) rather than the photo's edge.
+  const bool reach_left =
+      static_cast<int>(std::ceil(c.x - options.half_width_r * r - origin.x)) >= pad;
+  const bool reach_right =
+      static_cast<int>(std::floor(c.x + options.half_width_r * r - origin.x)) <=
+      win.width - 1 - pad;
   for (int x = col_lo; x <= col_hi; x += step) cols.push_back(x);
   if (cols.size() < 8) return not_found("eye too close to the photo's edge");
   const auto row_of = [&](double rel_r) {
@@ -505,6 +512,8 @@ EyeLids FindLidsLevel(const cv::Mat& grey, const IrisResult& iris, const LidOpti
   fe.lower_row_min = lo_e.lo.front();
   fe.lower_row_max = lo_e.hi.front();
   fe.edge_cost = options.fissure_edge_cost;
+  fe.past_left = reach_left;
+  fe.past_right = reach_right;
   fe.pin_px = std::max(1.5, 0.03 * r);
   for (const Anchor& a : up_anchors)
     fe.upper_pins.push_back({double(cols[a.j]), double(a.lo), double(a.hi)});
