@@ -83,6 +83,19 @@ TEST(LowerOverDarkIris, TheBandsTopOverADarkIrisMovesDownByTheBandBesideIt) {
   for (const Sample& s : t.samples) EXPECT_NEAR(s.y, kLidRow - 0.5, 0.5) << "x " << s.x;
 }
 
+TEST(LowerOverDarkIris, AlsoUnderTheIrisCentreForALowLid) {
+  // A ptotic lid over the pupil: with the iris centre taken at row 114, the
+  // band's top (116.5) lies 0.06 R below it. The upper lid's evidence reaches
+  // 0.2 R below the centre over the iris, and the band's top moves down there
+  // too (held above the centre, it was left on the band's top).
+  const cv::Mat gy = Gy(DrawnLid(20, [](int) { return 8; }));
+  std::vector<int> cols;
+  Trace t = DrawnTrace(&cols, kLidRow - 8.5);
+  const cv::Point2d low_centre(kCentre.x, 114);
+  EXPECT_NEAR(LowerOverDarkIris(gy, cols, {0, 0}, low_centre, kRadius, 12, -1, &t), 8.0, 0.5);
+  for (const Sample& s : t.samples) EXPECT_NEAR(s.y, kLidRow - 0.5, 0.5) << "x " << s.x;
+}
+
 TEST(LowerOverDarkIris, NothingMovesWhereTheBandsLowerSideIsSeenOverTheIris) {
   // A lighter iris: over it the trace is on the band's lower side already.
   const cv::Mat gy = Gy(DrawnLid(90, [](int) { return 8; }));

@@ -260,7 +260,7 @@ double LowerOverDarkIris(const cv::Mat& gy, const std::vector<int>& cols, const 
   if (!(shift > 0)) return t;
   for (size_t j = trace->first; j <= trace->last && j < up.size(); ++j) {
     Sample& s = up[j];
-    if (!s.kept || std::abs(s.x - c.x) >= 0.85 * r || s.y >= c.y) continue;
+    if (!s.kept || std::abs(s.x - c.x) >= 0.85 * r || s.y >= c.y + 0.2 * r) continue;
     if (gy.at<float>(row(s), cols[j]) < 0) s.y += shift;
   }
   return t;

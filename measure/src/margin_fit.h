@@ -88,7 +88,10 @@ double LashBandThickness(const cv::Mat& gy, const std::vector<int>& cols, const 
 // The upper margin over a dark iris that hides the lash band's lower side.
 // When the band beside the iris has one thickness t (LashBandThickness), it
 // runs on over the iris: there a sample on a bright-above edge (skin above,
-// darker below: no lower side seen) is the band's top, and moves down by t.
+// darker below: no lower side seen) is the band's top, and moves down by t
+// (within 0.85 R of the iris centre's column and above 0.2 R below its row,
+// as far down as the upper lid's evidence reaches over the iris: a ptotic
+// lid's band over the pupil).
 // When the columns do not agree, a `known_t` > 0 (the same band measured in
 // another photo of the eye) stands for t. Returns the t measured here, px
 // (NAN when none was).
