@@ -245,17 +245,23 @@ FissureEvidence ArcEvidence() {
   return e;
 }
 
-TEST(FissureTemplate, RecoversTheCanthiWhereBothArcsEnd) {
-  const FissureEvidence e = ArcEvidence();
-  // Seeded as FindLids seeds it: the arcs' rows at the iris centre's column
-  // from the lids' paths (here 2 px off), the canthi far inside (by 50 px)
-  // and 10 px low.
+// A start for ArcEvidence as FindLids seeds one: the arcs' rows at the iris
+// centre's column from the lids' paths (here 2 px off the drawn 55 and 130),
+// the canthi at x_left and x_right, 10 px below the drawn ones.
+FissureShape ArcStart(double x_left, double x_right) {
   FissureShape start;
-  start.x_left = 110;
-  start.x_right = 290;
+  start.x_left = x_left;
+  start.x_right = x_right;
   start.y_left = start.y_right = 110;
   start.upper_h = 110 - 57;
   start.lower_h = 128 - 110;
+  return start;
+}
+
+TEST(FissureTemplate, RecoversTheCanthiWhereBothArcsEnd) {
+  const FissureEvidence e = ArcEvidence();
+  // The canthi far inside (by 50 px).
+  const FissureShape start = ArcStart(110, 290);
   const FissureShape s = FitFissure(e, {start});
   ASSERT_GT(s.score, 0);
   // The canthi within 0.3 R (12 px). The search stops short of them: from
@@ -308,12 +314,7 @@ TEST(FissureTemplate, FollowsLidsStillOpenAtTheWindowsEdge) {
   e.x.erase(e.x.begin(), e.x.begin() + cut);
   e.upper = e.upper.colRange(cut, e.upper.cols).clone();
   e.lower = e.lower.colRange(cut, e.lower.cols).clone();
-  FissureShape start;
-  start.x_left = 128;
-  start.x_right = 290;
-  start.y_left = start.y_right = 110;
-  start.upper_h = 110 - 57;
-  start.lower_h = 128 - 110;
+  const FissureShape start = ArcStart(128, 290);
   // The drawn arcs at x = 84 (t = 0.086 along them): rows 85.9 and 109.4.
   const double t = (84.0 - 60) / 280, b = 4 * t * (1 - t);
   e.past_left = true;  // the columns end at the search's reach

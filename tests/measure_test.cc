@@ -1108,6 +1108,29 @@ TEST(Measure, ATallFissureIsKeptWhenAReflectionCrossesThePupil) {
   EXPECT_NEAR(lids.lower.tip_px.y, lower, 0.25 * 14);
 }
 
+// A session rendered from `spec` with the bench's 0.3 mm head motion
+// (bench/measure_accuracy) and measured with its ROIs: the lower tip's
+// vertical error (measured − true, px) of `eye` in the photo at `gaze_deg`;
+// NAN, with a failure, when there is none.
+double LowerTipErrorPx(render::SessionSpec spec, double gaze_deg, size_t eye) {
+  spec.head_motion_mm = 0.3;
+  const Rendered r = Render(spec);
+  size_t i = 0;
+  while (i < r.photos.size() && r.photos[i].gaze_deg != gaze_deg) ++i;
+  if (i == r.photos.size()) {
+    ADD_FAILURE() << "no photo at " << gaze_deg << " deg";
+    return NAN;
+  }
+  const OrderedJson& te = r.s.truth["images"][i]["eyes"][eye == kRight ? "right" : "left"];
+  const SessionMeasurement m = MeasureSession(r.photos, r.rois, nullptr);
+  const LidMargin& lower = m.photos[i].eyes[eye].lids.lower;
+  if (!lower.found) {
+    ADD_FAILURE() << "lower lid not found: " << lower.reason;
+    return NAN;
+  }
+  return lower.tip_px.y - te["lower"]["tip_px"][1].get<double>();
+}
+
 // A narrow eye at −15° (seed 501): the lower lid covers the left pupil's
 // bottom. The pupil's disc keeps the lid's edge there; left out, the margin
 // left the lid for the iris's pattern beside the pupil, 5.4 px (0.38 mm) high
@@ -1116,16 +1139,7 @@ TEST(Measure, ANarrowEyesLowerLidOverThePupilAtDownGaze) {
   render::SessionSpec spec;
   spec.seed = 501;
   spec.face.eye_shape = "narrow";
-  spec.head_motion_mm = 0.3;  // as bench/measure_accuracy renders it
-  const Rendered r = Render(spec);
-  size_t i = 0;
-  while (i < r.photos.size() && r.photos[i].gaze_deg != -15) ++i;
-  ASSERT_LT(i, r.photos.size());
-  const OrderedJson& te = r.s.truth["images"][i]["eyes"]["left"];
-  const SessionMeasurement m = MeasureSession(r.photos, r.rois, nullptr);
-  const EyeLids& lids = m.photos[i].eyes[kLeft].lids;
-  ASSERT_TRUE(lids.lower.found) << lids.lower.reason;
-  EXPECT_NEAR(lids.lower.tip_px.y, te["lower"]["tip_px"][1].get<double>(), 0.1 * 14);
+  EXPECT_LT(std::abs(LowerTipErrorPx(spec, -15, kLeft)), 0.1 * 14);
 }
 
 // At 20° side gaze and +7.5° (seed 501) the right iris lies 3.3 R from the
@@ -1137,16 +1151,7 @@ TEST(Measure, AtSideGazeTheFarCanthusMayLiePastTheSearchsReach) {
   render::SessionSpec spec;
   spec.seed = 501;
   spec.face.side_gaze_deg = 20;
-  spec.head_motion_mm = 0.3;  // as bench/measure_accuracy renders it
-  const Rendered r = Render(spec);
-  size_t i = 0;
-  while (i < r.photos.size() && r.photos[i].gaze_deg != 7.5) ++i;
-  ASSERT_LT(i, r.photos.size());
-  const OrderedJson& te = r.s.truth["images"][i]["eyes"]["right"];
-  const SessionMeasurement m = MeasureSession(r.photos, r.rois, nullptr);
-  const EyeLids& lids = m.photos[i].eyes[kRight].lids;
-  ASSERT_TRUE(lids.lower.found) << lids.lower.reason;
-  EXPECT_NEAR(lids.lower.tip_px.y, te["lower"]["tip_px"][1].get<double>(), 0.1 * 14);
+  EXPECT_LT(std::abs(LowerTipErrorPx(spec, 7.5, kRight)), 0.1 * 14);
 }
 
 // The optional dlib locator on a real annotated face (../shared/data, research-
