@@ -2,17 +2,15 @@
 // configuration of a sweep (scale, skin tone, lashes, lid shadow, blur, noise,
 // JPEG quality, head motion; eye shape, iris colour and limbus, greyscale and
 // near-infrared, side gaze, head roll, eyeliner, glasses glare, skin creases,
-// and all of these drawn per subject) a whole session is rendered, its board photo
-// calibrated (lidcal::calib) and its gaze photos measured (MeasureSession with
-// the manifest's ROIs, and again with automatic eye finding). Prints, per
-// configuration: vertical tip error (mm, |measured − true|, upper and lower
-// separately), displacement error (mm, vertical), pupil centre error (px), head
-// shift error (px) and lids not measured; then the whole sweep's summary, and
-// the reasons of the lids not measured, per configuration, with their counts.
-// The measure issue's goals: tip median ≤ 0.05 mm, 95th ≤ 0.15 mm; displacement
-// median ≤ 0.05 mm; pupil ≤ 0.5 px. Each row at 10-40 px/mm says which of the
-// tip, displacement and missing-lid bars it misses (the sweep's summary alone
-// hides a failing row), and the count of rows meeting them all follows.
+// an epicanthic fold, and all of these drawn per subject) a whole session is rendered, its board
+// photo calibrated (lidcal::calib) and its gaze photos measured (MeasureSession with the manifest's
+// ROIs, and again with automatic eye finding). Prints, per configuration: vertical tip error (mm,
+// |measured − true|, upper and lower separately), displacement error (mm, vertical), pupil centre
+// error (px), head shift error (px) and lids not measured; then the whole sweep's summary, and the
+// reasons of the lids not measured, per configuration, with their counts. The measure issue's
+// goals: tip median ≤ 0.05 mm, 95th ≤ 0.15 mm; displacement median ≤ 0.05 mm; pupil ≤ 0.5 px. Each
+// row at 10-40 px/mm says which of the tip, displacement and missing-lid bars it misses (the
+// sweep's summary alone hides a failing row), and the count of rows meeting them all follows.
 // LIDCAL_BENCH_ONLY=TEXT runs only the rows whose label contains it;
 // LIDCAL_BENCH_DETAIL=1 prints every lid's error on stderr; LIDCAL_BENCH_WRITE=DIR
 // writes each rendered session to DIR/<config>_<seed>/, for lidcal measure.
@@ -324,6 +322,9 @@ int main(int argc, char** argv) {
   configs.push_back(c);
   c = Config{"skin creases"};
   c.face.skin_creases = 1;
+  configs.push_back(c);
+  c = Config{"epicanthic fold"};
+  c.face.epicanthic_fold = 1;
   configs.push_back(c);
   c = Config{"varied appearance"};
   c.face.varied = true;

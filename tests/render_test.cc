@@ -194,6 +194,19 @@ void ExpectMarginTruthMatchesTheRaster(const SessionSpec& spec) {
           double slope = 0;
           const cv::Vec2d m = margin_at(x, &slope);
           if (slope > 1.0) continue;
+          // Not where the other lid lies within the coverage's window (an
+          // epicanthic fold closes the fissure's medial end).
+          const auto other_at = [&](double t) {
+            return Apply(camera.px_from_plane,
+                         scene.PlaneFromFace(scene.MarginPoint(
+                             side, lid == Lid::kUpper ? Lid::kLower : Lid::kUpper, t)));
+          };
+          double lo = 0, hi = 1;
+          for (int it = 0; it < 60; ++it) {
+            const double mid = (lo + hi) / 2;
+            ((other_at(mid)[0] < x) == increasing ? lo : hi) = mid;
+          }
+          if (std::abs(other_at((lo + hi) / 2)[1] - m[1]) < 8) continue;
           const int y = static_cast<int>(std::lround(m[1]));
           const double err = EdgeFromCoverage(mask, x, y - 7, y + 7, globe_below) - m[1];
           worst = std::max(worst, std::abs(err));
@@ -237,6 +250,12 @@ TEST(Render, LidMarginTruthMatchesTheRasterForOtherEyesAndPoses) {
     spec.camera.roll_deg = std::string(shape) == "narrow" ? -15 : 15;
     ExpectMarginTruthMatchesTheRaster(spec);
   }
+  // An epicanthic fold: the truth's upper margin follows the fold's edge.
+  SessionSpec fold;
+  fold.seed = 12;
+  fold.camera.px_per_mm = 8;
+  fold.face.epicanthic_fold = 1;
+  ExpectMarginTruthMatchesTheRaster(fold);
 }
 
 // The upper tips of truth.json against the strongest vertical gradient of the
@@ -424,6 +443,10 @@ TEST(Render, SpecValidation) {
   spec.face.lash_line = 1.5;
   EXPECT_FALSE(spec.IsValid(&why));
   EXPECT_NE(why.find("face.lash_line"), std::string::npos);
+  spec = SessionSpec();
+  spec.face.epicanthic_fold = -0.5;
+  EXPECT_FALSE(spec.IsValid(&why));
+  EXPECT_NE(why.find("face.epicanthic_fold"), std::string::npos);
   spec = SessionSpec();
   spec.face.iris_colour = "violet";
   EXPECT_FALSE(spec.IsValid(&why));

@@ -88,6 +88,11 @@ SubjectShape MakeSubject(std::uint64_t seed, const FaceOptions& face) {
     look.skin_creases = face.skin_creases;
     look.glasses_glare = face.glasses_glare;
   }
+  // From a stream of its own, so that the looks above stay as they were drawn.
+  Pcg32 fold_rng(seed, 59);
+  look.epicanthic_fold = face.varied
+                             ? (fold_rng.Uniform() < 0.25 ? fold_rng.Uniform(0.5, 1.0) : 0.0)
+                             : face.epicanthic_fold;
   look.glare_angle_rad = vr.Uniform(-35, 35) * kDegToRad;
   look.glare_offset_mm = cv::Vec2d(vr.Uniform(-5, 5), vr.Uniform(-2.5, 2.5));
   for (size_t i = 0; i < 6; ++i) {
@@ -181,8 +186,18 @@ double FaceScene::BaseV(size_t e, double s) const {
 }
 
 double FaceScene::UpperV(size_t e, double s) const {
-  return BaseV(e, s) +
-         state_[e].upper_h * Bump(s, state_[e].upper_alpha, subject_.eyes[e].upper_fullness);
+  const double up = BaseV(e, s) + state_[e].upper_h * Bump(s, state_[e].upper_alpha,
+                                                           subject_.eyes[e].upper_fullness);
+  const double open = FoldOpen(s);
+  return open < 1 ? LowerV(e, s) + open * (up - LowerV(e, s)) : up;
+}
+
+double FaceScene::FoldOpen(double s) const {
+  const double fold = subject_.look.epicanthic_fold;
+  if (!(fold > 0)) return 1;
+  // The fold's edge sweeps from the lower lid at 12 % of the fissure (times
+  // the fold's amount) up to the upper margin at 35 %.
+  return SmoothStep(0.12 * fold, 0.35 * fold, s);
 }
 
 double FaceScene::LowerV(size_t e, double s) const {
@@ -238,6 +253,7 @@ void FaceScene::BuildLashes(std::uint64_t seed) {
         std::max(0, static_cast<int>(std::lround(face_.lash_density_per_mm * width * 1.05)));
     for (int i = 0; i < n_upper; ++i) {
       const double s = 0.04 + 0.93 * (i + rng.Uniform()) / std::max(1, n_upper);
+      if (FoldOpen(s) < 0.999) continue;  // under the epicanthic fold
       const double u = eye.medial_u + s * width;
       const cv::Vec2d p0(u, UpperV(e, s) + rng.Uniform(0.1, 0.18));
       const double phi = ((s - 0.3) * 60.0 + 6.0 * rng.Normal()) * kDegToRad;
@@ -450,7 +466,7 @@ cv::Vec3f FaceScene::SkinColor(const cv::Vec2d& f) const {
       const double liner = look.eyeliner;
       const double dark = std::min(1.0, (0.95 + 0.05 * liner) * w) *
                           (1.0 - SmoothStep(0.35 + 0.8 * liner, 0.75 + 1.0 * liner, d)) *
-                          std::max(face_.lash_line, liner);
+                          std::max(face_.lash_line, liner) * FoldOpen(s);
       c = Mix(c, cv::Vec3f(0.04f, 0.03f, 0.025f) * static_cast<float>(1.0 - 0.5 * liner), dark);
     } else if (v <= lo) {
       // Lower lid: pink rim, with the bright wet line just below the globe.

@@ -48,6 +48,7 @@ struct Appearance {
   std::string eye_shape;    // "", "wide", "narrow", "hooded", "ptotic"
   std::string iris_colour;  // the name drawn or given
   double limbus_softness = 0, eyeliner = 0, skin_creases = 0, glasses_glare = 0;
+  double epicanthic_fold = 0;
   double glare_angle_rad = 0;       // the reflection band's direction
   cv::Vec2d glare_offset_mm{0, 0};  // its centre from each globe's centre (local frame)
   bool nir = false;
@@ -86,6 +87,9 @@ class FaceScene : public PlaneScene {
   // Face mm of the margin of `lid` at parameter s ∈ [0, 1] (0 medial canthus).
   cv::Vec2d MarginPoint(Side side, Lid lid, double s) const;
   cv::Vec2d IrisCenterFaceMm(Side side) const;
+  // Where along the fissure (s) the lids meet on the medial side: 0, or the
+  // epicanthic fold's corner.
+  double MedialCornerS() const { return 0.12 * subject_.look.epicanthic_fold; }
   double IrisRadiusMm(Side side) const {
     return subject_.eyes[static_cast<size_t>(side)].iris_radius_mm;
   }
@@ -116,6 +120,9 @@ class FaceScene : public PlaneScene {
   double Bump(double s, double alpha, double fullness) const;
   // Margin heights at s (local v), and the canthal line.
   double UpperV(size_t e, double s) const;
+  // How open the fissure is at s under the epicanthic fold: 0 closed, 1 where
+  // the fold does not reach (everywhere without one).
+  double FoldOpen(double s) const;
   double LowerV(size_t e, double s) const;
   double BaseV(size_t e, double s) const;
   double CreaseV(size_t e, double s) const;

@@ -182,7 +182,8 @@ bool SessionSpec::IsValid(std::string* why) const {
   for (auto [v, name] : {std::pair{face.limbus_softness, "face.limbus_softness"},
                          {face.eyeliner, "face.eyeliner"},
                          {face.skin_creases, "face.skin_creases"},
-                         {face.glasses_glare, "face.glasses_glare"}}) {
+                         {face.glasses_glare, "face.glasses_glare"},
+                         {face.epicanthic_fold, "face.epicanthic_fold"}}) {
     if (!(v >= 0 && v <= 1)) return fail(std::string(name) + " must be in [0, 1]");
   }
   if (!(std::abs(face.side_gaze_deg) <= 30)) return fail("face.side_gaze_deg must be within ±30°");
@@ -263,6 +264,9 @@ RenderedSession RenderSession(const SessionSpec& spec) {
           {"illumination", look.nir ? "nir" : "visible"},
           {"side_gaze_deg", spec.face.side_gaze_deg},
           {"greyscale", spec.effects.greyscale}};
+      if (look.epicanthic_fold > 0) truth["appearance"]["epicanthic_fold"] = look.epicanthic_fold;
+    } else if (look.epicanthic_fold > 0) {
+      truth["appearance"] = {{"epicanthic_fold", look.epicanthic_fold}};
     }
   }
   const cv::Matx33d px_from_board = Normalized(camera.px_from_plane * board.PlaneFromBoard());
@@ -354,7 +358,7 @@ RenderedSession RenderSession(const SessionSpec& spec) {
           {"iris_radius_mm", scene.IrisRadiusMm(side)},
           {"iris_radius_px", scene.IrisRadiusMm(side) * LocalScale(px_from_face, iris_face)},
           {"medial_canthus_px",
-           Point(Apply(px_from_face, scene.MarginPoint(side, Lid::kUpper, 0)))},
+           Point(Apply(px_from_face, scene.MarginPoint(side, Lid::kUpper, scene.MedialCornerS())))},
           {"lateral_canthus_px",
            Point(Apply(px_from_face, scene.MarginPoint(side, Lid::kUpper, 1)))}};
       for (size_t l = 0; l < 2; ++l) {
@@ -491,6 +495,7 @@ SessionSpec SessionSpecFromJson(const JsonView& root) {
     num(*f, "glasses_glare", s.face.glasses_glare);
     if (auto t = f->Find("illumination")) s.face.illumination = t->String();
     num(*f, "side_gaze_deg", s.face.side_gaze_deg);
+    num(*f, "epicanthic_fold", s.face.epicanthic_fold);
     if (auto b = f->Find("varied")) s.face.varied = b->Bool();
   }
   const auto angles = [](const JsonView& v) {

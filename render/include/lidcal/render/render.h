@@ -74,7 +74,9 @@ struct FaceOptions {
   double lash_line = 1.0;
   bool brows = true;
   // Appearance variations (the eyes people have). The defaults draw the base
-  // look; none of them moves the truth, which stays the analytic geometry.
+  // look. The truth stays the analytic geometry: eye_shape, side_gaze_deg and
+  // epicanthic_fold change that geometry (and the truth with it); the others
+  // change only the pixels.
   //   eye_shape: "" base; "wide" (sclera shows above and below the iris),
   //     "narrow" (the lids cover more of the iris), "hooded" (a skin fold low
   //     over the lash line, shorter visible lashes), "ptotic" (a drooping
@@ -93,6 +95,10 @@ struct FaceOptions {
   //     grey, pale even skin; pair it with effects.greyscale).
   //   side_gaze_deg: horizontal gaze of every photo, positive toward the image
   //     right (the iris moves by the globe's rotation radius × sin).
+  //   epicanthic_fold 0..1: a fold of upper-lid skin over the medial canthus
+  //     (at 1 it closes the fissure's medial 12 % and meets the upper margin
+  //     at 35 % of the way to the lateral canthus, with no lash line under
+  //     it); the truth's upper margin and medial canthus follow its edge.
   //   varied: draw eye shape, iris colour, limbus softness, eyeliner, creases and
   //     glare from the seed, per subject (the fields above are then ignored).
   std::string eye_shape;
@@ -103,6 +109,7 @@ struct FaceOptions {
   double glasses_glare = 0;
   std::string illumination;
   double side_gaze_deg = 0;
+  double epicanthic_fold = 0;
   bool varied = false;
 };
 
@@ -119,10 +126,10 @@ struct SessionSpec {
   double head_motion_mm = 0.0;  // largest head shift between shots
   bool write_rois = true;       // put eye ROIs into session.json
   std::string rig_definition;   // session.json's rig_definition ("" = none), as written
-  std::string mesh;             // or session.json's mesh (lidcal run places the muscles), as written
-  std::string eyeballs;         // session.json's eyeballs beside mesh ("" = none), as written
-  bool board_only = false;      // render only the board photo (no gaze photos, no manifest images)
-  int supersamples = 89;        // samples in a pixel an edge crosses: 13, 21, 34, 55 or 89
+  std::string mesh;         // or session.json's mesh (lidcal run places the muscles), as written
+  std::string eyeballs;     // session.json's eyeballs beside mesh ("" = none), as written
+  bool board_only = false;  // render only the board photo (no gaze photos, no manifest images)
+  int supersamples = 89;    // samples in a pixel an edge crosses: 13, 21, 34, 55 or 89
 
   // Default board: checkerboard 9 × 6 inner corners, 4 mm squares.
   SessionSpec();
