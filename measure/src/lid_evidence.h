@@ -32,9 +32,10 @@ bool BrightEdgeBelow(const cv::Mat& gy, int x, int y, float strength, int reach)
 std::vector<char> PupilTopHidden(const cv::Mat& gy, const std::vector<int>& cols,
                                  cv::Point2d centre, double radius, double sigma);
 
-// The same for the outline's bottom (a lower lid that high, at down gaze or
-// in a narrow eye, covers it):
-// its dark-above edge against the median of the bright-above top's.
+// The same for the outline's bottom, which a high lower lid covers at down
+// gaze or in a narrow eye: its dark-above edge against the median of the
+// bright-above top's, hidden also where it is over 1.5 times that (a wet line
+// brighter than the iris touching the outline).
 std::vector<char> PupilBottomHidden(const cv::Mat& gy, const std::vector<int>& cols,
                                     cv::Point2d centre, double radius, double sigma);
 
