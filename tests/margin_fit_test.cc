@@ -1,5 +1,6 @@
 // The measure stage's private margin rules (margin_fit.h) on drawn eyes whose
-// geometry is exact: the upper margin over an iris as dark as the lash band.
+// geometry is exact: the upper margin over an iris as dark as the lash band,
+// and its retrace over the iris.
 #include <cmath>
 #include <vector>
 
@@ -152,6 +153,55 @@ TEST(BridgePupil, NothingBetweenTheCrossingsLeavesTheTrace) {
   const Trace before = t;
   EXPECT_FALSE(BridgePupil({198, 140}, {200, 140}, 200, 48, &t));
   for (size_t j = 0; j < t.samples.size(); ++j) EXPECT_EQ(t.samples[j].y, before.samples[j].y);
+}
+
+// Evidence for RetraceOverIris, one matrix column per sampled column (x = 100
+// to 300 every 2 px): a margin edge of strength 1 along row 110 in every column,
+// and along row 140 one of strength `low_edge` (a glare's shade, or a lid
+// edge). The first trace lies on row 110 within 0.85 R of the iris centre and
+// on row 140 beside it, so the smooth lid through its sides predicts row 140
+// over the iris.
+struct RetraceCase {
+  cv::Mat unit;
+  std::vector<int> cols;
+  Trace trace;
+};
+// The retrace's path may step 8 rows a column, at no cost.
+constexpr int kJump = 8;
+RetraceCase RetraceOverAnEdge(float low_edge) {
+  RetraceCase k;
+  k.trace = TraceOf([](int x) { return std::abs(x - kCentre.x) < 0.85 * kRadius ? 110.0 : 140.0; },
+                    &k.cols);
+  k.unit = cv::Mat(300, static_cast<int>(k.cols.size()), CV_32F, cv::Scalar(0));
+  for (size_t j = 0; j < k.cols.size(); ++j) {
+    k.unit.at<float>(110, static_cast<int>(j)) = 1.0f;
+    k.unit.at<float>(140, static_cast<int>(j)) = low_edge;
+  }
+  return k;
+}
+
+TEST(RetraceOverIris, APathWithNoEdgeOfItsOwnLeavesTheTracesEdge) {
+  // Row 140's evidence is under min_edge_share (0.08): the path chosen near
+  // the prediction carries no edge, so the trace's edge on row 110 stays.
+  RetraceCase k = RetraceOverAnEdge(0.05f);
+  RetraceOverIris(k.unit, k.cols, {0, 0}, kCentre, kRadius, 0.0, kJump, 0.0, 4, 3, 0.08, &k.trace);
+  for (const Sample& s : k.trace.samples) {
+    if (std::abs(s.x - kCentre.x) >= 0.6 * kRadius) continue;
+    EXPECT_TRUE(s.kept) << "x " << s.x;
+    EXPECT_NEAR(s.y, 110, 0.5) << "x " << s.x;
+  }
+}
+
+TEST(RetraceOverIris, APathWithAnEdgeReplacesTheTrace) {
+  // Row 140 carries an edge (0.5 of a typical one): near the prediction, it wins.
+  RetraceCase k = RetraceOverAnEdge(0.5f);
+  RetraceOverIris(k.unit, k.cols, {0, 0}, kCentre, kRadius, 0.0, kJump, 0.0, 4, 3, 0.08, &k.trace);
+  int moved = 0;
+  for (const Sample& s : k.trace.samples) {
+    if (std::abs(s.x - kCentre.x) >= 0.6 * kRadius) continue;
+    if (std::abs(s.y - 140) < 0.5 && s.kept) ++moved;
+  }
+  EXPECT_GE(moved, 10);
 }
 
 }  // namespace

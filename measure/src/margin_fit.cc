@@ -212,7 +212,10 @@ void RetraceOverIris(const cv::Mat& unit, const std::vector<int>& cols, const cv
     Sample& s = up[ja + i];
     double y;
     float v;
-    if (!PeakNear(unit, static_cast<int>(ja + i), pick[i], &y, &v)) {
+    const bool peak = PeakNear(unit, static_cast<int>(ja + i), pick[i], &y, &v);
+    // No edge of its own here: nothing to overrule the trace's edge with.
+    if (s.kept && !(peak && v >= min_edge_share)) continue;
+    if (!peak) {
       s.y = pick[i] + origin.y;
       s.kept = false;
       continue;

@@ -69,8 +69,12 @@ bool PeakNear(const cv::Mat& unit, int jc, int row, double* y, float* value);
 // `hypotheses` paths between the same two end points (held within max(2 px, 0.04 R)
 // of the trace), the one with the most evidence weighted by
 // exp(−½ (d / 0.15 R)²), d its median distance from that prediction, wins.
-// Rows from 0.1 R above the limbus down to the pupil mask. Unchanged when the
-// lid beside the iris is too short to fit.
+// Where the winner carries no edge of its own (no peak near its row, or one
+// under min_edge_share), a column whose first trace did keeps that trace's
+// point: a guess from the prediction does not overrule an edge seen (when the
+// lid beside the iris is wrong, the prediction is too). Rows from 0.1 R above
+// the limbus down to the pupil mask. Unchanged when the lid beside the iris is
+// too short to fit.
 void RetraceOverIris(const cv::Mat& unit, const std::vector<int>& cols, const cv::Point2d& origin,
                      const cv::Point2d& c, double r, double pupil_r, int max_jump, double penalty,
                      int suppress, int hypotheses, double min_edge_share, Trace* trace);
