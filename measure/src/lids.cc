@@ -86,17 +86,15 @@ EyeLids FindLidsLevel(const cv::Mat& grey, const IrisResult& iris, const LidOpti
 
   const int step = std::max(1, static_cast<int>(std::lround(r / 40)));
   std::vector<int> cols;
-  const int col_lo =
-      std::max(pad, static_cast<int>(std::ceil(c.x - options.half_width_r * r - origin.x)));
-  const int col_hi = std::min(
-      win.width - 1 - pad, static_cast<int>(std::floor(c.x + options.half_width_r * r - origin.x)));
+  // The search's reach either side of the iris centre, in patch columns.
+  const int reach_lo = static_cast<int>(std::ceil(c.x - options.half_width_r * r - origin.x));
+  const int reach_hi = static_cast<int>(std::floor(c.x + options.half_width_r * r - origin.x));
+  const int col_lo = std::max(pad, reach_lo);
+  const int col_hi = std::min(win.width - 1 - pad, reach_hi);
   // Whether each side of the window is the search's own reach (then a canthus
   // may lie past it) rather than the photo's edge.
-  const bool reach_left =
-      static_cast<int>(std::ceil(c.x - options.half_width_r * r - origin.x)) >= pad;
-  const bool reach_right =
-      static_cast<int>(std::floor(c.x + options.half_width_r * r - origin.x)) <=
-      win.width - 1 - pad;
+  const bool reach_left = reach_lo >= pad;
+  const bool reach_right = reach_hi <= win.width - 1 - pad;
   for (int x = col_lo; x <= col_hi; x += step) cols.push_back(x);
   if (cols.size() < 8) return not_found("eye too close to the photo's edge");
   const auto row_of = [&](double rel_r) {
