@@ -189,15 +189,17 @@ double FaceScene::UpperV(size_t e, double s) const {
   const double up = BaseV(e, s) + state_[e].upper_h * Bump(s, state_[e].upper_alpha,
                                                            subject_.eyes[e].upper_fullness);
   const double open = FoldOpen(s);
-  return open < 1 ? LowerV(e, s) + open * (up - LowerV(e, s)) : up;
+  if (!(open < 1)) return up;
+  const double lo = LowerV(e, s);
+  return lo + open * (up - lo);
 }
 
 double FaceScene::FoldOpen(double s) const {
   const double fold = subject_.look.epicanthic_fold;
   if (!(fold > 0)) return 1;
-  // The fold's edge sweeps from the lower lid at 12 % of the fissure (times
-  // the fold's amount) up to the upper margin at 35 %.
-  return SmoothStep(0.12 * fold, 0.35 * fold, s);
+  // The fold's edge sweeps from the lower lid at its corner (MedialCornerS:
+  // 12 % of the fissure times the fold's amount) up to the upper margin at 35 %.
+  return SmoothStep(MedialCornerS(), 0.35 * fold, s);
 }
 
 double FaceScene::LowerV(size_t e, double s) const {
