@@ -74,6 +74,20 @@ TEST(PupilBottomHidden, NoneWhenTheLidClearsThePupil) {
             (std::vector<char>{0, 0, 0, 0, 0}));
 }
 
+TEST(PupilBottomHidden, NoneWithoutAReferenceOnThePupilsTop) {
+  // A lid as dark as the pupil down to the centre's row hides the pupil's
+  // top, so there is no reference edge to compare the bottom with: nothing is
+  // called hidden, though the bottom's outline shows in full.
+  cv::Mat img(300, 400, CV_32F, cv::Scalar(200));
+  cv::circle(img, {200, 150}, 40, 60, -1, cv::LINE_AA);
+  cv::circle(img, {200, 150}, 15, 10, -1, cv::LINE_AA);
+  img.rowRange(0, 150).setTo(10);
+  cv::GaussianBlur(img, img, cv::Size(0, 0), 1.0);
+  const std::vector<int> cols = {188, 197, 200, 203, 212};
+  EXPECT_EQ(PupilBottomHidden(Gy(img), cols, {200, 150}, 15, 1),
+            (std::vector<char>{0, 0, 0, 0, 0}));
+}
+
 TEST(BrightEdgeBelow, TheLashBandsTopOverThePupilIsNotTheMargin) {
   // Skin 120, a 6-row lash band 50, then the pupil 10 from row 145: two
   // bright-above edges in the pupil's column, at rows 138.5 and 144.5.

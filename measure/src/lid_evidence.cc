@@ -67,7 +67,10 @@ std::vector<char> PupilOutlineHidden(const cv::Mat& gy, const std::vector<int>& 
     if (std::abs(dx) < 0.5 * radius)
       reference.push_back(edge(cols[j], centre.y - side * h, static_cast<float>(-side)) / along_y);
   }
+  // With no reference edge (none found, or none of its sign: 0) nothing is
+  // compared, so nothing is hidden.
   const double ref = Median(reference);  // NAN when there is none
+  if (!(ref > 0)) return hidden;
   for (size_t j = 0; j < cols.size(); ++j) {
     const double dx = cols[j] - centre.x;
     hidden[j] = std::abs(dx) < std::sqrt(0.75) * radius &&
