@@ -25,6 +25,8 @@ lidcal_add_test(NAME measure/lid_evidence SOURCES lid_evidence_test.cc LIBS lidc
 lidcal_add_test(NAME measure/contour SOURCES contour_test.cc LIBS lidcal::measure)
 lidcal_add_test(NAME measure/path SOURCES path_test.cc LIBS lidcal::measure)
 lidcal_add_test(NAME measure/margin_fit SOURCES margin_fit_test.cc LIBS lidcal::measure opencv_imgproc)
+lidcal_add_test(NAME measure/lid_plausibility SOURCES lid_plausibility_test.cc LIBS lidcal::measure)
+target_include_directories(test_measure_lid_plausibility PRIVATE ${PROJECT_SOURCE_DIR}/measure/src)
 target_include_directories(test_measure_margin_fit PRIVATE ${PROJECT_SOURCE_DIR}/measure/src)
 target_include_directories(test_measure_path PRIVATE ${PROJECT_SOURCE_DIR}/measure/src)
 target_include_directories(test_measure_contour PRIVATE ${PROJECT_SOURCE_DIR}/measure/src)

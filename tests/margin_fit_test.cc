@@ -204,5 +204,16 @@ TEST(RetraceOverIris, APathWithAnEdgeReplacesTheTrace) {
   EXPECT_GE(moved, 10);
 }
 
+TEST(KeptOnBothSides, AGapOverThePupilsColumnWiderThanTheReachIsNotBridged) {
+  // Kept every 2 px except within 20 px of x = 200 (a glare band there).
+  Trace t = TraceOf([](int) { return 125.0; });
+  for (Sample& s : t.samples) s.kept = std::abs(s.x - 200) > 20;
+  EXPECT_FALSE(KeptOnBothSides(t.samples, 200, 12));  // nothing within 12 px
+  EXPECT_TRUE(KeptOnBothSides(t.samples, 200, 24));   // 22 px either side
+  EXPECT_FALSE(KeptOnBothSides(t.samples, 180, 12));  // kept on the left only
+  t.samples[50].kept = true;                          // x = 200 itself
+  EXPECT_TRUE(KeptOnBothSides(t.samples, 200, 12));
+}
+
 }  // namespace
 }  // namespace lidcal::measure::detail

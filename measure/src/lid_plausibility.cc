@@ -97,6 +97,14 @@ std::string DoubtBeyondAnOpenEye(const cv::Mat& grey, cv::Point2d c, double r, d
   }
   if (out->upper.found && out->lower.found) {
     const double fissure = out->lower.pupil_line_px.y - out->upper.pupil_line_px.y;
+    if (fissure < 0) {
+      char buf[160];
+      std::snprintf(buf, sizeof buf,
+                    "the lids found cross: the upper lies %.1f px below the lower at the pupil "
+                    "line, so one of them is wrong",
+                    -fissure);
+      return buf;
+    }
     if (fissure < options.min_fissure_r * r) {
       char buf[160];
       std::snprintf(buf, sizeof buf,

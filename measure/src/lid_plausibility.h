@@ -18,8 +18,9 @@ namespace lidcal::measure::detail {
 // (retracted_fissure_r), an upper lid below the iris centre. Beyond them a lid
 // is kept but doubted (LidMargin::doubt says why, LidQuality::plausibility
 // falls): on a small or blurred real eye the iris found is often too small,
-// and the lids right. Returns the reason when the fissure is under
-// min_fissure_r (the eye closed: the caller fails both lids), else empty.
+// and the lids right. Returns the reason when the fissure is negative (the
+// lids found cross, so one is wrong) or under min_fissure_r (the eye closed):
+// the caller fails both lids. Else empty.
 std::string DoubtBeyondAnOpenEye(const cv::Mat& grey, cv::Point2d c, double r, double sigma,
                                  const LidOptions& options, EyeLids* out);
 

@@ -899,7 +899,14 @@ EyeLids FindLidsLevel(const cv::Mat& grey, const IrisResult& iris, const LidOpti
         cv::Point2d(std::min(window, std::sqrt(std::max(0.0, (grad_x.t() * q.cov * grad_x)[0]))),
                     std::sqrt(std::max(0.0, (grad_y.t() * q.cov * grad_y)[0])));
     const double pupil_x = iris.pupil_found ? iris.pupil_center_px.x : c.x;
-    const Quadratic p = FitQuadratic(t.samples, pupil_x, window);
+    // Evaluated at the pupil's column, the fit must have the margin seen on
+    // both sides of it within the window: from one side only its value there
+    // is an extrapolation (a glare band or lashes across the pupil hide the
+    // rest). A gap of up to the window's width, both sides seen, is common
+    // (the lower lid over a dark iris) and the fit bridges it well.
+    const Quadratic p = detail::KeptOnBothSides(t.samples, pupil_x, window)
+                            ? FitQuadratic(t.samples, pupil_x, window)
+                            : Quadratic{};
     if (!p.ok) {
       m->reason = "margin not seen on the pupil's vertical line";
       return;

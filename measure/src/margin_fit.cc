@@ -50,6 +50,16 @@ Quadratic FitQuadratic(const std::vector<Sample>& s, double x0, double half_widt
   return q;
 }
 
+bool KeptOnBothSides(const std::vector<Sample>& s, double x0, double reach) {
+  bool left = false, right = false;
+  for (const Sample& p : s) {
+    if (!p.kept || std::abs(p.x - x0) > reach) continue;
+    left = left || p.x <= x0;
+    right = right || p.x >= x0;
+  }
+  return left && right;
+}
+
 double ScleraOffset(const std::vector<Sample>& lower, const std::vector<double>& top, double x0,
                     double r) {
   double xl = 1e30, xr = -1e30;

@@ -37,6 +37,11 @@ struct Quadratic {
 
 Quadratic FitQuadratic(const std::vector<Sample>& s, double x0, double half_width);
 
+// Whether kept samples lie on both sides of column x0 (one at x0 counts for
+// both), each within reach px of it: a quadratic evaluated at x0 then
+// interpolates the margin seen there rather than extrapolating over a gap.
+bool KeptOnBothSides(const std::vector<Sample>& s, double x0, double reach);
+
 // The lower lid over the sclera: how far its band's lower side (the edge the
 // trace follows) lies below the margin, px. The lid is one smooth curve: the
 // margin seen over the iris (`top`, where the band's upper side is the margin)

@@ -106,8 +106,9 @@
 // steps 1-7 run there, and every point is turned back. The tip is then the
 // extreme along the head's vertical, and the pupil line runs along it.
 // A lid is not measured, with a reason, when its margin is not seen near the
-// tip (occluded), or when the fissure at the pupil line is shorter than
-// min_fissure_r·R (eye closed or nearly closed). A fissure taller than
+// tip (occluded), or seen on only one side of the pupil's column, or when
+// the lids found cross at the pupil line (one is wrong), or when the fissure
+// there is shorter than min_fissure_r·R (eye closed or nearly closed). A fissure taller than
 // max_fissure_r·R (no open eye is that tall), or an upper lid more than
 // max_upper_above_r·R above the iris centre (the crease, not the margin),
 // means that the lids or the iris found are wrong: on small or blurred real
