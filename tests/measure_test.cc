@@ -295,6 +295,44 @@ TEST(Measure, TipsDisplacementsAndHeadShiftAgainstTruth) {
   EXPECT_LT(errs[errs.size() / 2], 0.05);
 }
 
+// An eye wider than max_eye_width_px (a phone or DSLR macro photo) is measured
+// on a reduced copy and its points mapped back: here the 0° photo enlarged 2.5
+// times (35 px/mm, each ROI about 1550 px wide), its eyes reduced to 960 px.
+// Every tip is within the rendered bars of the truth and the pupil within a
+// pixel of the enlarged photo.
+TEST(Measure, AWideEyeIsMeasuredOnAReducedCopy) {
+  const Rendered& r = Session();
+  constexpr double kZoom = 2.5;
+  const double mm_per_px = r.s.truth["board"]["mm_per_px"].get<double>() / kZoom;
+  cv::Mat big;
+  cv::resize(r.photos[0].grey, big, cv::Size(), kZoom, kZoom, cv::INTER_CUBIC);
+  const auto zoom = [&](const OrderedJson& p) {  // pixel centres at integers
+    return cv::Point2d((p[0].get<double>() + 0.5) * kZoom - 0.5,
+                       (p[1].get<double>() + 0.5) * kZoom - 0.5);
+  };
+  std::array<cv::Rect, 2> rois;
+  for (size_t k = 0; k < 2; ++k) {
+    const cv::Rect& q = *r.rois[k];
+    rois[k] = cv::Rect(static_cast<int>(q.x * kZoom), static_cast<int>(q.y * kZoom),
+                       static_cast<int>(q.width * kZoom), static_cast<int>(q.height * kZoom));
+  }
+  MeasureOptions o;
+  o.max_eye_width_px = o.min_eye_width_px;
+  ASSERT_GT(std::min(rois[0].width, rois[1].width), o.max_eye_width_px);
+  const PhotoMeasurement p = MeasurePhoto(big, rois, o);
+  const OrderedJson& t = r.s.truth["images"][0];
+  for (size_t k = 0; k < 2; ++k) {
+    const OrderedJson& te = t["eyes"][k == 0 ? "right" : "left"];
+    ASSERT_TRUE(p.eyes[k].found) << p.eyes[k].reason;
+    EXPECT_LT(cv::norm(p.eyes[k].iris.pupil_center_px - zoom(te["pupil_px"])), 1.0);
+    const EyeLids& lids = p.eyes[k].lids;
+    ASSERT_TRUE(lids.upper.found) << lids.upper.reason;
+    ASSERT_TRUE(lids.lower.found) << lids.lower.reason;
+    EXPECT_LT(std::abs(lids.upper.tip_px.y - zoom(te["upper"]["tip_px"]).y) * mm_per_px, 0.05);
+    EXPECT_LT(std::abs(lids.lower.tip_px.y - zoom(te["lower"]["tip_px"]).y) * mm_per_px, 0.15);
+  }
+}
+
 // A head rolled 15° in the photos: the session is measured in the head's frame,
 // so each tip is the lid's extreme along the head's vertical and each
 // displacement is along it, as the truth gives them. Taken as level instead
@@ -1235,6 +1273,8 @@ TEST(Measure, OptionsAreValidated) {
   refused([](MeasureOptions& o) { o.lids.margin = "lashes"; }, "margin");
   refused([](MeasureOptions& o) { o.lids.head_roll_deg = 60; }, "head_roll_deg");
   refused([](MeasureOptions& o) { o.level_roll_deg = -1; }, "level_roll_deg");
+  refused([](MeasureOptions& o) { o.max_eye_width_px = o.min_eye_width_px - 1; },
+          "max_eye_width_px");
   MeasureOptions bad;
   bad.head.max_shift_r = -1;
   EXPECT_THROW(MeasurePhoto(cv::Mat(100, 100, CV_8UC1), {}, bad), std::invalid_argument);

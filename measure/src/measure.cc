@@ -177,6 +177,10 @@ bool MeasureOptions::IsValid(std::string* why) const {
     w = "must be in [0, 45]";
     return fail("level_roll_deg");
   }
+  if (max_eye_width_px < std::max(1, min_eye_width_px) || max_eye_width_px > 100000) {
+    w = "must be in [max(1, min_eye_width_px), 100000]";
+    return fail("max_eye_width_px");
+  }
   if (!(max_upsample >= 1 && max_upsample <= 16)) {
     w = "must be in [1, 16]";
     return fail("max_upsample");
@@ -239,6 +243,7 @@ OrderedJson MeasureOptionsToJson(const MeasureOptions& o) {
           {"tip_floor_px", o.tip_floor_px},
           {"min_eye_width_px", o.min_eye_width_px},
           {"max_upsample", o.max_upsample},
+          {"max_eye_width_px", o.max_eye_width_px},
           {"min_fissure_px", o.min_fissure_px},
           {"min_hypotheses_iris_px", o.min_hypotheses_iris_px},
           {"max_iris_ratio", o.max_iris_ratio},
@@ -309,7 +314,9 @@ constexpr double kCoarseIrisWidthPx = 240;
 // options.min_eye_width_px is measured on an upsampled (bicubic) copy of the
 // region around it, so that the finders' pixel-sized limits (1 px smoothing,
 // 2 px peak search, a few columns per tip fit) stay small against the eye;
-// every result is mapped back to photo pixels. `hint_in` (or null) is the iris's
+// one wider than options.max_eye_width_px on a reduced (area-averaged) copy,
+// at the scale the finders were validated at. Every result is mapped back to
+// photo pixels. `hint_in` (or null) is the iris's
 // expected size: a close-up's as the locator found it (with its centre and
 // share of rays, EyeLocation::close_up_*), or the other eye's.
 void MeasureEye(const cv::Mat& grey, size_t e, const MeasureOptions& options, BandHint band_hint,
@@ -320,12 +327,15 @@ void MeasureEye(const cv::Mat& grey, size_t e, const MeasureOptions& options, Ba
   cv::Mat work = grey;
   cv::Rect work_roi = roi;
   cv::Point2d offset(0, 0);
-  if (roi.width < options.min_eye_width_px) {
-    f = std::min(options.max_upsample, static_cast<double>(options.min_eye_width_px) / roi.width);
+  if (roi.width < options.min_eye_width_px || roi.width > options.max_eye_width_px) {
+    f = roi.width < options.min_eye_width_px
+            ? std::min(options.max_upsample,
+                       static_cast<double>(options.min_eye_width_px) / roi.width)
+            : static_cast<double>(options.max_eye_width_px) / roi.width;
     const cv::Rect crop =
         cv::Rect(roi.x - roi.width / 2, roi.y - roi.height, 2 * roi.width, 3 * roi.height) &
         cv::Rect(0, 0, grey.cols, grey.rows);
-    cv::resize(grey(crop), work, cv::Size(), f, f, cv::INTER_CUBIC);
+    cv::resize(grey(crop), work, cv::Size(), f, f, f > 1 ? cv::INTER_CUBIC : cv::INTER_AREA);
     offset = crop.tl();
     work_roi =
         cv::Rect(static_cast<int>((roi.x - crop.x) * f), static_cast<int>((roi.y - crop.y) * f),

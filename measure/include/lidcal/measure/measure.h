@@ -64,6 +64,14 @@ struct MeasureOptions {
   // `max_upsample` times: tiny eyes gain nothing from more.
   int min_eye_width_px = 960;
   double max_upsample = 4;
+  // Eyes whose ROI is wider than this (px) are measured on a reduced copy
+  // (area-averaged) of that width, results mapped back: a phone or DSLR macro
+  // photo (50-80 px/mm: an eye region 44 mm wide is 2200-3500 px) is then
+  // measured near the scale the finders were developed at (10-40 px/mm), and
+  // faster. At 70 px/mm (bench/measure_accuracy, "high scale") the fissure
+  // template of one wide-open eye closed on the iris at full size (its upper
+  // tip 1.6 mm off); reduced, every tip lies within 0.02 mm of the truth.
+  int max_eye_width_px = 2400;
   // An eye whose fissure at the pupil line is shorter than this (photo px) is
   // too small to measure: both lids are reported not found, with the height.
   // Each margin's edge, after the 1 px smoothing and the 3-tap derivative,
