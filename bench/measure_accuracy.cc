@@ -333,6 +333,12 @@ int main(int argc, char** argv) {
     c = Config{"scale 40"};
     c.px_per_mm = 40;
     configs.push_back(c);
+    // Above the range, as phone and DSLR macro eye photos are (50-80 px/mm):
+    // reported, not held to the bars.
+    c = Config{"high scale, varied appearance"};
+    c.px_per_mm = 70;
+    c.face.varied = true;
+    configs.push_back(c);
   }
   std::printf(
       "| config | upper tip err median / 95th mm | lower tip err median / 95th mm | tip bias upper "
@@ -350,9 +356,12 @@ int main(int argc, char** argv) {
     if (only && !std::strstr(label, only)) continue;
     Errors e;
     for (int k = 0; k < seeds; ++k) e.Add(Run(cfg, 500 + static_cast<std::uint64_t>(k)));
-    const bool in_range = cfg.px_per_mm >= 10;
+    const bool in_range = cfg.px_per_mm >= 10 && cfg.px_per_mm <= 40;
     const std::string missed = MissedBars(e);
-    Print(label, e, !in_range ? "(below the range)" : missed.empty() ? "meets" : missed);
+    std::string verdict = missed.empty() ? "meets" : missed;
+    if (cfg.px_per_mm < 10) verdict = "(below the range)";
+    if (cfg.px_per_mm > 40) verdict = "(above the range) " + verdict;
+    Print(label, e, verdict);
     if (in_range) {
       all.Add(e);
       ++rows_in_range;
