@@ -11,6 +11,9 @@
 // goals: tip median ≤ 0.05 mm, 95th ≤ 0.15 mm; displacement median ≤ 0.05 mm; pupil ≤ 0.5 px. Each
 // row at 10-40 px/mm says which of the tip, displacement and missing-lid bars it misses (the
 // sweep's summary alone hides a failing row), and the count of rows meeting them all follows.
+// A second table gives each row's tip errors with every photo measured alone (with its ROIs,
+// as lidcal measure --image measures a photo): no band carried over from the session's other
+// photos. A row above 40 px/mm is reported, marked so, and not pooled.
 // LIDCAL_BENCH_ONLY=TEXT runs only the rows whose label contains it;
 // LIDCAL_BENCH_DETAIL=1 prints every lid's error on stderr; LIDCAL_BENCH_WRITE=DIR
 // writes each rendered session to DIR/<config>_<seed>/, for lidcal measure.
@@ -56,6 +59,10 @@ double Q(std::vector<double> v, double f) {
 struct Errors {
   std::vector<double> upper_mm, lower_mm, disp_mm, pupil_px, shift_px;
   std::vector<double> upper_signed_mm, lower_signed_mm;  // measured − true, y down
+  // Each photo measured alone (no hints from the session's other photos), as
+  // lidcal measure --image measures a photo: |tip dy| mm, and the lids missed.
+  std::vector<double> alone_upper_mm, alone_lower_mm;
+  int alone_missing = 0;
   int lids = 0, missing = 0, auto_found = 0, auto_total = 0;
   std::map<std::string, int> reasons;  // lids not measured, by reason (numbers dropped)
   // Per measured lid: its confidence and its tip's |dy| in photo pixels.
@@ -70,8 +77,11 @@ struct Errors {
                         {&pupil_px, &o.pupil_px},
                         {&shift_px, &o.shift_px},
                         {&upper_signed_mm, &o.upper_signed_mm},
-                        {&lower_signed_mm, &o.lower_signed_mm}})
+                        {&lower_signed_mm, &o.lower_signed_mm},
+                        {&alone_upper_mm, &o.alone_upper_mm},
+                        {&alone_lower_mm, &o.alone_lower_mm}})
       a->insert(a->end(), b->begin(), b->end());
+    alone_missing += o.alone_missing;
     lids += o.lids;
     missing += o.missing;
     auto_found += o.auto_found;
@@ -162,6 +172,22 @@ Errors Run(const Config& c, std::uint64_t seed) {
   for (size_t i = 0; i < photos.size(); ++i) {
     const OrderedJson& t = s.truth["images"][i];
     const measure::PhotoMeasurement& p = m.photos[i];
+    const measure::PhotoMeasurement alone =
+        measure::MeasurePhoto(photos[i].grey, {*rois[0], *rois[1]}, measure::MeasureOptions{});
+    for (size_t k = 0; k < 2; ++k) {
+      const measure::EyeMeasurement& eye = alone.eyes[k];
+      const OrderedJson& te = t["eyes"][k == 0 ? "right" : "left"];
+      for (size_t l = 0; l < 2; ++l) {
+        const measure::LidMargin& lm = l == 0 ? eye.lids.upper : eye.lids.lower;
+        if (!eye.found || !lm.found) {
+          ++e.alone_missing;
+          continue;
+        }
+        const double err_px =
+            lm.tip_px.y - te[l == 0 ? "upper" : "lower"]["tip_px"][1].get<double>();
+        (l == 0 ? e.alone_upper_mm : e.alone_lower_mm).push_back(std::abs(err_px) * cal.mm_per_px);
+      }
+    }
     const cv::Point2d ts(t["head_shift_px"][0].get<double>(), t["head_shift_px"][1].get<double>());
     if (i > 0) e.shift_px.push_back(cv::norm(p.head_shift_px - ts));
     for (size_t k = 0; k < 2; ++k) {
@@ -348,6 +374,7 @@ int main(int argc, char** argv) {
       "|\n|---|---|---|---|---|---|---|---|---|---|---|\n");
   Errors all;
   int rows_in_range = 0, rows_meeting = 0;
+  std::vector<std::pair<std::string, Errors>> rows;     // for the photos-alone table
   std::map<std::string, int> reasons;                   // of every row
   const char* only = std::getenv("LIDCAL_BENCH_ONLY");  // run only configs whose name contains it
   for (const Config& cfg : configs) {
@@ -368,10 +395,21 @@ int main(int argc, char** argv) {
       if (missed.empty()) ++rows_meeting;
     }
     for (const auto& [k, n] : e.reasons) reasons[k] += n;
+    rows.emplace_back(label, e);
   }
   const std::string all_missed = MissedBars(all);
   Print("**all at 10-40 px/mm**", all, all_missed.empty() ? "meets" : all_missed);
   std::printf("\nrows at 10-40 px/mm meeting every bar: %d of %d\n", rows_meeting, rows_in_range);
+  // The same photos, each measured alone with its ROIs: no lash band or lower
+  // band carried over from the session's other photos.
+  std::printf(
+      "\n| config, each photo measured alone | upper tip err median / 95th mm | lower tip err "
+      "median / 95th mm | lids not measured |\n|---|---|---|---|\n");
+  rows.emplace_back("**all at 10-40 px/mm**", all);
+  for (const auto& [label, e] : rows)
+    std::printf("| %s | %.3f / %.3f | %.3f / %.3f | %d/%d |\n", label.c_str(),
+                Q(e.alone_upper_mm, 0.5), Q(e.alone_upper_mm, 0.95), Q(e.alone_lower_mm, 0.5),
+                Q(e.alone_lower_mm, 0.95), e.alone_missing, e.lids);
   // The measure issue's confidence bar, on the rendered lids at 10-40 px/mm
   // (a lid's error here is its tip's |dy|, the figure the fit uses).
   bench::ConfidenceTally confidence;
