@@ -11,10 +11,10 @@
 // goals: tip median ≤ 0.05 mm, 95th ≤ 0.15 mm; displacement median ≤ 0.05 mm; pupil ≤ 0.5 px. Each
 // row at 10-40 px/mm says which of the tip, displacement and missing-lid bars it misses (the
 // sweep's summary alone hides a failing row), and the count of rows meeting them all follows.
-// A second table gives each row's tip errors with every photo measured alone (with its ROIs,
-// as lidcal measure --image measures a photo): no band carried over from the session's other
-// photos. A row above 40 px/mm is reported, marked so, and not pooled.
-// LIDCAL_BENCH_ONLY=TEXT runs only the rows whose label contains it;
+// A second table gives each row's tip errors with every photo measured alone (a session of
+// that photo as its 0° photo, with its ROIs, as lidcal measure --image measures a photo): no
+// band carried over from the session's other photos. A row above 40 px/mm is reported, marked so,
+// and not pooled. LIDCAL_BENCH_ONLY=TEXT runs only the rows whose label contains it;
 // LIDCAL_BENCH_DETAIL=1 prints every lid's error on stderr; LIDCAL_BENCH_WRITE=DIR
 // writes each rendered session to DIR/<config>_<seed>/, for lidcal measure.
 #include <algorithm>
@@ -172,10 +172,12 @@ Errors Run(const Config& c, std::uint64_t seed) {
   for (size_t i = 0; i < photos.size(); ++i) {
     const OrderedJson& t = s.truth["images"][i];
     const measure::PhotoMeasurement& p = m.photos[i];
-    const measure::PhotoMeasurement alone =
-        measure::MeasurePhoto(photos[i].grey, {*rois[0], *rois[1]}, measure::MeasureOptions{});
+    // As lidcal measure --image does: a session of this photo alone, as its 0° photo
+    // (so a rolled head is levelled on its own pupils).
+    const measure::SessionMeasurement alone =
+        measure::MeasureSession({{photos[i].file, 0.0, "fit", photos[i].grey}}, rois, &plane);
     for (size_t k = 0; k < 2; ++k) {
-      const measure::EyeMeasurement& eye = alone.eyes[k];
+      const measure::EyeMeasurement& eye = alone.photos[0].eyes[k];
       const OrderedJson& te = t["eyes"][k == 0 ? "right" : "left"];
       for (size_t l = 0; l < 2; ++l) {
         const measure::LidMargin& lm = l == 0 ? eye.lids.upper : eye.lids.lower;
