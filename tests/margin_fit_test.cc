@@ -204,6 +204,35 @@ TEST(RetraceOverIris, APathWithAnEdgeReplacesTheTrace) {
   EXPECT_GE(moved, 10);
 }
 
+// Sclera 200 above row 200 - band_rows, a lower lid's band of grey `band` over
+// the band_rows rows above row 200, skin 60 from row 200 down; an iris of
+// radius 40 at (200, 150) (beside it, 0.9-1.8 R out, the band is read).
+// Blurred by 1 px, as a photo.
+cv::Mat DrawnLowerBand(int band_rows, double band) {
+  cv::Mat img(300, 400, CV_32F, cv::Scalar(200));
+  cv::circle(img, {200, 150}, 40, 60, -1, cv::LINE_AA);
+  img.rowRange(200 - band_rows, 200).setTo(band);
+  img.rowRange(200, img.rows).setTo(60);
+  cv::GaussianBlur(img, img, cv::Size(0, 0), 1.0);
+  return img;
+}
+
+TEST(BandTopOverSclera, ABandDarkerThanTheScleraIsMeasuredBesideTheIris) {
+  // The trace on the band's lower side, the skin edge at row 199.5.
+  const Trace t = TraceOf([](int) { return 199.5; });
+  std::vector<int> cols;
+  for (const Sample& q : t.samples) cols.push_back(static_cast<int>(q.x));
+  const double w =
+      BandTopOverSclera(Gy(DrawnLowerBand(8, 140)), cols, {0, 0}, kCentre, kRadius, 3, 16, t);
+  EXPECT_NEAR(w, 8, 0.5);
+  // A band as bright as the sclera has no top to see: no width.
+  EXPECT_TRUE(std::isnan(
+      BandTopOverSclera(Gy(DrawnLowerBand(8, 200)), cols, {0, 0}, kCentre, kRadius, 3, 16, t)));
+  // One too narrow to part from its lower side within `gap` rows: none either.
+  EXPECT_TRUE(std::isnan(
+      BandTopOverSclera(Gy(DrawnLowerBand(2, 140)), cols, {0, 0}, kCentre, kRadius, 3, 16, t)));
+}
+
 TEST(KeptOnBothSides, AGapOverThePupilsColumnWiderThanTheReachIsNotBridged) {
   // Kept every 2 px except within 20 px of x = 200 (a glare band there).
   Trace t = TraceOf([](int) { return 125.0; });

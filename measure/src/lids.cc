@@ -761,8 +761,17 @@ EyeLids FindLidsLevel(const cv::Mat& grey, const IrisResult& iris, const LidOpti
       } else if (options.lower_band_px >= 0) {
         band = options.lower_band_px;
       }
-    } else if (options.lower_band_px >= 0)
+    } else if (options.lower_band_px >= 0) {
       band = options.lower_band_px;
+    } else if (const double beside = detail::BandTopOverSclera(
+                   gy, cols, origin, c, r, static_cast<int>(std::ceil(1.5 * sigma)) + 1, reach, lo);
+               beside > 0) {
+      // No iris against the lid and no other photo's band: the band's top seen
+      // over the sclera, where the band is darker than the sclera above it.
+      // For this photo only: a band measured against the iris is the better
+      // hint for the session's other photos.
+      band = beside;
+    }
     out.lower.band_px = measured_band ? band : NAN;
     if (!std::isnan(band) && options.margin == "globe") {
       for (size_t j = 0; j < cols.size(); ++j) {

@@ -262,6 +262,33 @@ double LashBandThickness(const cv::Mat& gy, const std::vector<int>& cols, const 
   return static_cast<double>(near) >= 0.6 * static_cast<double>(thickness.size()) ? m : NAN;
 }
 
+double BandTopOverSclera(const cv::Mat& gy, const std::vector<int>& cols, const cv::Point2d& origin,
+                         const cv::Point2d& c, double r, int gap, int reach, const Trace& trace) {
+  const std::vector<Sample>& lo = trace.samples;
+  std::vector<double> width;
+  int seen = 0;
+  for (size_t j = trace.first; j <= trace.last && j < lo.size() && j < cols.size(); ++j) {
+    const Sample& s = lo[j];
+    const double d = std::abs(s.x - c.x);
+    if (!s.kept || d < 0.9 * r || d > 1.8 * r) continue;
+    const int y = std::clamp(static_cast<int>(std::lround(s.y - origin.y)), 1, gy.rows - 2);
+    const float side = -gy.at<float>(y, cols[j]);  // bright above: gy < 0
+    if (!(side > 0)) continue;
+    ++seen;
+    double top;
+    float strength;
+    if (StrongestPeak(gy, cols[j], y - gap, std::max(1, y - reach), -1.0f, &top, &strength) &&
+        strength >= 0.25f * side)
+      width.push_back(s.y - origin.y - top);
+  }
+  if (width.size() < 6 || static_cast<double>(width.size()) < 0.6 * seen) return NAN;
+  const double m = Median(width);
+  const double tolerance = std::max(1.0, 0.15 * m);
+  const auto near = std::count_if(width.begin(), width.end(),
+                                  [&](double v) { return std::abs(v - m) <= tolerance; });
+  return static_cast<double>(near) >= 0.6 * static_cast<double>(width.size()) ? m : NAN;
+}
+
 double LowerOverDarkIris(const cv::Mat& gy, const std::vector<int>& cols, const cv::Point2d& origin,
                          const cv::Point2d& c, double r, int reach, double known_t, Trace* trace) {
   std::vector<Sample>& up = trace->samples;

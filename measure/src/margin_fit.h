@@ -94,6 +94,18 @@ void RetraceOverIris(const cv::Mat& unit, const std::vector<int>& cols, const cv
 double LashBandThickness(const cv::Mat& gy, const std::vector<int>& cols, const cv::Point2d& origin,
                          const cv::Point2d& c, double r, int reach, const Trace& trace);
 
+// The lower lid's band (the wet line and the rim) beside the iris (0.9-1.8 R
+// from its centre), where it is darker than the sclera above it: in each
+// column of `trace` (on the band's lower side, a bright-above edge), its width
+// is the distance up to the strongest other bright-above edge between `gap`
+// and `reach` rows above, at least a quarter as strong: the band's top, the
+// globe's edge. When at least 6 columns, and 60 % of those whose lower side is
+// seen, give one, and 60 % of them lie within max(1 px, 0.15 w) of their
+// median w (a band of one width), returns w, px; NAN otherwise (a band as
+// bright as the sclera shows no top there).
+double BandTopOverSclera(const cv::Mat& gy, const std::vector<int>& cols, const cv::Point2d& origin,
+                         const cv::Point2d& c, double r, int gap, int reach, const Trace& trace);
+
 // The upper margin over a dark iris that hides the lash band's lower side.
 // When the band beside the iris has one thickness t (LashBandThickness), it
 // runs on over the iris: there a sample on a bright-above edge (skin above,
