@@ -11,10 +11,11 @@
 // goals: tip median ≤ 0.05 mm, 95th ≤ 0.15 mm; displacement median ≤ 0.05 mm; pupil ≤ 0.5 px. Each
 // row at 10-40 px/mm says which of the tip, displacement and missing-lid bars it misses (the
 // sweep's summary alone hides a failing row), and the count of rows meeting them all follows.
-// A second table gives each row's tip errors with every photo measured alone (a session of
-// that photo as its 0° photo, with its ROIs, as lidcal measure --image measures a photo): no
-// band carried over from the session's other photos. A row above 40 px/mm is reported, marked so,
-// and not pooled. LIDCAL_BENCH_ONLY=TEXT runs only the rows whose label contains it;
+// An eye counts as found automatically when its pupil lies within 1/7 mm of the truth (2 px at
+// 14 px/mm, never under 2 px). A second table gives each row's tip errors with every photo measured
+// alone (a session of that photo as its 0° photo, with its ROIs, as lidcal measure --image measures
+// a photo): no band carried over from the session's other photos. A row above 40 px/mm is reported,
+// marked so, and not pooled. LIDCAL_BENCH_ONLY=TEXT runs only the rows whose label contains it;
 // LIDCAL_BENCH_DETAIL=1 prints every lid's error on stderr; LIDCAL_BENCH_WRITE=DIR
 // writes each rendered session to DIR/<config>_<seed>/, for lidcal measure.
 #include <algorithm>
@@ -197,8 +198,10 @@ Errors Run(const Config& c, std::uint64_t seed) {
       const OrderedJson& te = t["eyes"][side];
       const cv::Point2d pupil(te["pupil_px"][0].get<double>(), te["pupil_px"][1].get<double>());
       ++e.auto_total;
-      if (a.photos[i].eyes[k].found &&
-          cv::norm(a.photos[i].eyes[k].iris.pupil_center_px - pupil) < 2)
+      // Found when its pupil lies within 1/7 mm of the truth (2 px at the
+      // samples' 14 px/mm), and never under 2 px.
+      if (a.photos[i].eyes[k].found && cv::norm(a.photos[i].eyes[k].iris.pupil_center_px - pupil) <
+                                           std::max(2.0, (1.0 / 7.0) / cal.mm_per_px))
         ++e.auto_found;
       const measure::EyeMeasurement& eye = p.eyes[k];
       if (eye.found) e.pupil_px.push_back(cv::norm(eye.iris.pupil_center_px - pupil));
