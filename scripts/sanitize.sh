@@ -26,4 +26,18 @@ export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 # by far the slowest under ASan (3.6 min of 6); blender/addon checks the
 # Python add-on in Blender, where the sanitizers see only the test's own
 # harness. Both run in test.sh only.
-ctest --test-dir build-asan --output-on-failure -j"${JOBS:-2}" -E '^(render/ground_truth|blender/addon)$'
+# LeakSanitizer's stop-the-world tracer itself sometimes segfaults at a
+# test's exit, after every test in it passed ("Tracer caught signal 11";
+# google/sanitizers#1353, intermittent). Only then, and only when no
+# sanitizer reported anything, the failed tests run once more and must pass.
+log=build-asan/ctest.log
+if ! ctest --test-dir build-asan --output-on-failure -j"${JOBS:-2}" \
+  -E '^(render/ground_truth|blender/addon)$' 2>&1 | tee "$log"; then
+  if grep -q 'Tracer caught signal' "$log" &&
+    ! grep -qE 'ERROR: (AddressSanitizer|LeakSanitizer: detected)|runtime error:' "$log"; then
+    echo "sanitize: LeakSanitizer's tracer crashed at exit (not a report); the failed tests once more" >&2
+    ctest --test-dir build-asan --output-on-failure --rerun-failed
+  else
+    exit 1
+  fi
+fi
