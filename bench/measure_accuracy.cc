@@ -170,6 +170,10 @@ Errors Run(const Config& c, std::uint64_t seed) {
   }
   const measure::SessionMeasurement m = measure::MeasureSession(photos, rois, &plane);
   const measure::SessionMeasurement a = measure::MeasureSession(photos, {}, &plane);
+  // A found lid's tip error against the truth's eye `te`, px (measured − true, y down).
+  const auto tip_dy_px = [](const measure::LidMargin& lm, const OrderedJson& te, size_t l) {
+    return lm.tip_px.y - te[l == 0 ? "upper" : "lower"]["tip_px"][1].get<double>();
+  };
   for (size_t i = 0; i < photos.size(); ++i) {
     const OrderedJson& t = s.truth["images"][i];
     const measure::PhotoMeasurement& p = m.photos[i];
@@ -186,8 +190,7 @@ Errors Run(const Config& c, std::uint64_t seed) {
           ++e.alone_missing;
           continue;
         }
-        const double err_px =
-            lm.tip_px.y - te[l == 0 ? "upper" : "lower"]["tip_px"][1].get<double>();
+        const double err_px = tip_dy_px(lm, te, l);
         (l == 0 ? e.alone_upper_mm : e.alone_lower_mm).push_back(std::abs(err_px) * cal.mm_per_px);
       }
     }
@@ -223,8 +226,7 @@ Errors Run(const Config& c, std::uint64_t seed) {
                          l == 0 ? "upper" : "lower", (eye.found ? lm.reason : eye.reason).c_str());
           continue;
         }
-        const double err_px =
-            lm.tip_px.y - te[l == 0 ? "upper" : "lower"]["tip_px"][1].get<double>();
+        const double err_px = tip_dy_px(lm, te, l);
         (l == 0 ? e.upper_mm : e.lower_mm).push_back(std::abs(err_px) * cal.mm_per_px);
         (l == 0 ? e.upper_signed_mm : e.lower_signed_mm).push_back(err_px * cal.mm_per_px);
         e.confidence_err_px.emplace_back(lm.confidence, std::abs(err_px));
