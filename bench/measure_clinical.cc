@@ -122,6 +122,11 @@ struct Run {
   // elevation found minus the graders' (points 2 and 4), degrees; not found.
   std::vector<double> crossing_deg;
   int crossings_missing = 0;
+  // The fissure's ends on eyes whose iris is right and whose lids were both
+  // found, against the graders' points 1 and 5 ([0] image left, [1] right):
+  // the distance, px, and how far the end found lies outward of the graders'
+  // (negative: inward, a fissure cut short), iris radii.
+  std::array<std::vector<double>, 2> canthus_px, canthus_out_r;
 };
 
 // The elevation of p on the circle about c, degrees above its centre's row.
@@ -220,6 +225,20 @@ void Print(const Run& r) {
       Q(crossing_abs, 0.9),
       static_cast<size_t>(std::count_if(crossing_abs.begin(), crossing_abs.end(),
                                         [](double e) { return e > 15; })));
+  std::printf(
+      "\n| fissure end (iris right, both lids found) | eyes | distance from the graders' point: "
+      "median / 90th px | outward of it: signed median R | over 0.25 R inward | over 0.25 R "
+      "outward |\n|---|---|---|---|---|---|\n");
+  for (size_t side = 0; side < 2; ++side) {
+    const std::vector<double>& out = r.canthus_out_r[side];
+    std::printf("| image %s | %zu | %.1f / %.1f | %+.2f | %zu | %zu |\n",
+                side == 0 ? "left" : "right", out.size(), Q(r.canthus_px[side], 0.5),
+                Q(r.canthus_px[side], 0.9), Q(out, 0.5),
+                static_cast<size_t>(
+                    std::count_if(out.begin(), out.end(), [](double v) { return v < -0.25; })),
+                static_cast<size_t>(
+                    std::count_if(out.begin(), out.end(), [](double v) { return v > 0.25; })));
+  }
   std::printf("\n| eyes found by | photos | iris right |\n|---|---|---|\n");
   for (const auto& [source, n] : r.by_source)
     std::printf("| %s | %d | %d |\n", source.c_str(), n[0], n[1]);
@@ -305,6 +324,17 @@ int main(int argc, char** argv) {
           run.crossing_deg.push_back(
               ElevationDeg(eye->lids.limbus_crossing_px[side], eye->iris.center_px) -
               ElevationDeg(graded[side], eye->iris.center_px));
+        }
+      }
+      if (eye && iris_wrong == 0 && eye->lids.upper.found && eye->lids.lower.found) {
+        const std::array<cv::Point2d, 2> graded =
+            a.part[1].x < a.part[5].x ? std::array<cv::Point2d, 2>{a.part[1], a.part[5]}
+                                      : std::array<cv::Point2d, 2>{a.part[5], a.part[1]};
+        for (size_t side = 0; side < 2; ++side) {
+          const cv::Point2d found = eye->lids.canthus_px[side];
+          run.canthus_px[side].push_back(cv::norm(found - graded[side]));
+          const double outward = side == 0 ? graded[side].x - found.x : found.x - graded[side].x;
+          run.canthus_out_r[side].push_back(outward / eye->iris.radius_px);
         }
       }
       const size_t v_shape = LowerPointsFormAV(a) ? 1 : 0;
