@@ -64,6 +64,9 @@ struct Errors {
   // lidcal measure --image measures a photo: |tip dy| mm, and the lids missed.
   std::vector<double> alone_upper_mm, alone_lower_mm;
   int alone_missing = 0;
+  // The fissure's ends in the sessions (eyes with both lids found): distance
+  // from the true medial and lateral canthi, mm.
+  std::vector<double> canthus_mm;
   int lids = 0, missing = 0, auto_found = 0, auto_total = 0;
   std::map<std::string, int> reasons;  // lids not measured, by reason (numbers dropped)
   // Per measured lid: its confidence and its tip's |dy| in photo pixels.
@@ -80,7 +83,8 @@ struct Errors {
                         {&upper_signed_mm, &o.upper_signed_mm},
                         {&lower_signed_mm, &o.lower_signed_mm},
                         {&alone_upper_mm, &o.alone_upper_mm},
-                        {&alone_lower_mm, &o.alone_lower_mm}})
+                        {&alone_lower_mm, &o.alone_lower_mm},
+                        {&canthus_mm, &o.canthus_mm}})
       a->insert(a->end(), b->begin(), b->end());
     alone_missing += o.alone_missing;
     lids += o.lids;
@@ -192,6 +196,11 @@ Errors Run(const Config& c, std::uint64_t seed) {
         }
         const double err_px = tip_dy_px(lm, te, l);
         (l == 0 ? e.alone_upper_mm : e.alone_lower_mm).push_back(std::abs(err_px) * cal.mm_per_px);
+        if (std::getenv("LIDCAL_BENCH_DETAIL"))
+          std::fprintf(stderr, "seed %llu %s alone %s %s: tip error %+.3f mm, band %.2f px\n",
+                       static_cast<unsigned long long>(seed), photos[i].file.c_str(),
+                       k == 0 ? "right" : "left", l == 0 ? "upper" : "lower",
+                       err_px * cal.mm_per_px, lm.band_px);
       }
     }
     const cv::Point2d ts(t["head_shift_px"][0].get<double>(), t["head_shift_px"][1].get<double>());
@@ -208,6 +217,13 @@ Errors Run(const Config& c, std::uint64_t seed) {
         ++e.auto_found;
       const measure::EyeMeasurement& eye = p.eyes[k];
       if (eye.found) e.pupil_px.push_back(cv::norm(eye.iris.pupil_center_px - pupil));
+      if (eye.found && eye.lids.upper.found && eye.lids.lower.found) {
+        for (const auto& [found, key] : {std::pair{eye.medial_canthus_px, "medial_canthus_px"},
+                                         std::pair{eye.lateral_canthus_px, "lateral_canthus_px"}}) {
+          const cv::Point2d truth(te[key][0].get<double>(), te[key][1].get<double>());
+          e.canthus_mm.push_back(cv::norm(found - truth) * cal.mm_per_px);
+        }
+      }
       if (eye.found && std::getenv("LIDCAL_BENCH_DETAIL"))
         std::fprintf(stderr, "seed %llu %s %s pupil error (%+.2f, %+.2f) px, radius %.1f px\n",
                      static_cast<unsigned long long>(seed), photos[i].file.c_str(), side,
@@ -417,6 +433,13 @@ int main(int argc, char** argv) {
     std::printf("| %s | %.3f / %.3f | %.3f / %.3f | %d/%d |\n", label.c_str(),
                 Q(e.alone_upper_mm, 0.5), Q(e.alone_upper_mm, 0.95), Q(e.alone_lower_mm, 0.5),
                 Q(e.alone_lower_mm, 0.95), e.alone_missing, e.lids);
+  // The fissure's ends (not a bar: the tips and displacements are what the
+  // fit uses, but a contour cut short at a canthus bends its margin there).
+  std::printf(
+      "\n| config | canthi (sessions, both lids found): error median / 95th mm |\n|---|---|\n");
+  for (const auto& [label, e] : rows)
+    std::printf("| %s | %.2f / %.2f |\n", label.c_str(), Q(e.canthus_mm, 0.5),
+                Q(e.canthus_mm, 0.95));
   // The measure issue's confidence bar, on the rendered lids at 10-40 px/mm
   // (a lid's error here is its tip's |dy|, the figure the fit uses).
   bench::ConfidenceTally confidence;
