@@ -1,8 +1,10 @@
 // The measure stage's private fissure pieces: the limbus crossings and the
 // fissure template, on drawn eyes and evidence whose geometry is exact.
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
+#include <vector>
 
 #include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
@@ -334,6 +336,91 @@ TEST(FissureTemplate, FollowsLidsStillOpenAtTheWindowsEdge) {
 }
 
 TEST(FissureTemplate, NoStartsNoShape) { EXPECT_LE(FitFissure(ArcEvidence(), {}).score, -1e29); }
+
+// A drawn fissure for FissureRunsOn: sclera 200 between two straight lids that
+// close in to a 4 px gap at x = 200 ± 160 (the canthi), skin 120 elsewhere;
+// past the canthi the paths part (a crease above, the lid's skin below) over
+// skin. The paths are given per column, every 2 px; the iris centre is at
+// (200, 110), radius 40, and the template stops short at x = 100 and 300.
+struct DrawnFissure {
+  cv::Mat img;
+  std::vector<int> cols, upper, lower;
+  FissureShape shape;
+};
+
+// How far the paths part past the canthi, out px beyond them: steadily, or
+// (`reclose`) to 7.5 px each and back to a 3 px gap 25 px out.
+double Parting(double out, bool reclose) {
+  if (!reclose || out <= 15) return 0.5 * out;
+  return std::max(-0.5, 7.5 - 0.8 * (out - 15));
+}
+
+DrawnFissure Fissure(double inside_past_template, double between_parting = 120,
+                     bool reclose = false) {
+  DrawnFissure f;
+  f.img = cv::Mat(220, 400, CV_32F, cv::Scalar(120));
+  for (int x = 10; x <= 390; x += 2) {
+    const double out = std::abs(x - 200.0);
+    const double open = std::max(0.0, 1 - out / 160);
+    const double part = out > 160 ? Parting(out - 160, reclose) : 0;
+    f.cols.push_back(x);
+    f.upper.push_back(static_cast<int>(std::lround(108 - 28 * open - part)));
+    f.lower.push_back(static_cast<int>(std::lround(112 + 28 * open + part)));
+  }
+  for (int x = 0; x < f.img.cols; ++x) {
+    const double out = std::abs(x - 200.0);
+    if (out > 160) {  // between the parting paths
+      const double part = Parting(out - 160, reclose);
+      for (int y = static_cast<int>(std::lround(108 - part));
+           y <= static_cast<int>(std::lround(112 + part)); ++y)
+        f.img.at<float>(y, x) = static_cast<float>(between_parting);
+      continue;
+    }
+    const double open = 1 - out / 160;
+    const int top = static_cast<int>(std::lround(108 - 28 * open));
+    const int bottom = static_cast<int>(std::lround(112 + 28 * open));
+    const double v = out > 100 ? inside_past_template : 200;
+    for (int y = top; y <= bottom; ++y) f.img.at<float>(y, x) = static_cast<float>(v);
+  }
+  cv::GaussianBlur(f.img, f.img, cv::Size(0, 0), 1.0);
+  f.shape.x_left = 100;
+  f.shape.x_right = 300;
+  return f;
+}
+
+TEST(FissureRunsOn, PastAShortTemplateToWhereTheLidsMeet) {
+  const DrawnFissure f = Fissure(200);
+  const std::array<long, 2> end =
+      FissureRunsOn(f.img, f.cols, f.upper, f.lower, f.shape, {200, 110}, 40);
+  ASSERT_GE(end[0], 0);
+  ASSERT_GE(end[1], 0);
+  // The narrowest gap, where the lids meet (not on past it, where they part).
+  EXPECT_NEAR(f.cols[static_cast<size_t>(end[0])], 40, 4);
+  EXPECT_NEAR(f.cols[static_cast<size_t>(end[1])], 360, 4);
+  // As bright between the parting paths as the sclera, and closing again
+  // farther out: the gap's widening still ends it.
+  const DrawnFissure bright = Fissure(200, 200, true);
+  const std::array<long, 2> at = FissureRunsOn(bright.img, bright.cols, bright.upper, bright.lower,
+                                               bright.shape, {200, 110}, 40);
+  ASSERT_GE(at[1], 0);
+  EXPECT_NEAR(bright.cols[static_cast<size_t>(at[1])], 360, 4);
+}
+
+TEST(FissureRunsOn, NotWhereNoGlobeShowsPastTheTemplate) {
+  // Past the template the inside is skin: the canthus is where it stopped.
+  const DrawnFissure f = Fissure(120);
+  const std::array<long, 2> end =
+      FissureRunsOn(f.img, f.cols, f.upper, f.lower, f.shape, {200, 110}, 40);
+  EXPECT_EQ(end[0], -1);
+  EXPECT_EQ(end[1], -1);
+  // No sclera beside the iris to compare with: nothing runs on either.
+  DrawnFissure dark = Fissure(200);
+  dark.img.setTo(120);
+  const std::array<long, 2> none =
+      FissureRunsOn(dark.img, dark.cols, dark.upper, dark.lower, dark.shape, {200, 110}, 40);
+  EXPECT_EQ(none[0], -1);
+  EXPECT_EQ(none[1], -1);
+}
 
 TEST(FindLids, NoLowerLidEdgeIsAReasonNotACrash) {
   // Dark above row 130, bright below: an upper-lid edge and no lower one.

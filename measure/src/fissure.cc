@@ -6,6 +6,8 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "median.h"
+
 namespace lidcal::measure::detail {
 namespace {
 
@@ -251,6 +253,63 @@ FissureShape FitFissure(const FissureEvidence& evidence, const std::vector<Fissu
     if (refined.score > best.score) best = refined;
   }
   return best;
+}
+
+std::array<long, 2> FissureRunsOn(const cv::Mat& smoothed, const std::vector<int>& cols,
+                                  const std::vector<int>& upper_rows,
+                                  const std::vector<int>& lower_rows, const FissureShape& shape,
+                                  cv::Point2d center, double radius) {
+  std::array<long, 2> end{-1, -1};
+  const size_t n = cols.size();
+  if (smoothed.type() != CV_32F || upper_rows.size() != n || lower_rows.size() != n) return end;
+  const int inset = std::max(1, static_cast<int>(std::lround(0.03 * radius)));
+  const int band = std::max(2, static_cast<int>(std::lround(0.05 * radius)));
+  const double close_px = std::max(2.0, 0.05 * radius);
+  // The fissure's inside against the lids either side at column j; NAN where
+  // the paths leave no inside or the bands leave the patch.
+  const auto contrast = [&](size_t j) {
+    const int yu = upper_rows[j], yl = lower_rows[j], x = cols[j];
+    if (x < 0 || x >= smoothed.cols || yl - inset < yu + inset || yu - inset - band < 0 ||
+        yl + inset + band >= smoothed.rows)
+      return double{NAN};
+    std::vector<double> inside, above, below;
+    for (int y = yu + inset; y <= yl - inset; ++y) inside.push_back(smoothed.at<float>(y, x));
+    for (int y = yu - inset - band; y <= yu - inset; ++y) above.push_back(smoothed.at<float>(y, x));
+    for (int y = yl + inset; y <= yl + inset + band; ++y) below.push_back(smoothed.at<float>(y, x));
+    return Median(inside) - std::max(Median(above), Median(below));
+  };
+  for (size_t side = 0; side < 2; ++side) {
+    const long dir = side == 0 ? -1 : 1;
+    long start = -1;  // the first column past this side's canthus
+    for (size_t k = 0; k < n; ++k) {
+      const size_t j = side == 0 ? n - 1 - k : k;
+      if (side == 0 ? cols[j] < shape.x_left : cols[j] > shape.x_right) {
+        start = static_cast<long>(j);
+        break;
+      }
+    }
+    if (start < 0) continue;
+    std::vector<double> sclera;
+    for (size_t j = 0; j < n; ++j) {
+      const double out = static_cast<double>(dir) * (cols[j] - center.x) / radius;
+      if (out < 1.05 || out > 1.5 || !shape.Covers(cols[j])) continue;
+      const double v = contrast(j);
+      if (!std::isnan(v)) sclera.push_back(v);
+    }
+    const double reference = sclera.size() >= 3 ? Median(sclera) : NAN;
+    if (!(reference > 0)) continue;
+    double narrowest = 1e30;
+    for (long j = start; j >= 0 && j < static_cast<long>(n); j += dir) {
+      const size_t u = static_cast<size_t>(j);
+      const double gap = lower_rows[u] - upper_rows[u];
+      if (gap > narrowest + close_px || !(contrast(u) >= 0.25 * reference)) break;
+      if (gap < narrowest) {
+        narrowest = gap;
+        end[side] = j;
+      }
+    }
+  }
+  return end;
 }
 
 }  // namespace lidcal::measure::detail

@@ -33,6 +33,7 @@
 // affected, but the contour's ends are.
 #pragma once
 
+#include <array>
 #include <vector>
 
 #include <opencv2/core.hpp>
@@ -93,5 +94,28 @@ struct FissureEvidence {
 // The best template reached from `starts` (each refined by pattern search).
 // Returns a shape with score −1e30 when `starts` is empty.
 FissureShape FitFissure(const FissureEvidence& evidence, const std::vector<FissureShape>& starts);
+
+// How far the fissure runs on past the template's canthi (which can fall
+// short of the true ones: see the known limitation above), along the lids'
+// own paths: `upper_rows` and `lower_rows`, one patch row per column of
+// `cols` (patch x, ascending), found over the search's whole width with the
+// lower below the upper. Walking outward from the first column past each
+// canthus, the fissure runs on while
+//  - it shows the globe: between the paths (each moved in by max(1, 0.03 R)
+//    px) the median of `smoothed` is brighter than the brighter of the lids'
+//    bands either side (max(2, 0.05 R) px tall, beyond the same inset) by at
+//    least a quarter of that contrast's median 1.05-1.5 R beside the iris
+//    centre inside the template (the sclera beside the iris); and
+//  - the lids close in: the gap between the paths stays within
+//    max(2 px, 0.05 R) of the narrowest so far. Past the canthus they part
+//    again (a crease above, the lid's skin below).
+// It ends at the narrowest gap reached. Returns, per side (0 image left,
+// 1 right), the index into `cols` of that end, or −1 where the fissure does
+// not run past the canthus (no sclera to compare with, the first column past
+// it already closed or dark, or no column past it).
+std::array<long, 2> FissureRunsOn(const cv::Mat& smoothed, const std::vector<int>& cols,
+                                  const std::vector<int>& upper_rows,
+                                  const std::vector<int>& lower_rows, const FissureShape& shape,
+                                  cv::Point2d center, double radius);
 
 }  // namespace lidcal::measure::detail

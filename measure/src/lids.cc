@@ -1,6 +1,7 @@
 #include "lidcal/measure/lids.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -563,6 +564,27 @@ EyeLids FindLidsLevel(const cv::Mat& grey, const IrisResult& iris, const LidOpti
     }
   }
   if (first > last) return not_found("lids not found: no fissure fits the lids' edges");
+  // Past a canthus the template stopped short of, the margins are traced on
+  // along the chosen paths while the fissure shows the globe and closes in
+  // (fissure.h). Not on an iris too small for hypotheses: there the single
+  // path is the strongest, and the fissure's inside and the lids' bands
+  // either side are a pixel or two, the blur's scale.
+  const std::array<long, 2> runs_on =
+      options.hypotheses > 1
+          ? detail::FissureRunsOn(patch, cols, up_path, lo_path, shape, c - origin, r)
+          : std::array<long, 2>{-1, -1};
+  for (size_t side = 0; side < 2; ++side) {
+    if (runs_on[side] < 0) continue;
+    const size_t end = static_cast<size_t>(runs_on[side]);
+    for (size_t j = 0; j < cols.size(); ++j) {
+      if (side == 0 ? (j < end || cols[j] >= shape.x_left) : (j > end || cols[j] <= shape.x_right))
+        continue;
+      guide_up[j] = up_path[j];
+      guide_lo[j] = lo_path[j];
+    }
+    first = side == 0 ? std::min(first, end) : first;
+    last = side == 1 ? std::max(last, end) : last;
+  }
   Trace up = trace(up_e, guide_up, first, last, nullptr, up_anchors);
   if (!up.ok) return not_found("upper lid: " + up.reason);
   // A lash band of one thickness beside the iris (here, or in the eye's other

@@ -50,7 +50,10 @@
 //     both margins' edges fade, not where a crease or the lower lid's skin
 //     edge runs on past a canthus), with the anatomical prior and the limbus
 //     crossings as soft terms. Each margin is then traced again (as in 3)
-//     within template_band_r·R of its arc, between the template's canthi;
+//     within template_band_r·R of its arc, between the template's canthi
+//     and, past a canthus the template stopped short of (unless hypotheses
+//     is 1), along the chosen path while the fissure between the paths is
+//     brighter than the lids either side and closes in;
 //     a limbus crossing that band misses still holds the upper path (a
 //     corridor to it is opened) when the iris's circle is clear
 //     (hold_pins_min_iris_confidence) and large enough for hypotheses: a
