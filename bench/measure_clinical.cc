@@ -129,6 +129,11 @@ struct Run {
   std::array<std::vector<double>, 2> canthus_px, canthus_out_r;
 };
 
+// Two annotated points, image left first.
+std::array<cv::Point2d, 2> ImageLeftFirst(cv::Point2d p, cv::Point2d q) {
+  return p.x < q.x ? std::array<cv::Point2d, 2>{p, q} : std::array<cv::Point2d, 2>{q, p};
+}
+
 // The elevation of p on the circle about c, degrees above its centre's row.
 double ElevationDeg(cv::Point2d p, cv::Point2d c) {
   const double d = cv::norm(p - c);
@@ -313,9 +318,7 @@ int main(int argc, char** argv) {
       }
       if (eye && iris_wrong == 0) {
         // Points 2 and 4, image left then right, against the crossings found.
-        const std::array<cv::Point2d, 2> graded =
-            a.part[2].x < a.part[4].x ? std::array<cv::Point2d, 2>{a.part[2], a.part[4]}
-                                      : std::array<cv::Point2d, 2>{a.part[4], a.part[2]};
+        const std::array<cv::Point2d, 2> graded = ImageLeftFirst(a.part[2], a.part[4]);
         for (size_t side = 0; side < 2; ++side) {
           if (!eye->lids.crossing_found[side]) {
             ++run.crossings_missing;
@@ -327,9 +330,7 @@ int main(int argc, char** argv) {
         }
       }
       if (eye && iris_wrong == 0 && eye->lids.upper.found && eye->lids.lower.found) {
-        const std::array<cv::Point2d, 2> graded =
-            a.part[1].x < a.part[5].x ? std::array<cv::Point2d, 2>{a.part[1], a.part[5]}
-                                      : std::array<cv::Point2d, 2>{a.part[5], a.part[1]};
+        const std::array<cv::Point2d, 2> graded = ImageLeftFirst(a.part[1], a.part[5]);
         for (size_t side = 0; side < 2; ++side) {
           const cv::Point2d found = eye->lids.canthus_px[side];
           run.canthus_px[side].push_back(cv::norm(found - graded[side]));
@@ -398,8 +399,8 @@ int main(int argc, char** argv) {
           // radii beside the iris centre (image left negative).
           const double xc = eye->iris.center_px.x, rr = eye->iris.radius_px;
           const double found_l = eye->lids.canthus_px[0].x, found_r = eye->lids.canthus_px[1].x;
-          const double graded_l = std::min(a.part[1].x, a.part[5].x);
-          const double graded_r = std::max(a.part[1].x, a.part[5].x);
+          const std::array<cv::Point2d, 2> ends = ImageLeftFirst(a.part[1], a.part[5]);
+          const double graded_l = ends[0].x, graded_r = ends[1].x;
           std::fprintf(stderr,
                        "quality clinical %s %s %s median_abs_px %.2f points %zu %s canthi_r %.2f "
                        "%.2f graded_canthi_r %.2f %.2f\n",
