@@ -576,14 +576,18 @@ EyeLids FindLidsLevel(const cv::Mat& grey, const IrisResult& iris, const LidOpti
   for (size_t side = 0; side < 2; ++side) {
     if (runs_on[side] < 0) continue;
     const size_t end = static_cast<size_t>(runs_on[side]);
+    // The columns from the template's canthus out to the end.
     for (size_t j = 0; j < cols.size(); ++j) {
-      if (side == 0 ? (j < end || cols[j] >= shape.x_left) : (j > end || cols[j] <= shape.x_right))
-        continue;
+      const bool past =
+          side == 0 ? j >= end && cols[j] < shape.x_left : j <= end && cols[j] > shape.x_right;
+      if (!past) continue;
       guide_up[j] = up_path[j];
       guide_lo[j] = lo_path[j];
     }
-    first = side == 0 ? std::min(first, end) : first;
-    last = side == 1 ? std::max(last, end) : last;
+    if (side == 0)
+      first = std::min(first, end);
+    else
+      last = std::max(last, end);
   }
   Trace up = trace(up_e, guide_up, first, last, nullptr, up_anchors);
   if (!up.ok) return not_found("upper lid: " + up.reason);
