@@ -1020,6 +1020,25 @@ TEST(Measure, AnUpperLidOverThePupilIsFoundThere) {
   EXPECT_LT(low.upper.quality.plausibility, 0.7);
 }
 
+// Between its two limbus crossings the upper lid bulges up from their chord
+// and never sags below it. An open eye (margin 0.6 R above the iris centre,
+// a faint lash line over the iris) with a glare streak over the iris 0.17-0.33
+// R above the centre, whose edges are far stronger than the margin's: the
+// upper lid is the margin, not the streak's top or bottom.
+TEST(Measure, TheUpperLidOverTheIrisLiesAboveTheChordOfItsCrossings) {
+  const IrisResult iris = DrawnIris();
+  const cv::Mat grey = DrawnEyeOf(0.6, [&](int y, double upper, double lower, double d_r, double) {
+    double v = 165;  // skin
+    if (y >= upper - 4 && y < upper) v = 70;
+    if (y >= upper && y <= lower) v = d_r < 0.2 ? 30 : d_r < 1 ? 90 : 215;
+    if (d_r < 0.8 && d_r >= 0.2 && y >= 160 && y < 170 && y >= upper) v = 235;
+    return v;
+  });
+  const EyeLids lids = FindLids(grey, iris);
+  ASSERT_TRUE(lids.upper.found) << lids.upper.reason;
+  EXPECT_NEAR(lids.upper.pupil_line_px.y, 144, 1.5);
+}
+
 // An open eye: the upper margin 0.6 R above the iris centre, lid skin (165)
 // above it. With `lash_band`, an 8 px lash band (40) lies between the skin and
 // the globe across the lid; without it, the lid's shadow darkens the iris's

@@ -39,7 +39,12 @@
 //     evidence near the earlier ones taken out, and one is chosen by context:
 //     the upper margin by its mean evidence weighted by a wide anatomical
 //     prior on its height over the iris centre (upper_typical_r ±
-//     upper_spread_r), the lower margin as the innermost path whose evidence,
+//     upper_spread_r), and not one that sags more than max(2 px, 0.16 R)
+//     below the chord of the two limbus crossings over most of the columns
+//     between them while another path does not (the lid drapes over the
+//     cornea; the catchlight, the pupil's top, a reflection and the lid's
+//     shadow on the iris lie below that chord; not on an iris too small for
+//     hypotheses), the lower margin as the innermost path whose evidence,
 //     weighted likewise (lower_typical_r ± lower_spread_r), reaches
 //     inner_support_share of the best.
 //  4. One fissure for both lids: a deformable template, two smooth arcs
