@@ -113,17 +113,17 @@ EyeLids FindLidsLevel(const cv::Mat& grey, const IrisResult& iris, const LidOpti
   std::vector<Anchor> up_anchors;
   const detail::LimbusCrossings crossings = detail::FindLimbusCrossings(patch, c - origin, r);
   {
-    const detail::LimbusCrossings& x = crossings;
     const int near = std::max(2, static_cast<int>(std::lround(0.04 * r)));
-    for (size_t k = 0; k < x.found.size(); ++k) {
-      if (!x.found[k]) continue;
+    for (size_t k = 0; k < crossings.found.size(); ++k) {
+      if (!crossings.found[k]) continue;
       out.crossing_found[k] = true;
-      out.limbus_crossing_px[k] = x.px[k] + origin;
+      out.limbus_crossing_px[k] = crossings.px[k] + origin;
       size_t best = 0;
       for (size_t j = 0; j < cols.size(); ++j)
-        if (std::abs(cols[j] - x.px[k].x) < std::abs(cols[best] - x.px[k].x)) best = j;
-      if (std::abs(cols[best] - x.px[k].x) > step) continue;
-      const int y = static_cast<int>(std::lround(x.px[k].y));
+        if (std::abs(cols[j] - crossings.px[k].x) < std::abs(cols[best] - crossings.px[k].x))
+          best = j;
+      if (std::abs(cols[best] - crossings.px[k].x) > step) continue;
+      const int y = static_cast<int>(std::lround(crossings.px[k].y));
       up_anchors.push_back({best, y - near, y + near});
     }
   }
@@ -334,32 +334,30 @@ EyeLids FindLidsLevel(const cv::Mat& grey, const IrisResult& iris, const LidOpti
   };
   // Between its two limbus crossings the upper lid drapes over the cornea: it
   // bulges up from the chord joining them and never sags below it (at the
-  // chord's middle it lies 0.03-0.22 of the half-chord above it on the
-  // renderer's truth, 0.11-0.56 on the clinical graders' points). A path that
-  // sags below that chord over most of the columns between the crossings
-  // follows the catchlight, the pupil's top, a reflection or the lid's shadow
-  // on the iris, not the lid: it is not chosen while another path does not.
-  // Held loosely, by 0.16 R, the crossings' own vertical error against the
-  // clinical graders' at its 90th percentile (0.06 R at the median): where a
-  // glare band hides the lid and the crossings lie on the band's edge, the
-  // band's edge over the iris is then still a candidate. Not on an iris too
-  // small for hypotheses, whose crossings are a few pixels of blur.
+  // chord's middle it lies 0.03-0.22 of the half-chord above it on the truth
+  // of the 20 rendered glasses-glare lids, 0.11-0.56 on the clinical graders'
+  // points). A path that sags below that chord over most of the columns
+  // between the crossings follows the catchlight, the pupil's top, a
+  // reflection or the lid's shadow on the iris, not the lid: it is not chosen
+  // while another path does not. Held loosely, by 0.16 R, the crossings' own
+  // vertical error against the clinical graders' at its 90th percentile (0.06
+  // R at the median): where a glare band hides the lid and the crossings lie
+  // on the band's edge, the band's edge over the iris is then still a
+  // candidate. Not on an iris too small for hypotheses, whose crossings are a
+  // few pixels of blur.
   const bool chord_holds = options.hypotheses > 1 && crossings.found[0] && crossings.found[1] &&
                            crossings.px[1].x - crossings.px[0].x >= r;
-  const double chord_tol = std::max(2.0, 0.16 * r);
-  const auto below_chord = [&](int x, double y) {
-    const cv::Point2d a = crossings.px[0], b = crossings.px[1];
-    return chord_holds && x > a.x && x < b.x &&
-           y > a.y + (x - a.x) / (b.x - a.x) * (b.y - a.y) + chord_tol;
-  };
   const auto sags_below_chord = [&](const std::vector<int>& path) {
+    if (!chord_holds) return false;
+    const cv::Point2d a = crossings.px[0], b = crossings.px[1];
+    const double tol = std::max(2.0, 0.16 * r);
     int between = 0, below = 0;
     for (size_t j = 0; j < cols.size(); ++j) {
-      if (!(cols[j] > crossings.px[0].x && cols[j] < crossings.px[1].x)) continue;
+      if (cols[j] <= a.x || cols[j] >= b.x) continue;
       ++between;
-      below += below_chord(cols[j], path[j]);
+      below += path[j] > a.y + (cols[j] - a.x) / (b.x - a.x) * (b.y - a.y) + tol;
     }
-    return chord_holds && between >= 3 && 2 * below > between;
+    return between >= 3 && 2 * below > between;
   };
   // The lid's path, chosen among hypotheses: the best path, then the best with
   // the evidence near each path found so far taken out; a path's support is its
