@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 #include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "lid_plausibility.h"
 
@@ -44,6 +45,25 @@ TEST(DoubtBeyondAnOpenEye, AShortFissureIsAClosedEye) {
 TEST(DoubtBeyondAnOpenEye, AnOpenEyePasses) {
   EyeLids lids = LidsAt(120, 180);  // 1.5 R tall, both lids on the limbus
   EXPECT_EQ(Reason(&lids), "");
+}
+
+// A wide-open eye (sclera between the upper lid and the limbus, a fissure
+// 2.55 R tall) behind glasses whose reflection, a bright band, crosses the
+// pupil: the pupil's darkest part stays dark, so the ring of iris is still
+// brighter than the pupil and the sclera is seen. (Compared with the
+// median of the centre, which the band makes as bright as the ring, the
+// sclera would be missed and both lids doubted.)
+TEST(DoubtBeyondAnOpenEye, AReflectionAcrossThePupilDoesNotHideTheSclera) {
+  cv::Mat grey(300, 400, CV_8U, cv::Scalar(120));                         // skin
+  cv::rectangle(grey, cv::Rect(100, 80, 200, 140), cv::Scalar(220), -1);  // sclera
+  cv::circle(grey, cv::Point(200, 150), 40, cv::Scalar(90), -1);          // iris
+  cv::circle(grey, cv::Point(200, 150), 12, cv::Scalar(20), -1);          // pupil
+  cv::rectangle(grey, cv::Rect(100, 148, 200, 23), cv::Scalar(200), -1);  // reflection
+  EyeLids lids = LidsAt(150 - 1.45 * kRadius, 150 + 1.1 * kRadius);
+  EXPECT_EQ(DoubtBeyondAnOpenEye(grey, kCentre, kRadius, 1.0, LidOptions{}, &lids), "");
+  EXPECT_TRUE(lids.upper.doubt.empty()) << lids.upper.doubt;
+  EXPECT_TRUE(lids.lower.doubt.empty()) << lids.lower.doubt;
+  EXPECT_EQ(lids.upper.quality.plausibility, 1.0);
 }
 
 }  // namespace
