@@ -1135,17 +1135,23 @@ TEST(Measure, AWideOpenEyeWithScleraAboveTheIrisIsMeasured) {
   EXPECT_LT(doubted.upper.confidence, lids.upper.confidence);
 }
 
-// A wide-open eye (sclera below the iris, a fissure 2.45 iris radii tall at
-// +15°) behind glasses whose reflection crosses the pupil (seed 500's varied
-// look: also a dark iris with a soft limbus, liner, creases). The sclera
-// check that keeps a fissure over max_fissure_r compares the iris's ring with
-// the pupil's darkest part, which the reflection does not reach; its median
-// would be as bright as the ring.
+// A wide-open eye (sclera below the iris, a fissure 2.47 iris radii tall at
+// +15°) behind glasses whose reflection crosses the pupil, with a dark iris, a
+// soft limbus, liner and creases: both lids are measured and neither is
+// doubted. (The sclera check that keeps such a fissure reads the pupil's
+// darkest part, which the reflection does not reach: lid_plausibility_test
+// holds that on a drawn eye. Seed 500's varied look, which this scene
+// copies, now draws an arched upper lid too.)
 TEST(Measure, ATallFissureIsKeptWhenAReflectionCrossesThePupil) {
   render::SessionSpec spec;
-  spec.seed = 500;
+  spec.seed = 501;
   spec.camera.px_per_mm = 14;
-  spec.face.varied = true;
+  spec.face.eye_shape = "wide";
+  spec.face.iris_colour = "dark";
+  spec.face.limbus_softness = 0.76;
+  spec.face.eyeliner = 0.56;
+  spec.face.skin_creases = 0.21;
+  spec.face.glasses_glare = 0.35;
   spec.fit_gaze_deg = {0, 15};
   spec.validation_gaze_deg = {};
   const Rendered r = Render(spec);
@@ -1160,9 +1166,11 @@ TEST(Measure, ATallFissureIsKeptWhenAReflectionCrossesThePupil) {
   const EyeLids& lids = m.eyes[kRight].lids;
   ASSERT_TRUE(lids.upper.found && lids.lower.found) << lids.upper.reason;
   EXPECT_NEAR(lids.upper.tip_px.y, upper, 0.15 * 14);
-  // The lower lid over the sclera under the reflection comes out 2.6 px
+  // The lower lid over the sclera under the reflection comes out 2.7 px
   // (0.19 mm) low here: over the 0.15 mm, held to 0.25 mm.
   EXPECT_NEAR(lids.lower.tip_px.y, lower, 0.25 * 14);
+  EXPECT_TRUE(lids.upper.doubt.empty()) << lids.upper.doubt;
+  EXPECT_TRUE(lids.lower.doubt.empty()) << lids.lower.doubt;
 }
 
 // A session rendered from `spec` with the bench's 0.3 mm head motion

@@ -256,6 +256,59 @@ TEST(Render, LidMarginTruthMatchesTheRasterForOtherEyesAndPoses) {
   fold.camera.px_per_mm = 8;
   fold.face.epicanthic_fold = 1;
   ExpectMarginTruthMatchesTheRaster(fold);
+  // An arched upper lid (upper_lid_arch).
+  SessionSpec arch;
+  arch.seed = 12;
+  arch.camera.px_per_mm = 8;
+  arch.face.upper_lid_arch = 1;
+  ExpectMarginTruthMatchesTheRaster(arch);
+}
+
+// How far the truth's upper margin at 0° arches over the iris: the height of
+// its middle above the chord joining its crossings of the limbus, over the
+// chord's half-length (NAN when it does not cross the limbus twice).
+double UpperArch(const RenderedSession& s, const char* eye) {
+  const OrderedJson& e = s.truth["images"][0]["eyes"][eye];
+  const cv::Point2d c = Pt(e["pupil_px"]);
+  const double r = e["iris_radius_px"].get<double>();
+  std::vector<cv::Point2d> lid;
+  for (const OrderedJson& p : e["upper"]["contour_px"]) lid.push_back(Pt(p));
+  std::vector<cv::Point2d> cross;  // where the contour enters or leaves the circle
+  for (size_t i = 1; i < lid.size(); ++i) {
+    const double a = cv::norm(lid[i - 1] - c) - r, b = cv::norm(lid[i] - c) - r;
+    if ((a < 0) != (b < 0)) cross.push_back(lid[i - 1] + a / (a - b) * (lid[i] - lid[i - 1]));
+  }
+  if (cross.size() != 2) return NAN;
+  const double xm = 0.5 * (cross[0].x + cross[1].x), chord = 0.5 * (cross[0].y + cross[1].y);
+  for (size_t i = 1; i < lid.size(); ++i) {
+    if ((lid[i - 1].x - xm) * (lid[i].x - xm) > 0) continue;
+    const double y =
+        lid[i - 1].y + (xm - lid[i - 1].x) / (lid[i].x - lid[i - 1].x) * (lid[i].y - lid[i - 1].y);
+    return (chord - y) / (0.5 * std::abs(cross[1].x - cross[0].x));
+  }
+  return NAN;
+}
+
+// The base upper lid is flatter over the iris than real ones (clinical
+// graders' points: 0.18-0.39 of the half-chord for the middle 90 %);
+// upper_lid_arch spans the real range.
+TEST(Render, UpperLidArchSpansTheRealRange) {
+  SessionSpec spec;
+  spec.seed = 12;
+  spec.camera.px_per_mm = 8;
+  spec.fit_gaze_deg = {0};
+  spec.validation_gaze_deg = {};
+  for (const char* eye : {"right", "left"}) {
+    SCOPED_TRACE(eye);
+    spec.face.upper_lid_arch = 0;
+    const double flat = UpperArch(RenderSession(spec), eye);
+    spec.face.upper_lid_arch = 1;
+    const double arched = UpperArch(RenderSession(spec), eye);
+    EXPECT_GT(flat, 0.05);
+    EXPECT_LT(flat, 0.18);
+    EXPECT_GT(arched, 0.42);
+    EXPECT_LT(arched, 0.65);
+  }
 }
 
 // The upper tips of truth.json against the strongest vertical gradient of the
@@ -447,6 +500,10 @@ TEST(Render, SpecValidation) {
   spec.face.epicanthic_fold = -0.5;
   EXPECT_FALSE(spec.IsValid(&why));
   EXPECT_NE(why.find("face.epicanthic_fold"), std::string::npos);
+  spec = SessionSpec();
+  spec.face.upper_lid_arch = 1.5;
+  EXPECT_FALSE(spec.IsValid(&why));
+  EXPECT_NE(why.find("face.upper_lid_arch"), std::string::npos);
   spec = SessionSpec();
   spec.face.iris_colour = "violet";
   EXPECT_FALSE(spec.IsValid(&why));

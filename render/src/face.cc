@@ -93,6 +93,12 @@ SubjectShape MakeSubject(std::uint64_t seed, const FaceOptions& face) {
   look.epicanthic_fold = face.varied
                              ? (fold_rng.Uniform() < 0.25 ? fold_rng.Uniform(0.5, 1.0) : 0.0)
                              : face.epicanthic_fold;
+  // Its own stream too. The bump's exponent grows with the arch: exponent 1
+  // puts the margin's middle about 0.12 of the half-chord above its limbus
+  // crossings' chord, 5 about 0.5 (the most arched clinical lids: 0.56).
+  Pcg32 arch_rng(seed, 61);
+  look.upper_lid_arch = face.varied ? arch_rng.Uniform() : face.upper_lid_arch;
+  for (EyeShape& eye : s.eyes) eye.upper_fullness += 4.0 * look.upper_lid_arch;
   look.glare_angle_rad = vr.Uniform(-35, 35) * kDegToRad;
   look.glare_offset_mm = cv::Vec2d(vr.Uniform(-5, 5), vr.Uniform(-2.5, 2.5));
   for (size_t i = 0; i < 6; ++i) {

@@ -49,6 +49,7 @@ struct Appearance {
   std::string iris_colour;  // the name drawn or given
   double limbus_softness = 0, eyeliner = 0, skin_creases = 0, glasses_glare = 0;
   double epicanthic_fold = 0;
+  double upper_lid_arch = 0;
   double glare_angle_rad = 0;       // the reflection band's direction
   cv::Vec2d glare_offset_mm{0, 0};  // its centre from each globe's centre (local frame)
   bool nir = false;

@@ -183,7 +183,8 @@ bool SessionSpec::IsValid(std::string* why) const {
                          {face.eyeliner, "face.eyeliner"},
                          {face.skin_creases, "face.skin_creases"},
                          {face.glasses_glare, "face.glasses_glare"},
-                         {face.epicanthic_fold, "face.epicanthic_fold"}}) {
+                         {face.epicanthic_fold, "face.epicanthic_fold"},
+                         {face.upper_lid_arch, "face.upper_lid_arch"}}) {
     if (!(v >= 0 && v <= 1)) return fail(std::string(name) + " must be in [0, 1]");
   }
   if (!(std::abs(face.side_gaze_deg) <= 30)) return fail("face.side_gaze_deg must be within ±30°");
@@ -265,8 +266,11 @@ RenderedSession RenderSession(const SessionSpec& spec) {
           {"side_gaze_deg", spec.face.side_gaze_deg},
           {"greyscale", spec.effects.greyscale}};
       if (look.epicanthic_fold > 0) truth["appearance"]["epicanthic_fold"] = look.epicanthic_fold;
-    } else if (look.epicanthic_fold > 0) {
-      truth["appearance"] = {{"epicanthic_fold", look.epicanthic_fold}};
+      if (look.upper_lid_arch > 0) truth["appearance"]["upper_lid_arch"] = look.upper_lid_arch;
+    } else if (look.epicanthic_fold > 0 || look.upper_lid_arch > 0) {
+      truth["appearance"] = OrderedJson::object();
+      if (look.epicanthic_fold > 0) truth["appearance"]["epicanthic_fold"] = look.epicanthic_fold;
+      if (look.upper_lid_arch > 0) truth["appearance"]["upper_lid_arch"] = look.upper_lid_arch;
     }
   }
   const cv::Matx33d px_from_board = Normalized(camera.px_from_plane * board.PlaneFromBoard());
@@ -496,6 +500,7 @@ SessionSpec SessionSpecFromJson(const JsonView& root) {
     if (auto t = f->Find("illumination")) s.face.illumination = t->String();
     num(*f, "side_gaze_deg", s.face.side_gaze_deg);
     num(*f, "epicanthic_fold", s.face.epicanthic_fold);
+    num(*f, "upper_lid_arch", s.face.upper_lid_arch);
     if (auto b = f->Find("varied")) s.face.varied = b->Bool();
   }
   const auto angles = [](const JsonView& v) {

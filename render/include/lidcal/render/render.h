@@ -99,8 +99,14 @@ struct FaceOptions {
   //     (at 1 it closes the fissure's medial 12 % and meets the upper margin
   //     at 35 % of the way to the lateral canthus, with no lash line under
   //     it); the truth's upper margin and medial canthus follow its edge.
-  //   varied: draw eye shape, iris colour, limbus softness, eyeliner, creases and
-  //     glare from the seed, per subject (the fields above are then ignored).
+  //   upper_lid_arch 0..1: how far the upper margin arches over the iris. The
+  //     height of its middle above the chord between its crossings of the
+  //     limbus, over that chord's half-length, is about 0.1 at 0 (the base
+  //     shape) and 0.5 at 1; on clinical eyes graders' points give 0.18-0.39
+  //     for the middle 90 % (median 0.28). The truth follows it.
+  //   varied: draw eye shape, iris colour, limbus softness, eyeliner, creases,
+  //     glare, fold and arch from the seed, per subject (the fields above are
+  //     then ignored).
   std::string eye_shape;
   std::string iris_colour;
   double limbus_softness = 0;
@@ -110,6 +116,7 @@ struct FaceOptions {
   std::string illumination;
   double side_gaze_deg = 0;
   double epicanthic_fold = 0;
+  double upper_lid_arch = 0;
   bool varied = false;
 };
 
