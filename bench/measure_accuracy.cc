@@ -2,21 +2,21 @@
 // configuration of a sweep (scale, skin tone, lashes, lid shadow, blur, noise,
 // JPEG quality, head motion; eye shape, iris colour and limbus, greyscale and
 // near-infrared, side gaze, head roll, eyeliner, glasses glare, skin creases,
-// an epicanthic fold, and all of these drawn per subject) a whole session is rendered, its board
-// photo calibrated (lidcal::calib) and its gaze photos measured (MeasureSession with the manifest's
-// ROIs, and again with automatic eye finding). Prints, per configuration: vertical tip error (mm,
-// |measured − true|, upper and lower separately), displacement error (mm, vertical), pupil centre
-// error (px), head shift error (px) and lids not measured; then the whole sweep's summary, and the
-// reasons of the lids not measured, per configuration, with their counts. The measure issue's
-// goals: tip median ≤ 0.05 mm, 95th ≤ 0.15 mm; displacement median ≤ 0.05 mm; pupil ≤ 0.5 px. Each
-// row at 10-40 px/mm says which of the tip, displacement and missing-lid bars it misses (the
-// sweep's summary alone hides a failing row), and the count of rows meeting them all follows.
-// An eye counts as found automatically when its pupil lies within 1/7 mm of the truth (2 px at
-// 14 px/mm, never under 2 px). A second table gives each row's tip errors with every photo measured
-// alone (a session of that photo as its 0° photo, with its ROIs, as lidcal measure --image measures
-// a photo): no band carried over from the session's other photos. A row above 40 px/mm is reported,
-// marked so, and not pooled. LIDCAL_BENCH_ONLY=TEXT runs only the rows whose label contains it;
-// LIDCAL_BENCH_DETAIL=1 prints every lid's error on stderr; LIDCAL_BENCH_WRITE=DIR
+// an epicanthic fold, an arched upper lid, and all of these drawn per subject) a whole session is
+// rendered, its board photo calibrated (lidcal::calib) and its gaze photos measured (MeasureSession
+// with the manifest's ROIs, and again with automatic eye finding). Prints, per configuration:
+// vertical tip error (mm, |measured − true|, upper and lower separately), displacement error (mm,
+// vertical), pupil centre error (px), head shift error (px) and lids not measured; then the whole
+// sweep's summary, and the reasons of the lids not measured, per configuration, with their counts.
+// The measure issue's goals: tip median ≤ 0.05 mm, 95th ≤ 0.15 mm; displacement median ≤ 0.05 mm;
+// pupil ≤ 0.5 px. Each row at 10-40 px/mm says which of the tip, displacement and missing-lid bars
+// it misses (the sweep's summary alone hides a failing row), and the count of rows meeting them all
+// follows. An eye counts as found automatically when its pupil lies within 1/7 mm of the truth (2
+// px at 14 px/mm, never under 2 px). A second table gives each row's tip errors with every photo
+// measured alone (a session of that photo as its 0° photo, with its ROIs, as lidcal measure --image
+// measures a photo): no band carried over from the session's other photos. A row above 40 px/mm is
+// reported, marked so, and not pooled. LIDCAL_BENCH_ONLY=TEXT runs only the rows whose label
+// contains it; LIDCAL_BENCH_DETAIL=1 prints every lid's error on stderr; LIDCAL_BENCH_WRITE=DIR
 // writes each rendered session to DIR/<config>_<seed>/, for lidcal measure.
 #include <algorithm>
 #include <cctype>
@@ -374,6 +374,9 @@ int main(int argc, char** argv) {
   configs.push_back(c);
   c = Config{"epicanthic fold"};
   c.face.epicanthic_fold = 1;
+  configs.push_back(c);
+  c = Config{"arched upper lid"};
+  c.face.upper_lid_arch = 1;
   configs.push_back(c);
   c = Config{"varied appearance"};
   c.face.varied = true;
