@@ -183,6 +183,15 @@ void RetraceOverIris(const cv::Mat& unit, const std::vector<int>& cols, const cv
         std::clamp(static_cast<int>(std::lround(c.y - pupil_r - origin.y)), lo[i], unit.rows - 2);
   }
   const int hold = std::max(2, static_cast<int>(std::lround(0.04 * r)));
+  // Between its two ends the lid arches up from the chord joining them: a low
+  // lid's ends may lie below the pupil mask's row, and the rows reach down to
+  // that chord.
+  const double ya = up[ja].y - origin.y, yb = up[jb].y - origin.y;
+  for (size_t i = 0; i < sc.size(); ++i) {
+    const double t = static_cast<double>(i) / static_cast<double>(sc.size() - 1);
+    const int chord = static_cast<int>(std::lround(ya + t * (yb - ya)));
+    hi[i] = std::clamp(std::max(hi[i], chord + hold), lo[i], unit.rows - 2);
+  }
   for (size_t e : {size_t{0}, sc.size() - 1}) {
     const int y = static_cast<int>(std::lround(up[ja + e].y - origin.y));
     lo[e] = std::max(lo[e], y - hold);

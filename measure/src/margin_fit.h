@@ -78,8 +78,11 @@ bool PeakNear(const cv::Mat& unit, int jc, int row, double* y, float* value);
 // under min_edge_share), a column whose first trace did keeps that trace's
 // point: a guess from the prediction does not overrule an edge seen (when the
 // lid beside the iris is wrong, the prediction is too). Rows from 0.1 R above
-// the limbus down to the pupil mask. Unchanged when the lid beside the iris is
-// too short to fit.
+// the limbus down to the pupil mask, or to the chord joining the two end
+// points where that lies lower (a low lid arches up from its ends: without
+// that, a low lid's ends left no path between them, and the first trace stood
+// over the iris, on 52 of the 236 clinical left eyes; now on 2). Unchanged
+// when the lid beside the iris is too short to fit.
 void RetraceOverIris(const cv::Mat& unit, const std::vector<int>& cols, const cv::Point2d& origin,
                      const cv::Point2d& c, double r, double pupil_r, int max_jump, double penalty,
                      int suppress, int hypotheses, double min_edge_share, Trace* trace);
