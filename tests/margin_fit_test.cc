@@ -204,6 +204,31 @@ TEST(RetraceOverIris, APathWithAnEdgeReplacesTheTrace) {
   EXPECT_GE(moved, 10);
 }
 
+// A low lid (ptosis): the margin, an edge of 0.5 along row 142, lies below
+// the pupil mask's row (150 − 20) where the retrace's ends are (0.6 R either
+// side of the centre); the first trace leaves it over the middle (within 0.4
+// R) for a stronger edge along row 120. The retrace's rows reach down to the
+// chord of its ends, so the margin there is found. (Before, no path joined
+// the ends through rows above 130, and the first trace stood.)
+TEST(RetraceOverIris, ALowLidsEndsBelowThePupilMaskStillLetItRun) {
+  std::vector<int> cols;
+  Trace t =
+      TraceOf([](int x) { return std::abs(x - kCentre.x) < 0.4 * kRadius ? 120.0 : 142.0; }, &cols);
+  cv::Mat unit(300, static_cast<int>(cols.size()), CV_32F, cv::Scalar(0));
+  for (size_t j = 0; j < cols.size(); ++j) {
+    unit.at<float>(120, static_cast<int>(j)) = 1.0f;
+    unit.at<float>(142, static_cast<int>(j)) = 0.5f;
+  }
+  RetraceOverIris(unit, cols, {0, 0}, kCentre, kRadius, 20.0, kJump, 0.0, 4, 3, 0.08, &t);
+  int moved = 0, over = 0;
+  for (const Sample& s : t.samples) {
+    if (std::abs(s.x - kCentre.x) >= 0.4 * kRadius) continue;
+    ++over;
+    if (std::abs(s.y - 142) < 0.5 && s.kept) ++moved;
+  }
+  EXPECT_EQ(moved, over);
+}
+
 // Sclera 200 above row 200 - band_rows, a lower lid's band of grey `band` over
 // the band_rows rows above row 200, skin 60 from row 200 down; an iris of
 // radius 40 at (200, 150) (beside it, 0.9-1.8 R out, the band is read).
