@@ -265,13 +265,10 @@ RenderedSession RenderSession(const SessionSpec& spec) {
           {"illumination", look.nir ? "nir" : "visible"},
           {"side_gaze_deg", spec.face.side_gaze_deg},
           {"greyscale", spec.effects.greyscale}};
-      if (look.epicanthic_fold > 0) truth["appearance"]["epicanthic_fold"] = look.epicanthic_fold;
-      if (look.upper_lid_arch > 0) truth["appearance"]["upper_lid_arch"] = look.upper_lid_arch;
-    } else if (look.epicanthic_fold > 0 || look.upper_lid_arch > 0) {
-      truth["appearance"] = OrderedJson::object();
-      if (look.epicanthic_fold > 0) truth["appearance"]["epicanthic_fold"] = look.epicanthic_fold;
-      if (look.upper_lid_arch > 0) truth["appearance"]["upper_lid_arch"] = look.upper_lid_arch;
     }
+    // The geometry's own looks, recorded alone when the rest is the base look.
+    if (look.epicanthic_fold > 0) truth["appearance"]["epicanthic_fold"] = look.epicanthic_fold;
+    if (look.upper_lid_arch > 0) truth["appearance"]["upper_lid_arch"] = look.upper_lid_arch;
   }
   const cv::Matx33d px_from_board = Normalized(camera.px_from_plane * board.PlaneFromBoard());
   const cv::Matx33d board_from_px = Normalized(px_from_board.inv());
