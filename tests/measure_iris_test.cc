@@ -4,6 +4,8 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
+#include <vector>
 
 #include <opencv2/imgproc.hpp>
 
@@ -73,6 +75,50 @@ TEST(Iris, AHiddenPupilIsTakenConcentricWithTheIris) {
   EXPECT_FALSE(hidden.pupil_found);
   EXPECT_EQ(hidden.pupil_center_px, hidden.center_px);
   EXPECT_EQ(hidden.pupil_radius_px, 0);
+}
+
+// A large dark iris in a narrow fissure, the lids covering its top and
+// bottom, the sclera bright beside it towards one canthus and in shadow
+// towards the other: with side_votes (only the limbus's sides voting for the
+// centre) the iris is found where it is. (That the plain vote misses such an
+// iris on real close-ups is tested on a rendered one, in measure_test.)
+TEST(Iris, SideVotesFindAnIrisInANarrowFissure) {
+  const cv::Point2d c(160, 100);
+  const double r = 52;
+  // The upper lid, its lash line dark against the skin, lies 14 px above the
+  // iris centre at its column, the lower lid 24 px below; both meet at the
+  // canthi, 10 px below the centre. The sclera shows bright beside the iris
+  // towards one canthus and in shadow towards the other.
+  const double upper_cut = 14, lower_cut = 24, half_width = 150, canthus_y = 10;
+  cv::Mat eye(200, 320, CV_8UC1, cv::Scalar(170));  // skin
+  cv::Mat fissure = cv::Mat::zeros(eye.size(), CV_8UC1), lashes = fissure.clone();
+  std::vector<cv::Point> outline;
+  for (int side = 0; side < 2; ++side) {
+    for (int i = 0; i <= 64; ++i) {
+      const double u = -1 + 2 * (side == 0 ? i : 64 - i) / 64.0;
+      const double mid = side == 0 ? -upper_cut : lower_cut;
+      outline.emplace_back(
+          static_cast<int>(std::lround(c.x + half_width * u)),
+          static_cast<int>(std::lround(c.y + canthus_y + (mid - canthus_y) * (1 - u * u))));
+      if (side == 0) cv::circle(lashes, outline.back(), 3, cv::Scalar(255), -1);
+    }
+  }
+  eye.setTo(cv::Scalar(20), lashes);
+  cv::fillPoly(fissure, std::vector<std::vector<cv::Point>>{outline}, cv::Scalar(255));
+  cv::Mat globe(eye.size(), CV_8UC1, cv::Scalar(200));  // sclera
+  cv::rectangle(globe, cv::Rect(static_cast<int>(c.x), 0, 160, 200), cv::Scalar(85), -1);
+  cv::circle(globe, cv::Point(c), static_cast<int>(r), cv::Scalar(55), -1, cv::LINE_AA);
+  globe.copyTo(eye, fissure);
+  cv::GaussianBlur(eye, eye, cv::Size(0, 0), 1.5);
+  IrisOptions band;  // as measure --image searches a close-up of this size
+  band.min_radius_frac = 0.154;
+  band.max_radius_frac = 0.25;
+  const cv::Rect all(0, 0, eye.cols, eye.rows);
+  band.side_votes = true;
+  const IrisResult sides = FindIris(eye, all, band);
+  ASSERT_TRUE(sides.found) << sides.reason;
+  EXPECT_LT(cv::norm(sides.center_px - c), 2.0);
+  EXPECT_NEAR(sides.radius_px, r, 2.0);
 }
 
 TEST(Iris, Outcomes) {

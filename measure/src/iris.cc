@@ -269,11 +269,12 @@ IrisResult FindIris(const cv::Mat& grey, const cv::Rect& eye_roi, const IrisOpti
       const float m = mag.at<float>(y, x);
       if (m < strong) continue;
       const double ux = gx.at<float>(y, x) / m, uy = gy.at<float>(y, x) / m;  // toward bright
+      const float vote = options.side_votes ? static_cast<float>(m * ux * ux) : m;
       for (double r = rmin; r <= rmax; r += 0.5) {
         const int cx = static_cast<int>(std::lround(x - r * ux)),
                   cy = static_cast<int>(std::lround(y - r * uy));
         if (cx < 0 || cy < 0 || cx >= small.cols || cy >= small.rows) break;
-        votes.at<float>(cy, cx) += m;
+        votes.at<float>(cy, cx) += vote;
       }
     }
   }

@@ -49,6 +49,14 @@ struct IrisOptions {
   // on its outline for it to count as seen.
   double min_pupil_r = 0.12, max_pupil_r = 0.75;
   double min_pupil_share = 0.5;
+  // The coarse centre's vote counts every strong edge by its strength; with
+  // side_votes, by its strength times cos² of its gradient's angle from the
+  // horizontal, so the limbus's sides vote and the lids' near-horizontal edges
+  // hardly do. In a narrow fissure round a large iris the lids' long edges,
+  // voting into the dark side, pull the plain vote's peak below or above the
+  // iris; the sides alone still meet at its centre (measure --image tries
+  // both on a one-eye close-up).
+  bool side_votes = false;
   bool IsValid(std::string* why) const;
 };
 
