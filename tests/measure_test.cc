@@ -672,6 +672,34 @@ TEST(Measure, OneEyeCloseUpIsFoundAndNamedAsTold) {
   }
 }
 
+TEST(Measure, ALargeIrisInANarrowFissureIsFoundInAOneEyeCloseUp) {
+  // A narrow eye (the lids cover much of the iris) with a light grey iris in a
+  // greyscale photo at 22 px/mm, as the clinical close-ups are, at 7.5° down
+  // gaze: the right eye's close-up (7 x 5 iris radii). Every edge voting for
+  // the centre, the lids' long edges pulled the vote off the iris, and a
+  // circle 0.33 R off it was taken; the sides' vote finds it
+  // (IrisOptions::side_votes).
+  render::SessionSpec spec;
+  spec.seed = 301;
+  spec.camera.px_per_mm = 22;
+  spec.face.eye_shape = "narrow";
+  spec.face.iris_colour = "grey";
+  spec.face.skin_creases = 0.6;
+  spec.effects.greyscale = true;
+  const Rendered r = Render(spec);
+  size_t k = 0;
+  while (r.s.truth["images"][k]["file"].get<std::string>() != "gaze_dn07p5.jpg") ++k;
+  const OrderedJson& te = r.s.truth["images"][k]["eyes"]["right"];
+  const cv::Point2d c(te["pupil_px"][0].get<double>(), te["pupil_px"][1].get<double>());
+  const double rad = te["iris_radius_px"].get<double>();
+  const cv::Rect box = CloseUpBox(r, c, rad);
+  const PhotoMeasurement p = MeasurePhoto(r.photos[k].grey(box).clone(), {}, {});
+  ASSERT_TRUE(p.eyes[0].found) << p.eyes[0].reason;
+  EXPECT_EQ(p.eye_source, "one-eye close-up (iris)");
+  EXPECT_LT(cv::norm(p.eyes[0].iris.center_px + cv::Point2d(box.tl()) - c), 0.1 * rad);
+  EXPECT_NEAR(p.eyes[0].iris.radius_px, rad, 0.1 * rad);
+}
+
 TEST(Measure, AOneEyeCloseUpWhosePupilPairsWithADarkSpotIsStillACloseUp) {
   // A close-up of one eye (as above) with a dark spot ringed by brighter skin
   // painted in its lateral corner, as a clinical close-up's canthus or a mole

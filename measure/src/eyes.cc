@@ -158,17 +158,22 @@ bool BrighterOutside(const cv::Mat& img, const cv::Point2d& c, double r, const c
 // (radius 4-25 % of the photo's width) on a copy kVerifyWidthPx wide, with an
 // eye ROI's rays (centred below the horizontal: a close-up's upper lid often
 // covers the iris's top and upper sides); a band searches the whole copy, so
-// the iris is found wherever the close-up puts it. The circles found are
+// the iris is found wherever the close-up puts it. Each band is searched twice,
+// with every edge voting for the centre and with the sides' edges voting
+// (IrisOptions::side_votes): a large iris in a narrow fissure is found only
+// the second way, a small or round one mostly the first. The circles found are
 // weighed by the share of rays on them times their radius: a light iris's
 // pupil, a catchlight or the dark pattern inside the iris is a smaller circle
 // at the same or a lower share, and the limbus round it is the eye's iris.
-// But a circle round a smaller one found (concentric, at most 0.75 of its
-// radius) is the iris round its pupil only when the grey just outside it is
+// But a circle round a smaller one found (concentric, within 0.15 of its
+// radius: a pupil lies within about 0.1 R of the limbus's centre; at most 0.75
+// of its radius) is the iris round its pupil only when the grey just outside it is
 // clearly brighter than just outside the smaller one (sclera outside the
 // limbus, iris outside the pupil); where it is not, the smaller circle is the
 // iris and the larger one the lids' or the eye socket's outline. (On the
-// clinical development close-ups, measure --image finds the iris the graders
-// marked on 197 of 236 photos with this search, and on 165 when the four
+// clinical development close-ups, bench/measure_clinical finds the iris the
+// graders marked on 208 of 236 photos with both votes, on 200 with every edge
+// voting alone and concentric taken within 0.3 R, and on 165 when the four
 // strongest dark discs were each verified in their own region.)
 std::optional<IrisResult> SingleIris(const cv::Mat& small, double scale) {
   const double f = std::min(1.0, kVerifyWidthPx / small.cols);
@@ -181,12 +186,15 @@ std::optional<IrisResult> SingleIris(const cv::Mat& small, double scale) {
     IrisOptions band;
     band.min_radius_frac = lo;
     band.max_radius_frac = std::min(0.25, 1.68 * lo);
-    IrisResult iris = FindIris(copy, cv::Rect(0, 0, copy.cols, copy.rows), band);
-    const double r = iris.radius_px / copy.cols;
-    if (iris.found && r >= 0.04 && r <= 0.25) found.push_back(iris);
+    for (const bool sides : {false, true}) {
+      band.side_votes = sides;
+      const IrisResult iris = FindIris(copy, cv::Rect(0, 0, copy.cols, copy.rows), band);
+      const double r = iris.radius_px / copy.cols;
+      if (iris.found && r >= 0.04 && r <= 0.25) found.push_back(iris);
+    }
   }
   const auto round_pupil = [&](const IrisResult& outer, const IrisResult& inner) {
-    return cv::norm(inner.center_px - outer.center_px) < 0.3 * outer.radius_px &&
+    return cv::norm(inner.center_px - outer.center_px) < 0.15 * outer.radius_px &&
            inner.radius_px <= 0.75 * outer.radius_px;
   };
   const IrisResult* best = nullptr;
