@@ -672,23 +672,22 @@ TEST(Measure, OneEyeCloseUpIsFoundAndNamedAsTold) {
   }
 }
 
-TEST(Measure, ALargeIrisInANarrowFissureIsFoundInAOneEyeCloseUp) {
-  // A narrow eye (the lids cover much of the iris) with a light grey iris in a
-  // greyscale photo at 22 px/mm, as the clinical close-ups are, at 7.5° down
-  // gaze: the right eye's close-up (7 x 5 iris radii). Every edge voting for
-  // the centre, the lids' long edges pulled the vote off the iris, and a
-  // circle 0.33 R off it was taken; the sides' vote finds it
-  // (IrisOptions::side_votes).
+// The right eye's close-up (CloseUpBox) in photo `file` of a greyscale session
+// at 22 px/mm (as the clinical close-ups are) of seed 301 with a light grey
+// iris and the given eye shape: whether measure finds its iris, within 0.1 R
+// of the truth in centre and radius.
+void ExpectCloseUpIris(const char* shape, const char* file) {
+  SCOPED_TRACE(std::string(shape) + " " + file);
   render::SessionSpec spec;
   spec.seed = 301;
   spec.camera.px_per_mm = 22;
-  spec.face.eye_shape = "narrow";
+  spec.face.eye_shape = shape;
   spec.face.iris_colour = "grey";
   spec.face.skin_creases = 0.6;
   spec.effects.greyscale = true;
   const Rendered r = Render(spec);
   size_t k = 0;
-  while (r.s.truth["images"][k]["file"].get<std::string>() != "gaze_dn07p5.jpg") ++k;
+  while (r.s.truth["images"][k]["file"].get<std::string>() != file) ++k;
   const OrderedJson& te = r.s.truth["images"][k]["eyes"]["right"];
   const cv::Point2d c(te["pupil_px"][0].get<double>(), te["pupil_px"][1].get<double>());
   const double rad = te["iris_radius_px"].get<double>();
@@ -698,6 +697,19 @@ TEST(Measure, ALargeIrisInANarrowFissureIsFoundInAOneEyeCloseUp) {
   EXPECT_EQ(p.eye_source, "one-eye close-up (iris)");
   EXPECT_LT(cv::norm(p.eyes[0].iris.center_px + cv::Point2d(box.tl()) - c), 0.1 * rad);
   EXPECT_NEAR(p.eyes[0].iris.radius_px, rad, 0.1 * rad);
+}
+
+TEST(Measure, ALargeIrisInANarrowFissureIsFoundInAOneEyeCloseUp) {
+  // A narrow eye (the lids cover much of the iris) at 7.5° down gaze. Every
+  // edge voting for the centre, the lids' long edges pulled the vote off the
+  // iris, and a circle 0.33 R off it was taken; the sides' vote finds it
+  // (IrisOptions::side_votes).
+  ExpectCloseUpIris("narrow", "gaze_dn07p5.jpg");
+  // A ptotic eye at 0°: the grey ring just outside the iris, read within 45°
+  // of the horizontal, lay half on the lids' skin, was no brighter than the
+  // iris round the large pupil, and the iris was taken for the lids' outline
+  // (SideRingGrey reads within 20°).
+  ExpectCloseUpIris("ptotic", "gaze_000.jpg");
 }
 
 TEST(Measure, AOneEyeCloseUpWhosePupilPairsWithADarkSpotIsStillACloseUp) {

@@ -127,11 +127,17 @@ std::vector<Candidate> Peaks(const cv::Mat& votes, double min_dist, size_t max_c
 }
 
 // The median grey level of `img` just outside a circle, at 1.1-1.3 radii on
-// the sides (within 45 degrees of the horizontal, where the lids rarely lie).
+// the sides, within 20 degrees of the horizontal. A narrow or ptotic fissure
+// leaves the ring's parts farther from the horizontal on the lids' skin: within
+// 45 degrees, a light iris's ring in such a fissure was no brighter than the
+// iris outside its large pupil, and the iris was taken for the lids' outline
+// (on rendered one-eye close-ups of narrow, hooded, ptotic and wide eyes, 36
+// sessions x 5 gazes, 8 of 180 irises wrong with 45 degrees, 1 with 20; the
+// clinical and face figures are unchanged).
 double SideRingGrey(const cv::Mat& img, const cv::Point2d& c, double r) {
   std::vector<double> v;
   for (int side = 0; side < 2; ++side)
-    for (int a = -45; a <= 45; a += 5) {
+    for (int a = -20; a <= 20; a += 5) {
       const double t = (side == 0 ? a : 180 - a) * 3.14159265358979323846 / 180;
       for (double k = 1.1; k <= 1.31; k += 0.1) {
         const int x = static_cast<int>(std::lround(c.x + k * r * std::cos(t)));
