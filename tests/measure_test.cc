@@ -487,19 +487,19 @@ cv::Rect CloseUpBox(const Rendered& r, cv::Point2d c, double rad) {
          cv::Rect(0, 0, r.photos[0].grey.cols, r.photos[0].grey.rows);
 }
 
-// The 0° photo's right eye as a close-up (CloseUpBox): the crop, and the iris
-// centre in it and radius, px.
+// Photo k's right eye (the 0° photo's by default) as a close-up (CloseUpBox):
+// the crop, and the iris centre in it and radius, px.
 struct CloseUp {
   cv::Mat crop;
   cv::Point2d center;
   double radius = 0;
 };
-CloseUp RightEyeCloseUp(const Rendered& r) {
-  const OrderedJson& te = r.s.truth["images"][0]["eyes"]["right"];
+CloseUp RightEyeCloseUp(const Rendered& r, size_t k = 0) {
+  const OrderedJson& te = r.s.truth["images"][k]["eyes"]["right"];
   const cv::Point2d c(te["pupil_px"][0].get<double>(), te["pupil_px"][1].get<double>());
   const double rad = te["iris_radius_px"].get<double>();
   const cv::Rect box = CloseUpBox(r, c, rad);
-  return {r.photos[0].grey(box).clone(), c - cv::Point2d(box.tl()), rad};
+  return {r.photos[k].grey(box).clone(), c - cv::Point2d(box.tl()), rad};
 }
 
 // The 0° photo with the right eye's fissure painted over by the lid's skin
@@ -688,15 +688,12 @@ void ExpectCloseUpIris(const char* shape, const char* file) {
   const Rendered r = Render(spec);
   size_t k = 0;
   while (r.s.truth["images"][k]["file"].get<std::string>() != file) ++k;
-  const OrderedJson& te = r.s.truth["images"][k]["eyes"]["right"];
-  const cv::Point2d c(te["pupil_px"][0].get<double>(), te["pupil_px"][1].get<double>());
-  const double rad = te["iris_radius_px"].get<double>();
-  const cv::Rect box = CloseUpBox(r, c, rad);
-  const PhotoMeasurement p = MeasurePhoto(r.photos[k].grey(box).clone(), {}, {});
+  const CloseUp up = RightEyeCloseUp(r, k);
+  const PhotoMeasurement p = MeasurePhoto(up.crop, {}, {});
   ASSERT_TRUE(p.eyes[0].found) << p.eyes[0].reason;
   EXPECT_EQ(p.eye_source, "one-eye close-up (iris)");
-  EXPECT_LT(cv::norm(p.eyes[0].iris.center_px + cv::Point2d(box.tl()) - c), 0.1 * rad);
-  EXPECT_NEAR(p.eyes[0].iris.radius_px, rad, 0.1 * rad);
+  EXPECT_LT(cv::norm(p.eyes[0].iris.center_px - up.center), 0.1 * up.radius);
+  EXPECT_NEAR(p.eyes[0].iris.radius_px, up.radius, 0.1 * up.radius);
 }
 
 TEST(Measure, ALargeIrisInANarrowFissureIsFoundInAOneEyeCloseUp) {
