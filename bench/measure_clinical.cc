@@ -30,7 +30,11 @@
 // Environment: LIDCAL_BENCH_OVERLAY=DIR writes an overlay per photo;
 // LIDCAL_BENCH_POINTS prints every point's error on stderr; LIDCAL_BENCH_QUALITY
 // prints every measured lid's error with its quality figures (LidQuality) on
-// stderr; LIDCAL_BENCH_ONLY=N measures only the first N photos.
+// stderr; LIDCAL_BENCH_ONLY=N measures only the first N photos;
+// LIDCAL_CLINICAL_SCALE=S (0.25-4) measures each photo resampled S times
+// (bicubic up, area-averaged down) with its points moved with it, and reports
+// every distance in the original photos' px, to see whether the figures hold at
+// another photo scale (S = 3: about 66 px/mm, a phone or DSLR macro's).
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
@@ -269,11 +273,23 @@ int main(int argc, char** argv) {
         "argument or in LIDCAL_CLINICAL_DIR; they are not part of the repository)\n");
     return 0;
   }
+  double scale = 1;
+  if (const char* text = std::getenv("LIDCAL_CLINICAL_SCALE")) {
+    char* end = nullptr;
+    scale = std::strtod(text, &end);
+    if (end == text || *end != '\0' || !(scale >= 0.25 && scale <= 4)) {
+      std::fprintf(stderr, "LIDCAL_CLINICAL_SCALE: '%s' is not a number in [0.25, 4]\n", text);
+      return 2;
+    }
+  }
   std::vector<Annotated> photos = ReadImglab(xml);
   if (const char* only = std::getenv("LIDCAL_BENCH_ONLY"))
     photos.resize(std::min(photos.size(), static_cast<size_t>(std::atoi(only))));
   std::printf("clinical eye photos: %zu annotated in %s\n", photos.size(),
               xml.filename().string().c_str());
+  if (scale != 1)
+    std::printf("photos resampled x%.2f (about %.0f px/mm); distances in the original photos' px\n",
+                scale, 22 * scale);
   const char* overlay = std::getenv("LIDCAL_BENCH_OVERLAY");
   const bool points = std::getenv("LIDCAL_BENCH_POINTS") != nullptr;
   const bool quality = std::getenv("LIDCAL_BENCH_QUALITY") != nullptr;
@@ -285,10 +301,16 @@ int main(int argc, char** argv) {
   std::vector<Run> runs(2);
   runs[0].name = "margin globe (default)";
   runs[1].name = "margin lash";
-  for (const Annotated& a : photos) {
-    const fs::path path = dir / a.file;
+  for (const Annotated& original : photos) {
+    const fs::path path = dir / original.file;
     if (!fs::exists(path)) continue;
-    const Image image = LoadImage(path);
+    Image image = LoadImage(path);
+    Annotated a = original;
+    if (scale != 1) {
+      cv::resize(image.bgr, image.bgr, cv::Size(), scale, scale,
+                 scale > 1 ? cv::INTER_CUBIC : cv::INTER_AREA);
+      for (cv::Point2d& p : a.part) p = (p + cv::Point2d(0.5, 0.5)) * scale - cv::Point2d(0.5, 0.5);
+    }
     const cv::Mat grey = ToGrey(image);
     const cv::Point2d centre = 0.5 * (a.part[1] + a.part[5]);
     for (size_t k = 0; k < runs.size(); ++k) {
@@ -333,7 +355,7 @@ int main(int argc, char** argv) {
         const std::array<cv::Point2d, 2> graded = ImageLeftFirst(a.part[1], a.part[5]);
         for (size_t side = 0; side < 2; ++side) {
           const cv::Point2d found = eye->lids.canthus_px[side];
-          run.canthus_px[side].push_back(cv::norm(found - graded[side]));
+          run.canthus_px[side].push_back(cv::norm(found - graded[side]) / scale);
           const double outward = side == 0 ? graded[side].x - found.x : found.x - graded[side].x;
           run.canthus_out_r[side].push_back(outward / eye->iris.radius_px);
         }
@@ -376,7 +398,7 @@ int main(int argc, char** argv) {
             }
             continue;
           }
-          const double err = *y - a.part[p].y;
+          const double err = (*y - a.part[p].y) / scale;
           run.measured[l]++;
           run.abs_px[l].push_back(std::abs(err));
           run.point_abs_px[p].push_back(std::abs(err));
@@ -389,8 +411,9 @@ int main(int argc, char** argv) {
                          "%s %s %s point %zu: %+.1f px (confidence %.2f) iris radius %.1f px, "
                          "off the limbus points by %.2f R, iris centre %.1f %.1f\n",
                          a.file.c_str(), run.name.c_str(), l == 0 ? "upper" : "lower", p, err,
-                         rec.confidence, eye->iris.radius_px, q, eye->iris.center_px.x,
-                         eye->iris.center_px.y);
+                         rec.confidence, eye->iris.radius_px / scale, q,
+                         (eye->iris.center_px.x + 0.5) / scale - 0.5,
+                         (eye->iris.center_px.y + 0.5) / scale - 0.5);
         }
         if (quality && rec.found && !rec.err.empty()) {
           std::vector<double> abs_err;
