@@ -127,9 +127,10 @@ calib::PlaneMm TruthPlane(const Rendered& r) {
 
 // The lid confidence: a typical, fully supported margin with no scatter is
 // certain; an edge much stronger than the margin elsewhere (a glare's) counts
-// against it as much as one as much weaker; the scatter counts in the photo's
-// pixels, so the same scatter in iris radii is worse on a larger iris.
-TEST(Measure, LidConfidenceWeighsStrengthBothWaysAndScatterInPixels) {
+// against it as much as one as much weaker; the scatter counts in pixels on a
+// small iris (up to 82 px in radius) and as a share of the radius on a larger
+// one, so that the same lid photographed closer keeps its confidence.
+TEST(Measure, LidConfidenceWeighsStrengthBothWaysAndScatterFreeOfTheScale) {
   measure::LidQuality q;
   q.support = 1;
   q.strength = 1;
@@ -141,9 +142,15 @@ TEST(Measure, LidConfidenceWeighsStrengthBothWaysAndScatterInPixels) {
   EXPECT_NEAR(strong, measure::LidConfidence(q, 50), 1e-12);
   EXPECT_LT(strong, 0.5);
   q.strength = 1;
-  q.fit_rms_r = 0.02;  // 1 px at R 50, 4 px at R 200
+  q.fit_rms_r = 0.02;  // 1 px at R 50: within the 3 px
   EXPECT_GT(measure::LidConfidence(q, 50), 0.85);
-  EXPECT_LT(measure::LidConfidence(q, 200), measure::kLowConfidence);
+  q.fit_rms_r = 0.05;  // 5 px at R 100, 15 px at R 300: both 1.37 times 0.037 R
+  const double at_100 = measure::LidConfidence(q, 100);
+  EXPECT_LT(at_100, measure::kLowConfidence);
+  EXPECT_NEAR(measure::LidConfidence(q, 300), at_100, 1e-12);
+  q.fit_rms_r = 0.1;  // 2 px at R 20, 8 px at R 80: pixels count below 82 px
+  EXPECT_GT(measure::LidConfidence(q, 20), 0.6);
+  EXPECT_LT(measure::LidConfidence(q, 80), 0.01);
 }
 
 // The low-confidence warning names what pulled the confidence down: each

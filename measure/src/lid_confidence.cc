@@ -16,11 +16,17 @@ namespace {
 struct ConfidenceFactors {
   double support, edge, fit, plausibility;
 };
+// The scatter that counts fully against a lid: 3 px on an iris up to
+// kScatterIrisPx in radius (the samples' 14 px/mm), the same share of the
+// radius on a larger one.
+constexpr double kScatterPx = 3, kScatterIrisPx = 82;
+
 ConfidenceFactors FactorsOf(const LidQuality& f, double iris_radius_px) {
   const double rms_px = f.fit_rms_r * iris_radius_px;
+  const double scale_px = kScatterPx * std::max(1.0, iris_radius_px / kScatterIrisPx);
   const double strength = std::max(1e-6, f.strength);
-  return {f.support, std::min(strength, 1 / strength), std::exp(-(rms_px / 3) * (rms_px / 3)),
-          f.plausibility};
+  return {f.support, std::min(strength, 1 / strength),
+          std::exp(-(rms_px / scale_px) * (rms_px / scale_px)), f.plausibility};
 }
 
 }  // namespace

@@ -316,10 +316,15 @@ struct EyeLids {
 // window carrying the margin, times min(s, 1/s) for its edge strength s in
 // typical margin edges (an edge much weaker than the margin elsewhere is
 // doubtful, and so is one much stronger: a glare's or a frame's edge), times
-// exp(−(rms / 3 px)²) for the margin's scatter about the tip's quadratic in
-// the photo's pixels (3 px: the error a lid may have and still count as right
-// in the measure benches' confidence tables), times the lid's plausibility
-// against an open eye's limits (LidQuality::plausibility).
+// exp(−(rms / s)²) for the margin's scatter about the tip's quadratic: s is
+// 3 px (the error a lid may have and still count as right in the measure
+// benches' confidence tables) on an iris up to 82 px in radius (14 px/mm),
+// where pixel noise sets it, and the same share of the radius, 0.037 R, on a
+// larger one, so that a lid photographed closer keeps its confidence (counted
+// in pixels on every iris, the clinical close-ups resampled 3 times had the
+// warning on 82 % of their lids within 3 px of the graders, against 34 % as
+// they are); times the lid's plausibility against an open eye's limits
+// (LidQuality::plausibility).
 // `iris_radius_px` is the iris radius in the photo's pixels.
 double LidConfidence(const LidQuality& quality, double iris_radius_px);
 
