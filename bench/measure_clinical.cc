@@ -32,9 +32,12 @@
 // prints every measured lid's error with its quality figures (LidQuality) on
 // stderr; LIDCAL_BENCH_ONLY=N measures only the first N photos;
 // LIDCAL_CLINICAL_SCALE=S (0.25-4) measures each photo resampled S times
-// (bicubic up, area-averaged down) with its points moved with it, and reports
-// every distance in the original photos' px, to see whether the figures hold at
-// another photo scale (S = 3: about 66 px/mm, a phone or DSLR macro's).
+// (bicubic up, area-averaged down), and LIDCAL_CLINICAL_ROLL=D (-30 to 30)
+// turned D degrees about its centre (counter-clockwise as seen, bicubic, edges
+// replicated), as a head rolled that way; what is measured is mapped back, so
+// every figure is against the graders' points in the original photos' px. They
+// tell whether the figures hold at another photo scale (S = 3: about 66 px/mm,
+// a phone or DSLR macro's) and under head roll.
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
@@ -255,6 +258,48 @@ void Print(const Run& r) {
   std::fflush(stdout);
 }
 
+// A photo resampled `scale` times and turned `roll_deg` about its centre, and
+// the way back for what is measured in it.
+struct Resampled {
+  cv::Mat grey;
+  double scale;
+  cv::Matx23d turn, back;  // about the resampled photo's centre, and its inverse
+
+  Resampled(const cv::Mat& original, double s, double roll_deg) : scale(s) {
+    grey = original;
+    if (scale != 1)
+      cv::resize(original, grey, cv::Size(), scale, scale,
+                 scale > 1 ? cv::INTER_CUBIC : cv::INTER_AREA);
+    turn = cv::getRotationMatrix2D(cv::Point2f(0.5f * static_cast<float>(grey.cols - 1),
+                                               0.5f * static_cast<float>(grey.rows - 1)),
+                                   roll_deg, 1.0);
+    cv::invertAffineTransform(turn, back);
+    if (roll_deg != 0)
+      cv::warpAffine(grey.clone(), grey, turn, grey.size(), cv::INTER_CUBIC, cv::BORDER_REPLICATE);
+  }
+  cv::Point2d Back(const cv::Point2d& p) const {
+    const cv::Point2d q(back(0, 0) * p.x + back(0, 1) * p.y + back(0, 2),
+                        back(1, 0) * p.x + back(1, 1) * p.y + back(1, 2));
+    return (q + cv::Point2d(0.5, 0.5)) / scale - cv::Point2d(0.5, 0.5);
+  }
+  // The eyes' geometry the bench reads, in the original photo.
+  measure::PhotoMeasurement Back(measure::PhotoMeasurement m) const {
+    for (measure::EyeMeasurement& e : m.eyes) {
+      e.iris.center_px = Back(e.iris.center_px);
+      e.iris.pupil_center_px = Back(e.iris.pupil_center_px);
+      e.iris.radius_px /= scale;
+      for (measure::LidMargin* lm : {&e.lids.upper, &e.lids.lower}) {
+        for (cv::Point2d& p : lm->contour_px) p = Back(p);
+        lm->tip_px = Back(lm->tip_px);
+        lm->pupil_line_px = Back(lm->pupil_line_px);
+      }
+      for (cv::Point2d& p : e.lids.canthus_px) p = Back(p);
+      for (cv::Point2d& p : e.lids.limbus_crossing_px) p = Back(p);
+    }
+    return m;
+  }
+};
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -273,23 +318,29 @@ int main(int argc, char** argv) {
         "argument or in LIDCAL_CLINICAL_DIR; they are not part of the repository)\n");
     return 0;
   }
-  double scale = 1;
-  if (const char* text = std::getenv("LIDCAL_CLINICAL_SCALE")) {
+  const auto number = [](const char* name, double lo, double hi, double* out) {
+    const char* text = std::getenv(name);
+    if (!text) return true;
     char* end = nullptr;
-    scale = std::strtod(text, &end);
-    if (end == text || *end != '\0' || !(scale >= 0.25 && scale <= 4)) {
-      std::fprintf(stderr, "LIDCAL_CLINICAL_SCALE: '%s' is not a number in [0.25, 4]\n", text);
-      return 2;
-    }
-  }
+    *out = std::strtod(text, &end);
+    if (end != text && *end == '\0' && *out >= lo && *out <= hi) return true;
+    std::fprintf(stderr, "%s: '%s' is not a number in [%g, %g]\n", name, text, lo, hi);
+    return false;
+  };
+  double scale = 1, roll_deg = 0;
+  if (!number("LIDCAL_CLINICAL_SCALE", 0.25, 4, &scale) ||
+      !number("LIDCAL_CLINICAL_ROLL", -30, 30, &roll_deg))
+    return 2;
   std::vector<Annotated> photos = ReadImglab(xml);
   if (const char* only = std::getenv("LIDCAL_BENCH_ONLY"))
     photos.resize(std::min(photos.size(), static_cast<size_t>(std::atoi(only))));
   std::printf("clinical eye photos: %zu annotated in %s\n", photos.size(),
               xml.filename().string().c_str());
-  if (scale != 1)
-    std::printf("photos resampled x%.2f (about %.0f px/mm); distances in the original photos' px\n",
-                scale, 22 * scale);
+  if (scale != 1 || roll_deg != 0)
+    std::printf(
+        "photos resampled x%.2f (about %.0f px/mm) and turned %+.1f deg; measured in them, mapped "
+        "back to the original photos' px\n",
+        scale, 22 * scale, roll_deg);
   const char* overlay = std::getenv("LIDCAL_BENCH_OVERLAY");
   const bool points = std::getenv("LIDCAL_BENCH_POINTS") != nullptr;
   const bool quality = std::getenv("LIDCAL_BENCH_QUALITY") != nullptr;
@@ -304,18 +355,14 @@ int main(int argc, char** argv) {
   for (const Annotated& original : photos) {
     const fs::path path = dir / original.file;
     if (!fs::exists(path)) continue;
-    Image image = LoadImage(path);
-    Annotated a = original;
-    if (scale != 1) {
-      cv::resize(image.bgr, image.bgr, cv::Size(), scale, scale,
-                 scale > 1 ? cv::INTER_CUBIC : cv::INTER_AREA);
-      for (cv::Point2d& p : a.part) p = (p + cv::Point2d(0.5, 0.5)) * scale - cv::Point2d(0.5, 0.5);
-    }
-    const cv::Mat grey = ToGrey(image);
+    const Image image = LoadImage(path);
+    const Annotated& a = original;
+    const Resampled resampled(ToGrey(image), scale, roll_deg);
     const cv::Point2d centre = 0.5 * (a.part[1] + a.part[5]);
     for (size_t k = 0; k < runs.size(); ++k) {
       Run& run = runs[k];
-      const measure::PhotoMeasurement m = measure::MeasurePhoto(grey, {}, k == 1 ? lash : globe);
+      const measure::PhotoMeasurement m =
+          resampled.Back(measure::MeasurePhoto(resampled.grey, {}, k == 1 ? lash : globe));
       ++run.photos;
       // The eye measured nearest the annotated one.
       const measure::EyeMeasurement* eye = nullptr;
@@ -355,7 +402,7 @@ int main(int argc, char** argv) {
         const std::array<cv::Point2d, 2> graded = ImageLeftFirst(a.part[1], a.part[5]);
         for (size_t side = 0; side < 2; ++side) {
           const cv::Point2d found = eye->lids.canthus_px[side];
-          run.canthus_px[side].push_back(cv::norm(found - graded[side]) / scale);
+          run.canthus_px[side].push_back(cv::norm(found - graded[side]));
           const double outward = side == 0 ? graded[side].x - found.x : found.x - graded[side].x;
           run.canthus_out_r[side].push_back(outward / eye->iris.radius_px);
         }
@@ -398,7 +445,7 @@ int main(int argc, char** argv) {
             }
             continue;
           }
-          const double err = (*y - a.part[p].y) / scale;
+          const double err = *y - a.part[p].y;
           run.measured[l]++;
           run.abs_px[l].push_back(std::abs(err));
           run.point_abs_px[p].push_back(std::abs(err));
@@ -411,9 +458,8 @@ int main(int argc, char** argv) {
                          "%s %s %s point %zu: %+.1f px (confidence %.2f) iris radius %.1f px, "
                          "off the limbus points by %.2f R, iris centre %.1f %.1f\n",
                          a.file.c_str(), run.name.c_str(), l == 0 ? "upper" : "lower", p, err,
-                         rec.confidence, eye->iris.radius_px / scale, q,
-                         (eye->iris.center_px.x + 0.5) / scale - 0.5,
-                         (eye->iris.center_px.y + 0.5) / scale - 0.5);
+                         rec.confidence, eye->iris.radius_px, q, eye->iris.center_px.x,
+                         eye->iris.center_px.y);
         }
         if (quality && rec.found && !rec.err.empty()) {
           std::vector<double> abs_err;
