@@ -277,6 +277,11 @@ struct Resampled {
     if (roll_deg != 0)
       cv::warpAffine(grey.clone(), grey, turn, grey.size(), cv::INTER_CUBIC, cv::BORDER_REPLICATE);
   }
+  cv::Point2d Forward(const cv::Point2d& p) const {
+    const cv::Point2d q = (p + cv::Point2d(0.5, 0.5)) * scale - cv::Point2d(0.5, 0.5);
+    return {turn(0, 0) * q.x + turn(0, 1) * q.y + turn(0, 2),
+            turn(1, 0) * q.x + turn(1, 1) * q.y + turn(1, 2)};
+  }
   cv::Point2d Back(const cv::Point2d& p) const {
     const cv::Point2d q(back(0, 0) * p.x + back(0, 1) * p.y + back(0, 2),
                         back(1, 0) * p.x + back(1, 1) * p.y + back(1, 2));
@@ -352,17 +357,17 @@ int main(int argc, char** argv) {
   std::vector<Run> runs(2);
   runs[0].name = "margin globe (default)";
   runs[1].name = "margin lash";
-  for (const Annotated& original : photos) {
-    const fs::path path = dir / original.file;
+  for (const Annotated& a : photos) {
+    const fs::path path = dir / a.file;
     if (!fs::exists(path)) continue;
     const Image image = LoadImage(path);
-    const Annotated& a = original;
     const Resampled resampled(ToGrey(image), scale, roll_deg);
     const cv::Point2d centre = 0.5 * (a.part[1] + a.part[5]);
     for (size_t k = 0; k < runs.size(); ++k) {
       Run& run = runs[k];
-      const measure::PhotoMeasurement m =
-          resampled.Back(measure::MeasurePhoto(resampled.grey, {}, k == 1 ? lash : globe));
+      const measure::PhotoMeasurement raw =
+          measure::MeasurePhoto(resampled.grey, {}, k == 1 ? lash : globe);
+      const measure::PhotoMeasurement m = resampled.Back(raw);
       ++run.photos;
       // The eye measured nearest the annotated one.
       const measure::EyeMeasurement* eye = nullptr;
@@ -481,9 +486,14 @@ int main(int argc, char** argv) {
         run.lids.push_back(rec);
       }
       if (overlay && k == 0) {
-        cv::Mat out = measure::DrawMeasurement(image.bgr, m);
+        // Drawn on the photo measured, resampled or turned with the graders'
+        // points moved with it.
+        cv::Mat shown = image.bgr;
+        if (scale != 1 || roll_deg != 0) cv::cvtColor(resampled.grey, shown, cv::COLOR_GRAY2BGR);
+        cv::Mat out = measure::DrawMeasurement(shown, raw);
         for (size_t p = 1; p <= 8; ++p)
-          cv::circle(out, cv::Point(a.part[p]), 4, {255, 255, 255}, -1, cv::LINE_AA);
+          cv::circle(out, cv::Point(resampled.Forward(a.part[p])), 4, {255, 255, 255}, -1,
+                     cv::LINE_AA);
         cv::imwrite((fs::path(overlay) / (fs::path(a.file).stem().string() + ".png")).string(),
                     out);
       }
