@@ -277,15 +277,15 @@ struct Resampled {
     if (roll_deg != 0)
       cv::warpAffine(grey.clone(), grey, turn, grey.size(), cv::INTER_CUBIC, cv::BORDER_REPLICATE);
   }
+  static cv::Point2d Apply(const cv::Matx23d& a, const cv::Point2d& p) {
+    const cv::Vec2d q = a * cv::Vec3d(p.x, p.y, 1);
+    return {q[0], q[1]};
+  }
   cv::Point2d Forward(const cv::Point2d& p) const {
-    const cv::Point2d q = (p + cv::Point2d(0.5, 0.5)) * scale - cv::Point2d(0.5, 0.5);
-    return {turn(0, 0) * q.x + turn(0, 1) * q.y + turn(0, 2),
-            turn(1, 0) * q.x + turn(1, 1) * q.y + turn(1, 2)};
+    return Apply(turn, (p + cv::Point2d(0.5, 0.5)) * scale - cv::Point2d(0.5, 0.5));
   }
   cv::Point2d Back(const cv::Point2d& p) const {
-    const cv::Point2d q(back(0, 0) * p.x + back(0, 1) * p.y + back(0, 2),
-                        back(1, 0) * p.x + back(1, 1) * p.y + back(1, 2));
-    return (q + cv::Point2d(0.5, 0.5)) / scale - cv::Point2d(0.5, 0.5);
+    return (Apply(back, p) + cv::Point2d(0.5, 0.5)) / scale - cv::Point2d(0.5, 0.5);
   }
   // The eyes' geometry the bench reads, in the original photo.
   measure::PhotoMeasurement Back(measure::PhotoMeasurement m) const {
