@@ -694,7 +694,9 @@ void ExpectCloseUpIris(const char* shape, const char* file) {
   spec.effects.greyscale = true;
   const Rendered r = Render(spec);
   size_t k = 0;
-  while (r.s.truth["images"][k]["file"].get<std::string>() != file) ++k;
+  const OrderedJson& images = r.s.truth["images"];
+  while (k < images.size() && images[k]["file"].get<std::string>() != file) ++k;
+  ASSERT_LT(k, images.size()) << "no photo " << file;
   const CloseUp up = RightEyeCloseUp(r, k);
   const PhotoMeasurement p = MeasurePhoto(up.crop, {}, {});
   ASSERT_TRUE(p.eyes[0].found) << p.eyes[0].reason;
