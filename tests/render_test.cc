@@ -264,10 +264,16 @@ TEST(Render, LidMarginTruthMatchesTheRasterForOtherEyesAndPoses) {
   ExpectMarginTruthMatchesTheRaster(arch);
 }
 
-// How far the truth's upper margin at 0° arches over the iris: the height of
-// its middle above the chord joining its crossings of the limbus, over the
-// chord's half-length (NAN when it does not cross the limbus twice).
-double UpperArch(const RenderedSession& s, const char* eye) {
+// How the truth's upper margin at 0° arches over the iris, as measured on
+// clinical graders' points: `chord`, the height of its middle above the chord
+// joining its crossings of the limbus, over the chord's half-length; `peak`,
+// the height of its middle above the least-squares quadratic through its two
+// canthi (the contour's ends) and its two crossings, in iris radii. NAN when
+// it does not cross the limbus twice.
+struct Arch {
+  double chord = NAN, peak = NAN;
+};
+Arch UpperArch(const RenderedSession& s, const char* eye) {
   const OrderedJson& e = s.truth["images"][0]["eyes"][eye];
   const cv::Point2d c = Pt(e["pupil_px"]);
   const double r = e["iris_radius_px"].get<double>();
@@ -278,20 +284,35 @@ double UpperArch(const RenderedSession& s, const char* eye) {
     const double a = cv::norm(lid[i - 1] - c) - r, b = cv::norm(lid[i] - c) - r;
     if ((a < 0) != (b < 0)) cross.push_back(lid[i - 1] + a / (a - b) * (lid[i] - lid[i - 1]));
   }
-  if (cross.size() != 2) return NAN;
+  Arch out;
+  if (cross.size() != 2) return out;
   const double xm = 0.5 * (cross[0].x + cross[1].x), chord = 0.5 * (cross[0].y + cross[1].y);
   for (size_t i = 1; i < lid.size(); ++i) {
     if ((lid[i - 1].x - xm) * (lid[i].x - xm) > 0) continue;
     const double y =
         lid[i - 1].y + (xm - lid[i - 1].x) / (lid[i].x - lid[i - 1].x) * (lid[i].y - lid[i - 1].y);
-    return (chord - y) / (0.5 * std::abs(cross[1].x - cross[0].x));
+    out.chord = (chord - y) / (0.5 * std::abs(cross[1].x - cross[0].x));
+    cv::Mat a(4, 3, CV_64F), b(4, 1, CV_64F), q;
+    const cv::Point2d fit[4] = {lid.front(), cross[0], cross[1], lid.back()};
+    for (int k = 0; k < 4; ++k) {
+      const double u = fit[k].x - xm;
+      a.at<double>(k, 0) = u * u;
+      a.at<double>(k, 1) = u;
+      a.at<double>(k, 2) = 1;
+      b.at<double>(k) = fit[k].y;
+    }
+    cv::solve(a, b, q, cv::DECOMP_SVD);
+    out.peak = (q.at<double>(2) - y) / r;
+    break;
   }
-  return NAN;
+  return out;
 }
 
-// The base upper lid is flatter over the iris than real ones (clinical
-// graders' points: 0.18-0.39 of the half-chord for the middle 90 %);
-// upper_lid_arch spans the real range.
+// The base upper lid is flatter over the iris than most real ones; at 1,
+// upper_lid_arch draws the most peaked clinical lids (graders' points: a
+// peak over the quadratic through the canthi and crossings of at most 0.25
+// iris radii, its 99th percentile 0.18; a chord arch of 0.18-0.39 for the
+// middle 90 %), and not beyond them.
 TEST(Render, UpperLidArchSpansTheRealRange) {
   SessionSpec spec;
   spec.seed = 12;
@@ -301,13 +322,16 @@ TEST(Render, UpperLidArchSpansTheRealRange) {
   for (const char* eye : {"right", "left"}) {
     SCOPED_TRACE(eye);
     spec.face.upper_lid_arch = 0;
-    const double flat = UpperArch(RenderSession(spec), eye);
+    const Arch flat = UpperArch(RenderSession(spec), eye);
     spec.face.upper_lid_arch = 1;
-    const double arched = UpperArch(RenderSession(spec), eye);
-    EXPECT_GT(flat, 0.05);
-    EXPECT_LT(flat, 0.18);
-    EXPECT_GT(arched, 0.42);
-    EXPECT_LT(arched, 0.65);
+    const Arch arched = UpperArch(RenderSession(spec), eye);
+    EXPECT_GT(flat.chord, 0.05);
+    EXPECT_LT(flat.chord, 0.18);
+    EXPECT_LT(flat.peak, 0.05);
+    EXPECT_GT(arched.chord, 0.25);
+    EXPECT_LT(arched.chord, 0.56);
+    EXPECT_GT(arched.peak, 0.18);
+    EXPECT_LT(arched.peak, 0.30);
   }
 }
 

@@ -93,12 +93,16 @@ SubjectShape MakeSubject(std::uint64_t seed, const FaceOptions& face) {
   look.epicanthic_fold = face.varied
                              ? (fold_rng.Uniform() < 0.25 ? fold_rng.Uniform(0.5, 1.0) : 0.0)
                              : face.epicanthic_fold;
-  // Its own stream too. The bump's exponent grows with the arch: exponent 1
-  // puts the margin's middle about 0.12 of the half-chord above its limbus
-  // crossings' chord, 5 about 0.5 (the most arched clinical lids: 0.56).
+  // Its own stream too. The bump's exponent grows with the arch, 1 → 3: at 0°
+  // the margin's middle then lies 0.21-0.28 iris radii above the quadratic
+  // through its canthi and limbus crossings (the base shape: 0-0.03), the
+  // most peaked of the clinical graders' lids (their maximum 0.25, 99th
+  // percentile 0.18), and 0.25-0.40 of the half-chord above the crossings'
+  // chord (graders: median 0.28, 95th percentile 0.40). An exponent of 5 put
+  // it 0.43-0.50 radii above that quadratic, twice any real lid.
   Pcg32 arch_rng(seed, 61);
   look.upper_lid_arch = face.varied ? arch_rng.Uniform() : face.upper_lid_arch;
-  for (EyeShape& eye : s.eyes) eye.upper_fullness += 4.0 * look.upper_lid_arch;
+  for (EyeShape& eye : s.eyes) eye.upper_fullness += 2.0 * look.upper_lid_arch;
   look.glare_angle_rad = vr.Uniform(-35, 35) * kDegToRad;
   look.glare_offset_mm = cv::Vec2d(vr.Uniform(-5, 5), vr.Uniform(-2.5, 2.5));
   for (size_t i = 0; i < 6; ++i) {

@@ -99,11 +99,13 @@ struct FaceOptions {
   //     (at 1 it closes the fissure's medial 12 % and meets the upper margin
   //     at 35 % of the way to the lateral canthus, with no lash line under
   //     it); the truth's upper margin and medial canthus follow its edge.
-  //   upper_lid_arch 0..1: how far the upper margin arches over the iris. The
-  //     height of its middle above the chord between its crossings of the
-  //     limbus, over that chord's half-length, is about 0.1 at 0 (the base
-  //     shape) and 0.5 at 1; on clinical eyes graders' points give 0.18-0.39
-  //     for the middle 90 % (median 0.28). The truth follows it.
+  //   upper_lid_arch 0..1: how far the upper margin peaks over the iris. At
+  //     1 and 0° gaze its middle lies 0.21-0.28 iris radii above the
+  //     quadratic through its canthi and limbus crossings (0-0.03 at 0, the
+  //     base shape), as the most peaked clinical lids (graders' points:
+  //     maximum 0.25, 99th percentile 0.18), and 0.25-0.40 of the half-chord
+  //     above the chord between its crossings (0.1 at 0; graders: median
+  //     0.28, 95th percentile 0.40). The truth follows it.
   //   varied: draw eye shape, iris colour, limbus softness, eyeliner, creases,
   //     glare, fold and arch from the seed, per subject (the fields above are
   //     then ignored).
