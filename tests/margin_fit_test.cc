@@ -156,35 +156,52 @@ TEST(BridgePupil, NothingBetweenTheCrossingsLeavesTheTrace) {
 }
 
 // Evidence for RetraceOverIris, one matrix column per sampled column (x = 100
-// to 300 every 2 px): a margin edge of strength 1 along row 110 in every column,
-// and along row 140 one of strength `low_edge` (a glare's shade, or a lid
-// edge). The first trace lies on row 110 within 0.85 R of the iris centre and
-// on row 140 beside it, so the smooth lid through its sides predicts row 140
-// over the iris.
+// to 300 every 2 px): a margin edge of strength 1 along row `margin_row` in
+// every column, and along row 140 one of strength `low_edge` (a glare's shade,
+// or a lid edge). The first trace lies on the margin's row within 0.85 R of
+// the iris centre and on row 140 beside it, so the smooth lid through its
+// sides predicts row 140 over the iris. The vertical derivative `gy` is
+// `polarity` everywhere: −1 bright above (a lash band's top), +1 dark above
+// (the margin's own polarity).
 struct RetraceCase {
-  cv::Mat unit;
+  cv::Mat unit, gy;
   std::vector<int> cols;
   Trace trace;
 };
 // The retrace's path may step 8 rows a column, at no cost.
 constexpr int kJump = 8;
-RetraceCase RetraceOverAnEdge(float low_edge) {
+RetraceCase RetraceOverAnEdge(float low_edge, int margin_row = 110, float polarity = -1) {
   RetraceCase k;
-  k.trace = TraceOf([](int x) { return std::abs(x - kCentre.x) < 0.85 * kRadius ? 110.0 : 140.0; },
-                    &k.cols);
+  k.trace = TraceOf(
+      [margin_row](int x) { return std::abs(x - kCentre.x) < 0.85 * kRadius ? margin_row : 140.0; },
+      &k.cols);
   k.unit = cv::Mat(300, static_cast<int>(k.cols.size()), CV_32F, cv::Scalar(0));
   for (size_t j = 0; j < k.cols.size(); ++j) {
-    k.unit.at<float>(110, static_cast<int>(j)) = 1.0f;
+    k.unit.at<float>(margin_row, static_cast<int>(j)) = 1.0f;
     k.unit.at<float>(140, static_cast<int>(j)) = low_edge;
   }
+  k.gy = cv::Mat(300, 301, CV_32F, cv::Scalar(polarity));
   return k;
+}
+
+void Retrace(RetraceCase* k) {
+  RetraceOverIris(k->unit, k->gy, k->cols, {0, 0}, kCentre, kRadius, 0.0, kJump, 0.0, 4, 3, 0.08,
+                  &k->trace);
+}
+
+// Samples within 0.6 R of the iris centre's column kept on `row`.
+int KeptOnRow(const Trace& t, double row) {
+  int n = 0;
+  for (const Sample& s : t.samples)
+    if (std::abs(s.x - kCentre.x) < 0.6 * kRadius && s.kept && std::abs(s.y - row) < 0.5) ++n;
+  return n;
 }
 
 TEST(RetraceOverIris, APathWithNoEdgeOfItsOwnLeavesTheTracesEdge) {
   // Row 140's evidence is under min_edge_share (0.08): the path chosen near
   // the prediction carries no edge, so the trace's edge on row 110 stays.
   RetraceCase k = RetraceOverAnEdge(0.05f);
-  RetraceOverIris(k.unit, k.cols, {0, 0}, kCentre, kRadius, 0.0, kJump, 0.0, 4, 3, 0.08, &k.trace);
+  Retrace(&k);
   for (const Sample& s : k.trace.samples) {
     if (std::abs(s.x - kCentre.x) >= 0.6 * kRadius) continue;
     EXPECT_TRUE(s.kept) << "x " << s.x;
@@ -195,13 +212,23 @@ TEST(RetraceOverIris, APathWithNoEdgeOfItsOwnLeavesTheTracesEdge) {
 TEST(RetraceOverIris, APathWithAnEdgeReplacesTheTrace) {
   // Row 140 carries an edge (0.5 of a typical one): near the prediction, it wins.
   RetraceCase k = RetraceOverAnEdge(0.5f);
-  RetraceOverIris(k.unit, k.cols, {0, 0}, kCentre, kRadius, 0.0, kJump, 0.0, 4, 3, 0.08, &k.trace);
-  int moved = 0;
-  for (const Sample& s : k.trace.samples) {
-    if (std::abs(s.x - kCentre.x) >= 0.6 * kRadius) continue;
-    if (std::abs(s.y - 140) < 0.5 && s.kept) ++moved;
-  }
-  EXPECT_GE(moved, 10);
+  Retrace(&k);
+  EXPECT_GE(KeptOnRow(k.trace, 140), 10);
+}
+
+// A peaked lid rises over the iris 0.3 R (12 px) above the quadratic through
+// its sides; its margin edge (1) there against a weak edge (0.3) on the
+// prediction's row. Bright above, it is a lash band's top and the prediction
+// holds it to 0.15 R: the weak edge wins. Dark above, it is the margin's own
+// polarity, held to 0.25 R: it stays.
+TEST(RetraceOverIris, AMarginOfItsOwnPolarityMayLieFarFromThePrediction) {
+  RetraceCase top = RetraceOverAnEdge(0.3f, 128, -1);
+  Retrace(&top);
+  EXPECT_GE(KeptOnRow(top.trace, 140), 10);
+  RetraceCase margin = RetraceOverAnEdge(0.3f, 128, +1);
+  Retrace(&margin);
+  EXPECT_EQ(KeptOnRow(margin.trace, 140), 0);
+  EXPECT_GE(KeptOnRow(margin.trace, 128), 10);
 }
 
 // A low lid (ptosis): the margin, an edge of 0.5 along row 142, lies below
@@ -219,7 +246,8 @@ TEST(RetraceOverIris, ALowLidsEndsBelowThePupilMaskStillLetItRun) {
     unit.at<float>(120, static_cast<int>(j)) = 1.0f;
     unit.at<float>(142, static_cast<int>(j)) = 0.5f;
   }
-  RetraceOverIris(unit, cols, {0, 0}, kCentre, kRadius, 20.0, kJump, 0.0, 4, 3, 0.08, &t);
+  const cv::Mat gy(300, 301, CV_32F, cv::Scalar(-1));
+  RetraceOverIris(unit, gy, cols, {0, 0}, kCentre, kRadius, 20.0, kJump, 0.0, 4, 3, 0.08, &t);
   int moved = 0, over = 0;
   for (const Sample& s : t.samples) {
     if (std::abs(s.x - kCentre.x) >= 0.4 * kRadius) continue;

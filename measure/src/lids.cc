@@ -668,7 +668,7 @@ EyeLids FindLidsLevel(const cv::Mat& grey, const IrisResult& iris, const LidOpti
     const cv::Mat open =
         covers ? cv::Mat(evidence(Lid::kUpper, false, true, !band_beside) / up_over.norm)
                : up_over.unit;
-    RetraceOverIris(open, cols, origin, c, r, covers ? 0.0 : upper_pupil_r, max_jump,
+    RetraceOverIris(open, gy, cols, origin, c, r, covers ? 0.0 : upper_pupil_r, max_jump,
                     options.slope_penalty, suppress, options.hypotheses + 1, options.min_edge_share,
                     &up);
     // Over an iris as dark as the lash band, the edge found is the band's top.

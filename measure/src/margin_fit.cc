@@ -153,9 +153,10 @@ bool PeakNear(const cv::Mat& unit, int jc, int row, double* y, float* value) {
   return StrongestPeak(unit, jc, row - 2, row + 2, 1.0f, y, value);
 }
 
-void RetraceOverIris(const cv::Mat& unit, const std::vector<int>& cols, const cv::Point2d& origin,
-                     const cv::Point2d& c, double r, double pupil_r, int max_jump, double penalty,
-                     int suppress, int hypotheses, double min_edge_share, Trace* trace) {
+void RetraceOverIris(const cv::Mat& unit, const cv::Mat& gy, const std::vector<int>& cols,
+                     const cv::Point2d& origin, const cv::Point2d& c, double r, double pupil_r,
+                     int max_jump, double penalty, int suppress, int hypotheses,
+                     double min_edge_share, Trace* trace) {
   std::vector<Sample>& up = trace->samples;
   size_t ja = cols.size(), jb = 0;
   for (size_t j = trace->first; j <= trace->last; ++j) {
@@ -206,8 +207,10 @@ void RetraceOverIris(const cv::Mat& unit, const std::vector<int>& cols, const cv
     if (p.empty()) break;
     double along = 0;
     std::vector<double> dev;
+    int dark_above = 0;  // columns where the path's edge is the margin's polarity
     for (size_t i = 0; i < p.size(); ++i) {
       const int jc = static_cast<int>(ja + i);
+      dark_above += gy.at<float>(p[i], sc[i]) > 0;
       float v = 0;
       for (int y = std::max(0, p[i] - 1); y <= std::min(unit.rows - 1, p[i] + 1); ++y)
         v = std::max(v, unit.at<float>(y, jc));
@@ -220,7 +223,8 @@ void RetraceOverIris(const cv::Mat& unit, const std::vector<int>& cols, const cv
            ++y)
         masked.at<float>(y, static_cast<int>(i)) = 0;
     }
-    const double z = Median(dev) / (0.15 * r);
+    const double dark_share = static_cast<double>(dark_above) / static_cast<double>(p.size());
+    const double z = Median(dev) / ((0.15 + 0.1 * dark_share) * r);
     const double score = along / static_cast<double>(p.size()) * std::exp(-0.5 * z * z);
     if (score > pick_score) {
       pick_score = score;

@@ -73,7 +73,14 @@ bool PeakNear(const cv::Mat& unit, int jc, int row, double* y, float* value);
 // on the sclera and its edge is clear) predicts it over the iris, and of up to
 // `hypotheses` paths between the same two end points (held within max(2 px, 0.04 R)
 // of the trace), the one with the most evidence weighted by
-// exp(−½ (d / 0.15 R)²), d its median distance from that prediction, wins.
+// exp(−½ (d / s)²), d its median distance from that prediction, wins. The
+// prediction is held to s = 0.15 R against a path of bright-above edges (in
+// `gy`, the patch's vertical derivative: the band's top, lid skin over the
+// iris) and to 0.25 R against one of dark-above edges, the margin's own
+// polarity (lash band above, globe below), in proportion to its columns of
+// each: a peaked lid rises over the iris further above a quadratic through
+// its sides than the band's top lies above the margin (clinical graders'
+// points: up to 0.25 R), and its edge there is the margin's.
 // Where the winner carries no edge of its own (no peak near its row, or one
 // under min_edge_share), a column whose first trace did keeps that trace's
 // point: a guess from the prediction does not overrule an edge seen (when the
@@ -83,9 +90,10 @@ bool PeakNear(const cv::Mat& unit, int jc, int row, double* y, float* value);
 // that, a low lid's ends left no path between them, and the first trace stood
 // over the iris, on 52 of the 236 clinical left eyes; now on 2). Unchanged
 // when the lid beside the iris is too short to fit.
-void RetraceOverIris(const cv::Mat& unit, const std::vector<int>& cols, const cv::Point2d& origin,
-                     const cv::Point2d& c, double r, double pupil_r, int max_jump, double penalty,
-                     int suppress, int hypotheses, double min_edge_share, Trace* trace);
+void RetraceOverIris(const cv::Mat& unit, const cv::Mat& gy, const std::vector<int>& cols,
+                     const cv::Point2d& origin, const cv::Point2d& c, double r, double pupil_r,
+                     int max_jump, double penalty, int suppress, int hypotheses,
+                     double min_edge_share, Trace* trace);
 
 // The upper lid's lash band beside the iris (0.9-1.8 R from its centre), where
 // it lies between the lid skin and the sclera: in each column of `trace`, its

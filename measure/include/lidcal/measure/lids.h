@@ -69,7 +69,9 @@
 //     once more between the same end points (unless hypotheses is 1): of
 //     hypotheses + 1 paths there, the one with the most evidence weighted by
 //     its closeness to a quadratic through the margin beside the iris
-//     (0.85-2 R out, on the sclera) wins. Over the
+//     (0.85-2 R out, on the sclera) wins; held to 0.15 R where the path's
+//     edges are bright above (a band's top), to 0.25 R where they are dark
+//     above, the margin's own polarity (a peaked lid). Over the
 //     iris the lash band's top is often a stronger edge than a low lid's
 //     margin, and the tear meniscus's highlights and the pupil's top lie
 //     below it; the lid is one smooth curve. When a low lid covers a seen
