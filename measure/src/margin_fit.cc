@@ -153,6 +153,10 @@ bool PeakNear(const cv::Mat& unit, int jc, int row, double* y, float* value) {
   return StrongestPeak(unit, jc, row - 2, row + 2, 1.0f, y, value);
 }
 
+// How far RetraceOverIris's prediction holds a path of bright-above edges (a
+// band's top) and one of dark-above edges (the margin's polarity), iris radii.
+constexpr double kBandTopHoldR = 0.15, kMarginHoldR = 0.25;
+
 void RetraceOverIris(const cv::Mat& unit, const cv::Mat& gy, const std::vector<int>& cols,
                      const cv::Point2d& origin, const cv::Point2d& c, double r, double pupil_r,
                      int max_jump, double penalty, int suppress, int hypotheses,
@@ -224,7 +228,8 @@ void RetraceOverIris(const cv::Mat& unit, const cv::Mat& gy, const std::vector<i
         masked.at<float>(y, static_cast<int>(i)) = 0;
     }
     const double dark_share = static_cast<double>(dark_above) / static_cast<double>(p.size());
-    const double z = Median(dev) / ((0.15 + 0.1 * dark_share) * r);
+    const double hold_r = kBandTopHoldR + (kMarginHoldR - kBandTopHoldR) * dark_share;
+    const double z = Median(dev) / (hold_r * r);
     const double score = along / static_cast<double>(p.size()) * std::exp(-0.5 * z * z);
     if (score > pick_score) {
       pick_score = score;

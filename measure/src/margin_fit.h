@@ -78,9 +78,9 @@ bool PeakNear(const cv::Mat& unit, int jc, int row, double* y, float* value);
 // `gy`, the patch's vertical derivative: the band's top, lid skin over the
 // iris) and to 0.25 R against one of dark-above edges, the margin's own
 // polarity (lash band above, globe below), in proportion to its columns of
-// each: a peaked lid rises over the iris further above a quadratic through
-// its sides than the band's top lies above the margin (clinical graders'
-// points: up to 0.25 R), and its edge there is the margin's.
+// each: a peaked lid's margin rises over the iris up to 0.25 R above the
+// quadratic through its canthi and limbus crossings (clinical graders'
+// points; 99th percentile 0.18 R), and its edge there is dark above.
 // Where the winner carries no edge of its own (no peak near its row, or one
 // under min_edge_share), a column whose first trace did keeps that trace's
 // point: a guess from the prediction does not overrule an edge seen (when the

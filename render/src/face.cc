@@ -93,7 +93,7 @@ SubjectShape MakeSubject(std::uint64_t seed, const FaceOptions& face) {
   look.epicanthic_fold = face.varied
                              ? (fold_rng.Uniform() < 0.25 ? fold_rng.Uniform(0.5, 1.0) : 0.0)
                              : face.epicanthic_fold;
-  // Its own stream too. The bump's exponent grows with the arch, 1 → 3: at 0°
+  // Its own stream too. The bump's exponent grows by 2 at arch 1 (about 1 → 3): at 0°
   // the margin's middle then lies 0.21-0.28 iris radii above the quadratic
   // through its canthi and limbus crossings (the base shape: 0-0.03), the
   // most peaked of the clinical graders' lids (their maximum 0.25, 99th
