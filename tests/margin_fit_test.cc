@@ -1,6 +1,7 @@
 // The measure stage's private margin rules (margin_fit.h) on drawn eyes whose
 // geometry is exact: the upper margin over an iris as dark as the lash band,
 // and its retrace over the iris.
+#include <array>
 #include <cmath>
 #include <vector>
 
@@ -170,6 +171,8 @@ struct RetraceCase {
 };
 // The retrace's path may step 8 rows a column, at no cost.
 constexpr int kJump = 8;
+// No limbus crossings: the retrace's span stays 0.6 R either side.
+const std::array<cv::Point2d, 2> kNoCrossings{cv::Point2d(NAN, NAN), cv::Point2d(NAN, NAN)};
 RetraceCase RetraceOverAnEdge(float low_edge, int margin_row = 110, float polarity = -1) {
   RetraceCase k;
   k.trace = TraceOf(
@@ -186,7 +189,7 @@ RetraceCase RetraceOverAnEdge(float low_edge, int margin_row = 110, float polari
 
 void Retrace(RetraceCase* k) {
   RetraceOverIris(k->unit, k->gy, k->cols, {0, 0}, kCentre, kRadius, 0.0, kJump, 0.0, 4, 3, 0.08,
-                  &k->trace);
+                  kNoCrossings, &k->trace);
 }
 
 // Samples within 0.6 R of the iris centre's column kept on `row`.
@@ -231,6 +234,43 @@ TEST(RetraceOverIris, AMarginOfItsOwnPolarityMayLieFarFromThePrediction) {
   EXPECT_GE(KeptOnRow(margin.trace, 128), 10);
 }
 
+// A trace on the lash band's top (row 114, an edge of 1, bright above) within
+// 0.7 R of the centre, on the margin (row 126, an edge of 0.6, dark above)
+// beyond, where it passes through the lid's limbus crossings (0.8 R out).
+// Held to the trace at 0.6 R, the retrace's ends lie on the band's top; its
+// span widened to the crossings, they lie on the margin, and all of the
+// retrace within 0.6 R is on it. Outside 0.6 R the trace stays.
+TEST(RetraceOverIris, ASpanToTheCrossingsFreesItsEndsFromTheBandsTop) {
+  const auto run = [](const std::array<cv::Point2d, 2>& crossings) {
+    std::vector<int> cols;
+    Trace t = TraceOf([](int x) { return std::abs(x - kCentre.x) < 0.7 * kRadius ? 114.0 : 126.0; },
+                      &cols);
+    cv::Mat unit(300, static_cast<int>(cols.size()), CV_32F, cv::Scalar(0));
+    for (size_t j = 0; j < cols.size(); ++j) {
+      unit.at<float>(114, static_cast<int>(j)) = 1.0f;
+      unit.at<float>(126, static_cast<int>(j)) = 0.6f;
+    }
+    cv::Mat gy(300, 301, CV_32F, cv::Scalar(-1));
+    gy.rowRange(120, 300).setTo(1);
+    RetraceOverIris(unit, gy, cols, {0, 0}, kCentre, kRadius, 0.0, kJump, 0.0, 4, 3, 0.08,
+                    crossings, &t);
+    return t;
+  };
+  int within = 0;  // samples within 0.6 R of the centre's column
+  for (int x = 100; x <= 300; x += 2) within += std::abs(x - kCentre.x) < 0.6 * kRadius;
+  const Trace held = run(kNoCrossings);
+  EXPECT_LT(KeptOnRow(held, 126), within);
+  const double crossing = 0.8 * kRadius;
+  const Trace spanned =
+      run({cv::Point2d(kCentre.x - crossing, 126), cv::Point2d(kCentre.x + crossing, 126)});
+  EXPECT_EQ(KeptOnRow(spanned, 126), within);
+  for (const Sample& s : spanned.samples) {
+    if (s.x == kCentre.x - 0.6 * kRadius || s.x == kCentre.x + 0.6 * kRadius) {
+      EXPECT_NEAR(s.y, 114, 0.5) << "x " << s.x;  // 0.6 R out: the trace's own row
+    }
+  }
+}
+
 // A low lid (ptosis): the margin, an edge of 0.5 along row 142, lies below
 // the pupil mask's row (150 − 20) where the retrace's ends are (0.6 R either
 // side of the centre); the first trace leaves it over the middle (within 0.4
@@ -247,7 +287,8 @@ TEST(RetraceOverIris, ALowLidsEndsBelowThePupilMaskStillLetItRun) {
     unit.at<float>(142, static_cast<int>(j)) = 0.5f;
   }
   const cv::Mat gy(300, 301, CV_32F, cv::Scalar(-1));
-  RetraceOverIris(unit, gy, cols, {0, 0}, kCentre, kRadius, 20.0, kJump, 0.0, 4, 3, 0.08, &t);
+  RetraceOverIris(unit, gy, cols, {0, 0}, kCentre, kRadius, 20.0, kJump, 0.0, 4, 3, 0.08,
+                  kNoCrossings, &t);
   int moved = 0, over = 0;
   for (const Sample& s : t.samples) {
     if (std::abs(s.x - kCentre.x) >= 0.4 * kRadius) continue;

@@ -668,9 +668,26 @@ EyeLids FindLidsLevel(const cv::Mat& grey, const IrisResult& iris, const LidOpti
     const cv::Mat open =
         covers ? cv::Mat(evidence(Lid::kUpper, false, true, !band_beside) / up_over.norm)
                : up_over.unit;
+    // The lid's limbus crossings, when the trace passes through both (within
+    // 0.06 R, about the pins' hold along a lid as steep as it is there),
+    // widen the retrace's span (margin_fit.h). A crossing the trace does not
+    // pass is no evidence for the lid: a wide-open eye's lid shadow crosses
+    // the limbus too.
+    std::array<cv::Point2d, 2> passed{cv::Point2d(NAN, NAN), cv::Point2d(NAN, NAN)};
+    if (crossings.found[0] && crossings.found[1]) {
+      bool both = true;
+      for (size_t k = 0; k < 2; ++k) {
+        const cv::Point2d q = crossings.px[k] + origin;
+        double nearest = 1e30;
+        for (const Sample& s : up.samples)
+          if (s.kept) nearest = std::min(nearest, std::hypot(s.x - q.x, s.y - q.y));
+        both = both && nearest <= std::max(2.0, 0.06 * r);
+      }
+      if (both) passed = {crossings.px[0] + origin, crossings.px[1] + origin};
+    }
     RetraceOverIris(open, gy, cols, origin, c, r, covers ? 0.0 : upper_pupil_r, max_jump,
                     options.slope_penalty, suppress, options.hypotheses + 1, options.min_edge_share,
-                    &up);
+                    passed, &up);
     // Over an iris as dark as the lash band, the edge found is the band's top.
     out.upper_band_px =
         LowerOverDarkIris(gy, cols, origin, c, r, band_reach, options.upper_band_px, &up);

@@ -160,11 +160,16 @@ constexpr double kBandTopHoldR = 0.15, kMarginHoldR = 0.25;
 void RetraceOverIris(const cv::Mat& unit, const cv::Mat& gy, const std::vector<int>& cols,
                      const cv::Point2d& origin, const cv::Point2d& c, double r, double pupil_r,
                      int max_jump, double penalty, int suppress, int hypotheses,
-                     double min_edge_share, Trace* trace) {
+                     double min_edge_share, const std::array<cv::Point2d, 2>& crossings_px,
+                     Trace* trace) {
   std::vector<Sample>& up = trace->samples;
   size_t ja = cols.size(), jb = 0;
+  const cv::Point2d &xa = crossings_px[0], &xb = crossings_px[1];
+  const bool spans = std::isfinite(xa.x) && std::isfinite(xb.x) && xb.x > xa.x;
+  const double from_x = spans ? std::min(xa.x + 0.05 * r, c.x - 0.6 * r) : c.x - 0.6 * r;
+  const double to_x = spans ? std::max(xb.x - 0.05 * r, c.x + 0.6 * r) : c.x + 0.6 * r;
   for (size_t j = trace->first; j <= trace->last; ++j) {
-    if (std::abs(up[j].x - c.x) < 0.6 * r) {
+    if (up[j].x > from_x && up[j].x < to_x) {
       ja = std::min(ja, j);
       jb = std::max(jb, j);
     }
@@ -206,13 +211,23 @@ void RetraceOverIris(const cv::Mat& unit, const cv::Mat& gy, const std::vector<i
   cv::Mat masked = unit.colRange(static_cast<int>(ja), static_cast<int>(jb) + 1).clone();
   std::vector<int> pick;
   double pick_score = -1;
+  bool pick_sags = true;
+  const double sag_tol = std::max(2.0, 0.16 * r);
   for (int h = 0; h < hypotheses; ++h) {
     std::vector<int> p = detail::BestPath(masked, sc, lo, hi, max_jump, penalty);
     if (p.empty()) break;
+    // Paths are compared over the columns they would replace (within 0.6 R);
+    // a span beyond only leads to their ends.
     double along = 0;
     std::vector<double> dev;
     int dark_above = 0;  // columns where the path's edge is the margin's polarity
+    int below_chord = 0;
     for (size_t i = 0; i < p.size(); ++i) {
+      const double x = sc[i] + origin.x;
+      if (std::abs(x - c.x) >= 0.6 * r) continue;
+      if (spans)
+        below_chord +=
+            p[i] + origin.y > xa.y + (x - xa.x) / (xb.x - xa.x) * (xb.y - xa.y) + sag_tol;
       const int jc = static_cast<int>(ja + i);
       dark_above += gy.at<float>(p[i], sc[i]) > 0;
       float v = 0;
@@ -227,17 +242,22 @@ void RetraceOverIris(const cv::Mat& unit, const cv::Mat& gy, const std::vector<i
            ++y)
         masked.at<float>(y, static_cast<int>(i)) = 0;
     }
-    const double dark_share = static_cast<double>(dark_above) / static_cast<double>(p.size());
+    if (dev.empty()) break;
+    const double n = static_cast<double>(dev.size());
+    const double dark_share = static_cast<double>(dark_above) / n;
     const double hold_r = kBandTopHoldR + (kMarginHoldR - kBandTopHoldR) * dark_share;
     const double z = Median(dev) / (hold_r * r);
-    const double score = along / static_cast<double>(p.size()) * std::exp(-0.5 * z * z);
-    if (score > pick_score) {
+    const double score = along / n * std::exp(-0.5 * z * z);
+    const bool sags = 2 * below_chord > static_cast<int>(dev.size());
+    if ((pick_sags && !sags) || (sags == pick_sags && score > pick_score)) {
       pick_score = score;
+      pick_sags = sags;
       pick = std::move(p);
     }
   }
   for (size_t i = 0; i < pick.size(); ++i) {
     Sample& s = up[ja + i];
+    if (std::abs(s.x - c.x) >= 0.6 * r) continue;  // the span's ends keep the trace
     double y;
     float v;
     const bool peak = PeakNear(unit, static_cast<int>(ja + i), pick[i], &y, &v);

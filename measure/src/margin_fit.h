@@ -4,6 +4,7 @@
 // over the iris.
 #pragma once
 
+#include <array>
 #include <string>
 #include <vector>
 
@@ -62,18 +63,26 @@ double ScleraOffset(const std::vector<Sample>& lower, const std::vector<double>&
 bool PeakNear(const cv::Mat& unit, int jc, int row, double* y, float* value);
 
 // The upper margin over the iris, traced again between the columns 0.6 R
-// either side of the iris centre (the lid's crossings with the limbus lie
-// farther out and keep the first trace). Over the iris the upper lid's evidence has
-// several bright-above edges: the lid skin against the lash band, the lash
-// band (the margin) against the iris, the tear meniscus's highlights, the
-// pupil's top. The full-width path takes the strongest, and on real lids that
+// either side of the iris centre, or, given the lid's two limbus crossings
+// `crossings_px` (photo px; NAN for none) that the trace passes through,
+// between the columns just inside them (0.05 R): the retrace's ends are held
+// to the trace, and at 0.6 R a trace on the lash band's top held them there
+// too (a lid that crosses the limbus near the horizontal; clinical close-ups).
+// Only the samples within 0.6 R are replaced, and the paths are compared over
+// those columns (farther out the trace is pinned to the crossings and kept).
+// Over the iris the upper lid's evidence has several bright-above edges: the
+// lid skin against the lash band, the lash band (the margin) against the
+// iris, the tear meniscus's highlights, the pupil's top. The full-width path takes the strongest, and on real lids that
 // is often the lash band's top, a millimetre or more above the margin of a low
 // (ptotic) lid. Here the lid is one smooth curve: a quadratic through the
 // traced margin beside the iris (0.85-2 R from the centre, where the lid lies
 // on the sclera and its edge is clear) predicts it over the iris, and of up to
-// `hypotheses` paths between the same two end points (held within max(2 px, 0.04 R)
-// of the trace), the one with the most evidence weighted by
-// exp(−½ (d / s)²), d its median distance from that prediction, wins. The
+// `hypotheses` paths between the same two end points (held within max(2 px,
+// 0.04 R) of the trace), the one with the most evidence weighted by
+// exp(−½ (d / s)²), d its median distance from that prediction, wins; with
+// the crossings, one that sags below their chord by more than max(2 px, 0.16
+// R) over most of those columns wins only when every path does (the lid
+// bulges up from that chord: a glare streak over the iris lies below it). The
 // prediction is held to s = 0.15 R against a path of bright-above edges (in
 // `gy`, the patch's vertical derivative: the band's top, lid skin over the
 // iris) and to 0.25 R against one of dark-above edges, the margin's own
@@ -93,7 +102,8 @@ bool PeakNear(const cv::Mat& unit, int jc, int row, double* y, float* value);
 void RetraceOverIris(const cv::Mat& unit, const cv::Mat& gy, const std::vector<int>& cols,
                      const cv::Point2d& origin, const cv::Point2d& c, double r, double pupil_r,
                      int max_jump, double penalty, int suppress, int hypotheses,
-                     double min_edge_share, Trace* trace);
+                     double min_edge_share, const std::array<cv::Point2d, 2>& crossings_px,
+                     Trace* trace);
 
 // The upper lid's lash band beside the iris (0.9-1.8 R from its centre), where
 // it lies between the lid skin and the sclera: in each column of `trace`, its
