@@ -156,6 +156,9 @@ bool PeakNear(const cv::Mat& unit, int jc, int row, double* y, float* value) {
 // How far RetraceOverIris's prediction holds a path of bright-above edges (a
 // band's top) and one of dark-above edges (the margin's polarity), iris radii.
 constexpr double kBandTopHoldR = 0.15, kMarginHoldR = 0.25;
+// The columns RetraceOverIris replaces and compares its paths over: within
+// this many iris radii of the iris centre (about the pupil and a ring round it).
+constexpr double kOverIrisR = 0.6;
 
 void RetraceOverIris(const cv::Mat& unit, const cv::Mat& gy, const std::vector<int>& cols,
                      const cv::Point2d& origin, const cv::Point2d& c, double r, double pupil_r,
@@ -166,8 +169,10 @@ void RetraceOverIris(const cv::Mat& unit, const cv::Mat& gy, const std::vector<i
   size_t ja = cols.size(), jb = 0;
   const cv::Point2d &xa = crossings_px[0], &xb = crossings_px[1];
   const bool spans = std::isfinite(xa.x) && std::isfinite(xb.x) && xb.x > xa.x;
-  const double from_x = spans ? std::min(xa.x + 0.05 * r, c.x - 0.6 * r) : c.x - 0.6 * r;
-  const double to_x = spans ? std::max(xb.x - 0.05 * r, c.x + 0.6 * r) : c.x + 0.6 * r;
+  const double from_x =
+      spans ? std::min(xa.x + 0.05 * r, c.x - kOverIrisR * r) : c.x - kOverIrisR * r;
+  const double to_x =
+      spans ? std::max(xb.x - 0.05 * r, c.x + kOverIrisR * r) : c.x + kOverIrisR * r;
   for (size_t j = trace->first; j <= trace->last; ++j) {
     if (up[j].x > from_x && up[j].x < to_x) {
       ja = std::min(ja, j);
@@ -216,7 +221,7 @@ void RetraceOverIris(const cv::Mat& unit, const cv::Mat& gy, const std::vector<i
   for (int h = 0; h < hypotheses; ++h) {
     std::vector<int> p = detail::BestPath(masked, sc, lo, hi, max_jump, penalty);
     if (p.empty()) break;
-    // Paths are compared over the columns they would replace (within 0.6 R);
+    // Paths are compared over the columns they would replace (within kOverIrisR);
     // a span beyond only leads to their ends.
     double along = 0;
     std::vector<double> dev;
@@ -224,7 +229,7 @@ void RetraceOverIris(const cv::Mat& unit, const cv::Mat& gy, const std::vector<i
     int below_chord = 0;
     for (size_t i = 0; i < p.size(); ++i) {
       const double x = sc[i] + origin.x;
-      if (std::abs(x - c.x) >= 0.6 * r) continue;
+      if (std::abs(x - c.x) >= kOverIrisR * r) continue;
       if (spans)
         below_chord +=
             p[i] + origin.y > xa.y + (x - xa.x) / (xb.x - xa.x) * (xb.y - xa.y) + sag_tol;
@@ -257,7 +262,7 @@ void RetraceOverIris(const cv::Mat& unit, const cv::Mat& gy, const std::vector<i
   }
   for (size_t i = 0; i < pick.size(); ++i) {
     Sample& s = up[ja + i];
-    if (std::abs(s.x - c.x) >= 0.6 * r) continue;  // the span's ends keep the trace
+    if (std::abs(s.x - c.x) >= kOverIrisR * r) continue;  // the span's ends keep the trace
     double y;
     float v;
     const bool peak = PeakNear(unit, static_cast<int>(ja + i), pick[i], &y, &v);
