@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cstdlib>
 #include <functional>
+#include <limits>
 #include <random>
 #include <vector>
 
@@ -141,6 +142,72 @@ TEST(BestSmoothPath, FindsTheBestPathOfAllOnRandomEvidence) {
       EXPECT_NEAR(Objective(s, first, penalty, 0), best, 1e-5) << "trial " << trial;
     }
   }
+}
+
+// BestPath's objective by the plain dynamic programme (every allowed step of
+// every row), or -inf when no path meets the limits.
+double BestObjectiveByEveryStep(const cv::Mat& s, const std::vector<int>& lo,
+                                const std::vector<int>& hi, int max_jump, double penalty) {
+  const double none = -std::numeric_limits<double>::infinity();
+  std::vector<double> v(static_cast<size_t>(s.rows), none);
+  for (int r = lo[0]; r <= hi[0]; ++r) v[static_cast<size_t>(r)] = s.at<float>(r, 0);
+  for (int j = 1; j < s.cols; ++j) {
+    std::vector<double> w(static_cast<size_t>(s.rows), none);
+    for (int r = lo[j]; r <= hi[j]; ++r)
+      for (int d = -max_jump; d <= max_jump; ++d) {
+        const int q = r - d;
+        if (q < 0 || q >= s.rows || v[static_cast<size_t>(q)] == none) continue;
+        w[static_cast<size_t>(r)] =
+            std::max(w[static_cast<size_t>(r)],
+                     v[static_cast<size_t>(q)] - penalty * std::abs(d) + s.at<float>(r, j));
+      }
+    v = w;
+  }
+  return *std::max_element(v.begin(), v.end());
+}
+
+TEST(BestPath, MatchesEveryStepsProgrammeOnRandomBands) {
+  // Limits that wander from column to column, sometimes out of a step's reach
+  // of the previous column's, and steps of 1 to 8 rows.
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<float> u(0, 1);
+  const int rows = 60, n = 40;
+  int reached = 0, unreached = 0;
+  for (int trial = 0; trial < 200; ++trial) {
+    const int max_jump = 1 + trial % 8;
+    const double penalty = 0.05 * (trial % 5);
+    cv::Mat s(rows, n, CV_32F);
+    for (int r = 0; r < rows; ++r)
+      for (int j = 0; j < n; ++j) s.at<float>(r, j) = u(rng) < 0.3f ? u(rng) : 0.0f;
+    std::vector<int> lo(n), hi(n);
+    int mid = rows / 2;
+    for (int j = 0; j < n; ++j) {
+      mid = std::clamp(mid + static_cast<int>(rng() % 9) - 4, 5, rows - 6);
+      const int half = static_cast<int>(rng() % (trial % 3 == 0 ? 3 : 20));
+      lo[j] = std::max(0, mid - half);
+      hi[j] = std::min(rows - 1, mid + half);
+    }
+    const double best = BestObjectiveByEveryStep(s, lo, hi, max_jump, penalty);
+    const std::vector<int> got = BestPath(s, std::vector<int>(n, 0), lo, hi, max_jump, penalty);
+    if (best == -std::numeric_limits<double>::infinity()) {
+      EXPECT_TRUE(got.empty()) << "trial " << trial;
+      ++unreached;
+      continue;
+    }
+    ASSERT_EQ(got.size(), static_cast<size_t>(n)) << "trial " << trial;
+    ++reached;
+    for (int j = 0; j < n; ++j) {
+      EXPECT_GE(got[j], lo[j]);
+      EXPECT_LE(got[j], hi[j]);
+      if (j > 0) {
+        EXPECT_LE(std::abs(got[j] - got[j - 1]), max_jump);
+      }
+    }
+    EXPECT_NEAR(Objective(s, got, penalty, 0), best, 1e-9) << "trial " << trial;
+  }
+  // Both kinds of limits were drawn.
+  EXPECT_GT(reached, 50);
+  EXPECT_GT(unreached, 5);
 }
 
 TEST(BestSmoothPath, FollowsASlopedEdgeAtNoBendingCost) {

@@ -9,49 +9,85 @@ std::vector<int> BestPath(const cv::Mat& score, const std::vector<int>& cols,
                           const std::vector<int>& lo, const std::vector<int>& hi, int max_jump,
                           double penalty) {
   const size_t n = cols.size();
-  const size_t rows = static_cast<size_t>(score.rows);
-  // One flat table per quantity (column-major by sampled column): this runs
-  // for every hypothesis of every lid.
-  std::vector<double> value(n * rows, -1e30);
-  std::vector<int> from(n * rows, -1);
-  // The penalty of a step of d rows, d = -max_jump..max_jump (the same
-  // products as penalty * |d|, once).
-  std::vector<double> step_cost(static_cast<size_t>(2 * std::max(0, max_jump) + 1));
-  for (int d = -max_jump; d <= max_jump; ++d)
-    step_cost[static_cast<size_t>(d + max_jump)] = penalty * std::abs(d);
+  // One flat table per quantity, holding each sampled column's rows lo..hi
+  // only (column j's row r at begin[j] + r - lo[j]): this runs for every
+  // hypothesis of every lid, and a table of every row was mostly untouched
+  // rows to allocate and fill (measure_speed).
+  std::vector<size_t> begin(n + 1, 0);
   for (size_t j = 0; j < n; ++j) {
     if (lo[j] > hi[j]) return {};
-    double* here = &value[j * rows];
-    const double* before = j > 0 ? &value[(j - 1) * rows] : nullptr;
-    int* link = &from[j * rows];
+    begin[j + 1] = begin[j] + static_cast<size_t>(hi[j] - lo[j] + 1);
+  }
+  std::vector<double> value(begin[n], -1e30);
+  std::vector<int> from(begin[n], -1);
+  // The best predecessor of each row r is the best of two sliding windows of
+  // the previous column: rows q <= r, by before[q] + penalty·q, and rows
+  // q >= r, by before[q] − penalty·q, each kept as a queue of its candidates
+  // in falling order, so each row costs a constant, not one comparison per
+  // allowed step. The winner's value is recomputed as before[q] −
+  // penalty·|r − q|; of equal values the lower row wins.
+  const int jump = std::max(0, max_jump);
+  std::vector<int> queue(
+      begin[n] > 0 ? static_cast<size_t>(*std::max_element(hi.begin(), hi.end()) + 2) : 0);
+  std::vector<int> left_of(queue.size()), right_of(queue.size());
+  for (size_t j = 0; j < n; ++j) {
+    // Indexed by row: here[r] for lo[j] <= r <= hi[j], before[q] for
+    // lo[j - 1] <= q <= hi[j - 1].
+    double* here = value.data() + begin[j] - lo[j];
+    int* link = from.data() + begin[j] - lo[j];
+    if (j == 0) {
+      for (int r = lo[j]; r <= hi[j]; ++r) here[r] = score.at<float>(r, 0);
+      continue;
+    }
+    const double* before = value.data() + begin[j - 1] - lo[j - 1];
+    const int plo = lo[j - 1], phi = hi[j - 1];
+    const auto left_key = [&](int q) { return before[q] + penalty * q; };
+    const auto right_key = [&](int q) { return before[q] - penalty * q; };
+    // Rows q <= r (within jump), r rising: a new row drops the queue's
+    // weaker tail; of equal keys the older, lower row stays ahead.
+    size_t head = 0, tail = 0;
+    int next = plo;
     for (int r = lo[j]; r <= hi[j]; ++r) {
-      const double s = score.at<float>(r, static_cast<int>(j));
-      if (j == 0) {
-        here[r] = s;
-        continue;
+      for (; next <= std::min(phi, r); ++next) {
+        const double k = left_key(next);
+        while (tail > head && left_key(queue[tail - 1]) < k) --tail;
+        queue[tail++] = next;
       }
-      double best = -1e30;
-      int best_r = -1;
-      // Branch-free (the first best on a tie): which predecessor wins depends
-      // on the evidence, and a mispredicted branch per candidate cost more
-      // than the comparison (measure_speed).
-      for (int q = std::max(lo[j - 1], r - max_jump); q <= std::min(hi[j - 1], r + max_jump); ++q) {
-        const double v = before[q] - step_cost[static_cast<size_t>(r - q + max_jump)];
-        const bool better = v > best;
-        best = better ? v : best;
-        best_r = better ? q : best_r;
+      while (tail > head && queue[head] < r - jump) ++head;
+      left_of[static_cast<size_t>(r)] = tail > head ? queue[head] : -1;
+    }
+    // Rows q >= r (within jump), r falling: of equal keys the newer, lower
+    // row replaces the older.
+    head = tail = 0;
+    next = phi;
+    for (int r = hi[j]; r >= lo[j]; --r) {
+      for (; next >= std::max(plo, r); --next) {
+        const double k = right_key(next);
+        while (tail > head && right_key(queue[tail - 1]) <= k) --tail;
+        queue[tail++] = next;
       }
-      if (best_r < 0) continue;
-      here[r] = best + s;
-      link[r] = best_r;
+      while (tail > head && queue[head] > r + jump) ++head;
+      right_of[static_cast<size_t>(r)] = tail > head ? queue[head] : -1;
+    }
+    for (int r = lo[j]; r <= hi[j]; ++r) {
+      const int a = left_of[static_cast<size_t>(r)], b = right_of[static_cast<size_t>(r)];
+      if (a < 0 && b < 0) continue;
+      const double va = a < 0 ? -1e30 : before[a] - penalty * (r - a);
+      const double vb = b < 0 ? -1e30 : before[b] - penalty * (b - r);
+      const bool take_b = b >= 0 && (a < 0 || vb > va);
+      // Only unreached rows in reach: this row is not reached either.
+      if (!((take_b ? vb : va) > -1e30)) continue;
+      here[r] = (take_b ? vb : va) + score.at<float>(r, static_cast<int>(j));
+      link[r] = take_b ? b : a;
     }
   }
   std::vector<int> path(n, -1);
-  const auto last = value.begin() + static_cast<long>((n - 1) * rows);
-  path[n - 1] = static_cast<int>(std::max_element(last, value.end()) - last);
-  if (last[path[n - 1]] <= -1e29) return {};
+  const auto last = value.begin() + static_cast<long>(begin[n - 1]);
+  const auto top = std::max_element(last, value.end());
+  if (*top <= -1e29) return {};
+  path[n - 1] = lo[n - 1] + static_cast<int>(top - last);
   for (size_t j = n - 1; j > 0; --j) {
-    path[j - 1] = from[j * rows + static_cast<size_t>(path[j])];
+    path[j - 1] = from[begin[j] + static_cast<size_t>(path[j] - lo[j])];
     if (path[j - 1] < 0) return {};
   }
   return path;
