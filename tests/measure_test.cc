@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -151,6 +152,31 @@ TEST(Measure, LidConfidenceWeighsStrengthBothWaysAndScatterFreeOfTheScale) {
   q.fit_rms_r = 0.1;  // 2 px at R 20, 8 px at R 80: pixels count below 82 px
   EXPECT_GT(measure::LidConfidence(q, 20), 0.6);
   EXPECT_LT(measure::LidConfidence(q, 80), 0.01);
+}
+
+// How far the lid moves when found again on a reduced copy counts like the
+// scatter (3 px on an iris up to 82 px in radius, 0.037 R on a larger one);
+// not rechecked, or not found again (-1), it is no evidence either way.
+TEST(Measure, LidConfidenceDoubtsALidThatMovesWhenFoundAgain) {
+  measure::LidQuality q;
+  q.support = 1;
+  q.strength = 1;
+  q.fit_rms_r = 0;
+  q.rescale_shift_r = -1;
+  EXPECT_DOUBLE_EQ(measure::LidConfidence(q, 50), 1.0);
+  q.rescale_shift_r = 0;
+  EXPECT_DOUBLE_EQ(measure::LidConfidence(q, 50), 1.0);
+  q.rescale_shift_r = 0.06;  // 3 px at R 50
+  EXPECT_NEAR(measure::LidConfidence(q, 50), std::exp(-1.0), 1e-12);
+  q.rescale_shift_r = 0.1;  // 10 px at R 100, 30 px at R 300: the same share of the radius
+  EXPECT_LT(measure::LidConfidence(q, 100), measure::kLowConfidence);
+  EXPECT_NEAR(measure::LidConfidence(q, 300), measure::LidConfidence(q, 100), 1e-12);
+  const std::string why = measure::ConfidenceWhy(q, 100);
+  EXPECT_NE(why.find("found again on a reduced copy of the eye, the margin moves 10.0 px"),
+            std::string::npos)
+      << why;
+  q.rescale_shift_r = -1;
+  EXPECT_EQ(measure::ConfidenceWhy(q, 100).find("found again"), std::string::npos);
 }
 
 // The low-confidence warning names what pulled the confidence down: each
@@ -307,6 +333,35 @@ TEST(Measure, TipsDisplacementsAndHeadShiftAgainstTruth) {
 // times (35 px/mm, each ROI about 1550 px wide), its eyes reduced to 960 px.
 // Every tip is within the rendered bars of the truth and the pupil within a
 // pixel of the enlarged photo.
+// On the rendered session every lid is found again on the reduced copy
+// (MeasureOptions::recheck_scale) within a fraction of a pixel, so its
+// confidence keeps; with the recheck off the lids carry no move (-1) and the
+// same contours.
+TEST(Measure, RenderedLidsHoldWhenFoundAgainOnAReducedCopy) {
+  const Rendered& r = Session();
+  MeasureOptions off;
+  off.recheck_scale = 0;
+  const std::array<cv::Rect, 2> rois{*r.rois[0], *r.rois[1]};
+  for (size_t i = 0; i < r.photos.size(); i += 2) {
+    const PhotoMeasurement on = MeasurePhoto(r.photos[i].grey, rois, MeasureOptions{});
+    const PhotoMeasurement without = MeasurePhoto(r.photos[i].grey, rois, off);
+    for (size_t k = 0; k < 2; ++k) {
+      ASSERT_TRUE(on.eyes[k].found && without.eyes[k].found) << i;
+      for (int lid = 0; lid < 2; ++lid) {
+        const LidMargin& a = lid == 0 ? on.eyes[k].lids.upper : on.eyes[k].lids.lower;
+        const LidMargin& b = lid == 0 ? without.eyes[k].lids.upper : without.eyes[k].lids.lower;
+        ASSERT_TRUE(a.found && b.found) << i;
+        EXPECT_GE(a.quality.rescale_shift_r, 0) << i;
+        EXPECT_LT(a.quality.rescale_shift_r * on.eyes[k].iris.radius_px, 0.5) << i;
+        EXPECT_EQ(b.quality.rescale_shift_r, -1) << i;
+        EXPECT_EQ(a.contour_px, b.contour_px) << i;
+        EXPECT_LE(a.confidence, b.confidence) << i;
+        EXPECT_GT(a.confidence, 0.8 * b.confidence) << i;
+      }
+    }
+  }
+}
+
 TEST(Measure, AWideEyeIsMeasuredOnAReducedCopy) {
   const Rendered& r = Session();
   constexpr double kZoom = 2.5;
@@ -1348,6 +1403,8 @@ TEST(Measure, OptionsAreValidated) {
   refused([](MeasureOptions& o) { o.level_roll_deg = -1; }, "level_roll_deg");
   refused([](MeasureOptions& o) { o.max_eye_width_px = o.min_eye_width_px - 1; },
           "max_eye_width_px");
+  refused([](MeasureOptions& o) { o.recheck_scale = 0.2; }, "recheck_scale");
+  refused([](MeasureOptions& o) { o.recheck_scale = 1; }, "recheck_scale");
   MeasureOptions bad;
   bad.head.max_shift_r = -1;
   EXPECT_THROW(MeasurePhoto(cv::Mat(100, 100, CV_8UC1), {}, bad), std::invalid_argument);

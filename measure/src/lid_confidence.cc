@@ -14,7 +14,7 @@ namespace {
 
 // LidConfidence's factors (see lids.h); ConfidenceWhy names the weak ones.
 struct ConfidenceFactors {
-  double support, edge, fit, plausibility;
+  double support, edge, fit, plausibility, stability;
 };
 // The scatter that counts fully against a lid: 3 px on an iris up to
 // kScatterIrisPx in radius (the samples' 14 px/mm), the same share of the
@@ -25,15 +25,17 @@ ConfidenceFactors FactorsOf(const LidQuality& f, double iris_radius_px) {
   const double rms_px = f.fit_rms_r * iris_radius_px;
   const double scale_px = kScatterPx * std::max(1.0, iris_radius_px / kScatterIrisPx);
   const double strength = std::max(1e-6, f.strength);
+  const double shift_px = std::max(0.0, f.rescale_shift_r) * iris_radius_px;
   return {f.support, std::min(strength, 1 / strength),
-          std::exp(-(rms_px / scale_px) * (rms_px / scale_px)), f.plausibility};
+          std::exp(-(rms_px / scale_px) * (rms_px / scale_px)), f.plausibility,
+          std::exp(-(shift_px / scale_px) * (shift_px / scale_px))};
 }
 
 }  // namespace
 
 double LidConfidence(const LidQuality& f, double iris_radius_px) {
   const ConfidenceFactors k = FactorsOf(f, iris_radius_px);
-  return k.support * k.edge * k.fit * k.plausibility;
+  return k.support * k.edge * k.fit * k.plausibility * k.stability;
 }
 
 std::string ConfidenceWhy(const LidQuality& f, double iris_radius_px) {
@@ -57,6 +59,13 @@ std::string ConfidenceWhy(const LidQuality& f, double iris_radius_px) {
   std::snprintf(buf, sizeof buf, "it lies beyond an open eye's limits (plausibility %.2f)",
                 k.plausibility);
   factors.push_back({k.plausibility, buf});
+  if (f.rescale_shift_r >= 0) {
+    std::snprintf(buf, sizeof buf,
+                  "found again on a reduced copy of the eye, the margin moves %.1f px "
+                  "(stability %.2f)",
+                  f.rescale_shift_r * iris_radius_px, k.stability);
+    factors.push_back({k.stability, buf});
+  }
   std::stable_sort(factors.begin(), factors.end(),
                    [](const Factor& a, const Factor& b) { return a.value < b.value; });
   constexpr double kWeak = 0.75;

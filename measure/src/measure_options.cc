@@ -72,6 +72,10 @@ bool MeasureOptions::IsValid(std::string* why) const {
     w = "must be in [1, 16]";
     return fail("max_upsample");
   }
+  if (!(recheck_scale == 0 || (recheck_scale >= 0.3 && recheck_scale <= 0.95))) {
+    w = "must be 0 (off) or in [0.3, 0.95]";
+    return fail("recheck_scale");
+  }
   if (!(low_confidence >= 0 && low_confidence <= 1)) {
     w = "must be in [0, 1]";
     return fail("low_confidence");
@@ -133,6 +137,7 @@ OrderedJson MeasureOptionsToJson(const MeasureOptions& o) {
           {"max_eye_width_px", o.max_eye_width_px},
           {"min_fissure_px", o.min_fissure_px},
           {"min_hypotheses_iris_px", o.min_hypotheses_iris_px},
+          {"recheck_scale", o.recheck_scale},
           {"max_iris_ratio", o.max_iris_ratio},
           {"min_eye_distance_r", o.min_eye_distance_r},
           {"max_eye_distance_r", o.max_eye_distance_r},

@@ -10,6 +10,7 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "lid_recheck.h"
 #include "measure_eye.h"
 
 namespace lidcal::measure {
@@ -180,6 +181,8 @@ void MeasureEye(const cv::Mat& grey, size_t e, const MeasureOptions& options, Ba
   // apart: one path, the strongest.
   if (iris.radius_px / f < options.min_hypotheses_iris_px) lid_options.hypotheses = 1;
   EyeLids lids = FindLids(work, iris, lid_options);
+  if (options.recheck_scale > 0)
+    detail::RecheckLids(work, iris, lid_options, options.recheck_scale, &lids);
   // Back to photo pixels.
   iris.center_px = back(iris.center_px);
   iris.radius_px /= f;

@@ -274,6 +274,11 @@ struct LidQuality {
   double tip_dx_r = 0;       // the tip's column from the iris centre's, iris radii
   int crossings = 0;         // the lid's crossings of the limbus seen (0-2; lower: 0)
   bool pupil_found = false;  // IrisResult::pupil_found
+  // How far the contour moves, iris radii, when the lids are found again on a
+  // reduced copy of the eye (MeasureOptions::recheck_scale): the median
+  // vertical distance over the contour within 1.2 radii of the iris centre's
+  // column. -1: not rechecked, or not found again (no evidence either way).
+  double rescale_shift_r = -1;
   // 1, or less for a lid found beyond an open eye's limits (LidMargin::doubt):
   // exp(−½ z²), z the excess over the limit in tenths of the limit.
   double plausibility = 1;
@@ -326,7 +331,11 @@ struct EyeLids {
 // in pixels on every iris, the clinical close-ups resampled 3 times had the
 // warning on 82 % of their lids within 3 px of the graders, against 34 % as
 // they are); times the lid's plausibility against an open eye's limits
-// (LidQuality::plausibility).
+// (LidQuality::plausibility); times exp(−(shift / s)²) for how far the contour
+// moves when found again on a reduced copy (LidQuality::rescale_shift_r, same
+// s): on real eyes the choice between competing edges (lash band, crease, wet
+// line) is a near-tie on about a quarter of the lids, and a lid that changes
+// edge when only the sampling changes is doubtful.
 // `iris_radius_px` is the iris radius in the photo's pixels.
 double LidConfidence(const LidQuality& quality, double iris_radius_px);
 

@@ -85,6 +85,16 @@ struct MeasureOptions {
   // tell apart (lash band, crease, the lower lid's skin edge) merge; the
   // strongest path is taken.
   double min_hypotheses_iris_px = 20;
+  // Each eye's lids are found again on a copy of the search's region reduced
+  // this many times (area-averaged; more on an iris over 133 px in radius in
+  // the copy measured, down to 100 px), and how far each contour moves there
+  // (LidQuality::rescale_shift_r) counts in its confidence (LidConfidence).
+  // On the clinical close-ups (bench/measure_clinical) the lids that move are
+  // mostly the wrong ones: with the move counted, the low-confidence warning
+  // catches 78 % of the lids off by more than 6 px instead of 59 %. At 0.5 the
+  // copy loses the lash band's detail and right lids move too. 0: no second
+  // search (a faster measure, the confidence without it).
+  double recheck_scale = 0.75;
   // The two irises of one photo belong to one face: their radii differ by
   // little (perspective, a few per cent) and the pupils lie about 10.8 iris
   // radii apart (63 mm / 5.85 mm; less when the head is turned). When the

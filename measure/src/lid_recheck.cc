@@ -1,0 +1,95 @@
+#include "lid_recheck.h"
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+#include <opencv2/imgproc.hpp>
+
+#include "median.h"
+
+namespace lidcal::measure::detail {
+
+namespace {
+
+// The contour's height at column x, by linear interpolation between its
+// points (image left to right); NAN outside it.
+double HeightAt(const std::vector<cv::Point2d>& contour, double x) {
+  for (size_t i = 0; i + 1 < contour.size(); ++i) {
+    const cv::Point2d &a = contour[i], &b = contour[i + 1];
+    if (x < std::min(a.x, b.x) || x > std::max(a.x, b.x)) continue;
+    if (b.x == a.x) return 0.5 * (a.y + b.y);
+    return a.y + (x - a.x) / (b.x - a.x) * (b.y - a.y);
+  }
+  return NAN;
+}
+
+// Columns within this many iris radii of the iris centre's are compared: the
+// lid over the iris and the fissure's middle, where the tip and the pupil
+// line lie.
+constexpr double kCompareR = 1.2;
+
+// The copy's iris radius at most, px: 17 px across the lash band (0.17 R),
+// still well resolved; a larger copy only costs time (on a 12 MP photo's
+// 250 px iris, reduced 0.75 times, the second search took 44 ms an eye).
+constexpr double kMaxCopyIrisPx = 100;
+
+}  // namespace
+
+void RecheckLids(const cv::Mat& grey, const IrisResult& iris, const LidOptions& options,
+                 double max_scale, EyeLids* lids) {
+  if (!lids->upper.found && !lids->lower.found) return;
+  const double r = iris.radius_px;
+  const double scale = std::min(max_scale, kMaxCopyIrisPx / r);
+  // The search's window (LidOptions: half_width_r across, the lids' ranges up
+  // and down; any way up when the head is rolled) with half a radius to spare
+  // for its smoothing and padding.
+  double half_w = options.half_width_r;
+  double up = std::max(std::abs(options.upper_from_r), std::abs(options.lower_from_r));
+  double down = std::max(options.upper_to_r, options.lower_to_r);
+  if (options.head_roll_deg != 0) half_w = up = down = std::hypot(half_w, std::max(up, down));
+  half_w = (half_w + 0.5) * r;
+  up = (up + 0.5) * r;
+  down = (down + 0.5) * r;
+  const cv::Rect box =
+      cv::Rect(static_cast<int>(std::floor(iris.center_px.x - half_w)),
+               static_cast<int>(std::floor(iris.center_px.y - up)),
+               static_cast<int>(std::ceil(2 * half_w)), static_cast<int>(std::ceil(up + down))) &
+      cv::Rect(0, 0, grey.cols, grey.rows);
+  if (box.width < 8 || box.height < 8) return;
+  cv::Mat small;
+  cv::resize(grey(box), small, cv::Size(), scale, scale, cv::INTER_AREA);
+  const cv::Point2d tl(box.tl());
+  const auto to_small = [&](const cv::Point2d& p) {
+    return (p - tl + cv::Point2d(0.5, 0.5)) * scale - cv::Point2d(0.5, 0.5);
+  };
+  const auto from_small = [&](const cv::Point2d& p) {
+    return (p + cv::Point2d(0.5, 0.5)) / scale - cv::Point2d(0.5, 0.5) + tl;
+  };
+  IrisResult reduced = iris;
+  reduced.center_px = to_small(iris.center_px);
+  reduced.radius_px *= scale;
+  reduced.pupil_center_px = to_small(iris.pupil_center_px);
+  reduced.pupil_radius_px *= scale;
+  for (cv::Point2d& p : reduced.limbus_px) p = to_small(p);
+  LidOptions reduced_options = options;
+  if (reduced_options.lower_band_px >= 0) reduced_options.lower_band_px *= scale;
+  if (reduced_options.upper_band_px >= 0) reduced_options.upper_band_px *= scale;
+  EyeLids again = FindLids(small, reduced, reduced_options);
+  for (LidMargin* a : {&again.upper, &again.lower})
+    for (cv::Point2d& p : a->contour_px) p = from_small(p);
+  for (int k = 0; k < 2; ++k) {
+    LidMargin& m = k == 0 ? lids->upper : lids->lower;
+    const LidMargin& a = k == 0 ? again.upper : again.lower;
+    if (!m.found || !a.found) continue;
+    std::vector<double> moved_r;
+    for (const cv::Point2d& p : m.contour_px) {
+      if (std::abs(p.x - iris.center_px.x) > kCompareR * r) continue;
+      const double y = HeightAt(a.contour_px, p.x);
+      if (std::isfinite(y)) moved_r.push_back(std::abs(y - p.y) / r);
+    }
+    if (!moved_r.empty()) m.quality.rescale_shift_r = Median(moved_r);
+  }
+}
+
+}  // namespace lidcal::measure::detail
