@@ -85,7 +85,8 @@ TEST_F(PlaceCli, UnitsAndATurnedHeadCarryThroughTheFit) {
   EXPECT_NE(r.err.find("the head is turned 20°"), std::string::npos) << r.err;
   const auto def = nlohmann::json::parse(testing::ReadFile(P("cm/rig_def.json")));
   ASSERT_EQ(def["warnings"].size(), 1u);
-  EXPECT_NE(def["warnings"][0].get<std::string>().find("the head is turned 20°"), std::string::npos);
+  EXPECT_NE(def["warnings"][0].get<std::string>().find("the head is turned 20°"),
+            std::string::npos);
   EXPECT_EQ(def["units"], "cm");
   ASSERT_TRUE(def.contains("head_axes"));
   EXPECT_NEAR(def["eyeball"]["right"]["radius_mm"].get<double>(), 12.0, 1.0);

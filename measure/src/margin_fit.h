@@ -72,17 +72,15 @@ bool PeakNear(const cv::Mat& unit, int jc, int row, double* y, float* value);
 // those columns (farther out the trace is pinned to the crossings and kept).
 // Over the iris the upper lid's evidence has several bright-above edges: the
 // lid skin against the lash band, the lash band (the margin) against the
-// iris, the tear meniscus's highlights, the pupil's top. The full-width path takes the strongest, and on real lids that
-// is often the lash band's top, a millimetre or more above the margin of a low
-// (ptotic) lid. Here the lid is one smooth curve: a quadratic through the
-// traced margin beside the iris (0.85-2 R from the centre, where the lid lies
-// on the sclera and its edge is clear) predicts it over the iris, and of up to
-// `hypotheses` paths between the same two end points (held within max(2 px,
-// 0.04 R) of the trace), the one with the most evidence weighted by
-// exp(−½ (d / s)²), d its median distance from that prediction, wins; with
-// the crossings, one that sags below their chord by more than max(2 px, 0.16
-// R) over most of those columns wins only when every path does (the lid
-// bulges up from that chord: a glare streak over the iris lies below it). The
+// iris, the tear meniscus's highlights, the pupil's top. The full-width path takes the strongest,
+// and on real lids that is often the lash band's top, a millimetre or more above the margin of a
+// low (ptotic) lid. Here the lid is one smooth curve: a quadratic through the traced margin beside
+// the iris (0.85-2 R from the centre, where the lid lies on the sclera and its edge is clear)
+// predicts it over the iris, and of up to `hypotheses` paths between the same two end points (held
+// within max(2 px, 0.04 R) of the trace), the one with the most evidence weighted by exp(−½ (d /
+// s)²), d its median distance from that prediction, wins; with the crossings, one that sags below
+// their chord by more than max(2 px, 0.16 R) over most of those columns wins only when every path
+// does (the lid bulges up from that chord: a glare streak over the iris lies below it). The
 // prediction is held to s = 0.15 R against a path of bright-above edges (in
 // `gy`, the patch's vertical derivative: the band's top, lid skin over the
 // iris) and to 0.25 R against one of dark-above edges, the margin's own

@@ -10,7 +10,8 @@
 
 int main() {
   std::string why;
-  if (!lidcal::calib::CalibOptions{}.IsValid(&why)) return std::printf("calib: %s\n", why.c_str()), 1;
+  if (!lidcal::calib::CalibOptions{}.IsValid(&why))
+    return std::printf("calib: %s\n", why.c_str()), 1;
   if (!lidcal::measure::MeasureOptions{}.IsValid(&why))
     return std::printf("measure: %s\n", why.c_str()), 1;
   lidcal::fit::RigDefinition def;
