@@ -91,9 +91,10 @@ struct MeasureOptions {
   // (LidQuality::rescale_shift_r) counts in its confidence (LidConfidence).
   // On the clinical close-ups (bench/measure_clinical) the lids that move are
   // mostly the wrong ones: with the move counted, the low-confidence warning
-  // catches 78 % of the lids off by more than 6 px instead of 59 %. At 0.5 the
-  // copy loses the lash band's detail and right lids move too. 0: no second
-  // search (a faster measure, the confidence without it).
+  // catches 77 % of the lids off by more than 6 px instead of 58 % (and fires
+  // on 33 % of those within 3 px instead of 24 %). At 0.5 the copy loses the
+  // lash band's detail and right lids move too. 0: no second search (a faster
+  // measure, the confidence without it).
   double recheck_scale = 0.75;
   // The two irises of one photo belong to one face: their radii differ by
   // little (perspective, a few per cent) and the pupils lie about 10.8 iris
