@@ -11,8 +11,12 @@
 #include <opencv2/objdetect.hpp>
 
 #include "lidcal/measure/iris.h"
+#include "resample.h"
 
 namespace lidcal::measure {
+
+using detail::Unscale;
+
 namespace {
 
 constexpr const char* kDefaultCascadeDir = "/usr/share/opencv4/haarcascades";
@@ -57,12 +61,6 @@ cv::Mat DarkDiscVotes(const cv::Mat& small, const cv::Rect& area, double rmin, d
   }
   cv::GaussianBlur(votes, votes, cv::Size(0, 0), std::max(1.0, rmin / 3));
   return votes;
-}
-
-// A pixel position in an image resampled by `f`, back in the original (pixel
-// centres at integers).
-cv::Point2d Unscale(const cv::Point2d& p, double f) {
-  return (p + cv::Point2d(0.5, 0.5)) / f - cv::Point2d(0.5, 0.5);
 }
 
 // FindIris in an eye ROI resampled to kVerifyWidthPx wide: whether a candidate

@@ -7,6 +7,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "median.h"
+#include "resample.h"
 
 namespace lidcal::measure::detail {
 
@@ -60,12 +61,8 @@ void RecheckLids(const cv::Mat& grey, const IrisResult& iris, const LidOptions& 
   cv::Mat small;
   cv::resize(grey(box), small, cv::Size(), scale, scale, cv::INTER_AREA);
   const cv::Point2d tl(box.tl());
-  const auto to_small = [&](const cv::Point2d& p) {
-    return (p - tl + cv::Point2d(0.5, 0.5)) * scale - cv::Point2d(0.5, 0.5);
-  };
-  const auto from_small = [&](const cv::Point2d& p) {
-    return (p + cv::Point2d(0.5, 0.5)) / scale - cv::Point2d(0.5, 0.5) + tl;
-  };
+  const auto to_small = [&](const cv::Point2d& p) { return Rescale(p - tl, scale); };
+  const auto from_small = [&](const cv::Point2d& p) { return Unscale(p, scale) + tl; };
   IrisResult reduced = iris;
   reduced.center_px = to_small(iris.center_px);
   reduced.radius_px *= scale;

@@ -12,6 +12,7 @@
 
 #include "lid_recheck.h"
 #include "measure_eye.h"
+#include "resample.h"
 
 namespace lidcal::measure {
 
@@ -82,7 +83,7 @@ void MeasureEye(const cv::Mat& grey, size_t e, const MeasureOptions& options, Ba
         cv::Rect(0, 0, work.cols, work.rows);
   }
   const auto back = [&](const cv::Point2d& p) {
-    return f == 1 ? p : (p + cv::Point2d(0.5, 0.5)) / f - cv::Point2d(0.5, 0.5) + offset;
+    return f == 1 ? p : detail::Unscale(p, f) + offset;
   };
   eye->found = false;
   eye->reason.clear();
@@ -99,7 +100,7 @@ void MeasureEye(const cv::Mat& grey, size_t e, const MeasureOptions& options, Ba
     IrisResult coarse = FindIris(small, cv::Rect(0, 0, small.cols, small.rows), iris_options);
     if (!coarse.found) return coarse;
     const auto up = [&](const cv::Point2d& p) {
-      return (p + cv::Point2d(0.5, 0.5)) / g - cv::Point2d(0.5, 0.5) + cv::Point2d(work_roi.tl());
+      return detail::Unscale(p, g) + cv::Point2d(work_roi.tl());
     };
     coarse.center_px = up(coarse.center_px);
     coarse.radius_px /= g;
@@ -147,8 +148,7 @@ void MeasureEye(const cv::Mat& grey, size_t e, const MeasureOptions& options, Ba
         if (hint_in->has_center && (!iris.found || iris.confidence < hint_in->confidence)) {
           iris = IrisResult{};
           iris.found = true;
-          iris.center_px =
-              (hint_in->center_px - offset + cv::Point2d(0.5, 0.5)) * f - cv::Point2d(0.5, 0.5);
+          iris.center_px = detail::Rescale(hint_in->center_px - offset, f);
           iris.radius_px = hint;
           iris.confidence = hint_in->confidence;
           iris.pupil_center_px = iris.center_px;
