@@ -200,6 +200,22 @@ int KeptOnRow(const Trace& t, double row) {
   return n;
 }
 
+TEST(DropOutliers, KeepsTheEdgeMostNeighboursFollow) {
+  // Columns 0-19 on row 50, except every third from 6 to 15 on row 80 (a
+  // second edge showing through): those are dropped, the rest stay; samples
+  // outside the range given are not judged.
+  std::vector<Sample> s(20);
+  for (size_t j = 0; j < s.size(); ++j) {
+    s[j].x = static_cast<double>(j);
+    s[j].y = j >= 6 && j <= 15 && j % 3 == 0 ? 80 : 50;
+    s[j].kept = true;
+  }
+  s[2].y = 80;  // an outlier outside the range judged
+  DropOutliers(&s, 5, 16, 3, 1.0);
+  for (size_t j = 0; j < s.size(); ++j)
+    EXPECT_EQ(s[j].kept, s[j].y == 50 || j == 2) << "column " << j;
+}
+
 TEST(RetraceOverIris, APathWithNoEdgeOfItsOwnLeavesTheTracesEdge) {
   // Row 140's evidence is under min_edge_share (0.08): the path chosen near
   // the prediction carries no edge, so the trace's edge on row 110 stays.
@@ -217,6 +233,20 @@ TEST(RetraceOverIris, APathWithAnEdgeReplacesTheTrace) {
   RetraceCase k = RetraceOverAnEdge(0.5f);
   Retrace(&k);
   EXPECT_GE(KeptOnRow(k.trace, 140), 10);
+}
+
+TEST(RetraceOverIris, ASeenWinnersGapsDoNotKeepTheTracesOtherEdge) {
+  // Row 140 carries an edge except in three columns near the iris centre:
+  // the winner still has an edge in most of its columns, so in those three
+  // the trace's edge on row 110 (another edge) is not kept.
+  RetraceCase k = RetraceOverAnEdge(0.5f);
+  std::vector<size_t> gaps;
+  for (size_t j = 0; j < k.cols.size() && gaps.size() < 3; ++j)
+    if (k.cols[j] >= kCentre.x) gaps.push_back(j);
+  for (size_t j : gaps) k.unit.at<float>(140, static_cast<int>(j)) = 0;
+  Retrace(&k);
+  EXPECT_GE(KeptOnRow(k.trace, 140), 10);
+  for (size_t j : gaps) EXPECT_FALSE(k.trace.samples[j].kept) << "x " << k.cols[j];
 }
 
 // A peaked lid rises over the iris 0.3 R (12 px) above the quadratic through

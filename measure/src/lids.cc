@@ -369,6 +369,10 @@ EyeLids FindLidsLevel(const cv::Mat& grey, const IrisResult& iris, const LidOpti
   // tips lie above it, and the lower lid, the iris's lower edge and the pupil
   // below it. Empty when no path fits between the limits.
   const int suppress = std::max(3, static_cast<int>(std::lround(0.1 * r)));
+  // A traced sample is an outlier over this many px from the median row of
+  // its kept neighbours within 0.1 R.
+  const int outlier_reach = std::max(3, static_cast<int>(std::lround(0.1 * r / step)));
+  const double outlier_tol = std::max(1.0, 0.03 * r);
   std::array<double, 2> choice_ratio{0, 0};  // per lid, for LidQuality
   const auto choose_path = [&](Lid lid, const LidEvidence& e, const std::vector<int>* above) {
     std::vector<int> lo = e.lo, hi = e.hi;
@@ -506,18 +510,7 @@ EyeLids FindLidsLevel(const cv::Mat& grey, const IrisResult& iris, const LidOpti
       s.kept = v >= options.min_edge_share;
     }
     // Outliers: far from the running median of the neighbours.
-    const int k = std::max(3, static_cast<int>(std::lround(0.1 * r / step)));
-    const double tol = std::max(1.0, 0.03 * r);
-    std::vector<Sample> raw = t.samples;
-    for (size_t j = 0; j < raw.size(); ++j) {
-      if (!raw[j].kept) continue;
-      std::vector<double> near;
-      for (long i = static_cast<long>(j) - k; i <= static_cast<long>(j) + k; ++i) {
-        if (i >= 0 && i < static_cast<long>(raw.size()) && raw[static_cast<size_t>(i)].kept)
-          near.push_back(raw[static_cast<size_t>(i)].y);
-      }
-      if (std::abs(raw[j].y - Median(near)) > tol) t.samples[j].kept = false;
-    }
+    detail::DropOutliers(&t.samples, 0, t.samples.size() - 1, outlier_reach, outlier_tol);
     t.first = first;
     t.last = last;
     t.ok = true;

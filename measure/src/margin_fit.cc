@@ -120,6 +120,20 @@ double ScleraOffset(const std::vector<Sample>& lower, const std::vector<double>&
   return offset;
 }
 
+void DropOutliers(std::vector<Sample>* samples, size_t from, size_t to, int reach, double tol) {
+  const std::vector<Sample> raw = *samples;
+  std::vector<double> near;
+  for (size_t j = from; j <= to && j < raw.size(); ++j) {
+    if (!raw[j].kept) continue;
+    near.clear();
+    for (long i = static_cast<long>(j) - reach; i <= static_cast<long>(j) + reach; ++i) {
+      if (i >= 0 && i < static_cast<long>(raw.size()) && raw[static_cast<size_t>(i)].kept)
+        near.push_back(raw[static_cast<size_t>(i)].y);
+    }
+    if (std::abs(raw[j].y - Median(near)) > tol) (*samples)[j].kept = false;
+  }
+}
+
 namespace {
 
 // The strongest local maximum of sign·m in column jc over the rows from `from`
@@ -260,14 +274,28 @@ void RetraceOverIris(const cv::Mat& unit, const cv::Mat& gy, const std::vector<i
       pick = std::move(p);
     }
   }
+  // A winner with an edge of its own in at least half of the columns it
+  // replaces is the lid there: in its columns without one, the first trace's
+  // edge is another edge (mostly the band's top), and the column is left
+  // empty rather than keep it.
+  int over = 0, with_edge = 0;
+  for (size_t i = 0; i < pick.size(); ++i) {
+    if (std::abs(up[ja + i].x - c.x) >= kOverIrisR * r) continue;
+    ++over;
+    double y;
+    float v;
+    with_edge += PeakNear(unit, static_cast<int>(ja + i), pick[i], &y, &v) && v >= min_edge_share;
+  }
+  const bool seen = 2 * with_edge >= over;
   for (size_t i = 0; i < pick.size(); ++i) {
     Sample& s = up[ja + i];
     if (std::abs(s.x - c.x) >= kOverIrisR * r) continue;  // the span's ends keep the trace
     double y;
     float v;
     const bool peak = PeakNear(unit, static_cast<int>(ja + i), pick[i], &y, &v);
-    // No edge of its own here: nothing to overrule the trace's edge with.
-    if (s.kept && !(peak && v >= min_edge_share)) continue;
+    // No edge of its own here, nor in most columns: nothing to overrule the
+    // trace's edge with.
+    if (s.kept && !(peak && v >= min_edge_share) && !seen) continue;
     if (!peak) {
       s.y = pick[i] + origin.y;
       s.kept = false;

@@ -27,6 +27,11 @@ struct Trace {
   std::string reason;
 };
 
+// Of the kept samples from index `from` to `to` (inclusive), drops those
+// over `tol` px from the median row of the kept samples within `reach`
+// indices either side (among all of them, as they were before this call).
+void DropOutliers(std::vector<Sample>* samples, size_t from, size_t to, int reach, double tol);
+
 // Robust quadratic y = a u² + b u + c, u = x − x0, on the samples with
 // |u| ≤ half_width; three rounds that drop residuals over max(0.5 px, 3·rms).
 struct Quadratic {
@@ -91,12 +96,15 @@ bool PeakNear(const cv::Mat& unit, int jc, int row, double* y, float* value);
 // Where the winner carries no edge of its own (no peak near its row, or one
 // under min_edge_share), a column whose first trace did keeps that trace's
 // point: a guess from the prediction does not overrule an edge seen (when the
-// lid beside the iris is wrong, the prediction is too). Rows from 0.1 R above
-// the limbus down to the pupil mask, or to the chord joining the two end
-// points where that lies lower (a low lid arches up from its ends: without
-// that, a low lid's ends left no path between them, and the first trace stood
-// over the iris, on 52 of the 236 clinical left eyes; now on 2). Unchanged
-// when the lid beside the iris is too short to fit.
+// lid beside the iris is wrong, the prediction is too). But a winner with an
+// edge of its own in at least half of those columns is seen, and its columns
+// without one are left empty: the first trace's edge there is another edge
+// (on the clinical close-ups, mostly the lash band's top over a low lid).
+// Rows from 0.1 R above the limbus down to the pupil mask, or to the chord
+// joining the two end points where that lies lower (a low lid arches up from
+// its ends: without that, a low lid's ends left no path between them, and the
+// first trace stood over the iris, on 52 of the 236 clinical left eyes; now
+// on 2). Unchanged when the lid beside the iris is too short to fit.
 void RetraceOverIris(const cv::Mat& unit, const cv::Mat& gy, const std::vector<int>& cols,
                      const cv::Point2d& origin, const cv::Point2d& c, double r, double pupil_r,
                      int max_jump, double penalty, int suppress, int hypotheses,
