@@ -13,6 +13,7 @@
 #include "fissure.h"
 #include "lid_evidence.h"
 #include "lid_plausibility.h"
+#include "lid_search.h"
 #include "lid_tip.h"
 #include "limbus.h"
 #include "lower_band.h"
@@ -23,13 +24,14 @@
 namespace lidcal::measure {
 namespace {
 
-enum class Lid { kUpper, kLower };
-
+using detail::Anchor;
 using detail::BridgePupil;
 using detail::BrightEdgeBelow;
 using detail::DarkBandBelow;
 using detail::HighlightMask;
 using detail::LashBandThickness;
+using detail::Lid;
+using detail::LidEvidence;
 using detail::LidNotLimbus;
 using detail::LowerOverDarkIris;
 using detail::Median;
@@ -97,18 +99,11 @@ EyeLids FindLidsLevel(const cv::Mat& grey, const IrisResult& iris, const LidOpti
   const bool reach_right = reach_hi <= win.width - 1 - pad;
   for (int x = col_lo; x <= col_hi; x += step) cols.push_back(x);
   if (cols.size() < 8) return not_found("eye too close to the photo's edge");
-  const auto row_of = [&](double rel_r) {
-    return std::clamp(static_cast<int>(std::lround(c.y + rel_r * r - origin.y)), pad,
-                      win.height - 1 - pad);
-  };
+
   const int max_jump = std::max(1, static_cast<int>(std::ceil(options.max_slope * step)));
   // Where the upper lid cuts the limbus (limbus.h): its path passes within
   // max(2 px, 0.04 R) of these points. (The lower lid's crossings cannot be
   // read from the limbus's contrast; see limbus.h.)
-  struct Anchor {
-    size_t j;
-    int lo, hi;
-  };
   std::vector<Anchor> up_anchors;
   const detail::LimbusCrossings crossings = detail::FindLimbusCrossings(patch, c - origin, r);
   {
@@ -126,18 +121,7 @@ EyeLids FindLidsLevel(const cv::Mat& grey, const IrisResult& iris, const LidOpti
       up_anchors.push_back({best, y - near, y + near});
     }
   }
-  const auto pin = [](const std::vector<Anchor>& anchors, size_t offset, std::vector<int>* lo,
-                      std::vector<int>* hi) {
-    for (const Anchor& a : anchors) {
-      if (a.j < offset || a.j - offset >= lo->size()) continue;
-      const size_t i = a.j - offset;
-      const int l = std::max((*lo)[i], a.lo), h = std::min((*hi)[i], a.hi);
-      if (l <= h) {
-        (*lo)[i] = l;
-        (*hi)[i] = h;
-      }
-    }
-  };
+
   // The pupil (and the catchlight in it) has edges of both polarities: its
   // own outline when seen, else half the iris radius. For the upper lid, an
   // unseen pupil masks only a quarter of the iris radius (a pupil in daylight
@@ -219,302 +203,54 @@ EyeLids FindLidsLevel(const cv::Mat& grey, const IrisResult& iris, const LidOpti
   // the globe edge the lash band's centre is sought (margin "lash").
   const int band_reach = static_cast<int>(std::ceil(std::max(0.15 * r, 2.5 * sigma + 2)));
   const int band_side = std::max(1, static_cast<int>(std::lround(0.05 * r)));
-  // Signed evidence for one lid at the sampled columns (one matrix column per
-  // sample): positive where the edge has the lid's polarity. Over the iris
-  // only a bright-above edge with no dark-above one of a fifth of its strength
-  // within band_reach below, also band_side to either side, can be the upper
-  // margin (lid skin brighter than the iris, no lash line). With `band_tops`
-  // such an edge counts too: the dark band below it is the lash band (its top
-  // is not the margin) or the iris's top in the lid's shadow (where it is).
-  const auto evidence = [&](Lid lid, bool inside, bool pupil_open = false, bool band_tops = false) {
-    cv::Mat s(gy.rows, static_cast<int>(cols.size()), CV_32F);
-    for (int y = 0; y < gy.rows; ++y) {
-      const float* g = gy.ptr<float>(y);
-      float* o = s.ptr<float>(y);
-      const double dy = y + origin.y - c.y;
-      for (size_t j = 0; j < cols.size(); ++j) {
-        const int x = cols[j];
-        const double d = std::sqrt((x + origin.x - c.x) * (x + origin.x - c.x) + dy * dy);
-        float v;
-        if (lid == Lid::kUpper && d < upper_pupil_r) {
-          const bool opened = pupil_open && pupil_top_hidden[j];
-          const bool lid_edge =
-              (opened || lid_over_pupil) && g[x] < 0 && !highlight.at<unsigned char>(y, x);
-          // Opened, lid skin, the lash band and the pupil step down in turn: of
-          // two bright-above edges the lower one is the margin, and a
-          // bright-above edge over a darker band is the band's top.
-          v = lid_edge && !(opened && (BrightEdgeBelow(gy, x, y, -g[x], band_reach) ||
-                                       DarkBandBelow(gy, x, y, -g[x], band_reach, band_side)))
-                  ? -g[x]
-                  : 0.0f;
-        } else if (lid == Lid::kLower && d < pupil_r) {
-          v = inside && pupil_bottom_hidden[j] && dy >= 0.2 * r && g[x] > 0 &&
-                      !highlight.at<unsigned char>(y, x)
-                  ? g[x]
-                  : 0.0f;
-        } else if (lid == Lid::kLower && seen_below[j] && d < seen_inside_max) {
-          v = 0;
-        } else if (lid == Lid::kUpper) {
-          // The iris's lower limbus is a dark-above edge too, and so are the
-          // pupil's and the iris pattern's lower sides: not a lid. (An upper lid
-          // that low makes the eye half-closed; the test for that comes later.)
-          // Over the iris's upper part the lid may be darker (lash line) or
-          // brighter (lid skin without lashes over a dark iris) than the iris:
-          // either sign counts there, but not on the limbus itself.
-          const bool iris_below = dy > 0.2 * r && d < r + limbus_band;
-          const bool on_limbus = std::abs(d - r) < limbus_band;
-          if (iris_below || (dy > 0 && on_limbus))
-            v = 0;
-          else if (dy < 0 && d < r - limbus_band)
-            v = g[x] >= 0 || band_tops || !DarkBandBelow(gy, x, y, -g[x], band_reach, band_side)
-                    ? std::abs(g[x])
-                    : 0.0f;
-          else
-            v = std::max(0.0f, g[x]);
-        } else {
-          // The bright globe (or the wet line under it) above the darker rim;
-          // not in the iris's upper part (the lower lid never lies that high in
-          // an open eye, and the iris has bright-above edges of its own there).
-          // Inside the limbus, in the iris's lower part, the lid cuts the iris:
-          // dark iris above, the brighter lid skin (or wet line) below, a
-          // dark-above edge. Real lids have no bright band there to trace
-          // (on clinical close-ups the bright-above edge below the iris is the
-          // lower lid's crease or lash line, a millimetre down).
-          const bool iris_above = dy < 0.2 * r && d < r + limbus_band;
-          if (iris_above)
-            v = 0.0f;
-          else if (inside && d < inside_limbus)
-            v = g[x] <= 0
-                    ? 0.0f
-                    : g[x] * LidNotLimbus(
-                                 0.5f * (patch.at<float>(y, x + 1) - patch.at<float>(y, x - 1)),
-                                 g[x], x + origin.x - c.x, dy);
-          else
-            v = std::max(0.0f, -g[x]);
-        }
-        o[j] = v;
-      }
-    }
-    return s;
-  };
 
-  // Each lid's evidence in units of its typical margin edge (the median column
-  // maximum within an iris radius of the iris centre's column), with its rows.
-  struct LidEvidence {
-    cv::Mat unit;
-    std::vector<int> lo, hi;
-    double norm = 0;     // the typical margin edge, in the score's units
-    std::string reason;  // when the evidence is no use
-  };
-  const auto prepare = [&](Lid lid, const cv::Mat& score) {
-    LidEvidence e;
-    e.lo.resize(cols.size());
-    e.hi.resize(cols.size());
-    for (size_t j = 0; j < cols.size(); ++j) {
-      e.lo[j] = row_of(lid == Lid::kUpper ? options.upper_from_r : options.lower_from_r);
-      e.hi[j] = row_of(lid == Lid::kUpper ? options.upper_to_r : options.lower_to_r);
-    }
-    std::vector<double> central;
-    for (size_t j = 0; j < cols.size(); ++j) {
-      if (std::abs(cols[j] + origin.x - c.x) > r) continue;
-      double m = 0;
-      for (int y = e.lo[j]; y <= e.hi[j]; ++y)
-        m = std::max(m, static_cast<double>(score.at<float>(y, static_cast<int>(j))));
-      central.push_back(m);
-    }
-    const double norm = Median(central);
-    if (!(norm > 1e-3)) {
-      e.reason = "no lid edge above the noise near the iris";
-      return e;
-    }
-    e.unit = score / norm;
-    e.norm = norm;
-    return e;
-  };
-  // Between its two limbus crossings the upper lid drapes over the cornea: it
-  // bulges up from the chord joining them and never sags below it (at the
-  // chord's middle it lies 0.03-0.22 of the half-chord above it on the truth
-  // of the 20 rendered glasses-glare lids, 0.11-0.56 on the clinical graders'
-  // points). A path that sags below that chord over most of the columns
-  // between the crossings follows the catchlight, the pupil's top, a
-  // reflection or the lid's shadow on the iris, not the lid: it is not chosen
-  // while another path does not. Held loosely, by 0.16 R, the crossings' own
-  // vertical error against the clinical graders' at its 90th percentile (0.06
-  // R at the median): where a glare band hides the lid and the crossings lie
-  // on the band's edge, the band's edge over the iris is then still a
-  // candidate. Not on an iris too small for hypotheses, whose crossings are a
-  // few pixels of blur.
-  const bool chord_holds = options.hypotheses > 1 && crossings.found[0] && crossings.found[1] &&
-                           crossings.px[1].x - crossings.px[0].x >= r;
-  const auto sags_below_chord = [&](const std::vector<int>& path) {
-    if (!chord_holds) return false;
-    const cv::Point2d a = crossings.px[0], b = crossings.px[1];
-    const double tol = std::max(2.0, 0.16 * r);
-    int between = 0, below = 0;
-    for (size_t j = 0; j < cols.size(); ++j) {
-      if (cols[j] <= a.x || cols[j] >= b.x) continue;
-      ++between;
-      below += path[j] > a.y + (cols[j] - a.x) / (b.x - a.x) * (b.y - a.y) + tol;
-    }
-    return between >= 3 && 2 * below > between;
-  };
-  // The lid's path, chosen among hypotheses: the best path, then the best with
-  // the evidence near each path found so far taken out; a path's support is its
-  // mean evidence. The lower margin is the innermost of them (the nearest the
-  // globe's centre over the iris) whose support is at least
-  // inner_support_share of the best-supported one's: the lid's outer skin edge
-  // and the lash line are often stronger than the margin, but they lie below
-  // it. The upper margin is the one whose support, weighted by how typical its
-  // height over the iris centre is, is the highest: the crease and the lash
-  // tips lie above it, and the lower lid, the iris's lower edge and the pupil
-  // below it. Empty when no path fits between the limits.
+  // Rows either side of a lid path taken out before its next hypothesis.
   const int suppress = std::max(3, static_cast<int>(std::lround(0.1 * r)));
   // A traced sample is an outlier over this many px from the median row of
   // its kept neighbours within 0.1 R.
   const int outlier_reach = std::max(3, static_cast<int>(std::lround(0.1 * r / step)));
   const double outlier_tol = std::max(1.0, 0.03 * r);
   std::array<double, 2> choice_ratio{0, 0};  // per lid, for LidQuality
-  const auto choose_path = [&](Lid lid, const LidEvidence& e, const std::vector<int>* above) {
-    std::vector<int> lo = e.lo, hi = e.hi;
-    if (above)
-      for (size_t j = 0; j < cols.size(); ++j) lo[j] = std::max(lo[j], (*above)[j] + 2);
-    if (lid == Lid::kUpper) pin(up_anchors, 0, &lo, &hi);
-    cv::Mat masked = e.unit.clone();
-    std::vector<std::vector<int>> paths;
-    std::vector<double> support, depth;
-    for (int h = 0; h < options.hypotheses; ++h) {
-      const std::vector<int> p =
-          detail::BestPath(masked, cols, lo, hi, max_jump, options.slope_penalty);
-      if (p.empty()) break;
-      double along = 0;
-      std::vector<double> rows_c;
-      for (size_t j = 0; j < cols.size(); ++j) {
-        const int jc = static_cast<int>(j);
-        float v = 0;
-        for (int y = std::max(0, p[j] - 1); y <= std::min(e.unit.rows - 1, p[j] + 1); ++y)
-          v = std::max(v, e.unit.at<float>(y, jc));
-        along += v;
-        if (std::abs(cols[j] + origin.x - c.x) <= 0.5 * r) rows_c.push_back(p[j]);
-        for (int y = std::max(0, p[j] - suppress); y <= std::min(masked.rows - 1, p[j] + suppress);
-             ++y)
-          masked.at<float>(y, jc) = 0;
-      }
-      paths.push_back(p);
-      support.push_back(along / static_cast<double>(cols.size()));
-      depth.push_back(lid == Lid::kUpper ? Median(rows_c) : -Median(rows_c));
-    }
-    if (paths.empty()) return std::vector<int>{};
-    const double typical = lid == Lid::kUpper ? options.upper_typical_r : options.lower_typical_r;
-    const double spread = lid == Lid::kUpper ? options.upper_spread_r : options.lower_spread_r;
-    std::vector<double> weighted(paths.size());
-    for (size_t h = 0; h < paths.size(); ++h) {
-      const double row = lid == Lid::kUpper ? depth[h] : -depth[h];
-      const double y_r = (row + origin.y - c.y) / r;
-      const double z = lid == Lid::kUpper
-                           ? detail::UpperHeightZ(y_r, typical, options.upper_ptotic_r, spread)
-                           : (y_r - typical) / spread;
-      weighted[h] = support[h] * std::exp(-0.5 * z * z);
-    }
-    if (lid == Lid::kUpper) {
-      std::vector<bool> sags(paths.size());
-      for (size_t h = 0; h < paths.size(); ++h) sags[h] = sags_below_chord(paths[h]);
-      if (std::find(sags.begin(), sags.end(), false) != sags.end())
-        for (size_t h = 0; h < paths.size(); ++h)
-          if (sags[h]) weighted[h] = 0;
-    }
-    const double top_weighted = *std::max_element(weighted.begin(), weighted.end());
-    size_t pick = 0;
-    for (size_t h = 0; h < paths.size(); ++h) {
-      if (lid == Lid::kUpper) {
-        if (weighted[h] > weighted[pick]) pick = h;  // first on a tie
-      } else if (weighted[h] >= options.inner_support_share * top_weighted &&
-                 (weighted[pick] < options.inner_support_share * top_weighted ||
-                  depth[h] > depth[pick])) {
-        pick = h;
-      }
-    }
-    double other = 0;
-    for (size_t h = 0; h < paths.size(); ++h)
-      if (h != pick) other = std::max(other, weighted[h]);
-    choice_ratio[lid == Lid::kUpper ? 0 : 1] = weighted[pick] > 0 ? other / weighted[pick] : 0;
-    return paths[pick];
+  detail::LidSearch search;
+  search.patch = patch;
+  search.gy = gy;
+  search.origin = origin;
+  search.c = c;
+  search.r = r;
+  search.pad = pad;
+  search.cols = cols;
+  search.max_jump = max_jump;
+  search.suppress = suppress;
+  search.outlier_reach = outlier_reach;
+  search.outlier_tol = outlier_tol;
+  search.pupil_r = pupil_r;
+  search.upper_pupil_r = upper_pupil_r;
+  search.lid_over_pupil = lid_over_pupil;
+  search.pupil_top_hidden = pupil_top_hidden;
+  search.pupil_bottom_hidden = pupil_bottom_hidden;
+  search.highlight = highlight;
+  search.seen_below = seen_below;
+  search.limbus_band = limbus_band;
+  search.seen_inside_max = seen_inside_max;
+  search.inside_limbus = inside_limbus;
+  search.band_reach = band_reach;
+  search.band_side = band_side;
+  const auto evidence = [&search](Lid lid, bool inside, bool pupil_open = false,
+                                  bool band_tops = false) {
+    return detail::LidScore(search, lid, inside, pupil_open, band_tops);
   };
-  // The margin of one lid within the template's band: a path, refined to the
-  // sub-pixel peak of the evidence nearest it in every column, less outliers.
+  const auto prepare = [&](Lid lid, const cv::Mat& score) {
+    return detail::PrepareEvidence(search, options, lid, score);
+  };
+  const auto choose_path = [&](Lid lid, const LidEvidence& e, const std::vector<int>* above) {
+    return detail::ChooseLidPath(search, options, lid, e, above, up_anchors, crossings,
+                                 &choice_ratio[lid == Lid::kUpper ? 0 : 1]);
+  };
   const auto trace = [&](const LidEvidence& e, const std::vector<double>& guide, size_t first,
                          size_t last, const std::vector<int>* above,
                          const std::vector<Anchor>& anchors) {
-    Trace t;
-    t.samples.resize(cols.size());
-    for (size_t j = 0; j < cols.size(); ++j) t.samples[j].x = cols[j] + origin.x;
-    if (last < first + 7) {
-      t.reason = "fissure too short";
-      return t;
-    }
-    const int band = std::max(3, static_cast<int>(std::lround(options.template_band_r * r)));
-    std::vector<int> sub_cols(cols.begin() + static_cast<long>(first),
-                              cols.begin() + static_cast<long>(last) + 1);
-    std::vector<int> lo(sub_cols.size()), hi(sub_cols.size());
-    for (size_t i = 0; i < sub_cols.size(); ++i) {
-      const size_t j = first + i;
-      const int g = static_cast<int>(std::lround(guide[j]));
-      lo[i] = std::max(e.lo[j], g - band);
-      hi[i] = std::min(e.hi[j], g + band);
-      if (above) lo[i] = std::max(lo[i], (*above)[j] + 2);
-      if (lo[i] > hi[i]) {  // the band lies outside the search rows: follow its edge
-        lo[i] = std::clamp(g, e.lo[j], e.hi[j]);
-        if (above) lo[i] = std::max(lo[i], std::min(e.hi[j], (*above)[j] + 2));
-        hi[i] = lo[i];
-      }
-    }
-    pin(anchors, first, &lo, &hi);
-    // A pin the template's band misses still holds (the template is a smooth
-    // fit and may follow a long edge past the crossing: a glare's), on a
-    // circle clear enough to trust its crossings over the template. Not on
-    // an iris too small for hypotheses, where the pins' 2 px tolerance is a
-    // large share of the radius (on the shared faces the margins moved off).
-    if (options.hypotheses > 1 && iris.confidence >= options.hold_pins_min_iris_confidence) {
-      for (const Anchor& a : anchors) {
-        if (a.j < first || a.j - first >= lo.size()) continue;
-        const size_t i = a.j - first;
-        if (a.hi < lo[i] || a.lo > hi[i])
-          detail::HoldThrough(max_jump, i, std::max(a.lo, e.lo[a.j]), std::min(a.hi, e.hi[a.j]),
-                              &lo, &hi);
-      }
-    }
-    // Where the lower lid's rows follow the upper margin's trace (whose
-    // sub-pixel rows may step by more than max_jump), or a pin lies out of
-    // the template band's reach, the limits are widened just enough for the
-    // path to pass; the fissure's ends are cut where the lids meet below.
-    detail::LetAPathThrough(max_jump, &lo, &hi);
-    cv::Mat sub = e.unit.colRange(static_cast<int>(first), static_cast<int>(last) + 1);
-    // The lower margin (traced below the upper one's rows) bends smoothly.
-    const std::vector<int> path =
-        above && options.lower_bending > 0
-            ? detail::BestSmoothPath(sub, sub_cols, lo, hi, max_jump, options.slope_penalty,
-                                     options.lower_bending)
-            : detail::BestPath(sub, sub_cols, lo, hi, max_jump, options.slope_penalty);
-    if (path.empty()) {
-      t.reason = "no room for the lid between the search limits";
-      return t;
-    }
-    for (size_t i = 0; i < sub_cols.size(); ++i) {
-      const size_t j = first + i;
-      Sample& s = t.samples[j];
-      s.y = path[i] + origin.y;
-      double y;
-      float v;
-      if (!PeakNear(e.unit, static_cast<int>(j), path[i], &y, &v)) continue;
-      s.y = y + origin.y;
-      s.strength = v;
-      s.kept = v >= options.min_edge_share;
-    }
-    // Outliers: far from the running median of the neighbours.
-    detail::DropOutliers(&t.samples, 0, t.samples.size() - 1, outlier_reach, outlier_tol);
-    t.first = first;
-    t.last = last;
-    t.ok = true;
-    return t;
+    return detail::TraceMargin(search, options, iris.confidence, e, guide, first, last, above,
+                               anchors);
   };
 
   const LidEvidence up_e = prepare(Lid::kUpper, evidence(Lid::kUpper, false));
