@@ -278,32 +278,36 @@ void RetraceOverIris(const cv::Mat& unit, const cv::Mat& gy, const std::vector<i
   // replaces is the lid there: in its columns without one, the first trace's
   // edge is another edge (mostly the band's top), and the column is left
   // empty rather than keep it.
+  struct Peak {
+    bool found = false;
+    double y = 0;
+    float v = 0;
+  };
+  std::vector<Peak> peaks(pick.size());
   int over = 0, with_edge = 0;
   for (size_t i = 0; i < pick.size(); ++i) {
     if (std::abs(up[ja + i].x - c.x) >= kOverIrisR * r) continue;
+    Peak& q = peaks[i];
+    q.found = PeakNear(unit, static_cast<int>(ja + i), pick[i], &q.y, &q.v);
     ++over;
-    double y;
-    float v;
-    with_edge += PeakNear(unit, static_cast<int>(ja + i), pick[i], &y, &v) && v >= min_edge_share;
+    with_edge += q.found && q.v >= min_edge_share;
   }
   const bool seen = 2 * with_edge >= over;
   for (size_t i = 0; i < pick.size(); ++i) {
     Sample& s = up[ja + i];
     if (std::abs(s.x - c.x) >= kOverIrisR * r) continue;  // the span's ends keep the trace
-    double y;
-    float v;
-    const bool peak = PeakNear(unit, static_cast<int>(ja + i), pick[i], &y, &v);
+    const Peak& q = peaks[i];
     // No edge of its own here, nor in most columns: nothing to overrule the
     // trace's edge with.
-    if (s.kept && !(peak && v >= min_edge_share) && !seen) continue;
-    if (!peak) {
+    if (s.kept && !(q.found && q.v >= min_edge_share) && !seen) continue;
+    if (!q.found) {
       s.y = pick[i] + origin.y;
       s.kept = false;
       continue;
     }
-    s.y = y + origin.y;
-    s.strength = v;
-    s.kept = v >= min_edge_share;
+    s.y = q.y + origin.y;
+    s.strength = q.v;
+    s.kept = q.v >= min_edge_share;
   }
 }
 
