@@ -23,7 +23,8 @@
 // whose iris is right for each; and the lower lid split by whether the
 // graders' three lower points can lie on one lid curve (LowerPointsFormAV); and, on the eyes
 // whose iris is right, how far the upper lid's limbus crossings found lie from the graders'
-// points 2 and 4, as elevations on the iris circle. The photo is measured
+// points 2 and 4, as elevations on the iris circle (also split by the graders' elevation;
+// with LIDCAL_BENCH_POINTS one line per crossing). The photo is measured
 // as `lidcal measure --image` does (MeasurePhoto, eyes found automatically), and again with
 // --margin lash.
 //
@@ -47,6 +48,7 @@
 #include <optional>
 #include <regex>
 #include <sstream>
+#include <tuple>
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -128,6 +130,7 @@ struct Run {
   // The upper lid's limbus crossings on eyes whose iris is right: the
   // elevation found minus the graders' (points 2 and 4), degrees; not found.
   std::vector<double> crossing_deg;
+  std::vector<double> crossing_graded_deg;  // the graders' elevation of each
   int crossings_missing = 0;
   // The fissure's ends on eyes whose iris is right and whose lids were both
   // found, against the graders' points 1 and 5 ([0] image left, [1] right):
@@ -237,6 +240,24 @@ void Print(const Run& r) {
       Q(crossing_abs, 0.9),
       static_cast<size_t>(std::count_if(crossing_abs.begin(), crossing_abs.end(),
                                         [](double e) { return e > 15; })));
+  // The same by the graders' elevation: a lid that crosses higher meets the
+  // circle at a shallower angle, so the ring outside the circle, which the
+  // crossing is read on, meets it lower.
+  std::printf(
+      "\n| graders' elevation, deg | crossings | elevation - graders': signed median, median abs "
+      "deg "
+      "|\n|---|---|---|\n");
+  for (const auto& [label, lo, hi] : {std::tuple{"under 20", -90.0, 20.0},
+                                      {"20 to 35", 20.0, 35.0},
+                                      {"35 or more", 35.0, 90.0}}) {
+    std::vector<double> e, e_abs;
+    for (size_t i = 0; i < r.crossing_deg.size(); ++i) {
+      if (r.crossing_graded_deg[i] < lo || r.crossing_graded_deg[i] >= hi) continue;
+      e.push_back(r.crossing_deg[i]);
+      e_abs.push_back(std::abs(r.crossing_deg[i]));
+    }
+    std::printf("| %s | %zu | %+.1f, %.1f |\n", label, e.size(), Q(e, 0.5), Q(e_abs, 0.5));
+  }
   std::printf(
       "\n| fissure end (iris right, both lids found) | eyes | distance from the graders' point: "
       "median / 90th px | outward of it: signed median R | over 0.25 R inward | over 0.25 R "
@@ -398,9 +419,15 @@ int main(int argc, char** argv) {
             ++run.crossings_missing;
             continue;
           }
-          run.crossing_deg.push_back(
-              ElevationDeg(eye->lids.limbus_crossing_px[side], eye->iris.center_px) -
-              ElevationDeg(graded[side], eye->iris.center_px));
+          const double found_deg =
+              ElevationDeg(eye->lids.limbus_crossing_px[side], eye->iris.center_px);
+          const double graded_deg = ElevationDeg(graded[side], eye->iris.center_px);
+          run.crossing_deg.push_back(found_deg - graded_deg);
+          run.crossing_graded_deg.push_back(graded_deg);
+          if (points)
+            std::fprintf(stderr, "%s %s crossing %s: %+.1f deg (found %.1f, graders' %.1f)\n",
+                         a.file.c_str(), run.name.c_str(), side == 0 ? "image left" : "image right",
+                         found_deg - graded_deg, found_deg, graded_deg);
         }
       }
       if (eye && iris_wrong == 0 && eye->lids.upper.found && eye->lids.lower.found) {
