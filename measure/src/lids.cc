@@ -85,9 +85,12 @@ EyeLids FindLidsLevel(const cv::Mat& grey, const IrisResult& iris, const LidOpti
   cv::Mat gy;
   cv::Sobel(patch, gy, CV_32F, 0, 1, 3, 1.0 / 8.0);  // intensity per px, y down
   const cv::Point2d origin(win.x, win.y);
+  // What the evidence, path and trace steps read (lid_search.h), filled in
+  // as it is worked out below.
+  detail::LidSearch search;
 
   const int step = std::max(1, static_cast<int>(std::lround(r / 40)));
-  std::vector<int> cols;
+  std::vector<int>& cols = search.cols;
   // The search's reach either side of the iris centre, in patch columns.
   const int reach_lo = static_cast<int>(std::ceil(c.x - options.half_width_r * r - origin.x));
   const int reach_hi = static_cast<int>(std::floor(c.x + options.half_width_r * r - origin.x));
@@ -141,27 +144,27 @@ EyeLids FindLidsLevel(const cv::Mat& grey, const IrisResult& iris, const LidOpti
   const bool lid_over_pupil = !iris.pupil_found && options.hypotheses > 1;
   // A seen pupil's disc is opened the same way, for the retrace over the iris
   // only, when the lid covers its top (pupil_top_hidden; see below).
-  std::vector<char> pupil_top_hidden;  // per sampled column
+  std::vector<char>& top_hidden = search.pupil_top_hidden;  // per sampled column
   if (iris.pupil_found && options.hypotheses > 1)
-    pupil_top_hidden =
+    top_hidden =
         PupilTopHidden(gy, cols, iris.pupil_center_px - origin, iris.pupil_radius_px, sigma);
   const bool top_hidden_somewhere =
-      std::find(pupil_top_hidden.begin(), pupil_top_hidden.end(), 1) != pupil_top_hidden.end();
+      std::find(top_hidden.begin(), top_hidden.end(), 1) != top_hidden.end();
   // Likewise for the lower lid, where it covers a seen pupil's bottom (at down
   // gaze, in a narrow eye): there its dark-above edge (the pupil above, the
   // wet line or the lid skin below) is the margin, off the catchlight.
-  std::vector<char> pupil_bottom_hidden(cols.size(), 0);
+  std::vector<char>& bottom_hidden = search.pupil_bottom_hidden;
+  bottom_hidden.assign(cols.size(), 0);
   if (iris.pupil_found && options.hypotheses > 1)
-    pupil_bottom_hidden =
+    bottom_hidden =
         PupilBottomHidden(gy, cols, iris.pupil_center_px - origin, iris.pupil_radius_px, sigma);
   const bool bottom_hidden_somewhere =
-      std::find(pupil_bottom_hidden.begin(), pupil_bottom_hidden.end(), 1) !=
-      pupil_bottom_hidden.end();
-  cv::Mat highlight;  // read only where the pupil's disc can be opened
+      std::find(bottom_hidden.begin(), bottom_hidden.end(), 1) != bottom_hidden.end();
+  // Read only where the pupil's disc can be opened.
   if (lid_over_pupil || top_hidden_somewhere || bottom_hidden_somewhere) {
     const cv::Point2d pc = c - origin;
     const int half = static_cast<int>(std::ceil(upper_pupil_r));
-    highlight = HighlightMask(
+    search.highlight = HighlightMask(
         patch,
         cv::Rect(static_cast<int>(std::floor(pc.x)) - half,
                  static_cast<int>(std::floor(pc.y)) - half, 2 * half + 2, 2 * half + 2),
@@ -178,7 +181,8 @@ EyeLids FindLidsLevel(const cv::Mat& grey, const IrisResult& iris, const LidOpti
   // tolerance is a fifth of the radius or more, and a lid cutting the iris
   // near its bottom passes it (on the shared faces, irises of 12-25 px, the
   // rule moved lower lids off).
-  std::vector<char> seen_below(cols.size(), 0);
+  std::vector<char>& seen_below = search.seen_below;
+  seen_below.assign(cols.size(), 0);
   if (options.hypotheses > 1) {
     const std::array<bool, 181> seen = detail::LimbusSeenBelow(patch, c - origin, r);
     const bool bottom_seen = 2 * std::count(seen.begin() + 60, seen.begin() + 121, true) > 61;
@@ -211,14 +215,12 @@ EyeLids FindLidsLevel(const cv::Mat& grey, const IrisResult& iris, const LidOpti
   const int outlier_reach = std::max(3, static_cast<int>(std::lround(0.1 * r / step)));
   const double outlier_tol = std::max(1.0, 0.03 * r);
   std::array<double, 2> choice_ratio{0, 0};  // per lid, for LidQuality
-  detail::LidSearch search;
   search.patch = patch;
   search.gy = gy;
   search.origin = origin;
   search.c = c;
   search.r = r;
   search.pad = pad;
-  search.cols = cols;
   search.max_jump = max_jump;
   search.suppress = suppress;
   search.outlier_reach = outlier_reach;
@@ -226,10 +228,6 @@ EyeLids FindLidsLevel(const cv::Mat& grey, const IrisResult& iris, const LidOpti
   search.pupil_r = pupil_r;
   search.upper_pupil_r = upper_pupil_r;
   search.lid_over_pupil = lid_over_pupil;
-  search.pupil_top_hidden = pupil_top_hidden;
-  search.pupil_bottom_hidden = pupil_bottom_hidden;
-  search.highlight = highlight;
-  search.seen_below = seen_below;
   search.limbus_band = limbus_band;
   search.seen_inside_max = seen_inside_max;
   search.inside_limbus = inside_limbus;
