@@ -62,7 +62,7 @@ void ExpectCrossingRows(const LimbusCrossings& x, double y, double tol_px) {
 TEST(LimbusCrossings, TheUpperLidCutsTheIrisWhereItCoversIt) {
   // The upper lid 28 px above the centre (0.7 R): it cuts the circle at
   // x = 200 ± sqrt(40² − 28²) = 200 ± 28.6.
-  ExpectCrossingsAt(FindLimbusCrossings(DrawnEye(122, 200), {200, 150}, 40), 28.6, 122);
+  ExpectCrossingsAt(FindLimbusCrossings(DrawnEye(122, 200), {200, 150}, 40, true), 28.6, 122);
 }
 
 TEST(LimbusCrossings, BrightLidSkinAboveTheLashLineDoesNotMoveTheCrossingUp) {
@@ -75,7 +75,7 @@ TEST(LimbusCrossings, BrightLidSkinAboveTheLashLineDoesNotMoveTheCrossingUp) {
   PaintIrisRows(&img, 0, 138, 40);
   img.rowRange(133, 138).setTo(40);
   cv::GaussianBlur(img, img, cv::Size(0, 0), 1.0);
-  ExpectCrossingRows(FindLimbusCrossings(img, {200, 150}, 40), 138, 4.0);
+  ExpectCrossingRows(FindLimbusCrossings(img, {200, 150}, 40, true), 138, 4.0);
 }
 
 TEST(LimbusCrossings, TheLashLineEndsTheSeenOutlineWhereTheContrastStaysUp) {
@@ -98,7 +98,7 @@ TEST(LimbusCrossings, TheLashLineEndsTheSeenOutlineWhereTheContrastStaysUp) {
   outside.rowRange(0, 128).setTo(0);
   img.setTo(150, outside);
   cv::GaussianBlur(img, img, cv::Size(0, 0), 1.0);
-  ExpectCrossingsAt(FindLimbusCrossings(img, {200, 150}, 40), 34.6, 130);
+  ExpectCrossingsAt(FindLimbusCrossings(img, {200, 150}, 40, true), 34.6, 130);
 }
 
 TEST(LimbusCrossings, ALidBelowTheIrisSideIsFoundBelowIt) {
@@ -106,7 +106,26 @@ TEST(LimbusCrossings, ALidBelowTheIrisSideIsFoundBelowIt) {
   // the iris's sides, and the lid cuts the circle at x = 200 ± 38.2, y = 162.
   // A walk started at the sides, which the lid covers, found no sclera to
   // compare with.
-  ExpectCrossingsAt(FindLimbusCrossings(DrawnEye(162, 200), {200, 150}, 40), 38.2, 162);
+  ExpectCrossingsAt(FindLimbusCrossings(DrawnEye(162, 200), {200, 150}, 40, true), 38.2, 162);
+}
+
+TEST(LimbusCrossings, ALowLidsWalkEndsAtHalfTheArcsContrastNotItsStarts) {
+  // The ptotic lid above (y 162), with the limbus seen sharply only near the
+  // iris's bottom (iris 20 below row 178, contrast 180 against the sclera)
+  // and softly between there and the lid (iris 115: contrast 85). The walk
+  // starts where the outline is seen best, 60° below the side. At half of
+  // that start's contrast (90) the soft arc counts as hidden, and the walk
+  // ended on it, 16 px below the lid; at half of the arc's median it walks
+  // on to the lid.
+  cv::Mat img = DrawnEye(162, 200);
+  PaintIrisRows(&img, 162, 178, 115);
+  PaintIrisRows(&img, 178, 200, 20);
+  cv::GaussianBlur(img, img, cv::Size(0, 0), 1.0);
+  ExpectCrossingsAt(FindLimbusCrossings(img, {200, 150}, 40, true), 38.2, 162);
+  const LimbusCrossings start_level = FindLimbusCrossings(img, {200, 150}, 40, false);
+  ASSERT_TRUE(start_level.found[0] && start_level.found[1]);
+  EXPECT_GT(start_level.px[0].y, 170);
+  EXPECT_GT(start_level.px[1].y, 170);
 }
 
 TEST(LimbusCrossings, AGlareOverTheIrisSideIsNotALid) {
@@ -122,14 +141,14 @@ TEST(LimbusCrossings, AGlareOverTheIrisSideIsNotALid) {
   cv::GaussianBlur(img, img, cv::Size(0, 0), 1.0);
   // Within 3 px: the glare lowers the sides' contrast, and with it the level
   // at which the outline counts as hidden.
-  ExpectCrossingRows(FindLimbusCrossings(img, {200, 150}, 40), 122, 3.0);
+  ExpectCrossingRows(FindLimbusCrossings(img, {200, 150}, 40, true), 122, 3.0);
 }
 
 TEST(LimbusCrossings, NoneWhenNoSclerShowsBesideTheIris) {
   // Uniform skin-coloured "sclera": nothing to compare the outline with.
   cv::Mat img(300, 400, CV_32F, cv::Scalar(120));
   cv::circle(img, {200, 150}, 40, 120, -1);
-  const LimbusCrossings x = FindLimbusCrossings(img, {200, 150}, 40);
+  const LimbusCrossings x = FindLimbusCrossings(img, {200, 150}, 40, true);
   for (bool f : x.found) EXPECT_FALSE(f);
 }
 
@@ -165,7 +184,7 @@ TEST(PupilCrossings, ACatchlightOnThePupilsRimIsNoLid) {
   cv::Mat img = DrawnPupil(0);
   cv::circle(img, {182, 132}, 6, 250, -1, cv::LINE_AA);
   cv::GaussianBlur(img, img, cv::Size(0, 0), 1.0);
-  ASSERT_TRUE(FindLimbusCrossings(img, {200, 150}, 25).found[0]);
+  ASSERT_TRUE(FindLimbusCrossings(img, {200, 150}, 25, true).found[0]);
   const LimbusCrossings x = FindPupilCrossings(img, {200, 150}, 25);
   EXPECT_FALSE(x.found[0]);
   EXPECT_FALSE(x.found[1]);

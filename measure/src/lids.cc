@@ -108,7 +108,8 @@ EyeLids FindLidsLevel(const cv::Mat& grey, const IrisResult& iris, const LidOpti
   // max(2 px, 0.04 R) of these points. (The lower lid's crossings cannot be
   // read from the limbus's contrast; see limbus.h.)
   std::vector<Anchor> up_anchors;
-  const detail::LimbusCrossings crossings = detail::FindLimbusCrossings(patch, c - origin, r);
+  const detail::LimbusCrossings crossings =
+      detail::FindLimbusCrossings(patch, c - origin, r, options.hypotheses > 1);
   {
     const int near = std::max(2, static_cast<int>(std::lround(0.04 * r)));
     for (size_t k = 0; k < crossings.found.size(); ++k) {

@@ -100,7 +100,8 @@ std::array<bool, 181> LimbusSeenBelow(const cv::Mat& smoothed, cv::Point2d cente
   return out;
 }
 
-LimbusCrossings FindLimbusCrossings(const cv::Mat& smoothed, cv::Point2d center, double radius) {
+LimbusCrossings FindLimbusCrossings(const cv::Mat& smoothed, cv::Point2d center, double radius,
+                                    bool level_from_arc) {
   LimbusCrossings out;
   const double d = RingUnit(radius);
   // At each degree, the contrast across the circle (outside minus inside) and
@@ -160,7 +161,22 @@ LimbusCrossings FindLimbusCrossings(const cv::Mat& smoothed, cv::Point2d center,
       start = side;
       best = at_side;
     }
-    const double level = kLevel * best;
+    // Started below the side, the walk ends at half the contrast typical of
+    // the arc it walks up to the side (the median there), not of its start:
+    // the start is where the outline is seen best, and half of that ended
+    // walks early where the limbus beside a low lid is seen less sharply (on
+    // the clinical left eyes whose iris is right, crossings over 8° from the
+    // graders' 73 → 66 of 412; bench/measure_clinical).
+    double seen = best;
+    if (level_from_arc && start != side) {
+      std::vector<double> arc;
+      for (int k = (start - side) * dir; k <= 0; ++k) {
+        const double v = contrast[Degree(side + dir * k)];
+        if (!std::isnan(v)) arc.push_back(v);
+      }
+      if (!arc.empty()) seen = std::min(best, Median(arc));
+    }
+    const double level = kLevel * seen;
     if (!(level > 1.0)) return;  // under a grey level's contrast: no sclera to compare with
     const int from = (start - side) * dir;  // degrees past the side, negative below it
     for (int k = from; k <= 90; ++k) {
@@ -211,7 +227,7 @@ LimbusCrossings FindLimbusCrossings(const cv::Mat& smoothed, cv::Point2d center,
 }
 
 LimbusCrossings FindPupilCrossings(const cv::Mat& smoothed, cv::Point2d center, double radius) {
-  LimbusCrossings out = FindLimbusCrossings(smoothed, center, radius);
+  LimbusCrossings out = FindLimbusCrossings(smoothed, center, radius, true);
   const double d = RingUnit(radius);
   // The ring outside and the contrast across the circle at angle a (degrees, y up).
   const auto ring = [&](int a) { return RingOutside(smoothed, center, a * kPi / 180, radius, d); };
