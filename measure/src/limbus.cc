@@ -176,8 +176,10 @@ LimbusCrossings FindLimbusCrossings(const cv::Mat& smoothed, cv::Point2d center,
       }
       if (!arc.empty()) seen = std::min(best, Median(arc));
     }
+    // Under a grey level's contrast where the outline is seen best: no sclera
+    // to compare with.
+    if (!(kLevel * best > 1.0)) return;
     const double level = kLevel * seen;
-    if (!(level > 1.0)) return;  // under a grey level's contrast: no sclera to compare with
     const int from = (start - side) * dir;  // degrees past the side, negative below it
     for (int k = from; k <= 90; ++k) {
       const int a = side + dir * k;

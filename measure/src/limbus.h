@@ -23,7 +23,7 @@
 // sclera at the start by a quarter of the seen contrast. Clinical graders
 // mark these points (the margin's crossings of the limbus); the upper lid's
 // contour must pass through them. On the clinical left eyes whose iris is
-// found right (bench/measure_clinical: 411 crossings, 5 not found), the
+// found right (bench/measure_clinical: 412 crossings, 4 not found), the
 // crossing's elevation on the circle differs from the graders' by a median
 // 3.5° (90th percentile 9.8°, 13 over 15°; with the start's own level, 3.6°,
 // 10.3°, 19); without the lash line's rule (when it was added), 4.1° (12.8°,
