@@ -245,8 +245,7 @@ void Print(const Run& r) {
   // crossing is read on, meets it lower.
   std::printf(
       "\n| graders' elevation, deg | crossings | elevation - graders': signed median, median abs "
-      "deg "
-      "|\n|---|---|---|\n");
+      "deg |\n|---|---|---|\n");
   for (const auto& [label, lo, hi] : {std::tuple{"under 20", -90.0, 20.0},
                                       {"20 to 35", 20.0, 35.0},
                                       {"35 or more", 35.0, 90.0}}) {
