@@ -1,7 +1,10 @@
-// LidOptions::IsValid, the lid finder's one validation (lids.h).
+// LidOptions::IsValid, the lid finder's one validation (lids.h), and the
+// search window's reach the options give (lid_search.h).
+#include <algorithm>
 #include <cmath>
 #include <string>
 
+#include "lid_search.h"
 #include "lidcal/measure/lids.h"
 
 namespace lidcal::measure {
@@ -59,5 +62,19 @@ bool LidOptions::IsValid(std::string* why) const {
   if (margin != "globe" && margin != "lash") return fail("margin must be \"globe\" or \"lash\"");
   return true;
 }
+
+namespace detail {
+
+SearchReachR LidSearchReachR(const LidOptions& options) {
+  const double from = std::min(options.upper_from_r, options.lower_from_r);
+  const double to = std::max(options.upper_to_r, options.lower_to_r);
+  if (options.head_roll_deg == 0) return {options.half_width_r, -from, to};
+  const double tall = std::max({std::abs(options.upper_from_r), std::abs(options.upper_to_r),
+                                std::abs(options.lower_from_r), std::abs(options.lower_to_r)});
+  const double d = std::hypot(options.half_width_r, tall);
+  return {d, d, d};
+}
+
+}  // namespace detail
 
 }  // namespace lidcal::measure

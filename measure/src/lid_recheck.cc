@@ -6,6 +6,7 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "lid_search.h"
 #include "median.h"
 #include "resample.h"
 
@@ -42,16 +43,12 @@ void RecheckLids(const cv::Mat& grey, const IrisResult& iris, const LidOptions& 
   if (!lids->upper.found && !lids->lower.found) return;
   const double r = iris.radius_px;
   const double scale = std::min(max_scale, kMaxCopyIrisPx / r);
-  // The search's window (LidOptions: half_width_r across, the lids' ranges up
-  // and down; any way up when the head is rolled) with half a radius to spare
-  // for its smoothing and padding.
-  double half_w = options.half_width_r;
-  double up = std::max(std::abs(options.upper_from_r), std::abs(options.lower_from_r));
-  double down = std::max(options.upper_to_r, options.lower_to_r);
-  if (options.head_roll_deg != 0) half_w = up = down = std::hypot(half_w, std::max(up, down));
-  half_w = (half_w + 0.5) * r;
-  up = (up + 0.5) * r;
-  down = (down + 0.5) * r;
+  // The search's window with half a radius to spare for its smoothing and
+  // padding.
+  const SearchReachR reach = LidSearchReachR(options);
+  const double half_w = (reach.across + 0.5) * r;
+  const double up = (reach.up + 0.5) * r;
+  const double down = (reach.down + 0.5) * r;
   const cv::Rect box =
       cv::Rect(static_cast<int>(std::floor(iris.center_px.x - half_w)),
                static_cast<int>(std::floor(iris.center_px.y - up)),

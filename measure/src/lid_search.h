@@ -25,6 +25,16 @@ struct Anchor {
   int lo, hi;
 };
 
+// How far the lids' search window reaches from the iris centre, in iris
+// radii: to either side, up and down (LidOptions: half_width_r across, the
+// two lids' row ranges together). With the head rolled (head_roll_deg != 0)
+// the level copy's window may lie any way up in the photo: every reach is
+// then the window's half diagonal, over the lids' largest reach.
+struct SearchReachR {
+  double across = 0, up = 0, down = 0;
+};
+SearchReachR LidSearchReachR(const LidOptions& options);
+
 // Narrows the row limits lo/hi (sampled columns from `offset` on) to each
 // anchor's rows, where the two overlap.
 void PinRows(const std::vector<Anchor>& anchors, size_t offset, std::vector<int>* lo,

@@ -68,15 +68,11 @@ EyeLids FindLidsLevel(const cv::Mat& grey, const IrisResult& iris, const LidOpti
   // Search window (photo pixels), one smoothed, differentiated patch for both lids.
   const double sigma = std::max(1.0, options.smooth_sigma_r * r);
   const int pad = static_cast<int>(std::ceil(3 * sigma)) + 2;
-  const cv::Rect want(
-      static_cast<int>(std::floor(c.x - options.half_width_r * r)) - pad,
-      static_cast<int>(std::floor(c.y + std::min(options.upper_from_r, options.lower_from_r) * r)) -
-          pad,
-      static_cast<int>(std::ceil(2 * options.half_width_r * r)) + 2 * pad,
-      static_cast<int>(std::ceil((std::max(options.upper_to_r, options.lower_to_r) -
-                                  std::min(options.upper_from_r, options.lower_from_r)) *
-                                 r)) +
-          2 * pad);
+  const detail::SearchReachR window_r = detail::LidSearchReachR(options);
+  const cv::Rect want(static_cast<int>(std::floor(c.x - window_r.across * r)) - pad,
+                      static_cast<int>(std::floor(c.y - window_r.up * r)) - pad,
+                      static_cast<int>(std::ceil(2 * window_r.across * r)) + 2 * pad,
+                      static_cast<int>(std::ceil((window_r.down + window_r.up) * r)) + 2 * pad);
   const cv::Rect win = want & cv::Rect(0, 0, grey.cols, grey.rows);
   if (win.width < 16 || win.height < 16) return not_found("eye too close to the photo's edge");
   cv::Mat patch;
@@ -547,9 +543,7 @@ EyeLids FindLids(const cv::Mat& grey, const IrisResult& iris, const LidOptions& 
   const double roll = options.head_roll_deg * CV_PI / 180;
   const double cs = std::cos(roll), sn = std::sin(roll);
   const double r = iris.radius_px;
-  const double tall_r = std::max({std::abs(options.upper_from_r), std::abs(options.upper_to_r),
-                                  std::abs(options.lower_from_r), std::abs(options.lower_to_r)});
-  const int half = static_cast<int>(std::ceil(std::hypot(options.half_width_r, tall_r) * r)) + 8;
+  const int half = static_cast<int>(std::ceil(detail::LidSearchReachR(options).across * r)) + 8;
   const cv::Point2d c = iris.center_px, o(half, half);
   const cv::Matx23d level_to_photo(cs, -sn, c.x - cs * o.x + sn * o.y,  //
                                    sn, cs, c.y - sn * o.x - cs * o.y);
