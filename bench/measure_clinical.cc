@@ -119,6 +119,9 @@ struct Run {
   std::map<std::string, int> reasons;
   std::vector<LidRecord> lids;
   int photos = 0, photos_failed = 0;
+  // The close-ups measured turned by their canthal line (MeasureSession), the
+  // turn in the measured photo, degrees.
+  std::vector<double> turned_deg;
   std::array<std::vector<double>, 9> point_abs_px;                // [2..4, 6..8]
   std::array<int, 2> iris_photos{0, 0};                           // [0] iris right, [1] wrong
   std::array<std::array<std::vector<double>, 2>, 2> iris_abs_px;  // [iris][lid]
@@ -183,6 +186,14 @@ void Print(const Run& r) {
       "\nbars: points measured %.1f %% (>= 95 %%: %s); median %.2f px (<= 2.5 px: %s; goal 1.5 "
       "px); 90th %.2f px (<= 6 px: %s)\n",
       share, verdict(share >= 95), median, verdict(median <= 2.5), p90, verdict(p90 <= 6));
+  {
+    std::vector<double> turn;
+    for (double d : r.turned_deg) turn.push_back(std::abs(d));
+    std::printf(
+        "\nmeasured turned by their canthal line (a close-up tilted past an upright eye's canthal "
+        "tilt): %zu of %d photos, median %.1f deg\n",
+        turn.size(), r.photos, turn.empty() ? 0.0 : Q(turn, 0.5));
+  }
   if (!r.reasons.empty()) {
     std::printf("\n| lids not measured: reason | count |\n|---|---|\n");
     std::vector<std::pair<int, std::string>> by;
@@ -385,8 +396,11 @@ int main(int argc, char** argv) {
     const cv::Point2d centre = 0.5 * (a.part[1] + a.part[5]);
     for (size_t k = 0; k < runs.size(); ++k) {
       Run& run = runs[k];
-      const measure::PhotoMeasurement raw =
-          measure::MeasurePhoto(resampled.grey, {}, k == 1 ? lash : globe);
+      // As lidcal measure --image measures a photo: a session of it alone.
+      const measure::SessionMeasurement session = measure::MeasureSession(
+          {{a.file, 0.0, "fit", resampled.grey}}, {}, nullptr, k == 1 ? lash : globe);
+      const measure::PhotoMeasurement& raw = session.photos.front();
+      if (session.head_roll_deg != 0) run.turned_deg.push_back(session.head_roll_deg);
       const measure::PhotoMeasurement m = resampled.Back(raw);
       ++run.photos;
       // The eye measured nearest the annotated one.

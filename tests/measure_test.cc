@@ -734,6 +734,112 @@ TEST(Measure, OneEyeCloseUpIsFoundAndNamedAsTold) {
   }
 }
 
+TEST(Measure, AOneEyeCloseUpTiltedPastACanthalTiltIsMeasuredTurned) {
+  // The right eye's close-up of the rendered 0° photo, upright and with the
+  // head rolled 15° either way (the photo turned about the iris centre before
+  // the close-up is cut): a session of that photo alone (as measure --image
+  // measures it) reads no roll upright, whose canthal line lies within an
+  // upright eye's tilt (5°), and turned it measures the lids in the frame of
+  // the canthal line, read to within that tilt of the upright line turned as
+  // the photo was (lids traced level meet about halfway between the two, and
+  // the line is read again in each frame while it moves by more). Each tip is
+  // then the lid's extreme along that frame's vertical: turned back into the
+  // upright photo, it lies as high as the truth's (a frame a few degrees off
+  // moves a tip along its lid, hardly up or down).
+  const Rendered& r = Session();
+  const OrderedJson& te = r.s.truth["images"][0]["eyes"]["right"];
+  const cv::Point2d c(te["pupil_px"][0].get<double>(), te["pupil_px"][1].get<double>());
+  const double rad = te["iris_radius_px"].get<double>();
+  const cv::Rect box = CloseUpBox(r, c, rad);
+  double upright_deg = NAN;
+  for (double turn_deg : {0.0, 15.0, -15.0}) {
+    SCOPED_TRACE(turn_deg);
+    // cv's angle turns the photo counter-clockwise on screen: the head's
+    // horizontal then lies at -turn_deg in the photo (y down).
+    const cv::Mat turn = cv::getRotationMatrix2D(c, turn_deg, 1.0);
+    cv::Mat turned;
+    cv::warpAffine(r.photos[0].grey, turned, turn, r.photos[0].grey.size(), cv::INTER_CUBIC,
+                   cv::BORDER_REPLICATE);
+    const SessionMeasurement m =
+        MeasureSession({{"close-up.png", 0.0, "fit", turned(box).clone()}}, {}, nullptr);
+    ASSERT_EQ(m.photos.size(), 1u);
+    const PhotoMeasurement& p = m.photos[0];
+    EXPECT_EQ(p.eye_source, "one-eye close-up (iris)");
+    const EyeMeasurement& eye = p.eyes[kRight];
+    ASSERT_TRUE(eye.found) << eye.reason;
+    ASSERT_TRUE(eye.lids.upper.found && eye.lids.lower.found);
+    const cv::Point2d d = eye.lids.canthus_px[1] - eye.lids.canthus_px[0];
+    const double line_deg = std::atan2(d.y, d.x) * 180 / CV_PI;
+    if (turn_deg == 0) {
+      upright_deg = line_deg;
+      EXPECT_LT(std::abs(line_deg), 5);
+      EXPECT_EQ(m.head_roll_deg, 0);
+      continue;
+    }
+    EXPECT_NEAR(m.head_roll_deg, upright_deg - turn_deg, 5);
+    EXPECT_GT(std::abs(m.head_roll_deg), 5);
+    const double a = turn_deg * CV_PI / 180;
+    for (size_t l = 0; l < 2; ++l) {
+      const LidMargin& lid = l == 0 ? eye.lids.upper : eye.lids.lower;
+      ASSERT_TRUE(lid.found) << lid.reason;
+      // The tip's height in the upright photo (the turn undone about c).
+      const cv::Point2d q = lid.tip_px + cv::Point2d(box.tl()) - c;
+      const double head_y = std::sin(a) * q.x + std::cos(a) * q.y;
+      const auto& tip = te[l == 0 ? "upper" : "lower"]["tip_px"];
+      // 14 px/mm: 0.15 mm is 2.1 px.
+      EXPECT_NEAR(head_y, tip[1].get<double>() - c.y, 2.1) << l;
+    }
+  }
+}
+
+TEST(Measure, ARolledOneEyeCloseUpSessionGivesItsDisplacementsInTheHeadsAxes) {
+  // Every photo of the rendered session cut to the right eye's close-up
+  // (CloseUpBox of the 0° photo), upright and with the head rolled 15° (each
+  // photo turned about the 0° photo's iris centre first), on one board plane
+  // of the photos' scale: the rolled session's displacements are given in the
+  // head's axes its canthal line gives (head_roll_deg), not in axes taken from
+  // a pupil line the close-up does not show, nor in the image's: their
+  // heights are the upright session's within 0.1 mm (twice the bar: the roll
+  // is read to within 5°, and a frame that far off moves each tip along its
+  // lid, its x by up to 2 mm here, its height by up to 0.08 mm).
+  const Rendered& r = Session();
+  const OrderedJson& te = r.s.truth["images"][0]["eyes"]["right"];
+  const cv::Point2d c(te["pupil_px"][0].get<double>(), te["pupil_px"][1].get<double>());
+  const cv::Rect box = CloseUpBox(r, c, te["iris_radius_px"].get<double>());
+  const calib::PlaneMm full = TruthPlane(r);
+  const double mm_per_px = cv::norm(full.FromPx(c + cv::Point2d(1, 0)) - full.FromPx(c));
+  const calib::PlaneMm plane(cv::Matx33d(mm_per_px, 0, 0, 0, mm_per_px, 0, 0, 0, 1),
+                             cv::Point2d(box.width / 2.0, box.height / 2.0));
+  std::array<SessionMeasurement, 2> m;
+  for (size_t k = 0; k < 2; ++k) {
+    std::vector<SessionPhoto> photos;
+    for (const SessionPhoto& p : r.photos) {
+      cv::Mat grey = p.grey;
+      if (k == 1)
+        cv::warpAffine(p.grey, grey, cv::getRotationMatrix2D(c, 15.0, 1.0), p.grey.size(),
+                       cv::INTER_CUBIC, cv::BORDER_REPLICATE);
+      photos.push_back({p.file, p.gaze_deg, p.role, grey(box).clone()});
+    }
+    m[k] = MeasureSession(photos, {}, &plane);
+  }
+  EXPECT_EQ(m[0].head_roll_deg, 0);
+  EXPECT_LT(m[1].head_roll_deg, -5);
+  ASSERT_EQ(m[0].displacements.size(), m[1].displacements.size());
+  size_t compared = 0;
+  for (size_t i = 0; i < m[0].displacements.size(); ++i) {
+    const Displacement &a = m[0].displacements[i], &b = m[1].displacements[i];
+    ASSERT_EQ(a.gaze_deg, b.gaze_deg);
+    for (size_t l = 0; l < 2; ++l) {
+      const auto &da = a.mm[kRight][l], &db = b.mm[kRight][l];
+      ASSERT_TRUE(da && db) << a.gaze_deg << " " << l << " " << a.reason[kRight][l] << " / "
+                            << b.reason[kRight][l];
+      EXPECT_NEAR(db->y, da->y, 0.1) << a.gaze_deg << " " << l;
+      ++compared;
+    }
+  }
+  EXPECT_GE(compared, 4u);
+}
+
 // The right eye's close-up (CloseUpBox) in photo `file` of a greyscale session
 // at 22 px/mm (as the clinical close-ups are) of seed 301 with a light grey
 // iris and the given eye shape: whether measure finds its iris, within 0.1 R

@@ -106,25 +106,58 @@ Shift HeadShift(const cv::Mat& ref, const cv::Mat& photo, const std::array<EyeMe
 
 namespace {
 
+// An upright eye's canthal tilt: the line through its canthi lies within
+// about 5° of level (the lateral canthus a little higher, by a few degrees
+// in most adults). A close-up whose canthi lie tilted more shows a rolled
+// head. The roll is measured again in the frame turned by it, since the lids
+// traced in a level frame meet about halfway between the two (on the
+// clinical close-ups turned 15°, their canthal line lay 7-8° off), at most
+// this many times, while the line moves on by more than the tilt.
+constexpr double kCanthalTiltDeg = 5;
+constexpr int kCloseUpRollSteps = 3;
+
+// The line through the found eye's canthi in a close-up, degrees in the photo
+// (y down, as LidOptions::head_roll_deg); NAN when its lids do not meet.
+double CanthalTiltDeg(const PhotoMeasurement& p) {
+  for (const EyeMeasurement& e : p.eyes) {
+    if (!e.found || !e.lids.upper.found || !e.lids.lower.found) continue;
+    const cv::Point2d d = e.lids.canthus_px[1] - e.lids.canthus_px[0];
+    return std::atan2(d.y, d.x) * 180 / CV_PI;
+  }
+  return NAN;
+}
+
 // The board plane's scale at photo pixel `px`, mm per px (vertically).
 double MmPerPxAt(const calib::PlaneMm& plane, const cv::Point2d& px) {
   return cv::norm(plane.FromPx(px + cv::Point2d(0, 1)) - plane.FromPx(px));
 }
 
 // The head's axes on the board plane: x along the line through both pupils in
-// the 0° photo (`ref`), y up, when `rolled`; the plane's own (the image's x
-// and y) otherwise.
+// the 0° photo (`ref`; in a one-eye close-up, the line at `roll_deg` through
+// its pupil), y up, when the head is rolled (`roll_deg` not 0); the plane's
+// own (the image's x and y) otherwise.
 struct HeadAxes {
   double cos_roll = 1, sin_roll = 0;
   cv::Point2d Of(const cv::Point2d& mm) const {
     return {cos_roll * mm.x + sin_roll * mm.y, -sin_roll * mm.x + cos_roll * mm.y};
   }
 };
-HeadAxes HeadAxesOf(const calib::PlaneMm& plane, const PhotoMeasurement& ref, bool rolled) {
+HeadAxes HeadAxesOf(const calib::PlaneMm& plane, const PhotoMeasurement& ref, double roll_deg) {
   HeadAxes a;
-  if (!rolled) return a;
-  const cv::Point2d d = plane.FromPx(ref.eyes[kLeft].iris.pupil_center_px) -
-                        plane.FromPx(ref.eyes[kRight].iris.pupil_center_px);
+  if (roll_deg == 0) return a;
+  const EyeMeasurement &r = ref.eyes[kRight], &l = ref.eyes[kLeft];
+  cv::Point2d d;
+  if (r.found && l.found) {
+    d = plane.FromPx(l.iris.pupil_center_px) - plane.FromPx(r.iris.pupil_center_px);
+  } else {
+    // A one-eye close-up: the head's horizontal through its pupil, over a
+    // few iris radii, on the board plane.
+    const EyeMeasurement& e = r.found ? r : l;
+    if (!e.found) return a;
+    const double t = roll_deg * CV_PI / 180, reach_px = 4 * e.iris.radius_px;
+    const cv::Point2d p = e.iris.pupil_center_px;
+    d = plane.FromPx(p + reach_px * cv::Point2d(std::cos(t), std::sin(t))) - plane.FromPx(p);
+  }
   const double n = cv::norm(d);
   if (!(n > 0)) return a;
   a.cos_roll = d.x / n;
@@ -269,6 +302,25 @@ SessionMeasurement MeasureSession(const std::vector<SessionPhoto>& photos,
         out.head_roll_deg = roll_deg;
         out.photos[ref] = measure_at(ref, ref_rois, {});
       }
+    } else if (!out.photos[ref].side_source.empty()) {
+      // A close-up of one eye shows no pupil line: there the line through
+      // its canthi, where the lids found meet, is the head's horizontal when
+      // it is tilted by more than an upright eye's own canthal tilt.
+      for (int step = 0; step < kCloseUpRollSteps; ++step) {
+        const double tilt_deg = CanthalTiltDeg(out.photos[ref]);
+        if (!(std::abs(tilt_deg - rolled.lids.head_roll_deg) >= kCanthalTiltDeg &&
+              std::abs(tilt_deg) <= 45))
+          break;
+        const double before_deg = rolled.lids.head_roll_deg;
+        rolled.lids.head_roll_deg = tilt_deg;  // measure_at reads it
+        PhotoMeasurement turned = measure_at(ref, ref_rois, {});
+        if (TipsFound(turned) < TipsFound(out.photos[ref])) {
+          rolled.lids.head_roll_deg = before_deg;
+          break;
+        }
+        out.head_roll_deg = tilt_deg;
+        out.photos[ref] = std::move(turned);
+      }
     }
   }
   out.eye_source = all_hinted ? "manifest ROIs" : out.photos[ref].eye_source;
@@ -359,7 +411,7 @@ SessionMeasurement MeasureSession(const std::vector<SessionPhoto>& photos,
   if (!plane) return out;
 
   // 3. Displacements, in the head's axes on the board plane.
-  const HeadAxes axes = HeadAxesOf(*plane, out.photos[ref], out.head_roll_deg != 0);
+  const HeadAxes axes = HeadAxesOf(*plane, out.photos[ref], out.head_roll_deg);
   const auto tip_mm = [&](const PhotoMeasurement& p, size_t e,
                           size_t l) -> std::optional<cv::Point2d> {
     const EyeMeasurement& eye = p.eyes[e];

@@ -121,6 +121,9 @@ struct MeasureOptions {
   // turned to the head's axes. Less is taken as level: a tip then moves along
   // its lid by at most the roll times the lid's radius of curvature, and its
   // height by the square of that (under 0.001 mm at a 15 mm curvature).
+  // A one-eye close-up shows no pupil line: there the line through the
+  // canthi where its lids meet is the head's horizontal when it lies more
+  // than an upright eye's canthal tilt (5°) off level (MeasureSession).
   double level_roll_deg = 0.5;
   bool IsValid(std::string* why) const;  // the message names the field
 };
@@ -222,7 +225,8 @@ struct SessionMeasurement {
   double eye_rotation_radius_sigma_mm = std::numeric_limits<double>::quiet_NaN();
   // The head's roll the session was measured in (MeasureOptions::level_roll_deg),
   // degrees in the photo (LidOptions::head_roll_deg); 0 when level, or when the
-  // 0° photo does not show both pupils.
+  // 0° photo does not show both pupils (a one-eye close-up: from its canthal
+  // line, when that is tilted past 5°; see level_roll_deg).
   double head_roll_deg = 0;
 };
 
