@@ -19,6 +19,8 @@ lidcal_add_test(NAME cli/measure SOURCES cli_measure_test.cc LIBS nlohmann_json:
 lidcal_add_test(NAME cli/run SOURCES cli_run_test.cc LIBS nlohmann_json::nlohmann_json)
 lidcal_add_test(NAME cli/init SOURCES cli_init_test.cc LIBS nlohmann_json::nlohmann_json)
 lidcal_add_test(NAME cli/export SOURCES cli_export_test.cc LIBS nlohmann_json::nlohmann_json opencv_core TinyGLTF::TinyGLTF)
+lidcal_add_test(NAME cli/head_frame SOURCES cli_head_frame_test.cc LIBS lidcal::cli)
+target_include_directories(test_cli_head_frame PRIVATE ${PROJECT_SOURCE_DIR}/cli/src)
 lidcal_add_test(NAME cli/bad_inputs SOURCES cli_bad_inputs_test.cc LIBS nlohmann_json::nlohmann_json opencv_imgcodecs opencv_imgproc)
 lidcal_add_test(NAME measure/fissure SOURCES fissure_test.cc LIBS lidcal::measure opencv_imgproc)
 lidcal_add_test(NAME measure/lid_evidence SOURCES lid_evidence_test.cc LIBS lidcal::measure opencv_imgproc)

@@ -19,10 +19,23 @@ HeadFrame HeadFrameOf(const Json& meas, const calib::PlaneMm& plane) {
       continue;
     const Json* right = EyeOf(im, "right");
     const Json* left = EyeOf(im, "left");
-    if (!right || !left) return f;
-    const auto r = PointOf(*right, "pupil_px"), l = PointOf(*left, "pupil_px");
-    if (!r || !l) return f;
-    const cv::Point2d d = plane.FromPx(*l) - plane.FromPx(*r);
+    const std::optional<cv::Point2d> r = right ? PointOf(*right, "pupil_px") : std::nullopt;
+    const std::optional<cv::Point2d> l = left ? PointOf(*left, "pupil_px") : std::nullopt;
+    cv::Point2d d;
+    if (r && l) {
+      d = plane.FromPx(*l) - plane.FromPx(*r);
+    } else {
+      // A one-eye close-up (its roll read from its canthal line): the line at
+      // head_roll_deg through its pupil, over four iris radii, as measure
+      // took it.
+      const Json* eye = r ? right : l ? left : nullptr;
+      if (!eye || !eye->contains("iris_radius_px") || !(*eye)["iris_radius_px"].is_number())
+        return f;
+      const double t = meas["head_roll_deg"].get<double>() * 3.14159265358979323846 / 180;
+      const double reach_px = 4 * (*eye)["iris_radius_px"].get<double>();
+      const cv::Point2d p = r ? *r : *l;
+      d = plane.FromPx(p + reach_px * cv::Point2d(std::cos(t), std::sin(t))) - plane.FromPx(p);
+    }
     const double n = std::hypot(d.x, d.y);
     if (n > 0) {
       f.cos_roll = d.x / n;

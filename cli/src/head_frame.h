@@ -1,6 +1,7 @@
 // The head's frame on the board plane, as measure took it: x along the pupils'
-// line in the 0° photo when the session was measured level-rolled
-// (measurements.json "head_roll_deg" not 0), else the plane's own axes; y up.
+// line in the 0° photo when the session was measured rolled
+// (measurements.json "head_roll_deg" not 0; in a one-eye close-up, the line at
+// head_roll_deg through its pupil), else the plane's own axes; y up.
 // Displacements ([dx, dy], measurements.json) are in it.
 #pragma once
 
