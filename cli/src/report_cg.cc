@@ -173,7 +173,7 @@ CgViews::CgViews(const fs::path& rig_path, const fs::path& photos_dir, const Jso
     return;
   }
   const Json& ref = images[s->ref];
-  // The head's roll, as measure took it (the pupils' line in the 0° photo).
+  // The head's roll, as measure took it (head_frame.h).
   s->head = HeadFrameOf(s->meas, *s->plane);
   // Each eye's alignment: the 0° tips' midpoint on the rest tips' midpoint.
   for (int side = 0; side < 2; ++side) {
