@@ -3,6 +3,7 @@
 #include <cmath>
 #include <optional>
 
+#include "lidcal/measure/measure.h"
 #include "measurements_view.h"
 
 namespace lidcal::cli {
@@ -25,16 +26,14 @@ HeadFrame HeadFrameOf(const Json& meas, const calib::PlaneMm& plane) {
     if (r && l) {
       d = plane.FromPx(*l) - plane.FromPx(*r);
     } else {
-      // A one-eye close-up (its roll read from its canthal line): the line at
-      // head_roll_deg through its pupil, over four iris radii, as measure
+      // A one-eye close-up (its roll read from its canthal line), as measure
       // took it.
       const Json* eye = r ? right : l ? left : nullptr;
       if (!eye || !eye->contains("iris_radius_px") || !(*eye)["iris_radius_px"].is_number())
         return f;
-      const double t = meas["head_roll_deg"].get<double>() * 3.14159265358979323846 / 180;
-      const double reach_px = 4 * (*eye)["iris_radius_px"].get<double>();
-      const cv::Point2d p = r ? *r : *l;
-      d = plane.FromPx(p + reach_px * cv::Point2d(std::cos(t), std::sin(t))) - plane.FromPx(p);
+      d = measure::CloseUpHeadHorizontalMm(plane, r ? *r : *l,
+                                           (*eye)["iris_radius_px"].get<double>(),
+                                           meas["head_roll_deg"].get<double>());
     }
     const double n = std::hypot(d.x, d.y);
     if (n > 0) {

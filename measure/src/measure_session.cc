@@ -150,13 +150,9 @@ HeadAxes HeadAxesOf(const calib::PlaneMm& plane, const PhotoMeasurement& ref, do
   if (r.found && l.found) {
     d = plane.FromPx(l.iris.pupil_center_px) - plane.FromPx(r.iris.pupil_center_px);
   } else {
-    // A one-eye close-up: the head's horizontal through its pupil, over a
-    // few iris radii, on the board plane.
     const EyeMeasurement& e = r.found ? r : l;
     if (!e.found) return a;
-    const double t = roll_deg * CV_PI / 180, reach_px = 4 * e.iris.radius_px;
-    const cv::Point2d p = e.iris.pupil_center_px;
-    d = plane.FromPx(p + reach_px * cv::Point2d(std::cos(t), std::sin(t))) - plane.FromPx(p);
+    d = CloseUpHeadHorizontalMm(plane, e.iris.pupil_center_px, e.iris.radius_px, roll_deg);
   }
   const double n = cv::norm(d);
   if (!(n > 0)) return a;
@@ -251,6 +247,13 @@ void CheckGaze(const calib::PlaneMm& plane, const HeadAxes& axes, size_t ref,
 }
 
 }  // namespace
+
+cv::Point2d CloseUpHeadHorizontalMm(const calib::PlaneMm& plane, const cv::Point2d& pupil_px,
+                                    double iris_radius_px, double roll_deg) {
+  const double t = roll_deg * CV_PI / 180;
+  const cv::Point2d along = 4 * iris_radius_px * cv::Point2d(std::cos(t), std::sin(t));
+  return plane.FromPx(pupil_px + along) - plane.FromPx(pupil_px);
+}
 
 SessionMeasurement MeasureSession(const std::vector<SessionPhoto>& photos,
                                   const std::array<std::optional<cv::Rect>, 2>& rois,

@@ -230,6 +230,14 @@ struct SessionMeasurement {
   double head_roll_deg = 0;
 };
 
+// The head's horizontal on the board plane in a one-eye close-up measured
+// rolled (SessionMeasurement::head_roll_deg, degrees in the photo, y down):
+// the plane mm from the pupil at `pupil_px` to the point four iris radii
+// along that direction (not normalised). The displacements' head axes, and
+// those the commands read back from measurements.json.
+cv::Point2d CloseUpHeadHorizontalMm(const calib::PlaneMm& plane, const cv::Point2d& pupil_px,
+                                    double iris_radius_px, double roll_deg);
+
 // `photos` must hold exactly one photo at 0° (as the first such); `rois` are the
 // manifest's hints (either may be absent). Without `plane`, no displacements.
 // Displacements are on the board plane, in the head's axes when the head is
