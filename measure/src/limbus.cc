@@ -167,10 +167,11 @@ LimbusCrossings FindLimbusCrossings(const cv::Mat& smoothed, cv::Point2d center,
     // walks early where the limbus beside a low lid is seen less sharply (on
     // the clinical left eyes whose iris is right, crossings over 8° from the
     // graders' 73 → 66 of 412; bench/measure_clinical).
+    const int from = (start - side) * dir;  // degrees past the side, negative below it
     double seen = best;
     if (level_from_arc && start != side) {
       std::vector<double> arc;
-      for (int k = (start - side) * dir; k <= 0; ++k) {
+      for (int k = from; k <= 0; ++k) {
         const double v = contrast[Degree(side + dir * k)];
         if (!std::isnan(v)) arc.push_back(v);
       }
@@ -180,7 +181,6 @@ LimbusCrossings FindLimbusCrossings(const cv::Mat& smoothed, cv::Point2d center,
     // to compare with.
     if (!(kLevel * best > 1.0)) return;
     const double level = kLevel * seen;
-    const int from = (start - side) * dir;  // degrees past the side, negative below it
     for (int k = from; k <= 90; ++k) {
       const int a = side + dir * k;
       const double v = at(a);
