@@ -334,13 +334,19 @@ EyeLids FindLidsLevel(const cv::Mat& grey, const IrisResult& iris, const LidOpti
   for (size_t side = 0; side < 2; ++side) {
     if (runs_on[side] < 0) continue;
     const size_t end = static_cast<size_t>(runs_on[side]);
-    // The columns from the template's canthus out to the end.
+    // The lower margin from the template's canthus out to the end; the upper
+    // one from the limbus out: the template's arcs close in on their canthus
+    // over the columns before it, and the upper margin, traced within a band
+    // of its arc, was drawn down the limbus to meet the lower one there (on
+    // the clinical close-ups whose fissure runs on). The lower margin keeps
+    // its arc up to the canthus: its chosen path beside the iris is the
+    // weaker guide (the lower lids got worse with it).
+    const double limbus_x = side == 0 ? fe.center.x - r : fe.center.x + r;
     for (size_t j = 0; j < cols.size(); ++j) {
-      const bool past =
-          side == 0 ? j >= end && cols[j] < shape.x_left : j <= end && cols[j] > shape.x_right;
-      if (!past) continue;
-      guide_up[j] = up_path[j];
-      guide_lo[j] = lo_path[j];
+      const bool out = side == 0 ? j >= end : j <= end;
+      if (!out) continue;
+      if (side == 0 ? cols[j] < limbus_x : cols[j] > limbus_x) guide_up[j] = up_path[j];
+      if (side == 0 ? cols[j] < shape.x_left : cols[j] > shape.x_right) guide_lo[j] = lo_path[j];
     }
     if (side == 0)
       first = std::min(first, end);
