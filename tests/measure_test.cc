@@ -1426,6 +1426,40 @@ TEST(Measure, AtSideGazeTheFarCanthusMayLiePastTheSearchsReach) {
   EXPECT_LT(std::abs(LowerTipErrorPx(spec, 7.5, kRight)), 0.1 * 14);
 }
 
+// Seed 500's varied look (bench/measure_accuracy, "varied appearance"): in
+// three of its photos the fissure template stops short of a canthus and the
+// fissure runs on past it. Guided by the template's arc up to its canthus, the
+// upper margin closed in on the lower one there, down the limbus, and the
+// canthus came out 4.9-10.1 mm off the true one; following its own path from
+// the limbus out, every canthus lies within 0.95 mm (medial) and 2.9 mm
+// (lateral) of the truth.
+TEST(Measure, WhereTheFissureRunsOnTheCanthiAreWhereTheLidsMeet) {
+  render::SessionSpec spec;
+  spec.seed = 500;
+  spec.face.varied = true;
+  spec.head_motion_mm = 0.3;
+  const Rendered r = Render(spec);
+  const SessionMeasurement m = MeasureSession(r.photos, r.rois, nullptr);
+  ASSERT_EQ(m.photos.size(), r.photos.size());
+  const double mm_per_px = 1.0 / spec.camera.px_per_mm;
+  for (size_t i = 0; i < m.photos.size(); ++i) {
+    for (size_t e : {kRight, kLeft}) {
+      const EyeMeasurement& eye = m.photos[i].eyes[e];
+      const OrderedJson& te = r.s.truth["images"][i]["eyes"][e == kRight ? "right" : "left"];
+      ASSERT_TRUE(eye.found && eye.lids.upper.found && eye.lids.lower.found)
+          << r.photos[i].file << " eye " << e;
+      const auto off_mm = [&](const cv::Point2d& found, const char* key) {
+        const cv::Point2d truth(te[key][0].get<double>(), te[key][1].get<double>());
+        return cv::norm(found - truth) * mm_per_px;
+      };
+      EXPECT_LT(off_mm(eye.medial_canthus_px, "medial_canthus_px"), 1.5)
+          << r.photos[i].file << " eye " << e;
+      EXPECT_LT(off_mm(eye.lateral_canthus_px, "lateral_canthus_px"), 3.5)
+          << r.photos[i].file << " eye " << e;
+    }
+  }
+}
+
 // The optional dlib locator on a real annotated face (../shared/data, research-
 // only terms, read in place): its eye ROIs hold the annotated eye corners'
 // midpoints. Without dlib built in, "dlib" says so.
