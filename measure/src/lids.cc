@@ -343,8 +343,8 @@ EyeLids FindLidsLevel(const cv::Mat& grey, const IrisResult& iris, const LidOpti
     // weaker guide (the lower lids got worse with it).
     const double limbus_x = side == 0 ? fe.center.x - r : fe.center.x + r;
     for (size_t j = 0; j < cols.size(); ++j) {
-      const bool out = side == 0 ? j >= end : j <= end;
-      if (!out) continue;
+      const bool beyond = side == 0 ? j >= end : j <= end;
+      if (!beyond) continue;
       if (side == 0 ? cols[j] < limbus_x : cols[j] > limbus_x) guide_up[j] = up_path[j];
       if (side == 0 ? cols[j] < shape.x_left : cols[j] > shape.x_right) guide_lo[j] = lo_path[j];
     }
