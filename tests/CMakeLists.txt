@@ -36,6 +36,7 @@ target_include_directories(test_measure_fissure PRIVATE ${PROJECT_SOURCE_DIR}/me
 target_include_directories(test_measure_lid_evidence PRIVATE ${PROJECT_SOURCE_DIR}/measure/src)
 lidcal_add_test(NAME measure/gaze SOURCES gaze_test.cc LIBS lidcal::measure)
 target_include_directories(test_measure_gaze PRIVATE ${PROJECT_SOURCE_DIR}/measure/src)
+target_include_directories(test_measure_session PRIVATE ${PROJECT_SOURCE_DIR}/measure/src)
 lidcal_add_test(NAME place/place SOURCES place_test.cc LIBS lidcal::place lidcal::fit lidcal::render)
 lidcal_add_test(NAME cli/place SOURCES cli_place_test.cc LIBS nlohmann_json::nlohmann_json)
 lidcal_add_test(NAME blender/addon SOURCES blender_addon_test.cc LIBS nlohmann_json::nlohmann_json)

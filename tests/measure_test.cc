@@ -15,6 +15,7 @@
 
 #include "lidcal/core/image_io.h"
 #include "lidcal/render/render.h"
+#include "measure_eye.h"
 #include "test_util.h"
 
 namespace lidcal::measure {
@@ -788,6 +789,50 @@ TEST(Measure, AOneEyeCloseUpTiltedPastACanthalTiltIsMeasuredTurned) {
       const auto& tip = te[l == 0 ? "upper" : "lower"]["tip_px"];
       // 14 px/mm: 0.15 mm is 2.1 px.
       EXPECT_NEAR(head_y, tip[1].get<double>() - c.y, 2.1) << l;
+    }
+  }
+}
+
+TEST(Measure, AnEyesLidsTracedAgainWithItsOwnOptionsAreTheSame) {
+  // A turned close-up's lids are traced again in the head's frame with the
+  // eye and iris as found (RemeasureCloseUp). With the options the photo was
+  // measured with, that gives back the same lids: on the close-up as it is,
+  // and enlarged 5 times, measured on a reduced copy (max_eye_width_px) whose
+  // pixels the iris is mapped into and the lids back out of.
+  const CloseUp cu = RightEyeCloseUp(Session());
+  const MeasureOptions options;
+  for (double zoom : {1.0, 5.0}) {
+    SCOPED_TRACE(zoom);
+    cv::Mat img;
+    cv::resize(cu.crop, img, cv::Size(), zoom, zoom, cv::INTER_CUBIC);
+    const PhotoMeasurement p = MeasurePhoto(img, {}, options);
+    ASSERT_FALSE(p.side_source.empty());  // read as a close-up of one eye
+    const EyeMeasurement& eye = p.eyes[kRight];
+    ASSERT_TRUE(eye.found) << eye.reason;
+    ASSERT_TRUE(eye.lids.upper.found && eye.lids.lower.found);
+    if (zoom > 1) {
+      ASSERT_GT(eye.roi.width, options.max_eye_width_px);
+    }
+    PhotoMeasurement again = p;
+    detail::RemeasureCloseUp(img, options, &again);
+    const EyeMeasurement& e2 = again.eyes[kRight];
+    ASSERT_TRUE(e2.found);
+    EXPECT_FALSE(again.eyes[kLeft].found);
+    const double tol_px = 1e-6 * zoom;
+    EXPECT_NEAR(cv::norm(e2.iris.center_px - eye.iris.center_px), 0, tol_px);
+    EXPECT_NEAR(cv::norm(e2.medial_canthus_px - eye.medial_canthus_px), 0, tol_px);
+    EXPECT_NEAR(cv::norm(e2.lateral_canthus_px - eye.lateral_canthus_px), 0, tol_px);
+    for (size_t l = 0; l < 2; ++l) {
+      const LidMargin& a = l == 0 ? eye.lids.upper : eye.lids.lower;
+      const LidMargin& b = l == 0 ? e2.lids.upper : e2.lids.lower;
+      ASSERT_TRUE(b.found) << b.reason;
+      EXPECT_NEAR(cv::norm(b.tip_px - a.tip_px), 0, tol_px) << l;
+      EXPECT_NEAR(b.confidence, a.confidence, 1e-9) << l;
+      ASSERT_EQ(b.contour_px.size(), a.contour_px.size()) << l;
+      double worst = 0;
+      for (size_t i = 0; i < a.contour_px.size(); ++i)
+        worst = std::max(worst, cv::norm(b.contour_px[i] - a.contour_px[i]));
+      EXPECT_NEAR(worst, 0, tol_px) << l;
     }
   }
 }

@@ -30,4 +30,15 @@ struct IrisHint {
 void MeasureEye(const cv::Mat& grey, size_t e, const MeasureOptions& options, BandHint band_hint,
                 EyeMeasurement* eye, const IrisHint* hint_in = nullptr);
 
+// The lids of an eye MeasureEye found, traced again with `options` (a close-up
+// in the frame of its head's roll, MeasureSession): the eye's ROI, work copy
+// and iris stay as they were, only the lids and canthi are new. An eye not
+// found is left as it is.
+void RemeasureLids(const cv::Mat& grey, size_t e, const MeasureOptions& options, BandHint band_hint,
+                   EyeMeasurement* eye);
+
+// A close-up of one eye (MeasurePhoto's reading with side_source set) whose
+// lids are traced again with `options`, its eye named as before.
+void RemeasureCloseUp(const cv::Mat& grey, const MeasureOptions& options, PhotoMeasurement* m);
+
 }  // namespace lidcal::measure::detail

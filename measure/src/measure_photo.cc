@@ -59,32 +59,126 @@ constexpr double kCoarseIrisWidthPx = 240;
 
 namespace detail {
 
-void MeasureEye(const cv::Mat& grey, size_t e, const MeasureOptions& options, BandHint band_hint,
-                EyeMeasurement* eye, const IrisHint* hint_in) {
-  const double radius_hint_px = hint_in ? hint_in->radius_px : 0;
-  const cv::Rect roi = eye->roi;
+namespace {
+
+// The copy of the photo an eye is measured on (MeasureEye): the photo itself,
+// or the region around the ROI resampled `f` times; `offset` is the region's
+// corner in the photo.
+struct EyeWork {
+  cv::Mat work;
+  cv::Rect work_roi;
   double f = 1;
-  cv::Mat work = grey;
-  cv::Rect work_roi = roi;
-  cv::Point2d offset(0, 0);
+  cv::Point2d offset{0, 0};
+
+  cv::Point2d Back(const cv::Point2d& p) const {
+    return f == 1 ? p : detail::Unscale(p, f) + offset;
+  }
+  cv::Point2d To(const cv::Point2d& p) const { return f == 1 ? p : detail::Rescale(p - offset, f); }
+};
+
+EyeWork WorkCopy(const cv::Mat& grey, const cv::Rect& roi, const MeasureOptions& options) {
+  EyeWork w;
+  w.work = grey;
+  w.work_roi = roi;
   if (roi.width < options.min_eye_width_px || roi.width > options.max_eye_width_px) {
-    f = roi.width < options.min_eye_width_px
-            ? std::min(options.max_upsample,
-                       static_cast<double>(options.min_eye_width_px) / roi.width)
-            : static_cast<double>(options.max_eye_width_px) / roi.width;
+    w.f = roi.width < options.min_eye_width_px
+              ? std::min(options.max_upsample,
+                         static_cast<double>(options.min_eye_width_px) / roi.width)
+              : static_cast<double>(options.max_eye_width_px) / roi.width;
+    const double f = w.f;
     const cv::Rect crop =
         cv::Rect(roi.x - roi.width / 2, roi.y - roi.height, 2 * roi.width, 3 * roi.height) &
         cv::Rect(0, 0, grey.cols, grey.rows);
-    cv::resize(grey(crop), work, cv::Size(), f, f, f > 1 ? cv::INTER_CUBIC : cv::INTER_AREA);
-    offset = crop.tl();
-    work_roi =
+    cv::resize(grey(crop), w.work, cv::Size(), f, f, f > 1 ? cv::INTER_CUBIC : cv::INTER_AREA);
+    w.offset = crop.tl();
+    w.work_roi =
         cv::Rect(static_cast<int>((roi.x - crop.x) * f), static_cast<int>((roi.y - crop.y) * f),
                  static_cast<int>(roi.width * f), static_cast<int>(roi.height * f)) &
-        cv::Rect(0, 0, work.cols, work.rows);
+        cv::Rect(0, 0, w.work.cols, w.work.rows);
   }
-  const auto back = [&](const cv::Point2d& p) {
-    return f == 1 ? p : detail::Unscale(p, f) + offset;
-  };
+  return w;
+}
+
+// The lids of an eye whose iris (in the work copy's pixels) is found, and
+// every result mapped back to photo pixels (MeasureEye, RemeasureLids).
+void LidsOfEye(const EyeWork& w, size_t e, const MeasureOptions& options, BandHint band_hint,
+               IrisResult iris, EyeMeasurement* eye) {
+  const cv::Mat& work = w.work;
+  const double f = w.f;
+  const auto back = [&](const cv::Point2d& p) { return w.Back(p); };
+  LidOptions lid_options = options.lids;
+  lid_options.lower_band_px = band_hint.lower_px >= 0 ? band_hint.lower_px * f : -1;
+  lid_options.upper_band_px = band_hint.upper_px >= 0 ? band_hint.upper_px * f : -1;
+  // Too few photo pixels for the lid's structures (lash band, skin edge) to be
+  // apart: one path, the strongest.
+  if (iris.radius_px / f < options.min_hypotheses_iris_px) lid_options.hypotheses = 1;
+  EyeLids lids = FindLids(work, iris, lid_options);
+  if (options.recheck_scale > 0)
+    detail::RecheckLids(work, iris, lid_options, options.recheck_scale, &lids);
+  // Back to photo pixels.
+  iris.center_px = back(iris.center_px);
+  iris.radius_px /= f;
+  iris.pupil_center_px = back(iris.pupil_center_px);
+  iris.pupil_radius_px /= f;
+  for (cv::Point2d& p : iris.limbus_px) p = back(p);
+  for (LidMargin* m : {&lids.upper, &lids.lower}) {
+    for (cv::Point2d& p : m->contour_px) p = back(p);
+    m->tip_px = back(m->tip_px);
+    m->pupil_line_px = back(m->pupil_line_px);
+    m->tip_sigma_px /= f;
+    m->band_px /= f;
+    if (m->found) m->confidence = LidConfidence(m->quality, iris.radius_px);  // photo pixels
+  }
+  lids.upper_band_px /= f;
+  for (cv::Point2d& p : lids.canthus_px) p = back(p);
+  for (cv::Point2d& p : lids.limbus_crossing_px) p = back(p);
+  // Too small an eye: its fissure measured under min_fissure_px, or (when a lid
+  // is missing) an iris so small that even a wide-open fissure, about 2.1 iris
+  // radii (12 mm), would be.
+  constexpr double kWidestFissureR = 2.1;
+  char too_small[160] = "";
+  if (lids.upper.found && lids.lower.found) {
+    const double fissure_px = lids.lower.pupil_line_px.y - lids.upper.pupil_line_px.y;
+    if (fissure_px < options.min_fissure_px)
+      std::snprintf(too_small, sizeof too_small,
+                    "eye too small to measure: fissure %.1f px tall at the pupil line (under "
+                    "min_fissure_px %.0f)",
+                    fissure_px, options.min_fissure_px);
+  } else if (kWidestFissureR * iris.radius_px < options.min_fissure_px) {
+    std::snprintf(too_small, sizeof too_small,
+                  "eye too small to measure: iris radius %.1f px, so its fissure is under "
+                  "min_fissure_px %.0f",
+                  iris.radius_px, options.min_fissure_px);
+  }
+  if (too_small[0]) {
+    for (LidMargin* m : {&lids.upper, &lids.lower}) {
+      if (m->found) m->reason = too_small;  // a lid not found keeps its own reason
+      m->found = false;
+      m->confidence = 0;
+    }
+    lids.lower.band_px = lids.upper_band_px = NAN;  // no hint for the other photos either
+  }
+  eye->iris = iris;
+  eye->lids = lids;
+  eye->found = true;
+  if (lids.upper.found && lids.lower.found) {
+    // canthus_px is [image left, image right]; the right eye's medial corner
+    // is on the image right (toward the nose), the left eye's on the image left.
+    eye->medial_canthus_px = lids.canthus_px[e == kRight ? 1 : 0];
+    eye->lateral_canthus_px = lids.canthus_px[e == kRight ? 0 : 1];
+  }
+}
+
+}  // namespace
+
+void MeasureEye(const cv::Mat& grey, size_t e, const MeasureOptions& options, BandHint band_hint,
+                EyeMeasurement* eye, const IrisHint* hint_in) {
+  const double radius_hint_px = hint_in ? hint_in->radius_px : 0;
+  const EyeWork w = WorkCopy(grey, eye->roi, options);
+  const cv::Mat& work = w.work;
+  const cv::Rect& work_roi = w.work_roi;
+  const double f = w.f;
+  const cv::Point2d offset = w.offset;
   eye->found = false;
   eye->reason.clear();
   eye->iris_source.clear();
@@ -174,66 +268,32 @@ void MeasureEye(const cv::Mat& grey, size_t e, const MeasureOptions& options, Ba
     eye->reason = "iris not found: " + iris.reason;
     return;
   }
-  LidOptions lid_options = options.lids;
-  lid_options.lower_band_px = band_hint.lower_px >= 0 ? band_hint.lower_px * f : -1;
-  lid_options.upper_band_px = band_hint.upper_px >= 0 ? band_hint.upper_px * f : -1;
-  // Too few photo pixels for the lid's structures (lash band, skin edge) to be
-  // apart: one path, the strongest.
-  if (iris.radius_px / f < options.min_hypotheses_iris_px) lid_options.hypotheses = 1;
-  EyeLids lids = FindLids(work, iris, lid_options);
-  if (options.recheck_scale > 0)
-    detail::RecheckLids(work, iris, lid_options, options.recheck_scale, &lids);
-  // Back to photo pixels.
-  iris.center_px = back(iris.center_px);
-  iris.radius_px /= f;
-  iris.pupil_center_px = back(iris.pupil_center_px);
-  iris.pupil_radius_px /= f;
-  for (cv::Point2d& p : iris.limbus_px) p = back(p);
-  for (LidMargin* m : {&lids.upper, &lids.lower}) {
-    for (cv::Point2d& p : m->contour_px) p = back(p);
-    m->tip_px = back(m->tip_px);
-    m->pupil_line_px = back(m->pupil_line_px);
-    m->tip_sigma_px /= f;
-    m->band_px /= f;
-    if (m->found) m->confidence = LidConfidence(m->quality, iris.radius_px);  // photo pixels
-  }
-  lids.upper_band_px /= f;
-  for (cv::Point2d& p : lids.canthus_px) p = back(p);
-  for (cv::Point2d& p : lids.limbus_crossing_px) p = back(p);
-  // Too small an eye: its fissure measured under min_fissure_px, or (when a lid
-  // is missing) an iris so small that even a wide-open fissure, about 2.1 iris
-  // radii (12 mm), would be.
-  constexpr double kWidestFissureR = 2.1;
-  char too_small[160] = "";
-  if (lids.upper.found && lids.lower.found) {
-    const double fissure_px = lids.lower.pupil_line_px.y - lids.upper.pupil_line_px.y;
-    if (fissure_px < options.min_fissure_px)
-      std::snprintf(too_small, sizeof too_small,
-                    "eye too small to measure: fissure %.1f px tall at the pupil line (under "
-                    "min_fissure_px %.0f)",
-                    fissure_px, options.min_fissure_px);
-  } else if (kWidestFissureR * iris.radius_px < options.min_fissure_px) {
-    std::snprintf(too_small, sizeof too_small,
-                  "eye too small to measure: iris radius %.1f px, so its fissure is under "
-                  "min_fissure_px %.0f",
-                  iris.radius_px, options.min_fissure_px);
-  }
-  if (too_small[0]) {
-    for (LidMargin* m : {&lids.upper, &lids.lower}) {
-      if (m->found) m->reason = too_small;  // a lid not found keeps its own reason
-      m->found = false;
-      m->confidence = 0;
-    }
-    lids.lower.band_px = lids.upper_band_px = NAN;  // no hint for the other photos either
-  }
-  eye->iris = iris;
-  eye->lids = lids;
-  eye->found = true;
-  if (lids.upper.found && lids.lower.found) {
-    // canthus_px is [image left, image right]; the right eye's medial corner
-    // is on the image right (toward the nose), the left eye's on the image left.
-    eye->medial_canthus_px = lids.canthus_px[e == kRight ? 1 : 0];
-    eye->lateral_canthus_px = lids.canthus_px[e == kRight ? 0 : 1];
+  LidsOfEye(w, e, options, band_hint, iris, eye);
+}
+
+void RemeasureLids(const cv::Mat& grey, size_t e, const MeasureOptions& options, BandHint band_hint,
+                   EyeMeasurement* eye) {
+  if (!eye->found || !eye->iris.found) return;
+  const EyeWork w = WorkCopy(grey, eye->roi, options);
+  IrisResult iris = eye->iris;  // photo pixels, to the work copy's
+  iris.center_px = w.To(iris.center_px);
+  iris.radius_px *= w.f;
+  iris.pupil_center_px = w.To(iris.pupil_center_px);
+  iris.pupil_radius_px *= w.f;
+  for (cv::Point2d& p : iris.limbus_px) p = w.To(p);
+  eye->reason.clear();
+  eye->lids = EyeLids{};
+  eye->medial_canthus_px = eye->lateral_canthus_px = cv::Point2d();
+  LidsOfEye(w, e, options, band_hint, iris, eye);
+}
+
+void RemeasureCloseUp(const cv::Mat& grey, const MeasureOptions& options, PhotoMeasurement* m) {
+  for (size_t side = 0; side < 2; ++side) {
+    EyeMeasurement& eye = m->eyes[side];
+    if (!eye.found) continue;
+    // Measured as the right eye, then named (MeasureOneEye).
+    RemeasureLids(grey, kRight, options, BandHint{}, &eye);
+    if (side == kLeft) std::swap(eye.medial_canthus_px, eye.lateral_canthus_px);
   }
 }
 

@@ -316,7 +316,10 @@ SessionMeasurement MeasureSession(const std::vector<SessionPhoto>& photos,
           break;
         const double before_deg = rolled.lids.head_roll_deg;
         rolled.lids.head_roll_deg = tilt_deg;  // measure_at reads it
-        PhotoMeasurement turned = measure_at(ref, ref_rois, {});
+        // The eye and its iris do not depend on the frame: only the lids are
+        // traced again.
+        PhotoMeasurement turned = out.photos[ref];
+        detail::RemeasureCloseUp(photos[ref].grey, rolled, &turned);
         if (TipsFound(turned) < TipsFound(out.photos[ref])) {
           rolled.lids.head_roll_deg = before_deg;
           break;
