@@ -517,11 +517,12 @@ int main(int argc, char** argv) {
           const double graded_l = ends[0].x, graded_r = ends[1].x;
           std::fprintf(stderr,
                        "quality clinical %s %s %s median_abs_px %.2f points %zu %s canthi_r %.2f "
-                       "%.2f graded_canthi_r %.2f %.2f\n",
+                       "%.2f graded_canthi_r %.2f %.2f upper_band_r %.3f\n",
                        a.file.c_str(), k == 1 ? "lash" : "globe", l == 0 ? "upper" : "lower",
                        Q(abs_err, 0.5), abs_err.size(),
                        bench::QualityLine(*lm, eye->iris.radius_px).c_str(), (found_l - xc) / rr,
-                       (found_r - xc) / rr, (graded_l - xc) / rr, (graded_r - xc) / rr);
+                       (found_r - xc) / rr, (graded_l - xc) / rr, (graded_r - xc) / rr,
+                       eye->lids.upper_band_px / rr);
         }
         run.lids.push_back(rec);
       }
