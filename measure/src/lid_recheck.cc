@@ -60,17 +60,13 @@ void RecheckLids(const cv::Mat& grey, const IrisResult& iris, const LidOptions& 
   const cv::Point2d tl(box.tl());
   const auto to_small = [&](const cv::Point2d& p) { return Rescale(p - tl, scale); };
   const auto from_small = [&](const cv::Point2d& p) { return Unscale(p, scale) + tl; };
-  IrisResult reduced = iris;
-  reduced.center_px = to_small(iris.center_px);
+  IrisResult reduced = MappedIris(iris, to_small, [scale](double v) { return v * scale; });
   // Exactly the copy's radius when the copy is capped: r * (kMaxCopyIrisPx /
   // r) can come out an ulp under it, and the lids' column step (r / 40 px,
   // rounded) then flips between 2 and 3 with the photo's radius bits (the
   // rechecked lids, and the confidence from them, moved on 4 of 67 turned
   // clinical close-ups with an iris mapped through a resampled copy and back).
-  reduced.radius_px = scale < max_scale ? kMaxCopyIrisPx : r * scale;
-  reduced.pupil_center_px = to_small(iris.pupil_center_px);
-  reduced.pupil_radius_px *= scale;
-  for (cv::Point2d& p : reduced.limbus_px) p = to_small(p);
+  if (scale < max_scale) reduced.radius_px = kMaxCopyIrisPx;
   LidOptions reduced_options = options;
   if (reduced_options.lower_band_px >= 0) reduced_options.lower_band_px *= scale;
   if (reduced_options.upper_band_px >= 0) reduced_options.upper_band_px *= scale;

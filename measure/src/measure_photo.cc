@@ -116,11 +116,7 @@ void LidsOfEye(const EyeWork& w, size_t e, const MeasureOptions& options, BandHi
   if (options.recheck_scale > 0)
     detail::RecheckLids(work, iris, lid_options, options.recheck_scale, &lids);
   // Back to photo pixels.
-  iris.center_px = back(iris.center_px);
-  iris.radius_px /= f;
-  iris.pupil_center_px = back(iris.pupil_center_px);
-  iris.pupil_radius_px /= f;
-  for (cv::Point2d& p : iris.limbus_px) p = back(p);
+  iris = detail::MappedIris(iris, back, [f](double v) { return v / f; });
   for (LidMargin* m : {&lids.upper, &lids.lower}) {
     for (cv::Point2d& p : m->contour_px) p = back(p);
     m->tip_px = back(m->tip_px);
@@ -275,12 +271,9 @@ void RemeasureLids(const cv::Mat& grey, size_t e, const MeasureOptions& options,
                    EyeMeasurement* eye) {
   if (!eye->found || !eye->iris.found) return;
   const EyeWork w = WorkCopy(grey, eye->roi, options);
-  IrisResult iris = eye->iris;  // photo pixels, to the work copy's
-  iris.center_px = w.To(iris.center_px);
-  iris.radius_px *= w.f;
-  iris.pupil_center_px = w.To(iris.pupil_center_px);
-  iris.pupil_radius_px *= w.f;
-  for (cv::Point2d& p : iris.limbus_px) p = w.To(p);
+  // Photo pixels, to the work copy's.
+  const IrisResult iris = detail::MappedIris(
+      eye->iris, [&](const cv::Point2d& p) { return w.To(p); }, [&](double v) { return v * w.f; });
   eye->reason.clear();
   eye->lids = EyeLids{};
   eye->medial_canthus_px = eye->lateral_canthus_px = cv::Point2d();
