@@ -640,6 +640,27 @@ TEST(Measure, TooSmallAnEyeIsNotMeasurable) {
   }
 }
 
+TEST(Measure, TheFaceTheCascadeIsSurestOfIsTheOneSearched) {
+  // COFW 001766: the cascade finds the face (34 windows merged) and a larger
+  // box on the hair above it (5 windows). The largest box put the eye search
+  // on the hair and the photo was taken for a close-up of the open mouth; the
+  // face with the most windows gives both eyes, at the annotated pupils
+  // (COFW points 17 and 18: 65.4, 143.1 and 120.4, 143.1; 55 px apart).
+  const std::filesystem::path photo = std::filesystem::path(testing::Env("LIDCAL_SHARED_DATA")) /
+                                      "faces_mmpose_samples/cofw/001766.jpg";
+  if (!std::filesystem::exists(photo))
+    GTEST_SKIP() << photo << " not found: the real-photo check needs ../shared/data";
+  EyeFinderOptions o;
+  o.locator = "own";
+  const EyeLocation loc = LocateEyes(ToGrey(LoadImage(photo)), o);
+  ASSERT_TRUE(loc.found) << loc.reason;
+  EXPECT_FALSE(loc.one_eye) << loc.method;
+  EXPECT_TRUE(loc.face_seen);
+  const std::array<cv::Point2d, 2> pupil = {cv::Point2d(65.4, 143.1), cv::Point2d(120.4, 143.1)};
+  for (size_t e = 0; e < 2; ++e)
+    EXPECT_LT(cv::norm(loc.center_px[e] - pupil[e]), 5.0) << "eye " << e << ": " << loc.method;
+}
+
 TEST(Measure, AnIrisTooSmallForAnOpenFissureGivesNoLid) {
   // COFW 001805's left eye: an iris of about 3 px radius, its upper margin
   // lost in blur (the right eye is under a hand). Even a wide-open fissure

@@ -323,11 +323,20 @@ EyeLocation LocateOwn(const cv::Mat& grey, const EyeFinderOptions& options) {
       cv::Mat eq;
       cv::equalizeHist(small, eq);
       std::vector<cv::Rect> faces;
+      std::vector<int> detections;  // the cascade's windows merged into each face
       const int min_face = std::max(24, small.cols / 8);
-      face.detectMultiScale(eq, faces, 1.1, 4, 0, cv::Size(min_face, min_face));
+      face.detectMultiScale(eq, faces, detections, 1.1, 4, 0, cv::Size(min_face, min_face));
       if (!faces.empty()) {
-        const cv::Rect f = *std::max_element(faces.begin(), faces.end(),
-                                             [](auto& a, auto& b) { return a.area() < b.area(); });
+        // The face the cascade is surest of: the most windows merged (on the
+        // shared faces, 9-121 for the annotated faces, 5-8 for the other boxes
+        // in those photos; one of them, on the hair, larger than the face),
+        // the larger of equals.
+        size_t best = 0;
+        for (size_t k = 1; k < faces.size(); ++k)
+          if (detections[k] > detections[best] ||
+              (detections[k] == detections[best] && faces[k].area() > faces[best].area()))
+            best = k;
+        const cv::Rect f = faces[best];
         area = cv::Rect(f.x, f.y + f.height / 6, f.width, f.height * 5 / 12) &
                cv::Rect(0, 0, small.cols, small.rows);
         ref_width = f.width;

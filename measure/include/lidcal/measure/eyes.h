@@ -3,9 +3,10 @@
 // LocateEyes works on photos of the whole face and on photos of the eye region
 // only (both eyes, perhaps the brows, no nose or mouth):
 //  1. When OpenCV's frontal-face cascade (from the opencv-data package) finds a
-//     face, the search is limited to the upper part of the largest face and the
-//     iris size to the face's width; otherwise the whole photo is searched with
-//     iris sizes from the photo's width (an eye-region photo).
+//     face, the search is limited to the upper part of the face it is surest
+//     of (the most detection windows merged into it; the larger of equals) and
+//     the iris size to the face's width; otherwise the whole photo is searched
+//     with iris sizes from the photo's width (an eye-region photo).
 //  2. Iris candidates: on a copy about 480 px wide, strong edges vote along
 //     their gradient into their dark side at every plausible iris radius (the
 //     same radial-symmetry vote FindIris uses); the vote map's peaks are the
