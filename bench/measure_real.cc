@@ -424,6 +424,34 @@ int main(int argc, char** argv) {
     std::sort(d.begin(), d.end());
     std::printf("| %s | %+.2f | %+.2f to %+.2f |\n", name, diff(photos), d[50], d[1949]);
   }
+  // The measure issue's bars on these faces: lidcal, finding the eyes itself,
+  // measures at least 90 % of the points dlib measures, and on the points both
+  // measure, lidcal with --margin lash (the annotators' edge; eyes from ROIs)
+  // is no worse than dlib (goal: half of dlib's median).
+  if (measure::DlibAvailable()) {
+    size_t by_dlib = 0, by_both = 0;
+    std::vector<double> ours, theirs;
+    for (const PointResult& r : records) {
+      if (!r.dlib) continue;
+      ++by_dlib;
+      if (r.automatic) ++by_both;
+      if (r.outer) {
+        ours.push_back(std::abs(*r.outer));
+        theirs.push_back(std::abs(*r.dlib));
+      }
+    }
+    const double share =
+        by_dlib ? 100.0 * static_cast<double>(by_both) / static_cast<double>(by_dlib) : 0;
+    const double a = MiddleMedian(ours), b = MiddleMedian(theirs);
+    std::printf(
+        "\nbars: lidcal, automatic, measures %zu of the %zu points dlib measures (%.0f %%; >= 90 "
+        "%%: %s); on the %zu points both measure, lidcal (ROI, --margin lash) %.2f px against "
+        "dlib's %.2f px (no worse than dlib: %s; goal %.2f px)\n",
+        by_both, by_dlib, share, share >= 90 ? "meets" : "misses", ours.size(), a, b,
+        a <= b ? "meets" : "misses", b / 2);
+  } else {
+    std::printf("\nbars: dlib not built, so the dlib comparison is not made\n");
+  }
   // The measure issue's confidence bar on these faces (ROI from the
   // annotation, margin globe): a lid's error is its points' median |error|.
   bench::ConfidenceTally confidence;
