@@ -2,7 +2,8 @@
 // configuration of a sweep (scale, skin tone, lashes, lid shadow, blur, noise,
 // JPEG quality, head motion; eye shape, iris colour and limbus, greyscale and
 // near-infrared, side gaze, head roll, eyeliner, glasses glare, skin creases,
-// an epicanthic fold, an arched upper lid, and all of these drawn per subject) a whole session is
+// an epicanthic fold, an arched upper lid, a ring light's corneal spots, and all of these drawn
+// per subject) a whole session is
 // rendered, its board photo calibrated (lidcal::calib) and its gaze photos measured (MeasureSession
 // with the manifest's ROIs, and again with automatic eye finding). Prints, per configuration:
 // vertical tip error (mm, |measured − true|, upper and lower separately), displacement error (mm,
@@ -377,6 +378,9 @@ int main(int argc, char** argv) {
   configs.push_back(c);
   c = Config{"arched upper lid"};
   c.face.upper_lid_arch = 1;
+  configs.push_back(c);
+  c = Config{"ring light"};
+  c.face.ring_light = 1;
   configs.push_back(c);
   c = Config{"varied appearance"};
   c.face.varied = true;

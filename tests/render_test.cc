@@ -442,6 +442,63 @@ TEST(Render, AppearanceChangesThePixelsNotTheTruth) {
       1);
 }
 
+// A ring light adds bright spots on the visible iris only: every pixel it
+// changes lies within the iris and below the upper margin's truth, and the
+// spots just under the lid (the case it is drawn for) are among them.
+TEST(Render, RingLightSpotsLieOnTheVisibleIrisOnly) {
+  SessionSpec base;
+  base.seed = 7;
+  base.camera.px_per_mm = 10;
+  base.fit_gaze_deg = {0};
+  base.validation_gaze_deg = {};
+  base.effects.read_noise = 0;
+  base.effects.shot_noise = 0;
+  base.effects.jpeg_quality = 0;  // PNG
+  SessionSpec ring = base;
+  ring.face.ring_light = 1;
+  const RenderedSession a = RenderSession(base), b = RenderSession(ring);
+  EXPECT_EQ(DumpJson(a.truth["images"]), DumpJson(b.truth["images"]));
+  ASSERT_TRUE(b.truth.contains("appearance"));
+  EXPECT_EQ(b.truth["appearance"]["ring_light"].get<double>(), 1.0);
+  const OrderedJson& img = b.truth["images"][0];
+  const std::string file = img["file"].get<std::string>();
+  const cv::Mat ga = DecodeGrey(a, file), gb = DecodeGrey(b, file);
+  ASSERT_EQ(ga.size(), gb.size());
+  int under_lid = 0;
+  for (const char* side : {"right", "left"}) {
+    SCOPED_TRACE(side);
+    const OrderedJson& eye = img["eyes"][side];
+    const cv::Point2d c = Pt(eye["pupil_px"]);
+    const double r = eye["iris_radius_px"].get<double>();
+    std::vector<cv::Point2d> upper;
+    for (const OrderedJson& q : eye["upper"]["contour_px"]) upper.push_back(Pt(q));
+    const auto upper_y = [&](double x) -> double {
+      for (size_t k = 0; k + 1 < upper.size(); ++k) {
+        const cv::Point2d p = upper[k], q = upper[k + 1];
+        if ((p.x - x) * (q.x - x) <= 0 && p.x != q.x)
+          return p.y + (x - p.x) / (q.x - p.x) * (q.y - p.y);
+      }
+      return NAN;
+    };
+    int changed = 0, outside = 0, near_lid = 0;
+    for (int y = static_cast<int>(c.y - 2 * r); y <= static_cast<int>(c.y + 2 * r); ++y)
+      for (int x = static_cast<int>(c.x - 2 * r); x <= static_cast<int>(c.x + 2 * r); ++x) {
+        if (std::abs(ga.at<uchar>(y, x) - gb.at<uchar>(y, x)) < 8) continue;
+        ++changed;
+        const double lid = upper_y(x);
+        // A pixel of blur round the spots and the margin.
+        if (std::hypot(x - c.x, y - c.y) > r + 1.5 || !(y > lid - 1.5)) ++outside;
+        if (y < lid + 0.3 * r) ++near_lid;
+      }
+    EXPECT_GT(changed, 50);
+    EXPECT_EQ(outside, 0);
+    std::printf("%s eye: %d pixels changed, %d within 0.3 R under the margin\n", side, changed,
+                near_lid);
+    under_lid += near_lid;
+  }
+  EXPECT_GT(under_lid, 0);
+}
+
 TEST(Render, TruthIsSelfConsistentAndHeadMotionIsRemoved) {
   SessionSpec spec;
   spec.camera.px_per_mm = 6;
@@ -528,6 +585,10 @@ TEST(Render, SpecValidation) {
   spec.face.upper_lid_arch = 1.5;
   EXPECT_FALSE(spec.IsValid(&why));
   EXPECT_NE(why.find("face.upper_lid_arch"), std::string::npos);
+  spec = SessionSpec();
+  spec.face.ring_light = 2;
+  EXPECT_FALSE(spec.IsValid(&why));
+  EXPECT_NE(why.find("face.ring_light"), std::string::npos);
   spec = SessionSpec();
   spec.face.iris_colour = "violet";
   EXPECT_FALSE(spec.IsValid(&why));

@@ -103,6 +103,12 @@ SubjectShape MakeSubject(std::uint64_t seed, const FaceOptions& face) {
   Pcg32 arch_rng(seed, 61);
   look.upper_lid_arch = face.varied ? arch_rng.Uniform() : face.upper_lid_arch;
   for (EyeShape& eye : s.eyes) eye.upper_fullness += 2.0 * look.upper_lid_arch;
+  // And the ring light's, from one more stream.
+  Pcg32 ring_rng(seed, 67);
+  look.ring_light =
+      face.varied ? (ring_rng.Uniform() < 0.3 ? ring_rng.Uniform(0.4, 1.0) : 0.0) : face.ring_light;
+  look.ring_radius_r = ring_rng.Uniform(0.45, 0.75);
+  look.ring_turn_rad = ring_rng.Uniform(0, 45) * kDegToRad;
   look.glare_angle_rad = vr.Uniform(-35, 35) * kDegToRad;
   look.glare_offset_mm = cv::Vec2d(vr.Uniform(-5, 5), vr.Uniform(-2.5, 2.5));
   for (size_t i = 0; i < 6; ++i) {
@@ -374,6 +380,20 @@ int FaceScene::ClassifyFace(const cv::Vec2d& f) const {
   // Inside the palpebral fissure: the globe.
   const cv::Vec2d cl = IrisCenterFaceMm(side) + cv::Vec2d(-1.2, 1.3);
   if ((f - cl).dot(f - cl) < 0.32 * 0.32) return kCatchlight;
+  if (subject_.look.ring_light > 0) {
+    // The ring light's spots: its reflection follows the cornea, so the iris.
+    const Appearance& look = subject_.look;
+    const double ring_mm = look.ring_radius_r * eye.iris_radius_mm;
+    const double spot_mm = 0.12 + 0.18 * look.ring_light;
+    const cv::Vec2d d = f - IrisCenterFaceMm(side);
+    if (std::abs(std::sqrt(d.dot(d)) - ring_mm) < spot_mm) {
+      for (int k = 0; k < 8; ++k) {
+        const double t = look.ring_turn_rad + k * kPi / 4;
+        const cv::Vec2d spot = ring_mm * cv::Vec2d(std::cos(t), std::sin(t));
+        if ((d - spot).dot(d - spot) < spot_mm * spot_mm) return kCatchlight;
+      }
+    }
+  }
   const cv::Vec2d ic = state_[e].iris_center;
   const double du = (l[0] - ic[0]) / state_[e].iris_rx_scale,
                dv = (l[1] - ic[1]) / state_[e].iris_ry_scale;

@@ -50,6 +50,9 @@ struct Appearance {
   double limbus_softness = 0, eyeliner = 0, skin_creases = 0, glasses_glare = 0;
   double epicanthic_fold = 0;
   double upper_lid_arch = 0;
+  double ring_light = 0;            // a ring light's corneal spots (FaceOptions)
+  double ring_radius_r = 0;         // their ring's radius, iris radii
+  double ring_turn_rad = 0;         // the first spot's angle
   double glare_angle_rad = 0;       // the reflection band's direction
   cv::Vec2d glare_offset_mm{0, 0};  // its centre from each globe's centre (local frame)
   bool nir = false;

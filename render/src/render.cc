@@ -184,7 +184,8 @@ bool SessionSpec::IsValid(std::string* why) const {
                          {face.skin_creases, "face.skin_creases"},
                          {face.glasses_glare, "face.glasses_glare"},
                          {face.epicanthic_fold, "face.epicanthic_fold"},
-                         {face.upper_lid_arch, "face.upper_lid_arch"}}) {
+                         {face.upper_lid_arch, "face.upper_lid_arch"},
+                         {face.ring_light, "face.ring_light"}}) {
     if (!(v >= 0 && v <= 1)) return fail(std::string(name) + " must be in [0, 1]");
   }
   if (!(std::abs(face.side_gaze_deg) <= 30)) return fail("face.side_gaze_deg must be within ±30°");
@@ -266,9 +267,11 @@ RenderedSession RenderSession(const SessionSpec& spec) {
           {"side_gaze_deg", spec.face.side_gaze_deg},
           {"greyscale", spec.effects.greyscale}};
     }
-    // The geometry's own looks, recorded alone when the rest is the base look.
+    // The geometry's own looks and the ring light, recorded alone when the rest is the
+    // base look.
     if (look.epicanthic_fold > 0) truth["appearance"]["epicanthic_fold"] = look.epicanthic_fold;
     if (look.upper_lid_arch > 0) truth["appearance"]["upper_lid_arch"] = look.upper_lid_arch;
+    if (look.ring_light > 0) truth["appearance"]["ring_light"] = look.ring_light;
   }
   const cv::Matx33d px_from_board = Normalized(camera.px_from_plane * board.PlaneFromBoard());
   const cv::Matx33d board_from_px = Normalized(px_from_board.inv());
@@ -498,6 +501,7 @@ SessionSpec SessionSpecFromJson(const JsonView& root) {
     num(*f, "side_gaze_deg", s.face.side_gaze_deg);
     num(*f, "epicanthic_fold", s.face.epicanthic_fold);
     num(*f, "upper_lid_arch", s.face.upper_lid_arch);
+    num(*f, "ring_light", s.face.ring_light);
     if (auto b = f->Find("varied")) s.face.varied = b->Bool();
   }
   const auto angles = [](const JsonView& v) {

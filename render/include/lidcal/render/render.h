@@ -106,9 +106,16 @@ struct FaceOptions {
   //     maximum 0.25, 99th percentile 0.18), and 0.25-0.40 of the half-chord
   //     above the chord between its crossings (0.1 at 0; graders: median
   //     0.28, 95th percentile 0.40). The truth follows it.
+  //   ring_light 0..1: a ring light's reflection on the cornea, as in clinical
+  //     and macro photos lit by a ring flash: 8 bright spots, 0.12-0.3 mm in
+  //     radius (growing with the amount), evenly round a ring about the iris
+  //     centre of 0.45-0.75 iris radii (its radius and turn from the seed).
+  //     The upper lid hides the spots it covers, so that a row of them often
+  //     lies just under the margin over the iris (the renderer's one small
+  //     catchlight stays too).
   //   varied: draw eye shape, iris colour, limbus softness, eyeliner, creases,
-  //     glare, fold and arch from the seed, per subject (the fields above are
-  //     then ignored).
+  //     glare, fold, arch and ring light from the seed, per subject (the
+  //     fields above are then ignored).
   std::string eye_shape;
   std::string iris_colour;
   double limbus_softness = 0;
@@ -119,6 +126,7 @@ struct FaceOptions {
   double side_gaze_deg = 0;
   double epicanthic_fold = 0;
   double upper_lid_arch = 0;
+  double ring_light = 0;
   bool varied = false;
 };
 
