@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <memory>
 
@@ -264,6 +265,16 @@ TEST(Render, LidMarginTruthMatchesTheRasterForOtherEyesAndPoses) {
   ExpectMarginTruthMatchesTheRaster(arch);
 }
 
+// One 0° photo of subject `seed` at `px_per_mm` (and the board).
+SessionSpec OnePhotoSpec(std::uint64_t seed, double px_per_mm) {
+  SessionSpec spec;
+  spec.seed = seed;
+  spec.camera.px_per_mm = px_per_mm;
+  spec.fit_gaze_deg = {0};
+  spec.validation_gaze_deg = {};
+  return spec;
+}
+
 // How the truth's upper margin at 0° arches over the iris, as measured on
 // clinical graders' points: `chord`, the height of its middle above the chord
 // joining its crossings of the limbus, over the chord's half-length; `peak`,
@@ -314,11 +325,7 @@ Arch UpperArch(const RenderedSession& s, const char* eye) {
 // iris radii, its 99th percentile 0.18; a chord arch of 0.18-0.39 for the
 // middle 90 %), and not beyond them.
 TEST(Render, UpperLidArchSpansTheRealRange) {
-  SessionSpec spec;
-  spec.seed = 12;
-  spec.camera.px_per_mm = 8;
-  spec.fit_gaze_deg = {0};
-  spec.validation_gaze_deg = {};
+  SessionSpec spec = OnePhotoSpec(12, 8);
   for (const char* eye : {"right", "left"}) {
     SCOPED_TRACE(eye);
     spec.face.upper_lid_arch = 0;
@@ -446,11 +453,7 @@ TEST(Render, AppearanceChangesThePixelsNotTheTruth) {
 // changes lies within the iris and below the upper margin's truth, and the
 // spots just under the lid (the case it is drawn for) are among them.
 TEST(Render, RingLightSpotsLieOnTheVisibleIrisOnly) {
-  SessionSpec base;
-  base.seed = 7;
-  base.camera.px_per_mm = 10;
-  base.fit_gaze_deg = {0};
-  base.validation_gaze_deg = {};
+  SessionSpec base = OnePhotoSpec(7, 10);
   base.effects.read_noise = 0;
   base.effects.shot_noise = 0;
   base.effects.jpeg_quality = 0;  // PNG
@@ -481,8 +484,11 @@ TEST(Render, RingLightSpotsLieOnTheVisibleIrisOnly) {
       return NAN;
     };
     int changed = 0, outside = 0, near_lid = 0;
-    for (int y = static_cast<int>(c.y - 2 * r); y <= static_cast<int>(c.y + 2 * r); ++y)
-      for (int x = static_cast<int>(c.x - 2 * r); x <= static_cast<int>(c.x + 2 * r); ++x) {
+    const cv::Rect around = cv::Rect(static_cast<int>(c.x - 2 * r), static_cast<int>(c.y - 2 * r),
+                                     static_cast<int>(4 * r), static_cast<int>(4 * r)) &
+                            cv::Rect(0, 0, ga.cols, ga.rows);
+    for (int y = around.y; y < around.br().y; ++y)
+      for (int x = around.x; x < around.br().x; ++x) {
         if (std::abs(ga.at<uchar>(y, x) - gb.at<uchar>(y, x)) < 8) continue;
         ++changed;
         const double lid = upper_y(x);
