@@ -378,14 +378,15 @@ int FaceScene::ClassifyFace(const cv::Vec2d& f) const {
   const double v = l[1];
   if (v >= UpperV(e, s) || v <= LowerV(e, s)) return kSkin;
   // Inside the palpebral fissure: the globe.
-  const cv::Vec2d cl = IrisCenterFaceMm(side) + cv::Vec2d(-1.2, 1.3);
+  const cv::Vec2d iris_c = IrisCenterFaceMm(side);
+  const cv::Vec2d cl = iris_c + cv::Vec2d(-1.2, 1.3);
   if ((f - cl).dot(f - cl) < 0.32 * 0.32) return kCatchlight;
   if (subject_.look.ring_light > 0) {
     // The ring light's spots: its reflection follows the cornea, so the iris.
     const Appearance& look = subject_.look;
     const double ring_mm = look.ring_radius_r * eye.iris_radius_mm;
     const double spot_mm = 0.12 + 0.18 * look.ring_light;
-    const cv::Vec2d d = f - IrisCenterFaceMm(side);
+    const cv::Vec2d d = f - iris_c;
     if (std::abs(std::sqrt(d.dot(d)) - ring_mm) < spot_mm) {
       for (int k = 0; k < 8; ++k) {
         const double t = look.ring_turn_rad + k * kPi / 4;
