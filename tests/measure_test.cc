@@ -661,6 +661,37 @@ TEST(Measure, TheFaceTheCascadeIsSurestOfIsTheOneSearched) {
     EXPECT_LT(cv::norm(loc.center_px[e] - pupil[e]), 5.0) << "eye " << e << ": " << loc.method;
 }
 
+TEST(Measure, ADiscBesideTheFaceIsNoCloseUp) {
+  // 300-VW 001/000006: a face 81 px between the outer canthi in a 1280x720
+  // video frame, one of its irises confirmed, and a microphone's foam ball
+  // (a dark disc 160 px in radius) off the face. The ball was taken for a
+  // one-eye close-up and the face's eyes were not measured. An eye close-up
+  // has no face beside its iris: both eyes are found, near the annotated
+  // eyes' centres (the mean of iBUG points 37-42 and 43-48: 766.0, 189.1 and
+  // 823.7, 187.8), and measured.
+  const std::filesystem::path photo = std::filesystem::path(testing::Env("LIDCAL_SHARED_DATA")) /
+                                      "faces_mmpose_samples/300vw/001/imgs/000006.jpg";
+  if (!std::filesystem::exists(photo))
+    GTEST_SKIP() << photo << " not found: the real-photo check needs ../shared/data";
+  const cv::Mat grey = ToGrey(LoadImage(photo));
+  EyeFinderOptions o;
+  o.locator = "own";
+  const EyeLocation loc = LocateEyes(grey, o);
+  ASSERT_TRUE(loc.found) << loc.reason;
+  EXPECT_FALSE(loc.one_eye) << loc.method;
+  EXPECT_TRUE(loc.face_seen);
+  const std::array<cv::Point2d, 2> eye = {cv::Point2d(766.0, 189.1), cv::Point2d(823.7, 187.8)};
+  for (size_t e = 0; e < 2; ++e)
+    EXPECT_LT(cv::norm(loc.center_px[e] - eye[e]), 8.0) << "eye " << e << ": " << loc.method;
+  MeasureOptions mo;
+  mo.finder.locator = "own";
+  const PhotoMeasurement p = MeasurePhoto(grey, {}, mo);
+  for (size_t e = 0; e < 2; ++e) {
+    EXPECT_LT(cv::norm(p.eyes[e].iris.center_px - eye[e]), 8.0) << "eye " << e;
+    EXPECT_TRUE(p.eyes[e].lids.upper.found) << "eye " << e << ": " << p.eyes[e].reason;
+  }
+}
+
 TEST(Measure, AnIrisTooSmallForAnOpenFissureGivesNoLid) {
   // COFW 001805's left eye: an iris of about 3 px radius, its upper margin
   // lost in blur (the right eye is under a hand). Even a wide-open fissure

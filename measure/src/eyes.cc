@@ -15,11 +15,19 @@
 
 namespace lidcal::measure {
 
+using detail::Rescale;
 using detail::Unscale;
 
 namespace {
 
 constexpr const char* kDefaultCascadeDir = "/usr/share/opencv4/haarcascades";
+
+// Whether the disc at `c` of radius `r` overlaps the rectangle `box`.
+bool CircleTouchesRect(const cv::Point2d& c, double r, const cv::Rect& box) {
+  const double nx = std::clamp(c.x, static_cast<double>(box.x), static_cast<double>(box.br().x));
+  const double ny = std::clamp(c.y, static_cast<double>(box.y), static_cast<double>(box.br().y));
+  return std::hypot(c.x - nx, c.y - ny) < r;
+}
 
 struct Candidate {
   cv::Point2d p;  // working-copy pixels
@@ -312,6 +320,7 @@ EyeLocation LocateOwn(const cv::Mat& grey, const EyeFinderOptions& options) {
   double dmin_frac = 0.35, dmax_frac = 0.8;     // interpupillary distance / width
   loc.method = "iris pair";
   bool face_found = false;
+  cv::Rect face_box;  // the face the eyes are searched in (small copy's px)
   const std::filesystem::path cascade =
       std::filesystem::path(options.cascade_dir.empty() ? kDefaultCascadeDir
                                                         : options.cascade_dir) /
@@ -337,6 +346,7 @@ EyeLocation LocateOwn(const cv::Mat& grey, const EyeFinderOptions& options) {
               (detections[k] == detections[best] && faces[k].area() > faces[best].area()))
             best = k;
         const cv::Rect f = faces[best];
+        face_box = f;
         area = cv::Rect(f.x, f.y + f.height / 6, f.width, f.height * 5 / 12) &
                cv::Rect(0, 0, small.cols, small.rows);
         ref_width = f.width;
@@ -488,7 +498,15 @@ EyeLocation LocateOwn(const cv::Mat& grey, const EyeFinderOptions& options) {
     loc.found = true;
     return loc;
   }
-  if (one && (have_pair || !have_one || one->radius_px > 1.25 * rmax / scale)) {
+  // A face seen, one of its irises confirmed, and a close-up "iris" that does
+  // not touch the face's box: an eye close-up shows no face beside its eye,
+  // so that disc is something else in the photo (a ball, a lamp). The face's
+  // eyes are measured, and the close-up too (MeasurePhoto keeps the reading
+  // that measures more lids).
+  const bool face_beside_one =
+      one && face_found && have_one &&
+      !CircleTouchesRect(Rescale(one->center_px, scale), one->radius_px * scale, face_box);
+  if (one && !face_beside_one && (have_pair || !have_one || one->radius_px > 1.25 * rmax / scale)) {
     loc.center_px = {one->center_px, one->center_px};
     loc.roi = {close_up, cv::Rect()};
     loc.one_eye = true;
