@@ -510,7 +510,7 @@ EyeLocation LocateOwn(const cv::Mat& grey, const EyeFinderOptions& options) {
     loc.center_px = {one->center_px, one->center_px};
     loc.roi = {close_up, cv::Rect()};
     loc.one_eye = true;
-    loc.method = "one-eye close-up (iris)";
+    loc.method = kCloseUpMethod;
     loc.found = true;
     return loc;
   }

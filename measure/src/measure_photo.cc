@@ -430,7 +430,7 @@ PhotoMeasurement MeasurePhoto(const cv::Mat& grey, const std::array<cv::Rect, 2>
   // dark spot beside it), else the pair's.
   if (loc.close_up_roi.area() > 0 && use[0] == loc.roi[0] && use[1] == loc.roi[1]) {
     PhotoMeasurement one;
-    one.eye_source = m.eye_source;
+    one.eye_source = kCloseUpMethod;  // if it wins, the close-up found the eye
     MeasureOneEye(grey, loc.close_up_roi, loc, options, band_hint, &one);
     const int a = TipsFound(one), b = TipsFound(m);
     if (a > b || (a == b && a > 0 && !loc.face_seen && loc.close_up_holds_pair)) return one;

@@ -63,10 +63,15 @@ struct EyeFinderOptions {
   bool IsValid(std::string* why) const;
 };
 
+// EyeLocation::method (and PhotoMeasurement::eye_source) of a one-eye close-up.
+inline constexpr char kCloseUpMethod[] = "one-eye close-up (iris)";
+
 struct EyeLocation {
   bool found = false;
-  std::string reason;           // why not (when !found)
-  std::string method;           // "face cascade + iris pair", "iris pair" or "dlib landmarks"
+  std::string reason;  // why not (when !found)
+  // "face cascade + iris pair", "iris pair" (either with " (one iris
+  // confirmed)"), kCloseUpMethod or "dlib landmarks"
+  std::string method;
   std::array<cv::Rect, 2> roi;  // [0] the subject's right eye (image left), [1] the left
   // A close-up of one eye: roi[0] holds it, its side not yet known (MeasurePhoto
   // names it from its medial canthus, or EyeFinderOptions::side); roi[1] is empty.
