@@ -294,9 +294,17 @@ EyeLocation LocateEyes(const cv::Mat& grey, const EyeFinderOptions& options) {
     throw std::invalid_argument("LocateEyes: expected an 8-bit grey photo");
   if (options.locator == "dlib") return LocateWithDlib(grey, options);
   EyeLocation own = LocateOwn(grey, options);
-  if (own.found || options.locator == "own" || !DlibAvailable()) return own;
+  if (options.locator == "own" || !DlibAvailable()) return own;
+  // A one-eye close-up with no face seen by the cascade may be a face the
+  // cascade missed (a turned or small one) and a dark disc elsewhere in the
+  // photo: a face dlib finds wins. (dlib's detector found no face in any of
+  // the 236 clinical close-ups; it found Einstein's, whose photo's dark
+  // corner had been taken for a close-up.)
+  const bool bare_close_up = own.found && own.one_eye && !own.face_seen;
+  if (own.found && !bare_close_up) return own;
   EyeLocation d = LocateWithDlib(grey, options);
   if (d.found) return d;
+  if (own.found) return own;
   own.reason += "; " + d.reason;
   return own;
 }

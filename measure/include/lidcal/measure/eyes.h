@@ -28,7 +28,8 @@
 //
 // Optionally (LIDCAL_WITH_DLIB, on by default when dlib is installed), dlib's
 // HOG face detector and 68-point shape predictor locate the eyes instead:
-// `locator` "dlib", or "auto" when lidcal's own finder finds no pair. dlib's
+// `locator` "dlib", or "auto" when lidcal's own finder finds no pair, or only
+// a one-eye close-up in a photo where the face cascade saw no face. dlib's
 // model (libdlib-data) was trained on iBUG 300-W, whose terms restrict it to
 // non-commercial use; lidcal works fully without it.
 #pragma once
@@ -54,7 +55,8 @@ struct EyeFinderOptions {
   std::string cascade_dir;
   // Width of the working copy, px.
   int work_width_px = 480;
-  // "own" (cascade + iris pair), "dlib", or "auto" (own, then dlib if built).
+  // "own" (cascade + iris pair), "dlib", or "auto" (own, then dlib if built:
+  // see above).
   std::string locator = "auto";
   std::string dlib_model = "/usr/share/dlib/shape_predictor_68_face_landmarks.dat";
   // A photo that shows one eye: "right" or "left" names it; "" (the default)
