@@ -1,5 +1,7 @@
 // dlib's frontal face detector (HOG) and 68-point shape predictor, behind
 // lidcal's own types (STYLE.md rule 9). Built only with LIDCAL_WITH_DLIB.
+#include <algorithm>
+#include <cmath>
 #include <mutex>
 #include <stdexcept>
 
@@ -7,15 +9,17 @@
 #include <dlib/image_processing/frontal_face_detector.h>
 #include <dlib/opencv.h>
 
+#include <opencv2/imgproc.hpp>
+
 #include "lidcal/measure/eyes.h"
 
 namespace lidcal::measure {
 namespace {
 
-// The predictor is 100 MB on disk; load it once per path and process.
+// The predictor is 100 MB on disk (about 0.8 s to load): loaded once per path
+// and process, and only once a face is found.
 struct Model {
   std::string path;
-  dlib::frontal_face_detector detector = dlib::get_frontal_face_detector();
   dlib::shape_predictor predictor;
 };
 
@@ -23,6 +27,11 @@ std::mutex& ModelMutex() {
   static std::mutex m;
   return m;
 }
+
+// Faces are sought on a copy at most this wide: the detector's time grows
+// with the pixels (about 1 s on a 10 MP photo), and a face it can find there
+// (80 px or more) is one the landmarks then place on the photo itself.
+constexpr int kMaxDetectWidthPx = 1280;
 
 }  // namespace
 
@@ -32,8 +41,24 @@ FaceLandmarksResult DetectFaceLandmarks(const cv::Mat& grey, const std::string& 
   if (grey.empty() || grey.type() != CV_8UC1)
     throw std::invalid_argument("DetectFaceLandmarks: expected a non-empty 8-bit grey photo");
   FaceLandmarksResult result;
-  static std::unique_ptr<Model> model;
   std::lock_guard<std::mutex> lock(ModelMutex());  // dlib's objects are not shared across threads
+  static dlib::frontal_face_detector detector = dlib::get_frontal_face_detector();
+  const double shrink = std::min(1.0, static_cast<double>(kMaxDetectWidthPx) / grey.cols);
+  cv::Mat seek = grey;
+  if (shrink < 1) cv::resize(grey, seek, cv::Size(), shrink, shrink, cv::INTER_AREA);
+  if (!seek.isContinuous()) seek = seek.clone();
+  std::vector<dlib::rectangle> faces = detector(dlib::cv_image<unsigned char>(cvIplImage(seek)));
+  if (faces.empty()) {
+    result.reason = "dlib's face detector found no face";
+    return result;
+  }
+  if (shrink < 1)
+    for (dlib::rectangle& r : faces)
+      r = dlib::rectangle(std::lround(static_cast<double>(r.left()) / shrink),
+                          std::lround(static_cast<double>(r.top()) / shrink),
+                          std::lround(static_cast<double>(r.right()) / shrink),
+                          std::lround(static_cast<double>(r.bottom()) / shrink));
+  static std::unique_ptr<Model> model;
   if (!model || model->path != model_path) {
     auto m = std::make_unique<Model>();
     m->path = model_path;
@@ -48,7 +73,6 @@ FaceLandmarksResult DetectFaceLandmarks(const cv::Mat& grey, const std::string& 
   // cv_image wraps the cv::Mat's pixels without a copy.
   const cv::Mat continuous = grey.isContinuous() ? grey : grey.clone();
   const dlib::cv_image<unsigned char> image(cvIplImage(continuous));
-  const std::vector<dlib::rectangle> faces = model->detector(image);
   for (const dlib::rectangle& f : faces) {
     const dlib::full_object_detection shape = model->predictor(image, f);
     if (shape.num_parts() != 68) continue;

@@ -113,6 +113,9 @@ struct FaceLandmarksResult {
   std::string reason;  // why none
 };
 bool DlibAvailable();
+// Faces are detected on a copy at most 1280 px wide (the detector's time grows
+// with the pixels), the landmarks placed on `grey` itself; the model at
+// `model_path` is loaded (once per path and process) only when a face is found.
 FaceLandmarksResult DetectFaceLandmarks(const cv::Mat& grey, const std::string& model_path);
 
 }  // namespace lidcal::measure
