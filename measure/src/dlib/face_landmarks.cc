@@ -43,10 +43,11 @@ FaceLandmarksResult DetectFaceLandmarks(const cv::Mat& grey, const std::string& 
   FaceLandmarksResult result;
   std::lock_guard<std::mutex> lock(ModelMutex());  // dlib's objects are not shared across threads
   static dlib::frontal_face_detector detector = dlib::get_frontal_face_detector();
+  // cv_image wraps a continuous cv::Mat's pixels without a copy.
+  const cv::Mat continuous = grey.isContinuous() ? grey : grey.clone();
   const double shrink = std::min(1.0, static_cast<double>(kMaxDetectWidthPx) / grey.cols);
-  cv::Mat seek = grey;
-  if (shrink < 1) cv::resize(grey, seek, cv::Size(), shrink, shrink, cv::INTER_AREA);
-  if (!seek.isContinuous()) seek = seek.clone();
+  cv::Mat seek = continuous;  // a resized copy is continuous
+  if (shrink < 1) cv::resize(continuous, seek, cv::Size(), shrink, shrink, cv::INTER_AREA);
   std::vector<dlib::rectangle> faces = detector(dlib::cv_image<unsigned char>(cvIplImage(seek)));
   if (faces.empty()) {
     result.reason = "dlib's face detector found no face";
@@ -70,8 +71,6 @@ FaceLandmarksResult DetectFaceLandmarks(const cv::Mat& grey, const std::string& 
     }
     model = std::move(m);
   }
-  // cv_image wraps the cv::Mat's pixels without a copy.
-  const cv::Mat continuous = grey.isContinuous() ? grey : grey.clone();
   const dlib::cv_image<unsigned char> image(cvIplImage(continuous));
   for (const dlib::rectangle& f : faces) {
     const dlib::full_object_detection shape = model->predictor(image, f);
