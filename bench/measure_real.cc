@@ -193,6 +193,30 @@ std::string Cell(const Tally& t) {
   return b;
 }
 
+// `grey` turned by `deg` (counter-clockwise on screen) about its centre, on a
+// canvas that holds all of it (edges replicated), and the map of its points.
+struct Turned {
+  cv::Mat grey;
+  cv::Matx23d m;
+  cv::Point2d operator()(const cv::Point2d& p) const {
+    return {m(0, 0) * p.x + m(0, 1) * p.y + m(0, 2), m(1, 0) * p.x + m(1, 1) * p.y + m(1, 2)};
+  }
+};
+Turned Turn(const cv::Mat& grey, double deg) {
+  cv::Mat m = cv::getRotationMatrix2D(
+      cv::Point2f(static_cast<float>(grey.cols - 1) / 2, static_cast<float>(grey.rows - 1) / 2),
+      deg, 1.0);
+  const double c = std::abs(m.at<double>(0, 0)), s = std::abs(m.at<double>(0, 1));
+  const int w = static_cast<int>(std::ceil(grey.cols * c + grey.rows * s)),
+            h = static_cast<int>(std::ceil(grey.cols * s + grey.rows * c));
+  m.at<double>(0, 2) += (w - grey.cols) / 2.0;
+  m.at<double>(1, 2) += (h - grey.rows) / 2.0;
+  Turned t;
+  cv::warpAffine(grey, t.grey, m, cv::Size(w, h), cv::INTER_LINEAR, cv::BORDER_REPLICATE);
+  t.m = cv::Matx23d(m.ptr<double>());
+  return t;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -462,5 +486,35 @@ int main(int argc, char** argv) {
                    v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]));
   }
   confidence.Print(" (lids, ROI from annotation)");
+
+  // Heads rolled: every face turned by 20 and 30 degrees either way (the
+  // photo and its annotation), its eyes found and measured by lidcal's own
+  // locator. The error is vertical in the turned photo, at the turned
+  // point's x; a point is measured right within 3 % of the outer-canthus
+  // distance (dlib's median upright is 1 %).
+  std::printf(
+      "\n| faces turned by, deg | lidcal, automatic (own locator): median abs px, points "
+      "measured | of them within 3 %% of the outer-canthus distance |\n|---|---|---|\n");
+  const auto within = [](const Tally& t) {
+    return std::count_if(t.frac.begin(), t.frac.end(), [](double f) { return f <= 0.03; });
+  };
+  std::printf("| 0 (as photographed) | %s | %td |\n", Cell(all_auto).c_str(), within(all_auto));
+  for (const double deg : {-30.0, -20.0, 20.0, 30.0}) {
+    Tally t;
+    for (const Face& f : faces) {
+      if (f.points.empty()) continue;
+      const Turned turned = Turn(ToGrey(LoadImage(f.image)), deg);
+      const measure::PhotoMeasurement m = measure::MeasurePhoto(turned.grey, {}, own);
+      for (LidPoint p : f.points) {
+        p.p = turned(p.p);
+        const measure::EyeMeasurement& eye = m.eyes[p.eye];
+        const measure::LidMargin& lm = p.lid == 0 ? eye.lids.upper : eye.lids.lower;
+        t.Add(eye.found && lm.found ? YAt(lm.contour_px, p.p.x) : std::nullopt, p,
+              f.outer_canthus_px);
+      }
+    }
+    std::printf("| %+.0f | %s | %td |\n", deg, Cell(t).c_str(), within(t));
+    std::fflush(stdout);
+  }
   return 0;
 }
