@@ -10,126 +10,29 @@
 #include <opencv2/imgproc.hpp>
 #include <opencv2/objdetect.hpp>
 
+#include "eye_pair.h"
 #include "lidcal/measure/iris.h"
 #include "resample.h"
 
 namespace lidcal::measure {
 
-using detail::Rescale;
+using detail::kVerifyWidthPx;
 using detail::Unscale;
 
 namespace {
 
 constexpr const char* kDefaultCascadeDir = "/usr/share/opencv4/haarcascades";
 
+// How far the working copy is turned, either way, to level a rolled head for
+// the face cascade and the pairs (each finds faces and level pairs to about
+// 10-15 degrees of roll: turned by 25, heads rolled by about 10-40 degrees).
+constexpr double kRolledViewDeg = 25;
+
 // Whether the disc at `c` of radius `r` overlaps the rectangle `box`.
 bool CircleTouchesRect(const cv::Point2d& c, double r, const cv::Rect& box) {
   const double nx = std::clamp(c.x, static_cast<double>(box.x), static_cast<double>(box.br().x));
   const double ny = std::clamp(c.y, static_cast<double>(box.y), static_cast<double>(box.br().y));
   return std::hypot(c.x - nx, c.y - ny) < r;
-}
-
-struct Candidate {
-  cv::Point2d p;  // working-copy pixels
-  double votes = 0;
-};
-
-// Radial-symmetry vote (see FindIris): strong edges vote into their dark side
-// at radii [rmin, rmax], within `area`.
-cv::Mat DarkDiscVotes(const cv::Mat& small, const cv::Rect& area, double rmin, double rmax) {
-  cv::Mat blurred;
-  cv::GaussianBlur(small, blurred, cv::Size(0, 0), std::max(1.0, rmin / 6));
-  cv::Mat gx, gy, mag;
-  cv::Sobel(blurred, gx, CV_32F, 1, 0, 3);
-  cv::Sobel(blurred, gy, CV_32F, 0, 1, 3);
-  cv::magnitude(gx, gy, mag);
-  std::vector<float> values;
-  for (int y = area.y; y < area.br().y; ++y)
-    for (int x = area.x; x < area.br().x; ++x) values.push_back(mag.at<float>(y, x));
-  cv::Mat votes = cv::Mat::zeros(small.size(), CV_32F);
-  if (values.empty()) return votes;
-  const auto q = values.begin() + static_cast<long>(values.size() * 9 / 10);
-  std::nth_element(values.begin(), q, values.end());
-  // Sobel units (8 × grey levels per px): an iris edge is tens of levels over a
-  // pixel or two; noise on flat skin stays under this floor.
-  const float strong = std::max(48.0f, *q);
-  const double dr = std::max(0.5, (rmax - rmin) / 40);
-  for (int y = area.y; y < area.br().y; ++y) {
-    for (int x = area.x; x < area.br().x; ++x) {
-      const float m = mag.at<float>(y, x);
-      if (m < strong) continue;
-      const double ux = gx.at<float>(y, x) / m, uy = gy.at<float>(y, x) / m;
-      for (double r = rmin; r <= rmax; r += dr) {
-        const int cx = static_cast<int>(std::lround(x - r * ux)),
-                  cy = static_cast<int>(std::lround(y - r * uy));
-        if (!area.contains(cv::Point(cx, cy))) break;
-        votes.at<float>(cy, cx) += m / static_cast<float>(r);  // per unit of arc
-      }
-    }
-  }
-  cv::GaussianBlur(votes, votes, cv::Size(0, 0), std::max(1.0, rmin / 3));
-  return votes;
-}
-
-// FindIris in an eye ROI resampled to kVerifyWidthPx wide: whether a candidate
-// pair's discs are irises, at one cost whatever the photo's size. The ROI is
-// cut from the working copy when that still has half those pixels across (a
-// large photo), else from the photo. `roi` and the result are in photo pixels.
-constexpr double kVerifyWidthPx = 240;
-// The locator's rays are centred on the horizontal, not below it as in an eye
-// ROI: searched over a whole photo, the U of a closed lid's lash line or of a
-// hairline against the forehead is dark inside with a bright edge below, and
-// rays reaching down to 50° below the horizontal find those a circle (a shut
-// eye was confirmed as an iris, and a hair bun as a close-up's iris).
-IrisOptions LocatorIris() {
-  IrisOptions o;
-  o.side_arc_center_deg = 0;
-  return o;
-}
-IrisResult IrisIn(const cv::Mat& grey, const cv::Mat& small, double scale, cv::Rect roi,
-                  const IrisOptions& options = LocatorIris()) {
-  roi &= cv::Rect(0, 0, grey.cols, grey.rows);
-  if (roi.width < 16 || roi.height < 8) return {};
-  const bool from_small = scale < 1 && roi.width * scale >= kVerifyWidthPx / 2;
-  const double s = from_small ? scale : 1.0;  // source px per photo px
-  const cv::Rect src = from_small ? cv::Rect(static_cast<int>(std::lround(roi.x * s)),
-                                             static_cast<int>(std::lround(roi.y * s)),
-                                             static_cast<int>(std::lround(roi.width * s)),
-                                             static_cast<int>(std::lround(roi.height * s))) &
-                                        cv::Rect(0, 0, small.cols, small.rows)
-                                  : roi;
-  const double f = kVerifyWidthPx / src.width;
-  cv::Mat patch;
-  cv::resize((from_small ? small : grey)(src), patch, cv::Size(), f, f,
-             f < 1 ? cv::INTER_AREA : cv::INTER_CUBIC);
-  IrisResult r = FindIris(patch, cv::Rect(0, 0, patch.cols, patch.rows), options);
-  if (!r.found) return r;
-  r.center_px = Unscale(Unscale(r.center_px, f) + cv::Point2d(src.tl()), s);
-  r.radius_px /= f * s;
-  r.pupil_center_px = r.center_px;  // only the iris is checked here
-  r.pupil_radius_px = 0;
-  r.pupil_found = false;
-  r.limbus_px.clear();
-  return r;
-}
-
-std::vector<Candidate> Peaks(const cv::Mat& votes, double min_dist, size_t max_count) {
-  cv::Mat dil;
-  cv::dilate(
-      votes, dil,
-      cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * static_cast<int>(min_dist) + 1,
-                                                            2 * static_cast<int>(min_dist) + 1)));
-  std::vector<Candidate> out;
-  for (int y = 0; y < votes.rows; ++y) {
-    for (int x = 0; x < votes.cols; ++x) {
-      const float v = votes.at<float>(y, x);
-      if (v > 0 && v >= dil.at<float>(y, x)) out.push_back({cv::Point2d(x, y), v});
-    }
-  }
-  std::sort(out.begin(), out.end(),
-            [](const Candidate& a, const Candidate& b) { return a.votes > b.votes; });
-  if (out.size() > max_count) out.resize(max_count);
-  return out;
 }
 
 // The median grey level of `img` just outside a circle, at 1.1-1.3 radii on
@@ -299,9 +202,12 @@ EyeLocation LocateEyes(const cv::Mat& grey, const EyeFinderOptions& options) {
   // cascade missed (a turned or small one) and a dark disc elsewhere in the
   // photo: a face dlib finds wins. (dlib's detector found no face in any of
   // the 236 clinical close-ups; it found Einstein's, whose photo's dark
-  // corner had been taken for a close-up.)
+  // corner had been taken for a close-up.) So may a face the cascade saw only
+  // in a turned copy: on Einstein's photo, a false one with two dark discs
+  // confirmed as irises.
   const bool bare_close_up = own.found && own.one_eye && !own.face_seen;
-  if (own.found && !bare_close_up) return own;
+  const bool turned_face = own.found && own.method == kRolledFaceMethod;
+  if (own.found && !bare_close_up && !turned_face) return own;
   EyeLocation d = LocateWithDlib(grey, options);
   if (d.found) return d;
   if (own.found) return own;
@@ -321,137 +227,50 @@ EyeLocation LocateOwn(const cv::Mat& grey, const EyeFinderOptions& options) {
   cv::Mat small;
   cv::resize(grey, small, cv::Size(), scale, scale, cv::INTER_AREA);
 
-  // 1. Face box, when the cascade finds one.
-  cv::Rect area(0, 0, small.cols, small.rows);
-  double ref_width = small.cols;                // what the iris size is taken relative to
-  double rmin_frac = 0.025, rmax_frac = 0.075;  // eye-region photo: R ≈ width / 19
-  double dmin_frac = 0.35, dmax_frac = 0.8;     // interpupillary distance / width
-  loc.method = "iris pair";
-  bool face_found = false;
-  cv::Rect face_box;  // the face the eyes are searched in (small copy's px)
+  // 1-4. The face's pair. A head rolled past about 10 degrees hides its face
+  //      from the cascade and its eyes from the level pairs (or pairs one eye
+  //      with a brow): the copy is also turned by kRolledViewDeg either way,
+  //      and a face found there with its pair confirmed is taken when the
+  //      cascade is surer of it than of any face upright (more windows
+  //      merged: the face upright in its view). Otherwise the upright search
+  //      stands (a photo of the eye region, a face with one eye seen). On the
+  //      shared faces turned by 20, 25 and 30 degrees either way, the upright
+  //      search alone located 18 of 132 eyes, with the turned copies 71.
   const std::filesystem::path cascade =
       std::filesystem::path(options.cascade_dir.empty() ? kDefaultCascadeDir
                                                         : options.cascade_dir) /
       "haarcascade_frontalface_default.xml";
+  std::optional<cv::CascadeClassifier> face;
   std::error_code ec;
   if (std::filesystem::is_regular_file(cascade, ec)) {
-    cv::CascadeClassifier face;
-    if (face.load(cascade.string())) {
-      cv::Mat eq;
-      cv::equalizeHist(small, eq);
-      std::vector<cv::Rect> faces;
-      std::vector<int> detections;  // the cascade's windows merged into each face
-      const int min_face = std::max(24, small.cols / 8);
-      face.detectMultiScale(eq, faces, detections, 1.1, 4, 0, cv::Size(min_face, min_face));
-      if (!faces.empty()) {
-        // The face the cascade is surest of: the most windows merged (on the
-        // shared faces, 9-121 for the annotated faces, 5-8 for the other boxes
-        // in those photos; one of them, on the hair, larger than the face),
-        // the larger of equals.
-        size_t best = 0;
-        for (size_t k = 1; k < faces.size(); ++k)
-          if (detections[k] > detections[best] ||
-              (detections[k] == detections[best] && faces[k].area() > faces[best].area()))
-            best = k;
-        const cv::Rect f = faces[best];
-        face_box = f;
-        area = cv::Rect(f.x, f.y + f.height / 6, f.width, f.height * 5 / 12) &
-               cv::Rect(0, 0, small.cols, small.rows);
-        ref_width = f.width;
-        rmin_frac = 0.02;
-        rmax_frac = 0.06;
-        dmin_frac = 0.25;
-        dmax_frac = 0.6;
-        loc.method = "face cascade + iris pair";
-        face_found = true;
-        loc.face_seen = true;
-      }
-    }
+    face.emplace();
+    if (!face->load(cascade.string())) face.reset();
   }
-
-  // 2. Candidates, 3. the best pair.
-  const double rmin = std::max(2.0, rmin_frac * ref_width), rmax = rmax_frac * ref_width;
-  const cv::Mat votes = DarkDiscVotes(small, area, rmin, rmax);
-  const std::vector<Candidate> cand = Peaks(votes, 2 * rmin, 12);
-  // The pairs side by side at a plausible distance, best first (votes, and
-  // how level they are).
-  struct Pair {
-    double score;
-    size_t i, j;
-  };
-  std::vector<Pair> pairs;
-  for (size_t i = 0; i < cand.size(); ++i) {
-    for (size_t j = 0; j < cand.size(); ++j) {
-      const cv::Point2d a = cand[i].p, b = cand[j].p;
-      if (a.x >= b.x) continue;
-      const double d = cv::norm(b - a);
-      if (d < dmin_frac * ref_width || d > dmax_frac * ref_width) continue;
-      if (std::abs(b.y - a.y) > 0.25 * d) continue;
-      pairs.push_back(
-          {std::sqrt(cand[i].votes * cand[j].votes) * (1.0 - std::abs(b.y - a.y) / d), i, j});
+  cv::CascadeClassifier* const face_cascade = face ? &*face : nullptr;
+  detail::PairSearch found = detail::SearchPair(grey, small, scale, 0, face_cascade);
+  if (found.face_found || !found.have_pair) {
+    std::optional<detail::PairSearch> rolled;
+    for (const double roll_deg : {kRolledViewDeg, -kRolledViewDeg}) {
+      detail::PairSearch t = detail::SearchPair(grey, small, scale, roll_deg, face_cascade);
+      if (t.face_found && t.have_pair &&
+          (!found.face_found || t.face_windows > found.face_windows) &&
+          (!rolled || t.face_windows > rolled->face_windows))
+        rolled = std::move(t);
     }
+    if (rolled) found = std::move(*rolled);
   }
-  std::stable_sort(pairs.begin(), pairs.end(),
-                   [](const Pair& a, const Pair& b) { return a.score > b.score; });
-  // 4. The first of the best pairs whose two discs are irises of one face: an
-  //    iris found at each, of nearly one size and about 10.8 radii apart
-  //    (kMaxIrisRatio, kMinEyeDistanceR, kMaxEyeDistanceR), both of the size
-  //    and at the distance the face gives them. Dark blobs in hair,
-  //    brows or nostrils make pairs too; they rarely hold a limbus. When no
-  //    pair has two irises (one eye closed, say), the best pair with one
-  //    plausible iris is taken, so that the open eye is still measured.
+  const bool face_found = found.face_found;
+  loc.face_seen = face_found;
+  loc.method = face_found ? "face cascade + iris pair" : "iris pair";
+  if (found.roll_deg != 0) loc.method = kRolledFaceMethod;
+  const double rmax = found.rmax;
+  const bool have_pair = found.have_pair, have_one = found.have_one;
+  const std::array<IrisResult, 2>& pair_iris = found.pair_iris;
+  const double pair_d = found.pair_d;
+  const std::array<cv::Point2d, 2>& one_centre = found.one_centre;
+  const double one_d = found.one_d;
   const cv::Rect photo(0, 0, grey.cols, grey.rows);
-  const auto roi_at = [&](cv::Point2d c, double d) {
-    const int w = static_cast<int>(std::lround(0.7 * d)),
-              h = static_cast<int>(std::lround(0.48 * d));
-    return cv::Rect(static_cast<int>(std::lround(c.x - w / 2.0)),
-                    static_cast<int>(std::lround(c.y - h / 2.0)), w, h) &
-           photo;
-  };
-  const auto size_fits = [&](double r) {
-    return r >= 0.8 * rmin / scale && r <= 1.25 * rmax / scale;
-  };
-  const auto apart_fits = [](double d, double r) {
-    return d >= kMinEyeDistanceR * r && d <= kMaxEyeDistanceR * r;
-  };
-  const auto distance_fits = [&](double d) {
-    return d >= dmin_frac * ref_width / scale && d <= dmax_frac * ref_width / scale;
-  };
-  constexpr size_t kPairsTried = 6;
-  bool have_pair = false;
-  std::array<IrisResult, 2> pair_iris;
-  double pair_d = 0;
-  bool have_one = false;
-  std::array<cv::Point2d, 2> one_centre;
-  double one_d = 0;
-  const size_t tried = std::min(kPairsTried, pairs.size());
-  for (size_t k = 0; k < tried; ++k) {
-    const std::array<cv::Point2d, 2> eye = {Unscale(cand[pairs[k].i].p, scale),
-                                            Unscale(cand[pairs[k].j].p, scale)};
-    const double d0 = cv::norm(eye[1] - eye[0]);
-    std::array<IrisResult, 2> iris;
-    for (size_t e = 0; e < 2; ++e) iris[e] = IrisIn(grey, small, scale, roi_at(eye[e], d0));
-    if (!iris[0].found || !iris[1].found) {
-      for (size_t e = 0; e < 2 && !have_one; ++e) {
-        const double r = iris[e].radius_px;
-        if (!iris[e].found || !size_fits(r) || !apart_fits(d0, r)) continue;
-        have_one = true;
-        one_centre = eye;
-        one_centre[e] = iris[e].center_px;
-        one_d = d0;
-      }
-      continue;
-    }
-    const double d = cv::norm(iris[1].center_px - iris[0].center_px);
-    const double r_lo = std::min(iris[0].radius_px, iris[1].radius_px),
-                 r_hi = std::max(iris[0].radius_px, iris[1].radius_px);
-    if (r_hi > kMaxIrisRatio * r_lo || !apart_fits(d, r_hi) || !apart_fits(d, r_lo)) continue;
-    if (!size_fits(r_lo) || !size_fits(r_hi) || !distance_fits(d)) continue;
-    have_pair = true;
-    pair_iris = iris;
-    pair_d = d;
-    break;
-  }
+  const auto roi_at = [&](cv::Point2d c, double d) { return detail::EyeRoi(grey, c, d); };
   // 5. A close-up of one eye: its iris is far larger than an eye-region
   //    photo's (radius 4-25 % of the photo's width against 2.5-7.5 %). One
   //    bigger than any iris of a pair wins over a pair with one iris confirmed,
@@ -511,9 +330,9 @@ EyeLocation LocateOwn(const cv::Mat& grey, const EyeFinderOptions& options) {
   // so that disc is something else in the photo (a ball, a lamp). The face's
   // eyes are measured, and the close-up too (MeasurePhoto keeps the reading
   // that measures more lids).
-  const bool face_beside_one =
-      one && face_found && have_one &&
-      !CircleTouchesRect(Rescale(one->center_px, scale), one->radius_px * scale, face_box);
+  const bool face_beside_one = one && face_found && have_one &&
+                               !CircleTouchesRect(found.ViewOf(one->center_px, scale),
+                                                  one->radius_px * scale, found.face_box);
   if (one && !face_beside_one && (have_pair || !have_one || one->radius_px > 1.25 * rmax / scale)) {
     loc.center_px = {one->center_px, one->center_px};
     loc.roi = {close_up, cv::Rect()};
@@ -533,12 +352,12 @@ EyeLocation LocateOwn(const cv::Mat& grey, const EyeFinderOptions& options) {
     loc.found = true;
     return loc;
   }
-  loc.reason = pairs.empty() ? "no eye found (" + std::to_string(cand.size()) +
-                                   " iris-like dark discs, none side by side at a plausible "
-                                   "distance, and no iris of a one-eye close-up)"
-                             : "no eye found (" + std::to_string(tried) +
-                                   " pairs of dark discs tried, none with an iris of the face's "
-                                   "size, and no iris of a one-eye close-up)";
+  loc.reason = found.pairs == 0 ? "no eye found (" + std::to_string(found.candidates) +
+                                      " iris-like dark discs, none side by side at a plausible "
+                                      "distance, and no iris of a one-eye close-up)"
+                                : "no eye found (" + std::to_string(found.tried) +
+                                      " pairs of dark discs tried, none with an iris of the face's "
+                                      "size, and no iris of a one-eye close-up)";
   return loc;
 }
 

@@ -67,12 +67,15 @@ struct EyeFinderOptions {
 
 // EyeLocation::method (and PhotoMeasurement::eye_source) of a one-eye close-up.
 inline constexpr char kCloseUpMethod[] = "one-eye close-up (iris)";
+// And of a pair found in a face the cascade saw only in a turned copy of the
+// photo (a rolled head).
+inline constexpr char kRolledFaceMethod[] = "face cascade on a turned copy + iris pair";
 
 struct EyeLocation {
   bool found = false;
   std::string reason;  // why not (when !found)
   // "face cascade + iris pair", "iris pair" (either with " (one iris
-  // confirmed)"), kCloseUpMethod or "dlib landmarks"
+  // confirmed)"), kRolledFaceMethod, kCloseUpMethod or "dlib landmarks"
   std::string method;
   std::array<cv::Rect, 2> roi;  // [0] the subject's right eye (image left), [1] the left
   // A close-up of one eye: roi[0] holds it, its side not yet known (MeasurePhoto
