@@ -26,6 +26,7 @@
 #include "confidence_table.h"
 #include "lid_quality.h"
 #include "lidcal/core/image_io.h"
+#include "lidcal/core/turn.h"
 #include "lidcal/measure/measure.h"
 #include "polyline.h"
 
@@ -191,30 +192,6 @@ std::string Cell(const Tally& t) {
   std::snprintf(b, sizeof b, "%.2f px (%.4f) n=%zu%s", Median(t.px), Median(t.frac), t.px.size(),
                 t.missed ? (" miss " + std::to_string(t.missed)).c_str() : "");
   return b;
-}
-
-// `grey` turned by `deg` (counter-clockwise on screen) about its centre, on a
-// canvas that holds all of it (edges replicated), and the map of its points.
-struct Turned {
-  cv::Mat grey;
-  cv::Matx23d m;
-  cv::Point2d operator()(const cv::Point2d& p) const {
-    return {m(0, 0) * p.x + m(0, 1) * p.y + m(0, 2), m(1, 0) * p.x + m(1, 1) * p.y + m(1, 2)};
-  }
-};
-Turned Turn(const cv::Mat& grey, double deg) {
-  cv::Mat m = cv::getRotationMatrix2D(
-      cv::Point2f(static_cast<float>(grey.cols - 1) / 2, static_cast<float>(grey.rows - 1) / 2),
-      deg, 1.0);
-  const double c = std::abs(m.at<double>(0, 0)), s = std::abs(m.at<double>(0, 1));
-  const int w = static_cast<int>(std::ceil(grey.cols * c + grey.rows * s)),
-            h = static_cast<int>(std::ceil(grey.cols * s + grey.rows * c));
-  m.at<double>(0, 2) += (w - grey.cols) / 2.0;
-  m.at<double>(1, 2) += (h - grey.rows) / 2.0;
-  Turned t;
-  cv::warpAffine(grey, t.grey, m, cv::Size(w, h), cv::INTER_LINEAR, cv::BORDER_REPLICATE);
-  t.m = cv::Matx23d(m.ptr<double>());
-  return t;
 }
 
 }  // namespace
@@ -503,8 +480,8 @@ int main(int argc, char** argv) {
     Tally t;
     for (const Face& f : faces) {
       if (f.points.empty()) continue;
-      const Turned turned = Turn(ToGrey(LoadImage(f.image)), deg);
-      const measure::PhotoMeasurement m = measure::MeasurePhoto(turned.grey, {}, own);
+      const TurnedImage turned = TurnOnWidenedCanvas(ToGrey(LoadImage(f.image)), deg);
+      const measure::PhotoMeasurement m = measure::MeasurePhoto(turned.image, {}, own);
       for (LidPoint p : f.points) {
         p.p = turned(p.p);
         const measure::EyeMeasurement& eye = m.eyes[p.eye];

@@ -1,10 +1,11 @@
-# lidcal::core — image loading, JSON, errors, atomic writes, the session manifest.
+# lidcal::core — image loading and turning, JSON, errors, atomic writes, the session manifest.
 add_library(lidcal_core
   src/error.cc
   src/file_io.cc
   src/image_io.cc
   src/json_io.cc
-  src/session.cc)
+  src/session.cc
+  src/turn.cc)
 add_library(lidcal::core ALIAS lidcal_core)
 target_include_directories(lidcal_core PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
                                           $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)

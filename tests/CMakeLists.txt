@@ -3,6 +3,7 @@ lidcal_add_test(NAME core/json_io SOURCES json_io_test.cc LIBS lidcal::core)
 lidcal_add_test(NAME core/file_io SOURCES file_io_test.cc LIBS lidcal::core)
 lidcal_add_test(NAME core/image_io SOURCES image_io_test.cc LIBS lidcal::core opencv_imgcodecs)
 lidcal_add_test(NAME core/session SOURCES session_test.cc LIBS lidcal::core opencv_imgcodecs)
+lidcal_add_test(NAME core/turn SOURCES turn_test.cc LIBS lidcal::core opencv_core)
 lidcal_add_test(NAME render/ground_truth SOURCES render_test.cc
                 LIBS lidcal::render opencv_imgproc opencv_imgcodecs opencv_calib3d apriltag::apriltag)
 target_include_directories(test_render_ground_truth PRIVATE ${PROJECT_SOURCE_DIR}/render/src)

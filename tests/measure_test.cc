@@ -14,6 +14,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "lidcal/core/image_io.h"
+#include "lidcal/core/turn.h"
 #include "lidcal/render/render.h"
 #include "measure_eye.h"
 #include "test_util.h"
@@ -712,31 +713,19 @@ TEST(Measure, AFaceRolledBy25DegreesIsFoundInATurnedCopy) {
     for (size_t i = 36 + 6 * e; i < 42 + 6 * e; ++i) eye[e] += p[i] / 6.0;
   }
   for (const double deg : {25.0, -25.0}) {
-    cv::Mat m = cv::getRotationMatrix2D(
-        cv::Point2f(static_cast<float>(grey.cols - 1) / 2, static_cast<float>(grey.rows - 1) / 2),
-        deg, 1.0);
-    const double c = std::abs(m.at<double>(0, 0)), s = std::abs(m.at<double>(0, 1));
-    const cv::Size size(static_cast<int>(std::ceil(grey.cols * c + grey.rows * s)),
-                        static_cast<int>(std::ceil(grey.cols * s + grey.rows * c)));
-    m.at<double>(0, 2) += (size.width - grey.cols) / 2.0;
-    m.at<double>(1, 2) += (size.height - grey.rows) / 2.0;
-    cv::Mat turned;
-    cv::warpAffine(grey, turned, m, size, cv::INTER_LINEAR, cv::BORDER_REPLICATE);
-    const cv::Matx23d t(m.ptr<double>());
+    const TurnedImage turned = TurnOnWidenedCanvas(grey, deg);
     EyeFinderOptions o;
     o.locator = "own";
-    const EyeLocation loc = LocateEyes(turned, o);
+    const EyeLocation loc = LocateEyes(turned.image, o);
     ASSERT_TRUE(loc.found) << deg << " deg: " << loc.reason;
     EXPECT_EQ(loc.method, kRolledFaceMethod) << deg << " deg";
     for (size_t e = 0; e < 2; ++e) {
-      const cv::Point2d want(t(0, 0) * eye[e].x + t(0, 1) * eye[e].y + t(0, 2),
-                             t(1, 0) * eye[e].x + t(1, 1) * eye[e].y + t(1, 2));
-      EXPECT_LT(cv::norm(loc.center_px[e] - want), 6.0) << deg << " deg, eye " << e;
+      EXPECT_LT(cv::norm(loc.center_px[e] - turned(eye[e])), 6.0) << deg << " deg, eye " << e;
     }
     if (deg < 0) continue;  // one turn measured: the lids' own roll is tested elsewhere
     MeasureOptions mo;
     mo.finder.locator = "own";
-    const PhotoMeasurement pm = MeasurePhoto(turned, {}, mo);
+    const PhotoMeasurement pm = MeasurePhoto(turned.image, {}, mo);
     for (size_t e = 0; e < 2; ++e)
       EXPECT_TRUE(pm.eyes[e].lids.upper.found) << "eye " << e << ": " << pm.eyes[e].reason;
   }

@@ -6,6 +6,7 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "lidcal/core/turn.h"
 #include "lidcal/measure/eyes.h"
 #include "resample.h"
 
@@ -129,21 +130,10 @@ PairSearch SearchPair(const cv::Mat& grey, const cv::Mat& small, double scale, d
   PairSearch out;
   out.roll_deg = roll_deg;
   // The view: the working copy turned about its centre on a canvas that holds
-  // all of it (the skin at its edge carried on outward, so that the canvas's
-  // corners make no edges of their own).
-  cv::Mat view = small;
-  if (roll_deg != 0) {
-    cv::Mat m = cv::getRotationMatrix2D(
-        cv::Point2f(static_cast<float>(small.cols - 1) / 2, static_cast<float>(small.rows - 1) / 2),
-        roll_deg, 1.0);
-    const double c = std::abs(m.at<double>(0, 0)), s = std::abs(m.at<double>(0, 1));
-    const int w = static_cast<int>(std::ceil(small.cols * c + small.rows * s)),
-              h = static_cast<int>(std::ceil(small.cols * s + small.rows * c));
-    m.at<double>(0, 2) += (w - small.cols) / 2.0;
-    m.at<double>(1, 2) += (h - small.rows) / 2.0;
-    cv::warpAffine(small, view, m, cv::Size(w, h), cv::INTER_LINEAR, cv::BORDER_REPLICATE);
-    out.view_from_small = cv::Matx23d(m.ptr<double>());
-  }
+  // all of it.
+  const TurnedImage turned = TurnOnWidenedCanvas(small, roll_deg);
+  const cv::Mat& view = turned.image;
+  out.view_from_small = turned.from_original;
   cv::Matx23d small_from_view;
   cv::invertAffineTransform(out.view_from_small, small_from_view);
   const auto photo_of = [&](const cv::Point2d& v) {
