@@ -20,6 +20,12 @@
 //     canthi make well-voted pairs too; they rarely hold a limbus. The ROIs are
 //     centred on those irises and sized from their distance (an eye's fissure
 //     is about 0.45 interpupillary distances wide).
+//  1-4 run again on the copy turned by 25 degrees either way when the upright
+//     search finds a face or no confirmed pair: a head rolled past about 10
+//     degrees hides its face from the cascade and its eyes from the level
+//     pairs. A face found there with its pair confirmed is taken when the
+//     cascade merged more windows into it than into any face upright
+//     (kRolledFaceMethod).
 //  5. No such pair: a close-up of one eye, whose iris radius is 4-25 % of the
 //     photo's width (the best of four dark discs that size whose limbus
 //     FindIris confirms), or the best pair with one iris confirmed (one eye
@@ -28,8 +34,9 @@
 //
 // Optionally (LIDCAL_WITH_DLIB, on by default when dlib is installed), dlib's
 // HOG face detector and 68-point shape predictor locate the eyes instead:
-// `locator` "dlib", or "auto" when lidcal's own finder finds no pair, or only
-// a one-eye close-up in a photo where the face cascade saw no face. dlib's
+// `locator` "dlib", or "auto" when lidcal's own finder finds no pair, only
+// a one-eye close-up in a photo where the face cascade saw no face, or a face
+// seen only in a turned copy. dlib's
 // model (libdlib-data) was trained on iBUG 300-W, whose terms restrict it to
 // non-commercial use; lidcal works fully without it.
 #pragma once
