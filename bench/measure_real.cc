@@ -10,6 +10,7 @@
 // COFW: 12, 14 upper and 13, 15 lower apex. Caveat: dlib's model was trained on
 // iBUG 300-W, which contains the LFPW training images used here.
 #include <algorithm>
+#include <array>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -476,22 +477,25 @@ int main(int argc, char** argv) {
     return std::count_if(t.frac.begin(), t.frac.end(), [](double f) { return f <= 0.03; });
   };
   std::printf("| 0 (as photographed) | %s | %td |\n", Cell(all_auto).c_str(), within(all_auto));
-  for (const double deg : {-30.0, -20.0, 20.0, 30.0}) {
-    Tally t;
-    for (const Face& f : faces) {
-      if (f.points.empty()) continue;
-      const TurnedImage turned = TurnOnWidenedCanvas(ToGrey(LoadImage(f.image)), deg);
+  constexpr std::array<double, 4> kTurnsDeg = {-30.0, -20.0, 20.0, 30.0};
+  std::array<Tally, kTurnsDeg.size()> turned_tally;
+  for (const Face& f : faces) {
+    if (f.points.empty()) continue;
+    const cv::Mat grey = ToGrey(LoadImage(f.image));  // decoded once for every turn
+    for (size_t k = 0; k < kTurnsDeg.size(); ++k) {
+      const TurnedImage turned = TurnOnWidenedCanvas(grey, kTurnsDeg[k]);
       const measure::PhotoMeasurement m = measure::MeasurePhoto(turned.image, {}, own);
       for (LidPoint p : f.points) {
         p.p = turned(p.p);
         const measure::EyeMeasurement& eye = m.eyes[p.eye];
         const measure::LidMargin& lm = p.lid == 0 ? eye.lids.upper : eye.lids.lower;
-        t.Add(eye.found && lm.found ? YAt(lm.contour_px, p.p.x) : std::nullopt, p,
-              f.outer_canthus_px);
+        turned_tally[k].Add(eye.found && lm.found ? YAt(lm.contour_px, p.p.x) : std::nullopt, p,
+                            f.outer_canthus_px);
       }
     }
-    std::printf("| %+.0f | %s | %td |\n", deg, Cell(t).c_str(), within(t));
-    std::fflush(stdout);
   }
+  for (size_t k = 0; k < kTurnsDeg.size(); ++k)
+    std::printf("| %+.0f | %s | %td |\n", kTurnsDeg[k], Cell(turned_tally[k]).c_str(),
+                within(turned_tally[k]));
   return 0;
 }
