@@ -5,7 +5,6 @@
 
 #include <array>
 #include <cstddef>
-#include <string>
 
 #include <opencv2/core.hpp>
 #include <opencv2/objdetect.hpp>
