@@ -465,7 +465,7 @@ int main(int argc, char** argv) {
   }
   confidence.Print(" (lids, ROI from annotation)");
 
-  // Heads rolled: every face turned by 20 and 30 degrees either way (the
+  // Heads rolled: every face turned by 10, 20 and 30 degrees either way (the
   // photo and its annotation), its eyes found and measured by lidcal's own
   // locator. The error is vertical in the turned photo, at the turned
   // point's x; a point is measured right within 3 % of the outer-canthus
@@ -477,7 +477,7 @@ int main(int argc, char** argv) {
     return std::count_if(t.frac.begin(), t.frac.end(), [](double f) { return f <= 0.03; });
   };
   std::printf("| 0 (as photographed) | %s | %td |\n", Cell(all_auto).c_str(), within(all_auto));
-  constexpr std::array<double, 4> kTurnsDeg = {-30.0, -20.0, 20.0, 30.0};
+  constexpr std::array<double, 6> kTurnsDeg = {-30.0, -20.0, -10.0, 10.0, 20.0, 30.0};
   std::array<Tally, kTurnsDeg.size()> turned_tally;
   for (const Face& f : faces) {
     if (f.points.empty()) continue;
