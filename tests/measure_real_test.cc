@@ -167,6 +167,37 @@ TEST(Measure, AFaceRolledBy25DegreesIsFoundInATurnedCopy) {
   }
 }
 
+TEST(Measure, OfTheConfirmedPairsTheOneWithMoreLimbusSeenIsTaken) {
+  // LFPW image_0002 turned by 10 degrees either way: the cascade still finds
+  // the face upright, and two pairs in its eye band pass the iris checks: the
+  // eyes, and a better-voted pair above them (brows and lashes) on which
+  // about a third of FindIris's rays reach a limbus, against about 0.6 on
+  // the eyes. The pair taken is the eyes (the first confirmed pair, taken
+  // before, was the other one).
+  const std::filesystem::path dir = LfpwDir();
+  if (!std::filesystem::exists(dir / "image_0002.png"))
+    GTEST_SKIP() << dir << " not found: the real-photo check needs ../shared/data";
+  const cv::Mat grey = ToGrey(LoadImage(dir / "image_0002.png"));
+  const std::vector<cv::Point2d> p = ReadIbugPts(dir / "image_0002.pts");
+  ASSERT_EQ(p.size(), 68u);
+  std::array<cv::Point2d, 2> eye{};
+  for (size_t e = 0; e < 2; ++e) {
+    for (size_t i = 36 + 6 * e; i < 42 + 6 * e; ++i) eye[e] += p[i] / 6.0;
+  }
+  const double d = cv::norm(eye[1] - eye[0]);
+  for (const double deg : {10.0, -10.0}) {
+    const TurnedImage turned = TurnOnWidenedCanvas(grey, deg);
+    EyeFinderOptions o;
+    o.locator = "own";
+    const EyeLocation loc = LocateEyes(turned.image, o);
+    ASSERT_TRUE(loc.found) << deg << " deg: " << loc.reason;
+    EXPECT_TRUE(loc.face_seen) << deg << " deg";
+    for (size_t e = 0; e < 2; ++e) {
+      EXPECT_LT(cv::norm(loc.center_px[e] - turned(eye[e])), 0.1 * d) << deg << " deg, eye " << e;
+    }
+  }
+}
+
 TEST(Measure, AnIrisTooSmallForAnOpenFissureGivesNoLid) {
   // COFW 001805's left eye: an iris of about 3 px radius, its upper margin
   // lost in blur (the right eye is under a hand). Even a wide-open fissure

@@ -209,11 +209,17 @@ PairSearch SearchPair(const cv::Mat& grey, const cv::Mat& small, double scale, d
   std::stable_sort(pairs.begin(), pairs.end(),
                    [](const Pair& a, const Pair& b) { return a.score > b.score; });
   out.pairs = pairs.size();
-  // 4. The first of the best pairs whose two discs are irises of one face: an
+  // 4. Of the best pairs, those whose two discs are irises of one face: an
   //    iris found at each, of nearly one size and about 10.8 radii apart
   //    (kMaxIrisRatio, kMinEyeDistanceR, kMaxEyeDistanceR), both of the size
   //    and at the distance the face gives them. Dark blobs in hair,
-  //    brows or nostrils make pairs too; they rarely hold a limbus. When no
+  //    brows or nostrils make pairs too; they rarely hold a limbus, and when
+  //    they pass these tests they hold less of one than the eyes: the pair
+  //    taken is the one whose two irises have the most of their limbus seen
+  //    (the geometric mean of their shares of rays), not the best-voted. (On
+  //    the shared faces turned by 5-30 degrees either way, a brow or lash
+  //    pair with shares of 0.3-0.4 had outvoted the eyes at 0.6: the first
+  //    confirmed pair located 155 of 338 eyes, this one 174.) When no
   //    pair has two irises (one eye closed, say), the best pair with one
   //    plausible iris is kept, so that the open eye is still measured.
   const auto size_fits = [&](double r) {
@@ -225,14 +231,22 @@ PairSearch SearchPair(const cv::Mat& grey, const cv::Mat& small, double scale, d
   const auto distance_fits = [&](double d) { return d >= out.dmin && d <= out.dmax; };
   constexpr size_t kPairsTried = 6;
   out.tried = std::min(kPairsTried, pairs.size());
+  double best_limbus_seen = -1;
   for (size_t k = 0; k < out.tried; ++k) {
     const std::array<cv::Point2d, 2> eye = {photo_of(cand[pairs[k].i].p),
                                             photo_of(cand[pairs[k].j].p)};
     const double d0 = cv::norm(eye[1] - eye[0]);
     std::array<IrisResult, 2> iris;
-    for (size_t e = 0; e < 2; ++e) iris[e] = IrisIn(grey, small, scale, EyeRoi(grey, eye[e], d0));
+    iris[0] = IrisIn(grey, small, scale, EyeRoi(grey, eye[0], d0));
+    // Past a confirmed pair, one whose first iris could not beat it even
+    // with all of the second's rays on a limbus is not checked further.
+    if (out.have_pair &&
+        (!iris[0].found || iris[0].confidence <= best_limbus_seen * best_limbus_seen))
+      continue;
+    iris[1] = IrisIn(grey, small, scale, EyeRoi(grey, eye[1], d0));
     if (!iris[0].found || !iris[1].found) {
-      for (size_t e = 0; e < 2 && !out.have_one; ++e) {
+      // (A pair with one iris counts only before the first confirmed pair.)
+      for (size_t e = 0; e < 2 && !out.have_one && !out.have_pair; ++e) {
         const double r = iris[e].radius_px;
         if (!iris[e].found || !size_fits(r) || !apart_fits(d0, r)) continue;
         out.have_one = true;
@@ -247,10 +261,12 @@ PairSearch SearchPair(const cv::Mat& grey, const cv::Mat& small, double scale, d
                  r_hi = std::max(iris[0].radius_px, iris[1].radius_px);
     if (r_hi > kMaxIrisRatio * r_lo || !apart_fits(d, r_hi) || !apart_fits(d, r_lo)) continue;
     if (!size_fits(r_lo) || !size_fits(r_hi) || !distance_fits(d)) continue;
+    const double limbus_seen = std::sqrt(iris[0].confidence * iris[1].confidence);
+    if (out.have_pair && limbus_seen <= best_limbus_seen) continue;
+    best_limbus_seen = limbus_seen;
     out.have_pair = true;
     out.pair_iris = iris;
     out.pair_d = d;
-    break;
   }
   return out;
 }

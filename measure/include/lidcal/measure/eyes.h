@@ -13,13 +13,16 @@
 //     candidates.
 //  3. The pairs: two candidates side by side (nearly level, at a distance that
 //     fits the iris size), ranked by their votes.
-//  4. The first of the six best pairs whose discs are two irises of one face:
+//  4. Of the six best pairs, those whose discs are two irises of one face:
 //     FindIris finds an iris around each (on a copy of the region 240 px
 //     wide), the radii agree within 1.4 times, the irises lie 6-16 radii apart
 //     and their size and distance fit the face (or the photo). Hair, brows and
-//     canthi make well-voted pairs too; they rarely hold a limbus. The ROIs are
-//     centred on those irises and sized from their distance (an eye's fissure
-//     is about 0.45 interpupillary distances wide).
+//     canthi make well-voted pairs too; they rarely hold a limbus, and less of
+//     one than the eyes when they do: the pair taken is the one on whose two
+//     irises the most of FindIris's rays reach a limbus (the geometric mean of
+//     the two shares), whatever its votes. The ROIs are centred on those
+//     irises and sized from their distance (an eye's fissure is about 0.45
+//     interpupillary distances wide).
 //  1-4 run again on the copy turned by 25 degrees either way when the upright
 //     search finds a face or no confirmed pair: a head rolled past about 10
 //     degrees hides its face from the cascade and its eyes from the level
