@@ -11,6 +11,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 
 #include <opencv2/imgproc.hpp>
 
@@ -41,6 +42,31 @@ std::vector<cv::Point2d> ReadIbugPts(const std::filesystem::path& path) {
     if (std::sscanf(line.c_str(), "%lf %lf", &x, &y) == 2) p.emplace_back(x - 1, y - 1);
   }
   return p;
+}
+
+// An LFPW face as lidcal reads it, with its annotated eyes' centres (the mean
+// of iBUG points 37-42 and 43-48); none without ../shared/data.
+struct LfpwFace {
+  cv::Mat grey;
+  std::array<cv::Point2d, 2> eye{};
+};
+std::optional<LfpwFace> LoadLfpwFace(const std::string& stem) {
+  const std::filesystem::path image = LfpwDir() / (stem + ".png");
+  if (!std::filesystem::exists(image)) return std::nullopt;
+  LfpwFace f{ToGrey(LoadImage(image)), {}};
+  const std::vector<cv::Point2d> p = ReadIbugPts(LfpwDir() / (stem + ".pts"));
+  if (p.size() != 68) return std::nullopt;
+  for (size_t e = 0; e < 2; ++e) {
+    for (size_t i = 36 + 6 * e; i < 42 + 6 * e; ++i) f.eye[e] += p[i] / 6.0;
+  }
+  return f;
+}
+
+// The eyes as lidcal's own locator finds them (no dlib).
+EyeLocation LocateOwnEyes(const cv::Mat& grey) {
+  EyeFinderOptions o;
+  o.locator = "own";
+  return LocateEyes(grey, o);
 }
 
 // Eye regions sized as the locator sizes them (bench/measure_real), around
@@ -90,9 +116,7 @@ TEST(Measure, TheFaceTheCascadeIsSurestOfIsTheOneSearched) {
   const std::filesystem::path photo = SharedData("faces_mmpose_samples/cofw/001766.jpg");
   if (!std::filesystem::exists(photo))
     GTEST_SKIP() << photo << " not found: the real-photo check needs ../shared/data";
-  EyeFinderOptions o;
-  o.locator = "own";
-  const EyeLocation loc = LocateEyes(ToGrey(LoadImage(photo)), o);
+  const EyeLocation loc = LocateOwnEyes(ToGrey(LoadImage(photo)));
   ASSERT_TRUE(loc.found) << loc.reason;
   EXPECT_FALSE(loc.one_eye) << loc.method;
   EXPECT_TRUE(loc.face_seen);
@@ -113,9 +137,7 @@ TEST(Measure, ADiscBesideTheFaceIsNoCloseUp) {
   if (!std::filesystem::exists(photo))
     GTEST_SKIP() << photo << " not found: the real-photo check needs ../shared/data";
   const cv::Mat grey = ToGrey(LoadImage(photo));
-  EyeFinderOptions o;
-  o.locator = "own";
-  const EyeLocation loc = LocateEyes(grey, o);
+  const EyeLocation loc = LocateOwnEyes(grey);
   ASSERT_TRUE(loc.found) << loc.reason;
   EXPECT_FALSE(loc.one_eye) << loc.method;
   EXPECT_TRUE(loc.face_seen);
@@ -138,21 +160,12 @@ TEST(Measure, AFaceRolledBy25DegreesIsFoundInATurnedCopy) {
   // eyes. The locator turns its working copy to level the head: both eyes
   // are found near the turned annotated eyes' centres (the mean of iBUG
   // points 37-42 and 43-48), and measured.
-  const std::filesystem::path dir = LfpwDir();
-  if (!std::filesystem::exists(dir / "image_0001.png"))
-    GTEST_SKIP() << dir << " not found: the real-photo check needs ../shared/data";
-  const cv::Mat grey = ToGrey(LoadImage(dir / "image_0001.png"));
-  const std::vector<cv::Point2d> p = ReadIbugPts(dir / "image_0001.pts");
-  ASSERT_EQ(p.size(), 68u);
-  std::array<cv::Point2d, 2> eye{};
-  for (size_t e = 0; e < 2; ++e) {
-    for (size_t i = 36 + 6 * e; i < 42 + 6 * e; ++i) eye[e] += p[i] / 6.0;
-  }
+  const std::optional<LfpwFace> face = LoadLfpwFace("image_0001");
+  if (!face) GTEST_SKIP() << LfpwDir() << ": the real-photo check needs ../shared/data";
+  const std::array<cv::Point2d, 2>& eye = face->eye;
   for (const double deg : {25.0, -25.0}) {
-    const TurnedImage turned = TurnOnWidenedCanvas(grey, deg);
-    EyeFinderOptions o;
-    o.locator = "own";
-    const EyeLocation loc = LocateEyes(turned.image, o);
+    const TurnedImage turned = TurnOnWidenedCanvas(face->grey, deg);
+    const EyeLocation loc = LocateOwnEyes(turned.image);
     ASSERT_TRUE(loc.found) << deg << " deg: " << loc.reason;
     EXPECT_EQ(loc.method, kRolledFaceMethod) << deg << " deg";
     for (size_t e = 0; e < 2; ++e) {
@@ -174,22 +187,13 @@ TEST(Measure, OfTheConfirmedPairsTheOneWithMoreLimbusSeenIsTaken) {
   // about a third of FindIris's rays reach a limbus, against about 0.6 on
   // the eyes. The pair taken is the eyes (the first confirmed pair, taken
   // before, was the other one).
-  const std::filesystem::path dir = LfpwDir();
-  if (!std::filesystem::exists(dir / "image_0002.png"))
-    GTEST_SKIP() << dir << " not found: the real-photo check needs ../shared/data";
-  const cv::Mat grey = ToGrey(LoadImage(dir / "image_0002.png"));
-  const std::vector<cv::Point2d> p = ReadIbugPts(dir / "image_0002.pts");
-  ASSERT_EQ(p.size(), 68u);
-  std::array<cv::Point2d, 2> eye{};
-  for (size_t e = 0; e < 2; ++e) {
-    for (size_t i = 36 + 6 * e; i < 42 + 6 * e; ++i) eye[e] += p[i] / 6.0;
-  }
+  const std::optional<LfpwFace> face = LoadLfpwFace("image_0002");
+  if (!face) GTEST_SKIP() << LfpwDir() << ": the real-photo check needs ../shared/data";
+  const std::array<cv::Point2d, 2>& eye = face->eye;
   const double d = cv::norm(eye[1] - eye[0]);
   for (const double deg : {10.0, -10.0}) {
-    const TurnedImage turned = TurnOnWidenedCanvas(grey, deg);
-    EyeFinderOptions o;
-    o.locator = "own";
-    const EyeLocation loc = LocateEyes(turned.image, o);
+    const TurnedImage turned = TurnOnWidenedCanvas(face->grey, deg);
+    const EyeLocation loc = LocateOwnEyes(turned.image);
     ASSERT_TRUE(loc.found) << deg << " deg: " << loc.reason;
     EXPECT_TRUE(loc.face_seen) << deg << " deg";
     for (size_t e = 0; e < 2; ++e) {
