@@ -8,7 +8,11 @@
 //   dlib's 68-point predictor (its lid polyline), when lidcal is built with dlib.
 // iBUG 68 lid points: 37, 38 / 43, 44 upper, 40, 41 / 46, 47 lower (0-based);
 // COFW: 12, 14 upper and 13, 15 lower apex. Caveat: dlib's model was trained on
-// iBUG 300-W, which contains the LFPW training images used here.
+// iBUG 300-W, which contains the LFPW training images used here. Last, every
+// face turned by 10, 20 and 30 degrees either way (a rolled head) and measured
+// with lidcal's own locator: points measured, their error, and the eyes
+// located (the iris found within a quarter of the eyes' distance of the
+// annotated eye's centre).
 #include <algorithm>
 #include <array>
 #include <cstdio>
@@ -210,6 +214,20 @@ int main(int argc, char** argv) {
       "| photo | outer canthi px | lidcal, ROI from annotation | lidcal, automatic | dlib 68 "
       "|\n|---|---|---|---|---|\n");
   Tally all_roi, all_auto, all_dlib;
+  // An eye is located when its iris centre lies within a quarter of the
+  // distance between the two eyes' centres (the midpoints of their annotated
+  // corners) from its own.
+  const auto located = [](const measure::PhotoMeasurement& m, const Face& f, const auto& to_photo) {
+    std::array<cv::Point2d, 2> c;
+    for (size_t e = 0; e < 2; ++e) c[e] = to_photo(0.5 * (f.corners[e][0] + f.corners[e][1]));
+    int n = 0;
+    for (size_t e = 0; e < 2; ++e)
+      n += m.eyes[e].found &&
+           cv::norm(m.eyes[e].iris.center_px - c[e]) < 0.25 * cv::norm(c[1] - c[0]);
+    return n;
+  };
+  const auto as_is = [](const cv::Point2d& p) { return p; };
+  int eyes_upright = 0, faces_counted = 0;  // by the automatic reading
   std::vector<PointResult> records;
   // Per lid measured with the annotation's ROI (photo, eye, lid): its
   // confidence and its points' |errors|, for the confidence table.
@@ -236,6 +254,8 @@ int main(int argc, char** argv) {
     const measure::PhotoMeasurement with_roi = measure::MeasurePhoto(grey, rois, own);
     const measure::PhotoMeasurement with_outer = measure::MeasurePhoto(grey, rois, own_outer);
     const measure::PhotoMeasurement automatic = measure::MeasurePhoto(grey, {}, own);
+    ++faces_counted;
+    eyes_upright += located(automatic, f, as_is);
     const measure::FaceLandmarksResult dl =
         measure::DlibAvailable() ? measure::DetectFaceLandmarks(grey, own.finder.dlib_model)
                                  : measure::FaceLandmarksResult{};
@@ -472,19 +492,23 @@ int main(int argc, char** argv) {
   // distance (dlib's median upright is 1 %).
   std::printf(
       "\n| faces turned by, deg | lidcal, automatic (own locator): median abs px, points "
-      "measured | of them within 3 %% of the outer-canthus distance |\n|---|---|---|\n");
+      "measured | of them within 3 %% of the outer-canthus distance | eyes located |\n"
+      "|---|---|---|---|\n");
   const auto within = [](const Tally& t) {
     return std::count_if(t.frac.begin(), t.frac.end(), [](double f) { return f <= 0.03; });
   };
-  std::printf("| 0 (as photographed) | %s | %td |\n", Cell(all_auto).c_str(), within(all_auto));
+  std::printf("| 0 (as photographed) | %s | %td | %d of %d |\n", Cell(all_auto).c_str(),
+              within(all_auto), eyes_upright, 2 * faces_counted);
   constexpr std::array<double, 6> kTurnsDeg = {-30.0, -20.0, -10.0, 10.0, 20.0, 30.0};
   std::array<Tally, kTurnsDeg.size()> turned_tally;
+  std::array<int, kTurnsDeg.size()> turned_eyes{};
   for (const Face& f : faces) {
     if (f.points.empty()) continue;
     const cv::Mat grey = ToGrey(LoadImage(f.image));  // decoded once for every turn
     for (size_t k = 0; k < kTurnsDeg.size(); ++k) {
       const TurnedImage turned = TurnOnWidenedCanvas(grey, kTurnsDeg[k]);
       const measure::PhotoMeasurement m = measure::MeasurePhoto(turned.image, {}, own);
+      turned_eyes[k] += located(m, f, turned);
       for (LidPoint p : f.points) {
         p.p = turned(p.p);
         const measure::EyeMeasurement& eye = m.eyes[p.eye];
@@ -495,7 +519,7 @@ int main(int argc, char** argv) {
     }
   }
   for (size_t k = 0; k < kTurnsDeg.size(); ++k)
-    std::printf("| %+.0f | %s | %td |\n", kTurnsDeg[k], Cell(turned_tally[k]).c_str(),
-                within(turned_tally[k]));
+    std::printf("| %+.0f | %s | %td | %d of %d |\n", kTurnsDeg[k], Cell(turned_tally[k]).c_str(),
+                within(turned_tally[k]), turned_eyes[k], 2 * faces_counted);
   return 0;
 }
