@@ -26,6 +26,11 @@ using detail::MeasureEye;
 
 namespace {
 
+// A session band this much from the 0° photo's has the photos that used the
+// 0° photo's measured again (under half a pixel, the margin moves less than
+// its sampling).
+constexpr double kMinBandChangePx = 0.5;
+
 double Median(std::vector<double> v) {
   if (v.empty()) return NAN;
   std::sort(v.begin(), v.end());
@@ -364,10 +369,13 @@ SessionMeasurement MeasureSession(const std::vector<SessionPhoto>& photos,
     out.photos[i].head_shift_px = s.px;
     out.photos[i].head_shift_score = s.score;
   }
-  // When the 0° photo could not measure a band offset, take the median of the
-  // others' and measure again the photos that had none.
+  // The lower lid's band is the lid's own and the same at every gaze: the
+  // session's is the median of the photos that measured one (the 0° photo's
+  // alone can be off: on a rendered session with glasses glare, 0.1 px
+  // against 2.2 px in the other photos). When the 0° photo measured none,
+  // or one kMinBandChangePx or more from that median, the photos that
+  // measured none are measured again with the median.
   for (size_t e = 0; e < 2; ++e) {
-    if (hints[e].lower_px >= 0) continue;
     std::vector<double> bands;
     for (const PhotoMeasurement& p : out.photos) {
       if (!std::isnan(p.eyes[e].lids.lower.band_px)) bands.push_back(p.eyes[e].lids.lower.band_px);
@@ -376,6 +384,8 @@ SessionMeasurement MeasureSession(const std::vector<SessionPhoto>& photos,
     std::array<BandHint, 2> h;
     h[e] = hints[e];
     h[e].lower_px = Median(bands);
+    if (hints[e].lower_px >= 0 && std::abs(h[e].lower_px - hints[e].lower_px) < kMinBandChangePx)
+      continue;
     for (size_t i = 0; i < photos.size(); ++i) {
       if (!out.photos[i].eyes[e].found || !std::isnan(out.photos[i].eyes[e].lids.lower.band_px))
         continue;
