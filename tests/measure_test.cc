@@ -1324,6 +1324,18 @@ TEST(Measure, AtSideGazeTheFarCanthusMayLiePastTheSearchsReach) {
   EXPECT_LT(std::abs(LowerTipErrorPx(spec, 7.5, kRight)), 0.1 * 14);
 }
 
+// Glasses glare over seed 500's eyes (bench/measure_accuracy's row): the 0°
+// photo reads the left lower lid's band as 0.1 px, the other photos as about
+// 2.2 px. Up gaze, where the lid leaves the iris and takes the session's band,
+// the 0° photo's put the lower tip 2.4 px (0.17 mm) low; the median of the
+// photos' bands puts it within 0.05 mm.
+TEST(Measure, ASessionsLowerBandIsTheMedianOfItsPhotos) {
+  render::SessionSpec spec;
+  spec.seed = 500;
+  spec.face.glasses_glare = 0.7;
+  EXPECT_LT(std::abs(LowerTipErrorPx(spec, 15, kLeft)), 0.05 * 14);
+}
+
 // Seed 500's varied look (bench/measure_accuracy, "varied appearance"): in
 // three of its photos the fissure template stops short of a canthus and the
 // fissure runs on past it. Guided by the template's arc up to its canthus, the
