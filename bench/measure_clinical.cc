@@ -35,10 +35,14 @@
 // LIDCAL_CLINICAL_SCALE=S (0.25-4) measures each photo resampled S times
 // (bicubic up, area-averaged down), and LIDCAL_CLINICAL_ROLL=D (-30 to 30)
 // turned D degrees about its centre (counter-clockwise as seen, bicubic, edges
-// replicated), as a head rolled that way; what is measured is mapped back, so
-// every figure is against the graders' points in the original photos' px. They
-// tell whether the figures hold at another photo scale (S = 3: about 66 px/mm,
-// a phone or DSLR macro's) and under head roll.
+// replicated), as a head rolled that way, and LIDCAL_CLINICAL_MIRROR=1 mirrored
+// left to right first (a left eye then looks like a right one); what is
+// measured is mapped back, so every figure is against the graders' points in
+// the original photos' px. They tell whether the figures hold at another photo
+// scale (S = 3: about 66 px/mm, a phone or DSLR macro's), under head roll, and
+// when only the photo's orientation changes (a method that does not depend on
+// it gives the same figures mirrored; the difference is the part of a change
+// in the figures that chance alone can make).
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
@@ -296,7 +300,10 @@ struct Resampled {
   double scale;
   cv::Matx23d turn, back;  // about the resampled photo's centre, and its inverse
 
-  Resampled(const cv::Mat& original, double s, double roll_deg) : scale(s) {
+  bool mirrored;
+
+  Resampled(const cv::Mat& original, double s, double roll_deg, bool mirror)
+      : scale(s), mirrored(mirror) {
     grey = original;
     if (scale != 1)
       cv::resize(original, grey, cv::Size(), scale, scale,
@@ -304,8 +311,13 @@ struct Resampled {
     turn = cv::getRotationMatrix2D(cv::Point2f(0.5f * static_cast<float>(grey.cols - 1),
                                                0.5f * static_cast<float>(grey.rows - 1)),
                                    roll_deg, 1.0);
+    if (mirror) {  // x -> (cols - 1) - x, then the turn
+      const double w = grey.cols - 1;
+      turn = cv::Matx23d(-turn(0, 0), turn(0, 1), turn(0, 0) * w + turn(0, 2), -turn(1, 0),
+                         turn(1, 1), turn(1, 0) * w + turn(1, 2));
+    }
     cv::invertAffineTransform(turn, back);
-    if (roll_deg != 0)
+    if (roll_deg != 0 || mirror)
       cv::warpAffine(grey.clone(), grey, turn, grey.size(), cv::INTER_CUBIC, cv::BORDER_REPLICATE);
   }
   static cv::Point2d Apply(const cv::Matx23d& a, const cv::Point2d& p) {
@@ -331,6 +343,13 @@ struct Resampled {
       }
       for (cv::Point2d& p : e.lids.canthus_px) p = Back(p);
       for (cv::Point2d& p : e.lids.limbus_crossing_px) p = Back(p);
+      if (!mirrored) continue;
+      // Image left and right swap places in a mirrored photo.
+      for (measure::LidMargin* lm : {&e.lids.upper, &e.lids.lower})
+        std::reverse(lm->contour_px.begin(), lm->contour_px.end());
+      std::swap(e.lids.canthus_px[0], e.lids.canthus_px[1]);
+      std::swap(e.lids.limbus_crossing_px[0], e.lids.limbus_crossing_px[1]);
+      std::swap(e.lids.crossing_found[0], e.lids.crossing_found[1]);
     }
     return m;
   }
@@ -364,19 +383,21 @@ int main(int argc, char** argv) {
     return false;
   };
   double scale = 1, roll_deg = 0;
+  double mirror = 0;
   if (!number("LIDCAL_CLINICAL_SCALE", 0.25, 4, &scale) ||
-      !number("LIDCAL_CLINICAL_ROLL", -30, 30, &roll_deg))
+      !number("LIDCAL_CLINICAL_ROLL", -30, 30, &roll_deg) ||
+      !number("LIDCAL_CLINICAL_MIRROR", 0, 1, &mirror))
     return 2;
   std::vector<Annotated> photos = ReadImglab(xml);
   if (const char* only = std::getenv("LIDCAL_BENCH_ONLY"))
     photos.resize(std::min(photos.size(), static_cast<size_t>(std::atoi(only))));
   std::printf("clinical eye photos: %zu annotated in %s\n", photos.size(),
               xml.filename().string().c_str());
-  if (scale != 1 || roll_deg != 0)
+  if (scale != 1 || roll_deg != 0 || mirror != 0)
     std::printf(
-        "photos resampled x%.2f (about %.0f px/mm) and turned %+.1f deg; measured in them, mapped "
+        "photos resampled x%.2f (about %.0f px/mm), turned %+.1f deg%s; measured in them, mapped "
         "back to the original photos' px\n",
-        scale, 22 * scale, roll_deg);
+        scale, 22 * scale, roll_deg, mirror != 0 ? " and mirrored left to right" : "");
   const char* overlay = std::getenv("LIDCAL_BENCH_OVERLAY");
   const bool points = std::getenv("LIDCAL_BENCH_POINTS") != nullptr;
   const bool quality = std::getenv("LIDCAL_BENCH_QUALITY") != nullptr;
@@ -392,7 +413,7 @@ int main(int argc, char** argv) {
     const fs::path path = dir / a.file;
     if (!fs::exists(path)) continue;
     const Image image = LoadImage(path);
-    const Resampled resampled(ToGrey(image), scale, roll_deg);
+    const Resampled resampled(ToGrey(image), scale, roll_deg, mirror != 0);
     const cv::Point2d centre = 0.5 * (a.part[1] + a.part[5]);
     for (size_t k = 0; k < runs.size(); ++k) {
       Run& run = runs[k];
