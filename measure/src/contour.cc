@@ -47,4 +47,14 @@ void SmoothContour(std::vector<cv::Point2d>* contour, double half_width_px) {
   for (size_t i = 0; i < n; ++i) p[i].y = fit[i];
 }
 
+double HeightAt(const std::vector<cv::Point2d>& contour, double x) {
+  for (size_t i = 0; i + 1 < contour.size(); ++i) {
+    const cv::Point2d &a = contour[i], &b = contour[i + 1];
+    if (x < std::min(a.x, b.x) || x > std::max(a.x, b.x)) continue;
+    if (b.x == a.x) return 0.5 * (a.y + b.y);
+    return a.y + (x - a.x) / (b.x - a.x) * (b.y - a.y);
+  }
+  return NAN;
+}
+
 }  // namespace lidcal::measure::detail

@@ -23,4 +23,8 @@ namespace lidcal::measure::detail {
 // it is.
 void SmoothContour(std::vector<cv::Point2d>* contour, double half_width_px);
 
+// The contour's height at column x, by linear interpolation between its
+// points (image left to right); NAN outside it.
+double HeightAt(const std::vector<cv::Point2d>& contour, double x);
+
 }  // namespace lidcal::measure::detail

@@ -6,6 +6,7 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "contour.h"
 #include "lid_search.h"
 #include "median.h"
 #include "resample.h"
@@ -13,18 +14,6 @@
 namespace lidcal::measure::detail {
 
 namespace {
-
-// The contour's height at column x, by linear interpolation between its
-// points (image left to right); NAN outside it.
-double HeightAt(const std::vector<cv::Point2d>& contour, double x) {
-  for (size_t i = 0; i + 1 < contour.size(); ++i) {
-    const cv::Point2d &a = contour[i], &b = contour[i + 1];
-    if (x < std::min(a.x, b.x) || x > std::max(a.x, b.x)) continue;
-    if (b.x == a.x) return 0.5 * (a.y + b.y);
-    return a.y + (x - a.x) / (b.x - a.x) * (b.y - a.y);
-  }
-  return NAN;
-}
 
 // Columns within this many iris radii of the iris centre's are compared: the
 // lid over the iris and the fissure's middle, where the tip and the pupil
