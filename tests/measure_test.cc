@@ -531,6 +531,81 @@ cv::Mat RightEyeShut(const Rendered& r) {
   return grey;
 }
 
+// A one-eye close-up measured alone is read three times: as photographed,
+// mirrored left to right and reduced 0.8 times (MeasureOptions::
+// close_up_readings), and each lid's contour point, tip and pupil-line point
+// is the median of the three. Here the readings are made by hand, each
+// measured alone with the option off, mapped back and their median taken.
+double ContourHeightAt(const std::vector<cv::Point2d>& c, double x) {
+  for (size_t i = 0; i + 1 < c.size(); ++i) {
+    if (x < std::min(c[i].x, c[i + 1].x) || x > std::max(c[i].x, c[i + 1].x)) continue;
+    if (c[i + 1].x == c[i].x) return 0.5 * (c[i].y + c[i + 1].y);
+    return c[i].y + (x - c[i].x) / (c[i + 1].x - c[i].x) * (c[i + 1].y - c[i].y);
+  }
+  return NAN;
+}
+double MedianOfValues(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
+}
+TEST(Measure, ACloseUpsLidsAreTheMedianOfThreeReadings) {
+  const Rendered& r = Session();
+  const CloseUp cu = RightEyeCloseUp(r);
+  const OrderedJson& te = r.s.truth["images"][0]["eyes"]["right"];
+  const cv::Point2d tl =
+      cv::Point2d(te["pupil_px"][0].get<double>(), te["pupil_px"][1].get<double>()) - cu.center;
+  const double mm_per_px = r.s.truth["board"]["mm_per_px"].get<double>();
+  MeasureOptions on;
+  on.finder.locator = "own";
+  MeasureOptions off = on;
+  off.close_up_readings = false;
+  const auto alone = [](const cv::Mat& g, const MeasureOptions& o) {
+    return MeasureSession({{"close_up.png", 0.0, "fit", g}}, {}, nullptr, o);
+  };
+  const SessionMeasurement all = alone(cu.crop, on);
+  ASSERT_EQ(all.eye_source, kCloseUpMethod);
+  cv::Mat mirrored, reduced;
+  cv::flip(cu.crop, mirrored, 1);
+  cv::resize(cu.crop, reduced, cv::Size(), 0.8, 0.8, cv::INTER_AREA);
+  const PhotoMeasurement own = alone(cu.crop, off).photos[0];
+  const PhotoMeasurement m = alone(mirrored, off).photos[0];
+  const PhotoMeasurement s = alone(reduced, off).photos[0];
+  const auto eye_of = [](const PhotoMeasurement& p) -> const EyeMeasurement& {
+    return p.eyes[0].found ? p.eyes[0] : p.eyes[1];
+  };
+  const EyeMeasurement &e = eye_of(all.photos[0]), &a = eye_of(own), &b = eye_of(m), &c = eye_of(s);
+  ASSERT_TRUE(e.found && a.found && b.found && c.found);
+  EXPECT_EQ(e.iris.center_px, a.iris.center_px);  // the iris stays the photo's own
+  const double w = cu.crop.cols - 1;
+  for (int lid = 0; lid < 2; ++lid) {
+    const auto pick = [lid](const EyeMeasurement& x) -> const LidMargin& {
+      return lid == 0 ? x.lids.upper : x.lids.lower;
+    };
+    ASSERT_TRUE(pick(e).found && pick(a).found && pick(b).found && pick(c).found) << lid;
+    std::vector<cv::Point2d> bm, cs;
+    for (const cv::Point2d& p : pick(b).contour_px) bm.emplace_back(w - p.x, p.y);
+    std::reverse(bm.begin(), bm.end());
+    for (const cv::Point2d& p : pick(c).contour_px)
+      cs.push_back((p + cv::Point2d(0.5, 0.5)) / 0.8 - cv::Point2d(0.5, 0.5));
+    ASSERT_EQ(pick(e).contour_px.size(), pick(a).contour_px.size()) << lid;
+    for (size_t i = 0; i < pick(a).contour_px.size(); ++i) {
+      const cv::Point2d& p = pick(a).contour_px[i];
+      std::vector<double> ys{p.y};
+      for (const auto* o : {&bm, &cs})
+        if (const double y = ContourHeightAt(*o, p.x); std::isfinite(y)) ys.push_back(y);
+      EXPECT_NEAR(pick(e).contour_px[i].y, MedianOfValues(ys), 1e-9) << lid << " " << i;
+      EXPECT_EQ(pick(e).contour_px[i].x, p.x);
+    }
+    const cv::Point2d ct = (pick(c).tip_px + cv::Point2d(0.5, 0.5)) / 0.8 - cv::Point2d(0.5, 0.5);
+    EXPECT_NEAR(pick(e).tip_px.x, MedianOfValues({pick(a).tip_px.x, w - pick(b).tip_px.x, ct.x}),
+                1e-9);
+    EXPECT_NEAR(pick(e).tip_px.y, MedianOfValues({pick(a).tip_px.y, pick(b).tip_px.y, ct.y}), 1e-9);
+    // And the tip is within the rendered bar (0.15 mm) of the truth.
+    const double truth_y = te[lid == 0 ? "upper" : "lower"]["tip_px"][1].get<double>() - tl.y;
+    EXPECT_LT(std::abs(pick(e).tip_px.y - truth_y) * mm_per_px, 0.15) << lid;
+  }
+}
+
 TEST(Measure, ClosedEyeIsNotMeasured) {
   // The iris is gone, so is the eye; the other eye is measured.
   const Rendered& r = Session();

@@ -138,6 +138,7 @@ OrderedJson MeasureOptionsToJson(const MeasureOptions& o) {
           {"min_fissure_px", o.min_fissure_px},
           {"min_hypotheses_iris_px", o.min_hypotheses_iris_px},
           {"recheck_scale", o.recheck_scale},
+          {"close_up_readings", o.close_up_readings},
           {"max_iris_ratio", o.max_iris_ratio},
           {"min_eye_distance_r", o.min_eye_distance_r},
           {"max_eye_distance_r", o.max_eye_distance_r},

@@ -16,6 +16,7 @@
 #include <opencv2/imgproc.hpp>
 #include <opencv2/video/tracking.hpp>
 
+#include "close_up_readings.h"
 #include "gaze.h"
 #include "measure_eye.h"
 
@@ -265,6 +266,22 @@ SessionMeasurement MeasureSession(const std::vector<SessionPhoto>& photos,
                                   const calib::PlaneMm* plane, const MeasureOptions& options) {
   std::string why;
   if (!options.IsValid(&why)) throw std::invalid_argument("MeasureOptions: " + why);
+  if (options.close_up_readings && photos.size() == 1 && !rois[0] && !rois[1]) {
+    MeasureOptions once = options;
+    once.close_up_readings = false;
+    SessionMeasurement out = MeasureSession(photos, rois, plane, once);
+    if (out.eye_source == kCloseUpMethod) {
+      const SessionPhoto& p = photos.front();
+      detail::MedianOfCloseUpReadings(
+          p.grey,
+          [&](const cv::Mat& grey) {
+            return MeasureSession({{p.file, p.gaze_deg, p.role, grey}}, rois, nullptr, once)
+                .photos.front();
+          },
+          &out.photos.front());
+    }
+    return out;
+  }
   size_t ref = photos.size();
   for (size_t i = 0; i < photos.size(); ++i) {
     if (photos[i].grey.size() != photos.front().grey.size())
