@@ -10,18 +10,12 @@
 #include <opencv2/imgproc.hpp>
 
 #include "contour.h"
+#include "median.h"
 #include "resample.h"
 
 namespace lidcal::measure::detail {
 
 namespace {
-
-// The median of `v` (the mean of the middle two for an even count).
-double MedianOf(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  const size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
 
 // One other reading's lids, mapped back to the photo's pixels.
 struct Reading {
@@ -89,7 +83,7 @@ void MedianOfCloseUpReadings(const cv::Mat& grey,
           const double y = HeightAt(r.lids[l].contour_px, x);
           if (std::isfinite(y)) ys.push_back(y);
         }
-        return MedianOf(ys);
+        return MiddleMedian(ys);
       };
       std::vector<double> tip_x{lid.tip_px.x}, tip_y{lid.tip_px.y};
       for (const Reading& r : others) {
@@ -101,7 +95,7 @@ void MedianOfCloseUpReadings(const cv::Mat& grey,
       std::vector<cv::Point2d> contour = lid.contour_px;
       for (cv::Point2d& p : contour) p.y = median_at(p.x, p.y);
       lid.contour_px = std::move(contour);
-      lid.tip_px = cv::Point2d(MedianOf(tip_x), MedianOf(tip_y));
+      lid.tip_px = cv::Point2d(MiddleMedian(tip_x), MiddleMedian(tip_y));
       lid.pupil_line_px.y = pupil_y;
     }
   }

@@ -15,4 +15,13 @@ inline double Median(std::vector<double> v) {
   return *mid;
 }
 
+// The median proper: the mean of the middle two for an even count; NAN for
+// no values.
+inline double MiddleMedian(std::vector<double> v) {
+  if (v.empty()) return NAN;
+  std::sort(v.begin(), v.end());
+  const size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
 }  // namespace lidcal::measure::detail
