@@ -18,6 +18,12 @@
 
 namespace lidcal::measure::detail {
 
+// The columns within this many iris radii of the iris centre's: the lid over
+// the iris and the fissure's middle, where the tip and the pupil line lie.
+// Two contours of one lid are compared there (RecheckLids,
+// MedianOfCloseUpReadings).
+inline constexpr double kCompareR = 1.2;
+
 // Points ordered by x (image left to right). A point with fewer than 5
 // neighbours in reach keeps its row. half_width_px ≤ 0 leaves the contour as
 // it is.

@@ -15,11 +15,6 @@ namespace lidcal::measure::detail {
 
 namespace {
 
-// Columns within this many iris radii of the iris centre's are compared: the
-// lid over the iris and the fissure's middle, where the tip and the pupil
-// line lie.
-constexpr double kCompareR = 1.2;
-
 // The copy's iris radius at most, px: 17 px across the lash band (0.17 R),
 // still well resolved; a larger copy only costs time (on a 12 MP photo's
 // 250 px iris, reduced 0.75 times, the second search took 44 ms an eye).
