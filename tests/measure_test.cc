@@ -125,6 +125,32 @@ TEST(Measure, LidConfidenceDoubtsALidThatMovesWhenFoundAgain) {
   EXPECT_EQ(measure::ConfidenceWhy(q, 100).find("found again"), std::string::npos);
 }
 
+// So does how far a close-up's three readings disagree (same scale); read
+// once (-1), it is no evidence either way.
+TEST(Measure, LidConfidenceDoubtsALidWhoseReadingsDisagree) {
+  measure::LidQuality q;
+  q.support = 1;
+  q.strength = 1;
+  q.fit_rms_r = 0;
+  EXPECT_EQ(q.readings_spread_r, -1);
+  EXPECT_DOUBLE_EQ(measure::LidConfidence(q, 50), 1.0);
+  EXPECT_EQ(measure::ConfidenceWhy(q, 50).find("read again"), std::string::npos);
+  q.readings_spread_r = 0;
+  EXPECT_DOUBLE_EQ(measure::LidConfidence(q, 50), 1.0);
+  q.readings_spread_r = 0.06;  // 3 px at R 50
+  EXPECT_NEAR(measure::LidConfidence(q, 50), std::exp(-1.0), 1e-12);
+  q.rescale_shift_r = 0.06;  // and the two count together
+  EXPECT_NEAR(measure::LidConfidence(q, 50), std::exp(-2.0), 1e-12);
+  q.rescale_shift_r = -1;
+  q.readings_spread_r = 0.1;  // 10 px at R 100, 30 px at R 300
+  EXPECT_LT(measure::LidConfidence(q, 100), measure::kLowConfidence);
+  EXPECT_NEAR(measure::LidConfidence(q, 300), measure::LidConfidence(q, 100), 1e-12);
+  const std::string why = measure::ConfidenceWhy(q, 100);
+  EXPECT_NE(why.find("the margin's readings lie up to 10.0 px from their median"),
+            std::string::npos)
+      << why;
+}
+
 // The low-confidence warning names what pulled the confidence down: each
 // factor under 0.75, weakest first, and only those; the weakest two when no
 // factor is that weak (the product can still be low).
@@ -588,14 +614,29 @@ TEST(Measure, ACloseUpsLidsAreTheMedianOfThreeReadings) {
     for (const cv::Point2d& p : pick(c).contour_px)
       cs.push_back((p + cv::Point2d(0.5, 0.5)) / 0.8 - cv::Point2d(0.5, 0.5));
     ASSERT_EQ(pick(e).contour_px.size(), pick(a).contour_px.size()) << lid;
+    std::vector<double> spread_r;  // near the iris: the readings' largest distance from the median
     for (size_t i = 0; i < pick(a).contour_px.size(); ++i) {
       const cv::Point2d& p = pick(a).contour_px[i];
       std::vector<double> ys{p.y};
       for (const auto* o : {&bm, &cs})
         if (const double y = ContourHeightAt(*o, p.x); std::isfinite(y)) ys.push_back(y);
-      EXPECT_NEAR(pick(e).contour_px[i].y, MedianOfValues(ys), 1e-9) << lid << " " << i;
+      const double median = MedianOfValues(ys);
+      EXPECT_NEAR(pick(e).contour_px[i].y, median, 1e-9) << lid << " " << i;
       EXPECT_EQ(pick(e).contour_px[i].x, p.x);
+      if (ys.size() < 2 || std::abs(p.x - a.iris.center_px.x) > 1.2 * a.iris.radius_px) continue;
+      double largest = 0;
+      for (double y : ys) largest = std::max(largest, std::abs(y - median));
+      spread_r.push_back(largest / a.iris.radius_px);
     }
+    // Their spread counts in the confidence; the lid's other figures stay
+    // the photo's own reading's.
+    ASSERT_FALSE(spread_r.empty()) << lid;
+    std::sort(spread_r.begin(), spread_r.end());
+    EXPECT_NEAR(pick(e).quality.readings_spread_r, spread_r[spread_r.size() / 2], 1e-12) << lid;
+    EXPECT_EQ(pick(a).quality.readings_spread_r, -1) << lid;
+    EXPECT_EQ(pick(e).quality.support, pick(a).quality.support) << lid;
+    EXPECT_EQ(pick(e).quality.rescale_shift_r, pick(a).quality.rescale_shift_r) << lid;
+    EXPECT_DOUBLE_EQ(pick(e).confidence, LidConfidence(pick(e).quality, e.iris.radius_px)) << lid;
     const cv::Point2d ct = (pick(c).tip_px + cv::Point2d(0.5, 0.5)) / 0.8 - cv::Point2d(0.5, 0.5);
     EXPECT_NEAR(pick(e).tip_px.x, MedianOfValues({pick(a).tip_px.x, w - pick(b).tip_px.x, ct.x}),
                 1e-9);

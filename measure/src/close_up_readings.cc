@@ -10,6 +10,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "contour.h"
+#include "lidcal/measure/lids.h"
 #include "median.h"
 #include "resample.h"
 
@@ -76,14 +77,18 @@ void MedianOfCloseUpReadings(const cv::Mat& grey,
     for (size_t l = 0; l < 2; ++l) {
       LidMargin& lid = l == 0 ? eye.lids.upper : eye.lids.lower;
       if (!lid.found) continue;
-      const auto median_at = [&](double x, double own_y) {
+      // The readings' heights at column x, the photo's own (`own_y`) first.
+      const auto heights_at = [&](double x, double own_y) {
         std::vector<double> ys{own_y};
         for (const Reading& r : others) {
           if (!r.found || !r.lids[l].found) continue;
           const double y = HeightAt(r.lids[l].contour_px, x);
           if (std::isfinite(y)) ys.push_back(y);
         }
-        return MiddleMedian(ys);
+        return ys;
+      };
+      const auto median_at = [&](double x, double own_y) {
+        return MiddleMedian(heights_at(x, own_y));
       };
       std::vector<double> tip_x{lid.tip_px.x}, tip_y{lid.tip_px.y};
       for (const Reading& r : others) {
@@ -93,10 +98,22 @@ void MedianOfCloseUpReadings(const cv::Mat& grey,
       }
       const double pupil_y = median_at(lid.pupil_line_px.x, lid.pupil_line_px.y);
       std::vector<cv::Point2d> contour = lid.contour_px;
-      for (cv::Point2d& p : contour) p.y = median_at(p.x, p.y);
+      // The readings' spread about their median near the iris
+      // (LidQuality::readings_spread_r).
+      std::vector<double> spread_r;
+      for (cv::Point2d& p : contour) {
+        const std::vector<double> ys = heights_at(p.x, p.y);
+        p.y = MiddleMedian(ys);
+        if (ys.size() < 2 || std::abs(p.x - c.x) > kCompareR * radius) continue;
+        double largest = 0;
+        for (double y : ys) largest = std::max(largest, std::abs(y - p.y));
+        spread_r.push_back(largest / radius);
+      }
       lid.contour_px = std::move(contour);
       lid.tip_px = cv::Point2d(MiddleMedian(tip_x), MiddleMedian(tip_y));
       lid.pupil_line_px.y = pupil_y;
+      if (!spread_r.empty()) lid.quality.readings_spread_r = Median(spread_r);
+      lid.confidence = LidConfidence(lid.quality, radius);
     }
   }
 }

@@ -14,7 +14,7 @@ namespace {
 
 // LidConfidence's factors (see lids.h); ConfidenceWhy names the weak ones.
 struct ConfidenceFactors {
-  double support, edge, fit, plausibility, stability;
+  double support, edge, fit, plausibility, stability, agreement;
 };
 // The scatter that counts fully against a lid: 3 px on an iris up to
 // kScatterIrisPx in radius (the samples' 14 px/mm), the same share of the
@@ -26,16 +26,20 @@ ConfidenceFactors FactorsOf(const LidQuality& f, double iris_radius_px) {
   const double scale_px = kScatterPx * std::max(1.0, iris_radius_px / kScatterIrisPx);
   const double strength = std::max(1e-6, f.strength);
   const double shift_px = std::max(0.0, f.rescale_shift_r) * iris_radius_px;
-  return {f.support, std::min(strength, 1 / strength),
-          std::exp(-(rms_px / scale_px) * (rms_px / scale_px)), f.plausibility,
-          std::exp(-(shift_px / scale_px) * (shift_px / scale_px))};
+  const double spread_px = std::max(0.0, f.readings_spread_r) * iris_radius_px;
+  return {f.support,
+          std::min(strength, 1 / strength),
+          std::exp(-(rms_px / scale_px) * (rms_px / scale_px)),
+          f.plausibility,
+          std::exp(-(shift_px / scale_px) * (shift_px / scale_px)),
+          std::exp(-(spread_px / scale_px) * (spread_px / scale_px))};
 }
 
 }  // namespace
 
 double LidConfidence(const LidQuality& f, double iris_radius_px) {
   const ConfidenceFactors k = FactorsOf(f, iris_radius_px);
-  return k.support * k.edge * k.fit * k.plausibility * k.stability;
+  return k.support * k.edge * k.fit * k.plausibility * k.stability * k.agreement;
 }
 
 std::string ConfidenceWhy(const LidQuality& f, double iris_radius_px) {
@@ -65,6 +69,13 @@ std::string ConfidenceWhy(const LidQuality& f, double iris_radius_px) {
                   "(stability %.2f)",
                   f.rescale_shift_r * iris_radius_px, k.stability);
     factors.push_back({k.stability, buf});
+  }
+  if (f.readings_spread_r >= 0) {
+    std::snprintf(buf, sizeof buf,
+                  "read again mirrored and reduced, the margin's readings lie up to %.1f px "
+                  "from their median (agreement %.2f)",
+                  f.readings_spread_r * iris_radius_px, k.agreement);
+    factors.push_back({k.agreement, buf});
   }
   std::stable_sort(factors.begin(), factors.end(),
                    [](const Factor& a, const Factor& b) { return a.value < b.value; });

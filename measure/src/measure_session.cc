@@ -266,22 +266,6 @@ SessionMeasurement MeasureSession(const std::vector<SessionPhoto>& photos,
                                   const calib::PlaneMm* plane, const MeasureOptions& options) {
   std::string why;
   if (!options.IsValid(&why)) throw std::invalid_argument("MeasureOptions: " + why);
-  if (options.close_up_readings && photos.size() == 1 && !rois[0] && !rois[1]) {
-    MeasureOptions once = options;
-    once.close_up_readings = false;
-    SessionMeasurement out = MeasureSession(photos, rois, plane, once);
-    if (out.eye_source == kCloseUpMethod) {
-      const SessionPhoto& p = photos.front();
-      detail::MedianOfCloseUpReadings(
-          p.grey,
-          [&](const cv::Mat& grey) {
-            return MeasureSession({{p.file, p.gaze_deg, p.role, grey}}, rois, nullptr, once)
-                .photos.front();
-          },
-          &out.photos.front());
-    }
-    return out;
-  }
   size_t ref = photos.size();
   for (size_t i = 0; i < photos.size(); ++i) {
     if (photos[i].grey.size() != photos.front().grey.size())
@@ -413,6 +397,22 @@ SessionMeasurement MeasureSession(const std::vector<SessionPhoto>& photos,
       MeasureEye(photos[i].grey, e, rolled, h[e], &eye, source.empty() ? nullptr : &other);
       eye.iris_source = source;
     }
+  }
+  // A one-eye close-up measured alone: its lids are the median of three
+  // readings (MeasureOptions::close_up_readings), before the warnings read
+  // their confidences.
+  if (options.close_up_readings && photos.size() == 1 && !rois[0] && !rois[1] &&
+      out.eye_source == kCloseUpMethod) {
+    MeasureOptions once = options;
+    once.close_up_readings = false;
+    const SessionPhoto& p = photos.front();
+    detail::MedianOfCloseUpReadings(
+        p.grey,
+        [&](const cv::Mat& grey) {
+          return MeasureSession({{p.file, p.gaze_deg, p.role, grey}}, rois, nullptr, once)
+              .photos.front();
+        },
+        &out.photos.front());
   }
   for (const PhotoMeasurement& p : out.photos)
     for (size_t e = 0; e < 2; ++e) {

@@ -279,6 +279,12 @@ struct LidQuality {
   // vertical distance over the contour within 1.2 radii of the iris centre's
   // column. -1: not rechecked, or not found again (no evidence either way).
   double rescale_shift_r = -1;
+  // How far the readings of a one-eye close-up measured alone disagree
+  // (MeasureOptions::close_up_readings), iris radii: at each of the contour's
+  // columns within 1.2 radii of the iris centre's, the largest distance of a
+  // reading's height from the readings' median; the median over those
+  // columns. -1: read once, or no other reading found the lid there.
+  double readings_spread_r = -1;
   // 1, or less for a lid found beyond an open eye's limits (LidMargin::doubt):
   // exp(−½ z²), z the excess over the limit in tenths of the limit.
   double plausibility = 1;
@@ -335,7 +341,10 @@ struct EyeLids {
 // moves when found again on a reduced copy (LidQuality::rescale_shift_r, same
 // s): on real eyes the choice between competing edges (lash band, crease, wet
 // line) is a near-tie on about a quarter of the lids, and a lid that changes
-// edge when only the sampling changes is doubtful.
+// edge when only the sampling changes is doubtful; times exp(−(spread / s)²)
+// for how far the readings of a close-up measured alone disagree
+// (LidQuality::readings_spread_r, same s): the close-up's lid is their median,
+// and readings that each chose another edge leave it in doubt.
 // `iris_radius_px` is the iris radius in the photo's pixels.
 double LidConfidence(const LidQuality& quality, double iris_radius_px);
 

@@ -96,19 +96,21 @@ struct MeasureOptions {
   // lash band's detail and right lids move too. 0: no second search (a faster
   // measure, the confidence without it).
   double recheck_scale = 0.75;
-  // A photo measured alone (MeasureSession with one photo and no ROIs) whose
-  // eye was found as a one-eye close-up (kCloseUpMethod) is measured twice
-  // more, mirrored left to right and reduced 0.8 times, its eye found anew in
-  // each, and each lid's contour points, tip and pupil-line point are the
-  // median of the three readings (the iris, the confidences and the reasons
-  // stay the photo's own reading's). On real close-ups the choice between
+  // A photo measured alone (MeasureSession with one photo and no ROIs) whose eye
+  // was found as a one-eye close-up (kCloseUpMethod) is measured twice more,
+  // mirrored left to right and reduced 0.8 times, its eye found anew in each,
+  // and each lid's contour points, tip and pupil-line point are the median of
+  // the three readings (the iris, the reasons and the other quality figures stay
+  // the photo's own reading's); how far the readings disagree counts in the
+  // lid's confidence (LidQuality::readings_spread_r; clinical left eyes: area
+  // under the ROC curve 0.754 → 0.781). On real close-ups the choice between
   // competing edges is close enough that the photo's orientation and sampling
   // decide it on about a fifth of the lids; the median depends on them less
-  // (clinical left eyes, bench/measure_clinical: 3.19 / 19.12 → 3.07 / 18.65
-  // px, median / 90th, and mirrored 3.24 / 22.17 → 3.04 / 18.70 px). A
-  // reading counts only when its eye's iris centre lies within the photo's
-  // own iris radius. Such a photo is measured three times (lidcal measure
-  // --image on a 726 px clinical close-up: 1.38 s instead of 0.81 s).
+  // (clinical left eyes, bench/measure_clinical: 3.19 / 19.12 → 3.07 / 18.65 px,
+  // median / 90th, and mirrored 3.24 / 22.17 → 3.04 / 18.70 px). A reading
+  // counts only when its eye's iris centre lies within the photo's own iris
+  // radius. Such a photo is measured three times (lidcal measure --image on a
+  // 726 px clinical close-up: 1.38 s instead of 0.81 s).
   bool close_up_readings = true;
   // The two irises of one photo belong to one face: their radii differ by
   // little (perspective, a few per cent) and the pupils lie about 10.8 iris
