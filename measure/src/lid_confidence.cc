@@ -2,6 +2,7 @@
 // it is low (lids.h).
 #include <algorithm>
 #include <cmath>
+#include <cstdarg>
 #include <cstdio>
 #include <string>
 #include <vector>
@@ -35,6 +36,16 @@ ConfidenceFactors FactorsOf(const LidQuality& f, double iris_radius_px) {
           std::exp(-(spread_px / scale_px) * (spread_px / scale_px))};
 }
 
+// printf into a string: one factor's words, short.
+[[gnu::format(printf, 1, 2)]] std::string Printed(const char* format, ...) {
+  char buf[200];
+  std::va_list args;
+  va_start(args, format);
+  std::vsnprintf(buf, sizeof buf, format, args);
+  va_end(args);
+  return buf;
+}
+
 }  // namespace
 
 double LidConfidence(const LidQuality& f, double iris_radius_px) {
@@ -48,35 +59,25 @@ std::string ConfidenceWhy(const LidQuality& f, double iris_radius_px) {
     double value;
     std::string words;
   };
-  std::vector<Factor> factors;
-  char buf[200];
-  std::snprintf(buf, sizeof buf,
-                "%.0f %% of the columns near the tip carry a margin point (support %.2f)",
-                100 * f.support, f.support);
-  factors.push_back({k.support, buf});
-  std::snprintf(buf, sizeof buf, "the edge there is %.2f of a typical margin edge, %s (%.2f)",
-                f.strength, f.strength < 1 ? "weak" : "strong as a glare's or a frame's", k.edge);
-  factors.push_back({k.edge, buf});
-  std::snprintf(buf, sizeof buf, "the margin scatters %.1f px rms about the tip's curve (fit %.2f)",
-                f.fit_rms_r * iris_radius_px, k.fit);
-  factors.push_back({k.fit, buf});
-  std::snprintf(buf, sizeof buf, "it lies beyond an open eye's limits (plausibility %.2f)",
-                k.plausibility);
-  factors.push_back({k.plausibility, buf});
-  if (f.rescale_shift_r >= 0) {
-    std::snprintf(buf, sizeof buf,
-                  "found again on a reduced copy of the eye, the margin moves %.1f px "
-                  "(stability %.2f)",
-                  f.rescale_shift_r * iris_radius_px, k.stability);
-    factors.push_back({k.stability, buf});
-  }
-  if (f.readings_spread_r >= 0) {
-    std::snprintf(buf, sizeof buf,
-                  "read again mirrored and reduced, the margin's readings lie up to %.1f px "
-                  "from their median (agreement %.2f)",
-                  f.readings_spread_r * iris_radius_px, k.agreement);
-    factors.push_back({k.agreement, buf});
-  }
+  std::vector<Factor> factors{
+      {k.support, Printed("%.0f %% of the columns near the tip carry a margin point (support %.2f)",
+                          100 * f.support, f.support)},
+      {k.edge, Printed("the edge there is %.2f of a typical margin edge, %s (%.2f)", f.strength,
+                       f.strength < 1 ? "weak" : "strong as a glare's or a frame's", k.edge)},
+      {k.fit, Printed("the margin scatters %.1f px rms about the tip's curve (fit %.2f)",
+                      f.fit_rms_r * iris_radius_px, k.fit)},
+      {k.plausibility,
+       Printed("it lies beyond an open eye's limits (plausibility %.2f)", k.plausibility)}};
+  if (f.rescale_shift_r >= 0)
+    factors.push_back(
+        {k.stability, Printed("found again on a reduced copy of the eye, the margin moves %.1f px "
+                              "(stability %.2f)",
+                              f.rescale_shift_r * iris_radius_px, k.stability)});
+  if (f.readings_spread_r >= 0)
+    factors.push_back(
+        {k.agreement, Printed("read again mirrored and reduced, the margin's readings lie up to "
+                              "%.1f px from their median (agreement %.2f)",
+                              f.readings_spread_r * iris_radius_px, k.agreement)});
   std::stable_sort(factors.begin(), factors.end(),
                    [](const Factor& a, const Factor& b) { return a.value < b.value; });
   constexpr double kWeak = 0.75;
