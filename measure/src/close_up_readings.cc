@@ -77,26 +77,23 @@ void MedianOfCloseUpReadings(const cv::Mat& grey,
     for (size_t l = 0; l < 2; ++l) {
       LidMargin& lid = l == 0 ? eye.lids.upper : eye.lids.lower;
       if (!lid.found) continue;
+      // The other readings that found this lid.
+      std::vector<const LidMargin*> read;
+      for (const Reading& r : others)
+        if (r.found && r.lids[l].found) read.push_back(&r.lids[l]);
       // The readings' heights at column x, the photo's own (`own_y`) first.
       const auto heights_at = [&](double x, double own_y) {
         std::vector<double> ys{own_y};
-        for (const Reading& r : others) {
-          if (!r.found || !r.lids[l].found) continue;
-          const double y = HeightAt(r.lids[l].contour_px, x);
-          if (std::isfinite(y)) ys.push_back(y);
-        }
+        for (const LidMargin* r : read)
+          if (const double y = HeightAt(r->contour_px, x); std::isfinite(y)) ys.push_back(y);
         return ys;
       };
-      const auto median_at = [&](double x, double own_y) {
-        return MiddleMedian(heights_at(x, own_y));
-      };
       std::vector<double> tip_x{lid.tip_px.x}, tip_y{lid.tip_px.y};
-      for (const Reading& r : others) {
-        if (!r.found || !r.lids[l].found) continue;
-        tip_x.push_back(r.lids[l].tip_px.x);
-        tip_y.push_back(r.lids[l].tip_px.y);
+      for (const LidMargin* r : read) {
+        tip_x.push_back(r->tip_px.x);
+        tip_y.push_back(r->tip_px.y);
       }
-      const double pupil_y = median_at(lid.pupil_line_px.x, lid.pupil_line_px.y);
+      const double pupil_y = MiddleMedian(heights_at(lid.pupil_line_px.x, lid.pupil_line_px.y));
       std::vector<cv::Point2d> contour = lid.contour_px;
       // The readings' spread about their median near the iris
       // (LidQuality::readings_spread_r).
