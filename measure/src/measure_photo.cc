@@ -294,14 +294,25 @@ void RemeasureCloseUp(const cv::Mat& grey, const MeasureOptions& options, PhotoM
 
 namespace {
 
+void DropEye(const char* why, EyeMeasurement* eye) {
+  eye->found = false;
+  eye->reason = why;
+  eye->lids = EyeLids{};
+  eye->medial_canthus_px = eye->lateral_canthus_px = cv::Point2d();
+}
+
 // Both irises found but of very different sizes: at least one is wrong (a
 // dark canthus, a brow, a nostril, a catchlight or an iris pattern taken for
 // the iris). When the eyes' distance is implausible for one radius only, that
 // eye is measured again with its iris sought at the other's size (within 15 %),
 // or, when no limbus of that size is seen, centred on the region's darkest
 // disc of that size, and kept. Otherwise the eye whose distance is
-// implausible is dropped; both when the distance does not tell them apart
-// (such a pair measured both ways lets a circle on a hand pass for the iris).
+// implausible is dropped. When the distance does not tell them apart, the eye
+// whose iris has less of its limbus seen (IrisResult::confidence) is dropped
+// and the other kept (a hand over one eye: the circle found on it holds less
+// limbus than the open eye's iris); both when the two have as much. Such an
+// eye is not measured again at the other's size: measured both ways, a circle
+// on a hand would pass for the iris.
 void CheckIrisPair(const cv::Mat& grey, const MeasureOptions& options,
                    const std::array<BandHint, 2>& band_hint, std::array<EyeMeasurement, 2>* eyes) {
   EyeMeasurement& a = (*eyes)[0];
@@ -316,7 +327,23 @@ void CheckIrisPair(const cv::Mat& grey, const MeasureOptions& options,
     const double q = d / (*eyes)[e].iris.radius_px;
     bad[e] = q < options.min_eye_distance_r || q > options.max_eye_distance_r;
   }
-  if (bad[0] == bad[1]) bad = {true, true};
+  if (bad[0] == bad[1]) {
+    const double ca = a.iris.confidence, cb = b.iris.confidence;
+    bad = {!(ca > cb), !(cb > ca)};
+    if (bad[0] != bad[1]) {
+      const size_t e = bad[0] ? 0 : 1;
+      EyeMeasurement& eye = (*eyes)[e];
+      char why[256];
+      std::snprintf(why, sizeof why,
+                    "iris not plausible: radius %.1f px against the other eye's %.1f px (ratio "
+                    "over max_iris_ratio %.2f), the eyes %.1f px apart, and %.0f %% of its limbus "
+                    "seen against the other's %.0f %%",
+                    eye.iris.radius_px, (*eyes)[1 - e].iris.radius_px, options.max_iris_ratio, d,
+                    100 * eye.iris.confidence, 100 * (*eyes)[1 - e].iris.confidence);
+      DropEye(why, &eye);
+      return;
+    }
+  }
   for (size_t e = 0; e < 2; ++e) {
     if (!bad[e] || bad[1 - e]) continue;
     IrisHint hint;
@@ -346,10 +373,7 @@ void CheckIrisPair(const cv::Mat& grey, const MeasureOptions& options,
                   "iris not plausible: radius %.1f px against the other eye's %.1f px (ratio over "
                   "max_iris_ratio %.2f), the eyes %.1f px apart",
                   eye.iris.radius_px, (*eyes)[1 - e].iris.radius_px, options.max_iris_ratio, d);
-    eye.found = false;
-    eye.reason = why;
-    eye.lids = EyeLids{};
-    eye.medial_canthus_px = eye.lateral_canthus_px = cv::Point2d();
+    DropEye(why, &eye);
   }
 }
 

@@ -117,7 +117,8 @@ struct MeasureOptions {
   // radii apart (63 mm / 5.85 mm; less when the head is turned). When the
   // larger radius exceeds the smaller by more than `max_iris_ratio`, the eye
   // whose centre distance lies outside [min_eye_distance_r, max_eye_distance_r]
-  // of its own radius is reported not found (both when neither or both do).
+  // of its own radius is reported not found; when neither or both do, the one
+  // with less of its limbus seen (both when they have as much).
   double max_iris_ratio = kMaxIrisRatio;
   double min_eye_distance_r = kMinEyeDistanceR, max_eye_distance_r = kMaxEyeDistanceR;
   // Gaze check (each photo's vertical gaze from its pupils' rise): 1σ of a
