@@ -294,11 +294,21 @@ void RemeasureCloseUp(const cv::Mat& grey, const MeasureOptions& options, PhotoM
 
 namespace {
 
-void DropEye(const char* why, EyeMeasurement* eye) {
-  eye->found = false;
-  eye->reason = why;
-  eye->lids = EyeLids{};
-  eye->medial_canthus_px = eye->lateral_canthus_px = cv::Point2d();
+// Reports eye `e` of a pair not found, its iris implausible against the
+// other's (the eyes `d_px` apart); `more` ends the reason. The iris found
+// stays in the result (the other eye's reason names its radius).
+void DropImplausibleIris(size_t e, const MeasureOptions& options, double d_px,
+                         const std::string& more, std::array<EyeMeasurement, 2>* eyes) {
+  EyeMeasurement& eye = (*eyes)[e];
+  char why[160];
+  std::snprintf(why, sizeof why,
+                "iris not plausible: radius %.1f px against the other eye's %.1f px (ratio over "
+                "max_iris_ratio %.2f), the eyes %.1f px apart",
+                eye.iris.radius_px, (*eyes)[1 - e].iris.radius_px, options.max_iris_ratio, d_px);
+  eye.found = false;
+  eye.reason = why + more;
+  eye.lids = EyeLids{};
+  eye.medial_canthus_px = eye.lateral_canthus_px = cv::Point2d();
 }
 
 // Both irises found but of very different sizes: at least one is wrong (a
@@ -332,15 +342,11 @@ void CheckIrisPair(const cv::Mat& grey, const MeasureOptions& options,
     bad = {!(ca > cb), !(cb > ca)};
     if (bad[0] != bad[1]) {
       const size_t e = bad[0] ? 0 : 1;
-      EyeMeasurement& eye = (*eyes)[e];
-      char why[256];
-      std::snprintf(why, sizeof why,
-                    "iris not plausible: radius %.1f px against the other eye's %.1f px (ratio "
-                    "over max_iris_ratio %.2f), the eyes %.1f px apart, and %.0f %% of its limbus "
-                    "seen against the other's %.0f %%",
-                    eye.iris.radius_px, (*eyes)[1 - e].iris.radius_px, options.max_iris_ratio, d,
-                    100 * eye.iris.confidence, 100 * (*eyes)[1 - e].iris.confidence);
-      DropEye(why, &eye);
+      char seen[96];
+      std::snprintf(seen, sizeof seen,
+                    ", and %.0f %% of its limbus seen against the other's %.0f %%",
+                    100 * (*eyes)[e].iris.confidence, 100 * (*eyes)[1 - e].iris.confidence);
+      DropImplausibleIris(e, options, d, seen, eyes);
       return;
     }
   }
@@ -365,16 +371,8 @@ void CheckIrisPair(const cv::Mat& grey, const MeasureOptions& options,
       return;
     }
   }
-  for (size_t e = 0; e < 2; ++e) {
-    if (!bad[e]) continue;
-    EyeMeasurement& eye = (*eyes)[e];
-    char why[256];
-    std::snprintf(why, sizeof why,
-                  "iris not plausible: radius %.1f px against the other eye's %.1f px (ratio over "
-                  "max_iris_ratio %.2f), the eyes %.1f px apart",
-                  eye.iris.radius_px, (*eyes)[1 - e].iris.radius_px, options.max_iris_ratio, d);
-    DropEye(why, &eye);
-  }
+  for (size_t e = 0; e < 2; ++e)
+    if (bad[e]) DropImplausibleIris(e, options, d, "", eyes);  // the iris itself stays
 }
 
 // A close-up of one eye (LocateEyes' one_eye): measured in `roi`, its iris
