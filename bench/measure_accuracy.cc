@@ -361,6 +361,9 @@ int main(int argc, char** argv) {
   c = Config{"side gaze 20 deg"};
   c.face.side_gaze_deg = 20;
   configs.push_back(c);
+  c = Config{"side gaze 30 deg"};
+  c.face.side_gaze_deg = 30;
+  configs.push_back(c);
   c = Config{"head roll 20 deg"};
   c.roll_deg = 20;
   configs.push_back(c);
