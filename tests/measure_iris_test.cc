@@ -49,6 +49,41 @@ TEST(Iris, PupilCentreWithinHalfAPixelOfTruth) {
   EXPECT_LT(errors.back(), 0.5);
 }
 
+// At 30° side gaze the right eye's iris lies at its medial canthus, the far
+// side of its limbus under the skin there, and the side seen is foreshortened
+// (an ellipse cos 30° as wide as it is tall). A circle through that one arc is
+// b²/a in radius, its centre 0.29 radii off toward the canthus, where the
+// pupil's rays, cast from it, do not close round the pupil: the pupil found
+// from there, then from its own centre, gives the iris centre, and the
+// limbus's distance from it the radius (about the ellipse's half-width).
+TEST(Iris, ALimbusSeenOnOneSideIsCentredOnThePupil) {
+  render::SessionSpec spec;
+  spec.seed = 500;
+  spec.camera.px_per_mm = 14;
+  spec.face.side_gaze_deg = 30;
+  const render::RenderedSession s = render::RenderSession(spec);
+  const OrderedJson& t = s.truth["images"][0];
+  cv::Mat grey;
+  for (const auto& f : s.images) {
+    if (f.name == t["file"].get<std::string>()) grey = ToGrey(DecodeImage(f.bytes, f.name));
+  }
+  const auto& r = s.manifest["eyes"]["right"]["roi"];
+  const IrisResult iris = FindIris(
+      grey, cv::Rect(r[0].get<int>(), r[1].get<int>(), r[2].get<int>(), r[3].get<int>()));
+  ASSERT_TRUE(iris.found) << iris.reason;
+  size_t left = 0;
+  for (const cv::Point2d& p : iris.limbus_px) left += p.x < iris.center_px.x;
+  EXPECT_LT(std::min(left, iris.limbus_px.size() - left), iris.limbus_px.size() / 7)
+      << "the limbus is seen on both sides: the case under test is gone";
+  const cv::Point2d truth(t["eyes"]["right"]["pupil_px"][0].get<double>(),
+                          t["eyes"]["right"]["pupil_px"][1].get<double>());
+  EXPECT_TRUE(iris.pupil_found);
+  EXPECT_LT(cv::norm(iris.pupil_center_px - truth), 0.5);
+  EXPECT_LT(cv::norm(iris.center_px - truth), 0.5);
+  const double radius = t["eyes"]["right"]["iris_radius_px"].get<double>();
+  EXPECT_NEAR(iris.radius_px, radius, 0.03 * radius);
+}
+
 TEST(Iris, AHiddenPupilIsTakenConcentricWithTheIris) {
   // The iris's contrast cut to a tenth (as a dark brown iris hides its pupil):
   // no pupil outline is made up, the pupil is the iris centre.

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <optional>
 
 #include <opencv2/imgproc.hpp>
 
@@ -87,15 +88,22 @@ bool RansacCircle(const std::vector<cv::Point2d>& pts, double tolerance, double 
   return FitCircle(*kept, c, r);
 }
 
+// How far the pupil's centre may lie from the iris circle's, in its radii; and
+// when the circle stands on one side's limbus only (the side with fewer of
+// its points has under kOneSidedShare of them).
+constexpr double kPupilOffsetR = 0.2, kOneSidedPupilOffsetR = 0.5;
+constexpr double kOneSidedShare = 0.15;
+
 // The pupil: on rays all round the iris centre, the first clear dark-inside
 // edge between min_pupil_r and max_pupil_r iris radii (sub-pixel by a parabola),
 // then a RANSAC ellipse. The lids rarely cover the pupil, so its whole outline
 // is seen and its centre does not shift with the iris's foreshortening in up
 // or down gaze, or with how much of the limbus the lids hide. Kept when most
-// rays agree on a clear edge; otherwise the pupil stays concentric with the
-// iris (a dark iris hides its pupil).
+// rays agree on a clear edge (a share of the rays of at least `min_share`, its
+// centre within `max_offset_r` iris radii of the rays' origin); otherwise the
+// pupil stays concentric with the iris (a dark iris hides its pupil).
 void FindPupil(const cv::Mat& patch, const cv::Point2d& origin, const IrisOptions& options,
-               IrisResult* result) {
+               double max_offset_r, double min_share, IrisResult* result) {
   const double radius = result->radius_px;
   const cv::Point2d center = result->center_px;
   const double h = std::max(1.0, radius / 40);
@@ -192,13 +200,54 @@ void FindPupil(const cv::Mat& patch, const cv::Point2d& origin, const IrisOption
                    kept_strength.end());
   const cv::Point2d c(best.center.x, best.center.y);
   const double share = static_cast<double>(kept.size()) / n_rays;
-  if (share < options.min_pupil_share || kept_strength[kept_strength.size() / 2] < 8 ||
-      cv::norm(c - center) > 0.2 * radius)
+  if (share < min_share || kept_strength[kept_strength.size() / 2] < 8 ||
+      cv::norm(c - center) > max_offset_r * radius)
     return;
   const double r = 0.25 * (best.size.width + best.size.height);
   result->pupil_found = true;
   result->pupil_center_px = c;
   result->pupil_radius_px = r;
+}
+
+// The limbus seen on one side only (in side gaze the iris's far side lies
+// under the canthus): a circle through one side's arc is ill-determined, and
+// through a foreshortened limbus (an ellipse cos(gaze) as wide as it is tall)
+// it comes out b²/a in radius, its centre (b²/a − a) off toward the hidden
+// side (0.29 radii at 30°). The pupil, whose outline is seen whole, then gives
+// the centre: found first from the circle's centre (up to half a radius off;
+// rays from a point off the pupil's centre cross its outline unevenly, so that
+// is only where to look again), then from its own. The iris's size is the
+// height b of the ellipse through the limbus points centred there
+// (u / a² + v / b² = 1, u, v their squared offsets), held between their
+// median distance from the pupil and 1 / cos 45° of it. Nothing when no pupil
+// is seen.
+std::optional<IrisResult> OneSidedIris(const cv::Mat& patch, const cv::Point2d& origin,
+                                       const IrisOptions& options, const IrisResult& circle) {
+  IrisResult guess = circle;
+  FindPupil(patch, origin, options, kOneSidedPupilOffsetR, 0, &guess);
+  if (!guess.pupil_found) return std::nullopt;
+  IrisResult out = circle;
+  out.center_px = guess.pupil_center_px;
+  FindPupil(patch, origin, options, kPupilOffsetR, options.min_pupil_share, &out);
+  if (!out.pupil_found) return std::nullopt;
+  out.center_px = out.pupil_center_px;
+  std::vector<double> d;
+  cv::Matx22d n = cv::Matx22d::zeros();
+  cv::Vec2d rhs(0, 0);
+  for (const cv::Point2d& p : circle.limbus_px) {
+    const cv::Point2d q = p - out.center_px;
+    d.push_back(cv::norm(q));
+    const cv::Vec2d row(q.x * q.x, q.y * q.y);
+    n += row * row.t();
+    rhs += row;
+  }
+  std::nth_element(d.begin(), d.begin() + static_cast<long>(d.size() / 2), d.end());
+  out.radius_px = d[d.size() / 2];
+  cv::Vec2d k;
+  if (cv::solve(n, rhs, k, cv::DECOMP_CHOLESKY) && k[0] > 0 && k[1] > 0)
+    out.radius_px =
+        std::clamp(1 / std::sqrt(k[1]), out.radius_px, out.radius_px / std::cos(45 * kPi / 180));
+  return out;
 }
 
 }  // namespace
@@ -435,7 +484,15 @@ IrisResult FindIris(const cv::Mat& grey, const cv::Rect& eye_roi, const IrisOpti
     }
     out.found = true;
     out.pupil_center_px = center;
-    FindPupil(patch, origin, options, &out);
+    // The limbus seen on one side only: see OneSidedIris.
+    size_t left = 0;
+    for (const cv::Point2d& p : out.limbus_px) left += p.x < center.x;
+    const size_t fewer = std::min(left, out.limbus_px.size() - left);
+    if (static_cast<double>(fewer) < kOneSidedShare * static_cast<double>(out.limbus_px.size())) {
+      if (std::optional<IrisResult> centred = OneSidedIris(patch, origin, options, out))
+        return *centred;
+    }
+    FindPupil(patch, origin, options, kPupilOffsetR, options.min_pupil_share, &out);
     return out;
   };
   IrisResult first;

@@ -10,6 +10,10 @@
 // more; the catchlight lies inside the searched annulus):
 // RANSAC picks the circle most points agree with (a lid crossing some rays puts
 // their points on another curve), least squares refines it on those points.
+// When the circle's points all but lie on one side (in side gaze the iris's
+// far side goes under the canthus, and a circle through a foreshortened arc
+// is too large and off centre), the pupil gives the centre, and the height of
+// the ellipse through the limbus points round it the radius.
 // The pupil: the first clear dark-inside edge on rays all round the iris
 // centre, and a RANSAC ellipse through it (in up or down gaze the pupil is
 // foreshortened); its centre is the reported pupil. Where the
