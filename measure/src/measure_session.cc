@@ -40,12 +40,21 @@ double Median(std::vector<double> v) {
 }
 
 // The part of the face that moves with the gaze, per found eye: lids, lashes
-// and fissure (photo pixels).
+// and fissure (photo pixels). Round the iris, and out to the canthi found
+// (in side gaze the iris lies near one canthus, the fissure's other end over
+// 3.4 radii from it).
 cv::Rect MovingBox(const EyeMeasurement& e) {
   const double r = e.iris.radius_px;
   const cv::Point2d c = e.iris.center_px;
-  return cv::Rect(cv::Point(static_cast<int>(c.x - 3.4 * r), static_cast<int>(c.y - 2.6 * r)),
-                  cv::Point(static_cast<int>(c.x + 3.4 * r), static_cast<int>(c.y + 1.9 * r)));
+  double left = c.x - 3.4 * r, right = c.x + 3.4 * r;
+  if (e.lids.upper.found && e.lids.lower.found) {
+    for (const cv::Point2d& k : e.lids.canthus_px) {
+      left = std::min(left, k.x - 0.6 * r);
+      right = std::max(right, k.x + 0.6 * r);
+    }
+  }
+  return cv::Rect(cv::Point(static_cast<int>(left), static_cast<int>(c.y - 2.6 * r)),
+                  cv::Point(static_cast<int>(right), static_cast<int>(c.y + 1.9 * r)));
 }
 
 struct Shift {
