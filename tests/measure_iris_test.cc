@@ -15,6 +15,18 @@
 namespace lidcal::measure {
 namespace {
 
+// The session's photo that truth entry `t` describes, grey; the manifest's ROI
+// of eye `side`.
+cv::Mat GreyOf(const render::RenderedSession& s, const OrderedJson& t) {
+  for (const auto& f : s.images)
+    if (f.name == t["file"].get<std::string>()) return ToGrey(DecodeImage(f.bytes, f.name));
+  return {};
+}
+cv::Rect RoiOf(const render::RenderedSession& s, const char* side) {
+  const auto& r = s.manifest["eyes"][side]["roi"];
+  return cv::Rect(r[0].get<int>(), r[1].get<int>(), r[2].get<int>(), r[3].get<int>());
+}
+
 // The pupil's own outline (an ellipse: foreshortened in up and down gaze) gives
 // the centre; the limbus circle alone is off by up to a pixel where the lids
 // hide part of it.
@@ -25,14 +37,9 @@ TEST(Iris, PupilCentreWithinHalfAPixelOfTruth) {
   const render::RenderedSession s = render::RenderSession(spec);
   std::vector<double> errors;
   for (const OrderedJson& t : s.truth["images"]) {
-    cv::Mat grey;
-    for (const auto& f : s.images) {
-      if (f.name == t["file"].get<std::string>()) grey = ToGrey(DecodeImage(f.bytes, f.name));
-    }
+    const cv::Mat grey = GreyOf(s, t);
     for (const char* side : {"right", "left"}) {
-      const auto& r = s.manifest["eyes"][side]["roi"];
-      const IrisResult iris = FindIris(
-          grey, cv::Rect(r[0].get<int>(), r[1].get<int>(), r[2].get<int>(), r[3].get<int>()));
+      const IrisResult iris = FindIris(grey, RoiOf(s, side));
       ASSERT_TRUE(iris.found) << iris.reason;
       const cv::Point2d truth(t["eyes"][side]["pupil_px"][0].get<double>(),
                               t["eyes"][side]["pupil_px"][1].get<double>());
@@ -55,7 +62,7 @@ TEST(Iris, PupilCentreWithinHalfAPixelOfTruth) {
 // b²/a in radius, its centre 0.29 radii off toward the canthus, where the
 // pupil's rays, cast from it, do not close round the pupil: the pupil found
 // from there, then from its own centre, gives the iris centre, and the
-// limbus's distance from it the radius (about the ellipse's half-width).
+// height of the ellipse through the limbus points round it the radius.
 TEST(Iris, ALimbusSeenOnOneSideIsCentredOnThePupil) {
   render::SessionSpec spec;
   spec.seed = 500;
@@ -63,13 +70,8 @@ TEST(Iris, ALimbusSeenOnOneSideIsCentredOnThePupil) {
   spec.face.side_gaze_deg = 30;
   const render::RenderedSession s = render::RenderSession(spec);
   const OrderedJson& t = s.truth["images"][0];
-  cv::Mat grey;
-  for (const auto& f : s.images) {
-    if (f.name == t["file"].get<std::string>()) grey = ToGrey(DecodeImage(f.bytes, f.name));
-  }
-  const auto& r = s.manifest["eyes"]["right"]["roi"];
-  const IrisResult iris = FindIris(
-      grey, cv::Rect(r[0].get<int>(), r[1].get<int>(), r[2].get<int>(), r[3].get<int>()));
+  const cv::Mat grey = GreyOf(s, t);
+  const IrisResult iris = FindIris(grey, RoiOf(s, "right"));
   ASSERT_TRUE(iris.found) << iris.reason;
   size_t left = 0;
   for (const cv::Point2d& p : iris.limbus_px) left += p.x < iris.center_px.x;
@@ -91,12 +93,8 @@ TEST(Iris, AHiddenPupilIsTakenConcentricWithTheIris) {
   spec.seed = 41;
   const render::RenderedSession s = render::RenderSession(spec);
   const OrderedJson& t = s.truth["images"][0];
-  cv::Mat grey;
-  for (const auto& f : s.images) {
-    if (f.name == t["file"].get<std::string>()) grey = ToGrey(DecodeImage(f.bytes, f.name));
-  }
-  const auto& r = s.manifest["eyes"]["right"]["roi"];
-  const cv::Rect roi(r[0].get<int>(), r[1].get<int>(), r[2].get<int>(), r[3].get<int>());
+  const cv::Mat grey = GreyOf(s, t);
+  const cv::Rect roi = RoiOf(s, "right");
   const IrisResult seen = FindIris(grey, roi);
   ASSERT_TRUE(seen.found && seen.pupil_found) << seen.reason;
   cv::Mat disc = cv::Mat::zeros(grey.size(), CV_8UC1);

@@ -245,8 +245,8 @@ TEST(Measure, AnIrisTooSmallForAnOpenFissureGivesNoLid) {
 // 4.6 px "iris" on the fingers against the open left eye's 3.1 px. The eyes'
 // distance (40 px) is plausible for both radii, so it cannot tell which is
 // wrong; the limbus seen does (50 % of the rays against 72 %). The hand's eye
-// is dropped with that reason, and the open eye is measured: its lids lie
-// (COFW's upper apex (180.4, 107.8), lower (180.4, 118.9)).
+// is dropped with that reason, and the open eye is measured (COFW's upper
+// apex (180.4, 107.8), lower (180.4, 118.9)).
 TEST(Measure, OfTwoIrisesTheOneWithLessLimbusSeenIsDropped) {
   const std::filesystem::path photo = SharedData("faces_mmpose_samples/cofw/001805.jpg");
   if (!std::filesystem::exists(photo))
