@@ -1486,6 +1486,47 @@ TEST(Measure, WhereTheFissureRunsOnTheCanthiAreWhereTheLidsMeet) {
   }
 }
 
+// At 30° side gaze (seed 500) the right eye looks inward: its iris lies at
+// the medial canthus and the lateral canthus about 3.6 R beside the iris
+// centre, past the lids' search's reach (3.2 R). Both lids ran to the reach's
+// end and the canthus was put there, 2.5-3.1 mm from the true one. Where the
+// lids meet near the iris on one side only, they are found again reaching a
+// radius farther on the other.
+TEST(Measure, AtThirtyDegSideGazeTheSearchReachesOnToTheFarCanthus) {
+  render::SessionSpec spec;
+  spec.seed = 500;
+  spec.face.side_gaze_deg = 30;
+  spec.head_motion_mm = 0.3;
+  const Rendered r = Render(spec);
+  const SessionMeasurement m = MeasureSession(r.photos, r.rois, nullptr);
+  ASSERT_EQ(m.photos.size(), r.photos.size());
+  const double mm_per_px = 1.0 / spec.camera.px_per_mm;
+  size_t measured = 0;
+  for (size_t i = 0; i < m.photos.size(); ++i) {
+    const EyeMeasurement& eye = m.photos[i].eyes[kRight];
+    const OrderedJson& te = r.s.truth["images"][i]["eyes"]["right"];
+    if (!eye.found || !eye.lids.upper.found || !eye.lids.lower.found) continue;
+    ++measured;
+    const cv::Point2d truth(te["lateral_canthus_px"][0].get<double>(),
+                            te["lateral_canthus_px"][1].get<double>());
+    EXPECT_LT(cv::norm(eye.lateral_canthus_px - truth) * mm_per_px, 1.2) << r.photos[i].file;
+  }
+  EXPECT_GE(measured, 4u);
+  // The left eye at +15°: its lids met 1.5 R beside the iris centre on the
+  // medial side and the template closed them on the sclera 2 R out on the
+  // lateral side, the upper lid drawn down to that false canthus (tip 1.2 mm
+  // low). Found again reaching farther, every upper tip lies on the margin.
+  for (size_t i = 0; i < m.photos.size(); ++i) {
+    for (size_t e : {kRight, kLeft}) {
+      const LidMargin& upper = m.photos[i].eyes[e].lids.upper;
+      if (!upper.found) continue;
+      const OrderedJson& te = r.s.truth["images"][i]["eyes"][e == kRight ? "right" : "left"];
+      EXPECT_LT(std::abs(upper.tip_px.y - te["upper"]["tip_px"][1].get<double>()) * mm_per_px, 0.15)
+          << r.photos[i].file << " eye " << e;
+    }
+  }
+}
+
 TEST(Measure, OptionsAreValidated) {
   std::string why;
   EXPECT_TRUE(MeasureOptions{}.IsValid(&why));

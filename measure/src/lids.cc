@@ -51,8 +51,16 @@ constexpr double kEdgeGapFromR = 1.15;
 
 constexpr double kPi = 3.14159265358979323846;
 
-// FindLids in a photo whose head is level (options.head_roll_deg ignored).
-EyeLids FindLidsLevel(const cv::Mat& grey, const IrisResult& iris, const LidOptions& options) {
+// How far the lids' search reaches on each side of the iris centre (image
+// left, right), in iris radii.
+struct SideReachR {
+  double left = 0, right = 0;
+};
+
+// FindLids in a photo whose head is level (options.head_roll_deg ignored),
+// its columns reaching `reach_r` beside the iris centre.
+EyeLids FindLidsLevel(const cv::Mat& grey, const IrisResult& iris, const LidOptions& options,
+                      SideReachR reach_r) {
   EyeLids out;
   const double r = iris.radius_px;
   const cv::Point2d c = iris.center_px;
@@ -69,9 +77,9 @@ EyeLids FindLidsLevel(const cv::Mat& grey, const IrisResult& iris, const LidOpti
   const double sigma = std::max(1.0, options.smooth_sigma_r * r);
   const int pad = static_cast<int>(std::ceil(3 * sigma)) + 2;
   const detail::SearchReachR window_r = detail::LidSearchReachR(options);
-  const cv::Rect want(static_cast<int>(std::floor(c.x - window_r.across * r)) - pad,
+  const cv::Rect want(static_cast<int>(std::floor(c.x - reach_r.left * r)) - pad,
                       static_cast<int>(std::floor(c.y - window_r.up * r)) - pad,
-                      static_cast<int>(std::ceil(2 * window_r.across * r)) + 2 * pad,
+                      static_cast<int>(std::ceil((reach_r.left + reach_r.right) * r)) + 2 * pad,
                       static_cast<int>(std::ceil((window_r.down + window_r.up) * r)) + 2 * pad);
   const cv::Rect win = want & cv::Rect(0, 0, grey.cols, grey.rows);
   if (win.width < 16 || win.height < 16) return not_found("eye too close to the photo's edge");
@@ -88,8 +96,8 @@ EyeLids FindLidsLevel(const cv::Mat& grey, const IrisResult& iris, const LidOpti
   const int step = std::max(1, static_cast<int>(std::lround(r / 40)));
   std::vector<int>& cols = search.cols;
   // The search's reach either side of the iris centre, in patch columns.
-  const int reach_lo = static_cast<int>(std::ceil(c.x - options.half_width_r * r - origin.x));
-  const int reach_hi = static_cast<int>(std::floor(c.x + options.half_width_r * r - origin.x));
+  const int reach_lo = static_cast<int>(std::ceil(c.x - reach_r.left * r - origin.x));
+  const int reach_hi = static_cast<int>(std::floor(c.x + reach_r.right * r - origin.x));
   const int col_lo = std::max(pad, reach_lo);
   const int col_hi = std::min(win.width - 1 - pad, reach_hi);
   // Whether each side of the window is the search's own reach (then a canthus
@@ -534,6 +542,49 @@ EyeLids FindLidsLevel(const cv::Mat& grey, const IrisResult& iris, const LidOpti
   return out;
 }
 
+// How much farther the second look at side gaze reaches on the far side, in
+// iris radii. There the iris lies near one canthus and the other can lie 4 R
+// from the iris centre (a rendered eye at 30°), past the first reach
+// (half_width_r); a wider reach on every eye let the lower lid's path run on
+// along the skin past the canthi of wide-open eyes (rendered "wide" row: lower
+// tip 95th 0.056 → 0.229 mm at 4 R).
+constexpr double kReachMoreR = 1.0;
+// Where the lids meet within this many iris radii of the iris centre, the
+// iris lies at that canthus (0.1-0.6 R of sclera and caruncle beside it): the
+// eye looks that way.
+constexpr double kNearCanthusR = 1.6;
+
+// The reach for a second look at side gaze, given where the first look's
+// lids met (each canthus's distance beside the iris centre along the head's
+// horizontal, in iris radii): where they met within kNearCanthusR on one side
+// only, the iris lies at that canthus, and the other side reaches kReachMoreR
+// farther. {h, h}: no second look.
+SideReachR SideGazeReach(const std::array<double, 2>& canthi_r, double h) {
+  SideReachR wider{h, h};
+  if (canthi_r[0] > kNearCanthusR && canthi_r[1] <= kNearCanthusR) wider.left += kReachMoreR;
+  if (canthi_r[1] > kNearCanthusR && canthi_r[0] <= kNearCanthusR) wider.right += kReachMoreR;
+  return wider;
+}
+
+// Whether the second look (canthi `again_r`, found with reach `wider`) is
+// kept over the first (`first_r`): when it found both lids and its far
+// canthus moved out by over 0.1 R. Otherwise the first look's fissure stands:
+// wider, the template may settle on a shorter fissure instead (on clinical
+// close-ups, second looks put that canthus 1.3-1.7 R out where the first put
+// it at 3.2 R).
+bool FarCanthusMovedOut(const EyeLids& again, const std::array<double, 2>& first_r,
+                        const std::array<double, 2>& again_r, SideReachR wider, double h) {
+  if (!again.upper.found || !again.lower.found) return false;
+  return (wider.left > h && again_r[0] > first_r[0] + 0.1) ||
+         (wider.right > h && again_r[1] > first_r[1] + 0.1);
+}
+
+// Each canthus's distance beside the iris centre c, in iris radii r (image
+// left, right), in a level photo.
+std::array<double, 2> CanthiBesideR(const EyeLids& lids, cv::Point2d c, double r) {
+  return {(c.x - lids.canthus_px[0].x) / r, (lids.canthus_px[1].x - c.x) / r};
+}
+
 }  // namespace
 
 EyeLids FindLids(const cv::Mat& grey, const IrisResult& iris, const LidOptions& options) {
@@ -541,44 +592,66 @@ EyeLids FindLids(const cv::Mat& grey, const IrisResult& iris, const LidOptions& 
   if (!options.IsValid(&why)) throw std::invalid_argument("LidOptions: " + why);
   if (!iris.found || !(iris.radius_px > 0)) throw std::invalid_argument("FindLids: iris not found");
   if (grey.type() != CV_8UC1) throw std::invalid_argument("FindLids: expected an 8-bit grey photo");
-  if (options.head_roll_deg == 0) return FindLidsLevel(grey, iris, options);
+  const double h = options.half_width_r, r = iris.radius_px;
+  const cv::Point2d c = iris.center_px;
+  // At the options' reach, then at side gaze once more, reaching farther on
+  // the far side (SideGazeReach).
+  if (options.head_roll_deg == 0) {
+    EyeLids out = FindLidsLevel(grey, iris, options, {h, h});
+    if (!out.upper.found || !out.lower.found) return out;
+    const std::array<double, 2> first_r = CanthiBesideR(out, c, r);
+    const SideReachR wider = SideGazeReach(first_r, h);
+    if (wider.left == h && wider.right == h) return out;
+    EyeLids again = FindLidsLevel(grey, iris, options, wider);
+    return FarCanthusMovedOut(again, first_r, CanthiBesideR(again, c, r), wider, h) ? again : out;
+  }
   // The eye region turned about the iris centre c until the head is level:
   // level pixel p shows photo pixel c + Rot(roll)·(p − o), o the level copy's
-  // centre. Large enough for the search window (half_width_r across, the
-  // lids' ranges up and down) at any roll.
+  // centre. Large enough for the search window (its reach across, the lids'
+  // ranges up and down) at any roll.
   const double roll = options.head_roll_deg * CV_PI / 180;
   const double cs = std::cos(roll), sn = std::sin(roll);
-  const double r = iris.radius_px;
-  const int half = static_cast<int>(std::ceil(detail::LidSearchReachR(options).across * r)) + 8;
-  const cv::Point2d c = iris.center_px, o(half, half);
-  const cv::Matx23d level_to_photo(cs, -sn, c.x - cs * o.x + sn * o.y,  //
-                                   sn, cs, c.y - sn * o.x - cs * o.y);
-  cv::Mat level;
-  cv::warpAffine(grey, level, level_to_photo, cv::Size(2 * half + 1, 2 * half + 1),
-                 cv::INTER_CUBIC | cv::WARP_INVERSE_MAP, cv::BORDER_REPLICATE);
-  const auto to_level = [&](const cv::Point2d& p) {
-    const cv::Point2d d = p - c;
-    return o + cv::Point2d(cs * d.x + sn * d.y, -sn * d.x + cs * d.y);
-  };
-  const auto to_photo = [&](const cv::Point2d& p) {
-    const cv::Point2d d = p - o;
-    return c + cv::Point2d(cs * d.x - sn * d.y, sn * d.x + cs * d.y);
-  };
-  IrisResult level_iris = iris;
-  level_iris.center_px = o;
-  level_iris.pupil_center_px = to_level(iris.pupil_center_px);
-  for (cv::Point2d& p : level_iris.limbus_px) p = to_level(p);
   LidOptions level_options = options;
   level_options.head_roll_deg = 0;
-  EyeLids out = FindLidsLevel(level, level_iris, level_options);
-  for (LidMargin* m : {&out.upper, &out.lower}) {
-    for (cv::Point2d& p : m->contour_px) p = to_photo(p);
-    m->tip_px = to_photo(m->tip_px);
-    m->pupil_line_px = to_photo(m->pupil_line_px);
-  }
-  for (cv::Point2d& p : out.canthus_px) p = to_photo(p);
-  for (cv::Point2d& p : out.limbus_crossing_px) p = to_photo(p);
-  return out;
+  const auto find_level = [&](SideReachR reach) {
+    LidOptions sized = options;
+    sized.half_width_r = std::max(reach.left, reach.right);
+    const int half = static_cast<int>(std::ceil(detail::LidSearchReachR(sized).across * r)) + 8;
+    const cv::Point2d o(half, half);
+    const cv::Matx23d level_to_photo(cs, -sn, c.x - cs * o.x + sn * o.y,  //
+                                     sn, cs, c.y - sn * o.x - cs * o.y);
+    cv::Mat level;
+    cv::warpAffine(grey, level, level_to_photo, cv::Size(2 * half + 1, 2 * half + 1),
+                   cv::INTER_CUBIC | cv::WARP_INVERSE_MAP, cv::BORDER_REPLICATE);
+    const auto to_level = [&](const cv::Point2d& p) {
+      const cv::Point2d d = p - c;
+      return o + cv::Point2d(cs * d.x + sn * d.y, -sn * d.x + cs * d.y);
+    };
+    const auto to_photo = [&](const cv::Point2d& p) {
+      const cv::Point2d d = p - o;
+      return c + cv::Point2d(cs * d.x - sn * d.y, sn * d.x + cs * d.y);
+    };
+    IrisResult level_iris = iris;
+    level_iris.center_px = o;
+    level_iris.pupil_center_px = to_level(iris.pupil_center_px);
+    for (cv::Point2d& p : level_iris.limbus_px) p = to_level(p);
+    EyeLids out = FindLidsLevel(level, level_iris, level_options, reach);
+    const std::array<double, 2> beside = CanthiBesideR(out, o, r);
+    for (LidMargin* m : {&out.upper, &out.lower}) {
+      for (cv::Point2d& p : m->contour_px) p = to_photo(p);
+      m->tip_px = to_photo(m->tip_px);
+      m->pupil_line_px = to_photo(m->pupil_line_px);
+    }
+    for (cv::Point2d& p : out.canthus_px) p = to_photo(p);
+    for (cv::Point2d& p : out.limbus_crossing_px) p = to_photo(p);
+    return std::make_pair(out, beside);
+  };
+  auto [out, first_r] = find_level({h, h});
+  if (!out.upper.found || !out.lower.found) return out;
+  const SideReachR wider = SideGazeReach(first_r, h);
+  if (wider.left == h && wider.right == h) return out;
+  auto [again, again_r] = find_level(wider);
+  return FarCanthusMovedOut(again, first_r, again_r, wider, h) ? again : out;
 }
 
 }  // namespace lidcal::measure

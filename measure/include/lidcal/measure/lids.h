@@ -147,7 +147,8 @@ namespace lidcal::measure {
 
 struct LidOptions {
   // Columns searched on each side of the iris centre, in iris radii (the
-  // fissure is about 2.4 R each side).
+  // fissure is about 2.4 R each side; at side gaze FindLids looks once more,
+  // a radius farther on the far side).
   double half_width_r = 3.2;
   // Rows searched, relative to the iris centre, in iris radii (y down).
   double upper_from_r = -2.0, upper_to_r = 1.0;
@@ -357,7 +358,10 @@ double LidConfidence(const LidQuality& quality, double iris_radius_px);
 std::string ConfidenceWhy(const LidQuality& quality, double iris_radius_px);
 
 // `grey` is the 8-bit photo, `iris` a found iris of the eye in it. The search
-// window follows from the iris (see LidOptions) and is cut to the photo.
+// window follows from the iris (see LidOptions) and is cut to the photo. At
+// side gaze (the lids met within 1.6 iris radii of the iris centre on one side
+// only) the lids are found once more with the other side's reach a radius
+// farther, and that result is kept when its far canthus moved out.
 // Throws std::invalid_argument for invalid options or an iris that was not found.
 EyeLids FindLids(const cv::Mat& grey, const IrisResult& iris, const LidOptions& options = {});
 
