@@ -1527,6 +1527,18 @@ TEST(Measure, AtThirtyDegSideGazeTheSearchReachesOnToTheFarCanthus) {
   }
 }
 
+// At 30° side gaze and +7.5° (seed 500) the right lower lid rises steeply to
+// the medial canthus, where the iris lies, and cuts the iris across: over the
+// iris beside the pupil it lies farther above the fissure template's lower arc
+// than the arc's band, and the lid was not measured ("margin not seen on the
+// pupil's vertical line"). Traced again in a band twice as wide, it is.
+TEST(Measure, ALowerLidThatStraysFromItsTemplateIsTracedInAWiderBand) {
+  render::SessionSpec spec;
+  spec.seed = 500;
+  spec.face.side_gaze_deg = 30;
+  EXPECT_LT(std::abs(LowerTipErrorPx(spec, 7.5, kRight)), 0.1 * 14);
+}
+
 TEST(Measure, OptionsAreValidated) {
   std::string why;
   EXPECT_TRUE(MeasureOptions{}.IsValid(&why));

@@ -443,6 +443,23 @@ EyeLids FindLidsLevel(const cv::Mat& grey, const IrisResult& iris, const LidOpti
     up_rows[j] = static_cast<int>(std::lround(up.samples[j].y - origin.y));
   Trace lo = trace(lo_e, guide_lo, first, last, &up_rows, {});
   if (!lo.ok) return not_found("lower lid: " + lo.reason);
+  // Where the trace within the template's band keeps no margin on one side
+  // of the pupil's column (within the tip's window), the lid there strays
+  // farther from the template's arc than its band: at side gaze the lower
+  // lid rises steeply to the canthus the iris lies at and cuts the iris
+  // across, a bend the two arcs do not make. It is traced again in a band
+  // twice as wide; a lid its template fits keeps its first trace.
+  {
+    const double pupil_x = iris.pupil_found ? iris.pupil_center_px.x : c.x;
+    const double window = options.tip_window_r * r;
+    if (!detail::KeptOnBothSides(lo.samples, pupil_x, window)) {
+      LidOptions wider = options;
+      wider.template_band_r *= 2;
+      Trace again = detail::TraceMargin(search, wider, iris.confidence, lo_e, guide_lo, first, last,
+                                        &up_rows, {});
+      if (again.ok && detail::KeptOnBothSides(again.samples, pupil_x, window)) lo = again;
+    }
+  }
   const detail::LowerBandSearch band_search{gy,    cols,    origin,        c,        r,
                                             sigma, pupil_r, inside_limbus, max_jump, suppress};
   if (!detail::PlaceLowerMargin(band_search, options, true, &lo, &out.lower.band_px)) {
