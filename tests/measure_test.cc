@@ -1512,10 +1512,11 @@ TEST(Measure, AtThirtyDegSideGazeTheSearchReachesOnToTheFarCanthus) {
     EXPECT_LT(cv::norm(eye.lateral_canthus_px - truth) * mm_per_px, 1.2) << r.photos[i].file;
   }
   EXPECT_GE(measured, 4u);
-  // The left eye at +15°: its lids met 1.5 R beside the iris centre on the
-  // medial side and the template closed them on the sclera 2 R out on the
-  // lateral side, the upper lid drawn down to that false canthus (tip 1.2 mm
-  // low). Found again reaching farther, every upper tip lies on the margin.
+  // The left eye at +15°, which looks outward: its lids met 1.5 R beside the
+  // iris centre at the lateral canthus, and the template closed them on the
+  // sclera 2 R out on the medial side, the upper lid drawn down to that false
+  // canthus (tip 1.2 mm low). Found again reaching farther, every upper tip
+  // lies on the margin.
   for (size_t i = 0; i < m.photos.size(); ++i) {
     for (size_t e : {kRight, kLeft}) {
       const LidMargin& upper = m.photos[i].eyes[e].lids.upper;
