@@ -5,6 +5,8 @@
 // contour, in px and as a fraction of the outer-canthus distance, for
 //   lidcal, eyes from ROIs around the annotated eye (the margin finder alone),
 //   lidcal, eyes found automatically (the whole measure stage),
+// each photo measured as `lidcal measure --image` measures it (a session of
+// one 0° photo: a rolled head is measured in its own frame), and
 //   dlib's 68-point predictor (its lid polyline), when lidcal is built with dlib.
 // iBUG 68 lid points: 37, 38 / 43, 44 upper, 40, 41 / 46, 47 lower (0-based);
 // COFW: 12, 14 upper and 13, 15 lower apex. Caveat: dlib's model was trained on
@@ -20,6 +22,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <optional>
 #include <random>
 #include <sstream>
 #include <tuple>
@@ -40,6 +43,18 @@ namespace fs = std::filesystem;
 using lidcal::bench::YAt;
 
 namespace {
+
+// A photo measured alone as `lidcal measure --image` measures it: a session
+// of one 0° photo (MeasureSession, which measures a rolled head in its own
+// frame); the ROIs given where their area is not 0.
+measure::PhotoMeasurement MeasureAlone(const cv::Mat& grey, const std::array<cv::Rect, 2>& rois,
+                                       const measure::MeasureOptions& options) {
+  std::array<std::optional<cv::Rect>, 2> hints;
+  for (size_t e = 0; e < 2; ++e)
+    if (rois[e].area() > 0) hints[e] = rois[e];
+  return measure::MeasureSession({{"photo", 0.0, "fit", grey}}, hints, nullptr, options)
+      .photos.front();
+}
 
 struct LidPoint {
   size_t eye;  // 0 = subject's right (image left)
@@ -251,9 +266,9 @@ int main(int argc, char** argv) {
                          static_cast<int>(0.48 * d)) &
                 cv::Rect(0, 0, grey.cols, grey.rows);
     }
-    const measure::PhotoMeasurement with_roi = measure::MeasurePhoto(grey, rois, own);
-    const measure::PhotoMeasurement with_outer = measure::MeasurePhoto(grey, rois, own_outer);
-    const measure::PhotoMeasurement automatic = measure::MeasurePhoto(grey, {}, own);
+    const measure::PhotoMeasurement with_roi = MeasureAlone(grey, rois, own);
+    const measure::PhotoMeasurement with_outer = MeasureAlone(grey, rois, own_outer);
+    const measure::PhotoMeasurement automatic = MeasureAlone(grey, {}, own);
     ++faces_counted;
     eyes_upright += located(automatic, f, as_is);
     const measure::FaceLandmarksResult dl =
@@ -507,7 +522,7 @@ int main(int argc, char** argv) {
     const cv::Mat grey = ToGrey(LoadImage(f.image));  // decoded once for every turn
     for (size_t k = 0; k < kTurnsDeg.size(); ++k) {
       const TurnedImage turned = TurnOnWidenedCanvas(grey, kTurnsDeg[k]);
-      const measure::PhotoMeasurement m = measure::MeasurePhoto(turned.image, {}, own);
+      const measure::PhotoMeasurement m = MeasureAlone(turned.image, {}, own);
       turned_eyes[k] += located(m, f, turned);
       for (LidPoint p : f.points) {
         p.p = turned(p.p);
