@@ -56,7 +56,10 @@ cv::Mat LidScore(const LidSearch& search, Lid lid, bool inside, bool pupil_open,
                 ? -g[x]
                 : 0.0f;
       } else if (lid == Lid::kLower && d < pupil_r) {
-        v = inside && pupil_bottom_hidden[j] && dy >= 0.2 * r && g[x] > 0 &&
+        // Above 0.2 R below the iris centre only where the lid rises across
+        // the iris at side gaze (LidSearch::lower_rises).
+        const bool rising = search.lower_rises[x + origin.x < c.x ? 0 : 1];
+        v = inside && pupil_bottom_hidden[j] && (dy >= 0.2 * r || rising) && g[x] > 0 &&
                     !highlight.at<unsigned char>(y, x)
                 ? g[x]
                 : 0.0f;
@@ -88,7 +91,14 @@ cv::Mat LidScore(const LidSearch& search, Lid lid, bool inside, bool pupil_open,
         // dark-above edge. Real lids have no bright band there to trace
         // (on clinical close-ups the bright-above edge below the iris is the
         // lower lid's crease or lash line, a millimetre down).
-        const bool iris_above = dy < 0.2 * r && d < r + limbus_band;
+        // Except where, at side gaze, the lid rises across the iris beside the
+        // pupil to the canthus the iris lies at (LidSearch::lower_rises):
+        // there it cuts the iris (not on the limbus's own edge).
+        const double dx = x + origin.x - c.x;
+        const bool rises = inside && d < inside_limbus &&
+                           (std::abs(dx) >= pupil_r || pupil_bottom_hidden[j]) &&
+                           search.lower_rises[dx < 0 ? 0 : 1];
+        const bool iris_above = dy < 0.2 * r && d < r + limbus_band && !rises;
         if (iris_above)
           v = 0.0f;
         else if (inside && d < inside_limbus)

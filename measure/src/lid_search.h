@@ -65,6 +65,10 @@ struct LidSearch {
   std::vector<char> seen_below;  // per sampled column: the limbus seen below the iris
   double limbus_band = 0, seen_inside_max = 0, inside_limbus = 0;
   int band_reach = 1, band_side = 1;
+  // Per side of the iris centre (image left, right): the lower lid may rise
+  // across the iris's upper part beside the pupil, to the canthus the iris
+  // lies at in side gaze (lids.cc).
+  std::array<bool, 2> lower_rises{false, false};
 
   // The patch row rel_r iris radii below the iris centre, within the pad.
   int RowOf(double rel_r) const;

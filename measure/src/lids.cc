@@ -52,9 +52,11 @@ constexpr double kEdgeGapFromR = 1.15;
 constexpr double kPi = 3.14159265358979323846;
 
 // How far the lids' search reaches on each side of the iris centre (image
-// left, right), in iris radii.
+// left, right), in iris radii, and on which side the lower lid may rise
+// across the iris's upper part (LidSearch::lower_rises).
 struct SideReachR {
   double left = 0, right = 0;
+  std::array<bool, 2> lower_rises{false, false};
 };
 
 // FindLids in a photo whose head is level (options.head_roll_deg ignored),
@@ -238,6 +240,7 @@ EyeLids FindLidsLevel(const cv::Mat& grey, const IrisResult& iris, const LidOpti
   search.inside_limbus = inside_limbus;
   search.band_reach = band_reach;
   search.band_side = band_side;
+  search.lower_rises = reach_r.lower_rises;
   const auto evidence = [&search](Lid lid, bool inside, bool pupil_open = false,
                                   bool band_tops = false) {
     return detail::LidScore(search, lid, inside, pupil_open, band_tops);
@@ -361,6 +364,29 @@ EyeLids FindLidsLevel(const cv::Mat& grey, const IrisResult& iris, const LidOpti
     else
       last = std::max(last, end);
   }
+  // Where the lower lid rises across the iris to the canthus the iris lies
+  // at, the template's lower arc does not follow it (the lid bends up to the
+  // canthus more sharply than an arc, and the arc's height prior at the iris
+  // centre's column holds it low): from the chosen path's lowest point on to
+  // that canthus, once the path leaves the arc's band, the path guides the
+  // trace instead. A side whose path stays in the arc's band shows no such
+  // lid (on clinical close-ups the second look is also taken where an iris
+  // found too large makes a canthus look near).
+  std::array<bool, 2> off_arc{false, false};
+  if (reach_r.lower_rises[0] || reach_r.lower_rises[1]) {
+    const size_t low =
+        static_cast<size_t>(std::max_element(lo_path.begin(), lo_path.end()) - lo_path.begin());
+    const double band = options.template_band_r * r;
+    for (size_t side = 0; side < 2; ++side) {
+      if (!reach_r.lower_rises[side]) continue;
+      for (size_t k = 0; k < cols.size(); ++k) {
+        const size_t j = side == 0 ? cols.size() - 1 - k : k;
+        if (side == 0 ? j > low : j < low) continue;
+        off_arc[side] = off_arc[side] || std::abs(lo_path[j] - guide_lo[j]) > band;
+        if (off_arc[side]) guide_lo[j] = lo_path[j];
+      }
+    }
+  }
   Trace up = trace(up_e, guide_up, first, last, nullptr, up_anchors);
   if (!up.ok) return not_found("upper lid: " + up.reason);
   // A lash band of one thickness beside the iris (here, or in the eye's other
@@ -460,8 +486,9 @@ EyeLids FindLidsLevel(const cv::Mat& grey, const IrisResult& iris, const LidOpti
       if (again.ok && detail::KeptOnBothSides(again.samples, pupil_x, window)) lo = again;
     }
   }
-  const detail::LowerBandSearch band_search{gy,    cols,    origin,        c,        r,
-                                            sigma, pupil_r, inside_limbus, max_jump, suppress};
+  detail::LowerBandSearch band_search{gy,    cols,    origin,        c,        r,
+                                      sigma, pupil_r, inside_limbus, max_jump, suppress};
+  band_search.lower_rises = off_arc;
   if (!detail::PlaceLowerMargin(band_search, options, true, &lo, &out.lower.band_px)) {
     const LidEvidence plain = prepare(Lid::kLower, evidence(Lid::kLower, false));
     if (!plain.reason.empty()) return not_found("lower lid: " + plain.reason);
@@ -575,11 +602,18 @@ constexpr double kNearCanthusR = 1.6;
 // lids met (each canthus's distance beside the iris centre along the head's
 // horizontal, in iris radii): where they met within kNearCanthusR on one side
 // only, the iris lies at that canthus, and the other side reaches kReachMoreR
-// farther. {h, h}: no second look.
+// farther, while on the near side the lower lid may rise across the iris to
+// that canthus (LidSearch::lower_rises). {h, h}: no second look.
 SideReachR SideGazeReach(const std::array<double, 2>& canthi_r, double h) {
   SideReachR wider{h, h};
-  if (canthi_r[0] > kNearCanthusR && canthi_r[1] <= kNearCanthusR) wider.left += kReachMoreR;
-  if (canthi_r[1] > kNearCanthusR && canthi_r[0] <= kNearCanthusR) wider.right += kReachMoreR;
+  if (canthi_r[0] > kNearCanthusR && canthi_r[1] <= kNearCanthusR) {
+    wider.left += kReachMoreR;
+    wider.lower_rises[1] = true;
+  }
+  if (canthi_r[1] > kNearCanthusR && canthi_r[0] <= kNearCanthusR) {
+    wider.right += kReachMoreR;
+    wider.lower_rises[0] = true;
+  }
   return wider;
 }
 

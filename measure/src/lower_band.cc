@@ -19,6 +19,10 @@ bool PlaceLowerMargin(const LowerBandSearch& search, const LidOptions& options, 
   const double inside_limbus = search.inside_limbus;
   const int max_jump = search.max_jump, suppress = search.suppress;
   const int reach = static_cast<int>(std::ceil(std::max(0.12 * r, 2.5 * sigma + 2)));
+  // Where the lid rises across the iris to one canthus, its offset is fitted
+  // at the other side's exit only (ScleraOffset's far_only).
+  int far_only = -1;
+  if (search.lower_rises[0] != search.lower_rises[1]) far_only = search.lower_rises[0] ? 1 : 0;
   std::vector<double> widths;
   std::vector<double> top(cols.size(), NAN);
   // The band's top over the iris: a smooth path (Viterbi, as for the lids)
@@ -123,10 +127,10 @@ bool PlaceLowerMargin(const LowerBandSearch& search, const LidOptions& options, 
   bool measured_band = widths.size() >= 5;
   if (measured_band) {
     band = Median(widths);
-    const double joint = ScleraOffset(lo->samples, top, c.x, r);
+    const double joint = ScleraOffset(lo->samples, top, c.x, r, far_only);
     if (std::isfinite(joint) && joint > 0 && joint < band + 1) band = joint;
   } else if (std::count(is_direct.begin(), is_direct.end(), true) >= 5) {
-    const double joint = ScleraOffset(lo->samples, top, c.x, r);
+    const double joint = ScleraOffset(lo->samples, top, c.x, r, far_only);
     // An offset over 0.12 R (0.7 mm) is far more than a wet line's width:
     // the points inside the limbus were the limbus's own blur over sclera
     // that shows below the iris, not the lid cutting it.

@@ -2,6 +2,7 @@
 // lid's bright band.
 #pragma once
 
+#include <array>
 #include <vector>
 
 #include <opencv2/core.hpp>
@@ -22,6 +23,10 @@ struct LowerBandSearch {
   double pupil_r = 0;              // the pupil's mask radius, px
   double inside_limbus = 0;        // px from c inside which a lower edge cuts the iris
   int max_jump = 1, suppress = 3;  // the paths' step limit and hypothesis suppression, rows
+  // Per side (image left, right): the lid rises across the iris to that
+  // side's canthus, off the template's arc (lids.cc); the offset is then
+  // fitted on the other side only.
+  std::array<bool, 2> lower_rises{false, false};
 };
 
 // The lower lid's bright band: the wet line, and often the rim, are as bright

@@ -61,7 +61,7 @@ bool KeptOnBothSides(const std::vector<Sample>& s, double x0, double reach) {
 }
 
 double ScleraOffset(const std::vector<Sample>& lower, const std::vector<double>& top, double x0,
-                    double r) {
+                    double r, int far_only) {
   double xl = 1e30, xr = -1e30;
   for (size_t j = 0; j < lower.size(); ++j) {
     if (std::isnan(top[j])) continue;
@@ -73,16 +73,20 @@ double ScleraOffset(const std::vector<Sample>& lower, const std::vector<double>&
   };
   std::vector<Row> rows;
   int n_iris = 0, n_sclera = 0;
+  const bool left = far_only != 1, right = far_only != 0;
+  const auto near_exit = [&](double x) {
+    return far_only < 0 || (left && x < xl + 0.5 * r) || (right && x > xr - 0.5 * r);
+  };
   for (size_t j = 0; j < lower.size(); ++j) {
     const Sample& q = lower[j];
     if (!q.kept) continue;
     if (!std::isnan(top[j])) {
-      if (q.x >= xl + 0.05 * r && q.x <= xr - 0.05 * r) {
+      if (q.x >= xl + 0.05 * r && q.x <= xr - 0.05 * r && near_exit(q.x)) {
         rows.push_back({(q.x - x0) / r, top[j], 0});
         ++n_iris;
       }
-    } else if ((q.x < xl - 0.15 * r && q.x > xl - 0.5 * r) ||
-               (q.x > xr + 0.15 * r && q.x < xr + 0.5 * r)) {
+    } else if ((left && q.x < xl - 0.15 * r && q.x > xl - 0.5 * r) ||
+               (right && q.x > xr + 0.15 * r && q.x < xr + 0.5 * r)) {
       rows.push_back({(q.x - x0) / r, q.y, 1});
       ++n_sclera;
     }

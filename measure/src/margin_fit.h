@@ -58,10 +58,13 @@ bool KeptOnBothSides(const std::vector<Sample>& s, double x0, double reach);
 // the sclera columns go at most 0.5 R beyond (the quadratic stays local). The
 // band's width over the iris is no substitute: blur spreads the thin bright wet
 // line between the dark iris and the rim, so that width exceeds the offset over
-// the sclera by up to a pixel on a blurred or small eye. NAN when fewer than 5
-// columns are on either side.
+// the sclera by up to a pixel on a blurred or small eye. With `far_only` 0
+// or 1 (image left or right), only that side's exit is fitted: the iris
+// columns within 0.5 R of it and the sclera beyond it (where the lid rises
+// to the other canthus, across the iris, it is no one quadratic). NAN when
+// fewer than 5 columns are on either side.
 double ScleraOffset(const std::vector<Sample>& lower, const std::vector<double>& top, double x0,
-                    double r);
+                    double r, int far_only = -1);
 
 // Sub-pixel row of the evidence peak nearest `row` (within 2 rows) in column
 // `jc` of `unit`; false when there is no local maximum there.

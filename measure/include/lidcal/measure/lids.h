@@ -361,7 +361,8 @@ std::string ConfidenceWhy(const LidQuality& quality, double iris_radius_px);
 // window follows from the iris (see LidOptions) and is cut to the photo. At
 // side gaze (the lids met within 1.6 iris radii of the iris centre on one side
 // only) the lids are found once more with the other side's reach a radius
-// farther, and that result is kept when its far canthus moved out.
+// farther, the lower lid on the near side read as rising across the iris to
+// that canthus, and that result is kept when its far canthus moved out.
 // Throws std::invalid_argument for invalid options or an iris that was not found.
 EyeLids FindLids(const cv::Mat& grey, const IrisResult& iris, const LidOptions& options = {});
 
