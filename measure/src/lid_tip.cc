@@ -12,6 +12,20 @@
 
 namespace lidcal::measure::detail {
 
+namespace {
+
+// The column the pupil's vertical line passes through: the pupil's centre,
+// or the iris centre's when no pupil was seen.
+double PupilLineX(const IrisResult& iris) {
+  return iris.pupil_found ? iris.pupil_center_px.x : iris.center_px.x;
+}
+
+}  // namespace
+
+bool SeenAtPupilLine(const Trace& t, const IrisResult& iris, const LidOptions& options) {
+  return KeptOnBothSides(t.samples, PupilLineX(iris), options.tip_window_r * iris.radius_px);
+}
+
 void MeasureMargin(bool upper, const Trace& t, const IrisResult& iris, const LidOptions& options,
                    double choice_ratio, int crossings, LidMargin* m) {
   const double r = iris.radius_px;
@@ -68,15 +82,14 @@ void MeasureMargin(bool upper, const Trace& t, const IrisResult& iris, const Lid
   m->tip_sigma_px =
       cv::Point2d(std::min(window, std::sqrt(std::max(0.0, (grad_x.t() * q.cov * grad_x)[0]))),
                   std::sqrt(std::max(0.0, (grad_y.t() * q.cov * grad_y)[0])));
-  const double pupil_x = iris.pupil_found ? iris.pupil_center_px.x : c.x;
+  const double pupil_x = PupilLineX(iris);
   // Evaluated at the pupil's column, the fit must have the margin seen on
   // both sides of it within the window: from one side only its value there
   // is an extrapolation (a glare band or lashes across the pupil hide the
   // rest). A gap of up to the window's width, both sides seen, is common
   // (the lower lid over a dark iris) and the fit bridges it well.
-  const Quadratic p = KeptOnBothSides(t.samples, pupil_x, window)
-                          ? FitQuadratic(t.samples, pupil_x, window)
-                          : Quadratic{};
+  const Quadratic p =
+      SeenAtPupilLine(t, iris, options) ? FitQuadratic(t.samples, pupil_x, window) : Quadratic{};
   if (!p.ok) {
     m->reason = "margin not seen on the pupil's vertical line";
     return;

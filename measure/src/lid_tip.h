@@ -29,4 +29,9 @@ namespace lidcal::measure::detail {
 void MeasureMargin(bool upper, const Trace& t, const IrisResult& iris, const LidOptions& options,
                    double choice_ratio, int crossings, LidMargin* m);
 
+// Whether the trace `t` keeps the margin on both sides of the pupil's column
+// (the iris centre's when no pupil was seen) within tip_window_r iris radii:
+// what MeasureMargin needs for the point on the pupil's vertical line.
+bool SeenAtPupilLine(const Trace& t, const IrisResult& iris, const LidOptions& options);
+
 }  // namespace lidcal::measure::detail

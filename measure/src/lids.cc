@@ -475,16 +475,12 @@ EyeLids FindLidsLevel(const cv::Mat& grey, const IrisResult& iris, const LidOpti
   // lid rises steeply to the canthus the iris lies at and cuts the iris
   // across, a bend the two arcs do not make. It is traced again in a band
   // twice as wide; a lid its template fits keeps its first trace.
-  {
-    const double pupil_x = iris.pupil_found ? iris.pupil_center_px.x : c.x;
-    const double window = options.tip_window_r * r;
-    if (!detail::KeptOnBothSides(lo.samples, pupil_x, window)) {
-      LidOptions wider = options;
-      wider.template_band_r *= 2;
-      Trace again = detail::TraceMargin(search, wider, iris.confidence, lo_e, guide_lo, first, last,
-                                        &up_rows, {});
-      if (again.ok && detail::KeptOnBothSides(again.samples, pupil_x, window)) lo = again;
-    }
+  if (!detail::SeenAtPupilLine(lo, iris, options)) {
+    LidOptions wider = options;
+    wider.template_band_r *= 2;
+    Trace again = detail::TraceMargin(search, wider, iris.confidence, lo_e, guide_lo, first, last,
+                                      &up_rows, {});
+    if (again.ok && detail::SeenAtPupilLine(again, iris, options)) lo = again;
   }
   detail::LowerBandSearch band_search{gy,    cols,    origin,        c,        r,
                                       sigma, pupil_r, inside_limbus, max_jump, suppress};
