@@ -92,8 +92,9 @@ cv::Mat LidScore(const LidSearch& search, Lid lid, bool inside, bool pupil_open,
         // (on clinical close-ups the bright-above edge below the iris is the
         // lower lid's crease or lash line, a millimetre down).
         // Except where, at side gaze, the lid rises across the iris beside the
-        // pupil to the canthus the iris lies at (LidSearch::lower_rises):
-        // there it cuts the iris (not on the limbus's own edge).
+        // pupil (or over a pupil whose bottom it hides) to the canthus the
+        // iris lies at (LidSearch::lower_rises): there it cuts the iris (not
+        // on the limbus's own edge).
         const double dx = x + origin.x - c.x;
         const bool rises = inside && d < inside_limbus &&
                            (std::abs(dx) >= pupil_r || pupil_bottom_hidden[j]) &&

@@ -369,9 +369,8 @@ EyeLids FindLidsLevel(const cv::Mat& grey, const IrisResult& iris, const LidOpti
   // canthus more sharply than an arc, and the arc's height prior at the iris
   // centre's column holds it low): from the chosen path's lowest point on to
   // that canthus, once the path leaves the arc's band, the path guides the
-  // trace instead. A side whose path stays in the arc's band shows no such
-  // lid (on clinical close-ups the second look is also taken where an iris
-  // found too large makes a canthus look near).
+  // trace instead. A side whose path stays in the arc's band keeps the arc,
+  // and the band's offset its fit at both of the lid's exits from the iris.
   std::array<bool, 2> off_arc{false, false};
   if (reach_r.lower_rises[0] || reach_r.lower_rises[1]) {
     const size_t low =
